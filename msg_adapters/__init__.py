@@ -1,0 +1,17 @@
+"""ROS 2 message <-> numpy adapters for ngc_ros.
+
+Each submodule converts one family of messages and nothing else: no torch, no
+model, no node state. The package ``__init__`` deliberately imports nothing, so
+that importing the pure-data module :mod:`msg_adapters.k4abt` does not load any
+ROS message package.
+
+Submodules:
+    stamps         builtin_interfaces Time/Duration and rosgraph_msgs Clock
+    skeleton       geometry_msgs/PoseArray  <-> one (N, 3) skeleton frame
+    trajectory     trajectory_msgs/MultiDOFJointTrajectory <-> predicted motion
+    action         std_msgs String label and Float32MultiArray class scores
+    markers        visualization_msgs/MarkerArray of a predicted skeleton (RViz)
+    body_tracking  Azure Kinect body-tracking MarkerArray <-> frames per body
+    k4abt          the 32 Azure Kinect body-tracking joint names (pure data)
+    diagnostics    diagnostic_msgs DiagnosticArray / DiagnosticStatus
+"""

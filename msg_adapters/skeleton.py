@@ -1,0 +1,37 @@
+"""geometry_msgs/PoseArray <-> one skeleton frame.
+
+Topic contract: ``poses[i].position`` is joint *i* of the configured layout in
+metres, ``header.stamp`` the capture time, ``header.frame_id`` the sensor frame.
+Orientations carry no information and are written as identity.
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+from geometry_msgs.msg import Pose, PoseArray
+
+from msg_adapters.stamps import header_fields, make_header
+from msg_adapters.xyz import as_xyz_array, points_from_xyz, xyz_from_points
+
+
+class StampedJoints(NamedTuple):
+    """One skeleton frame as the core consumes it."""
+
+    joints: np.ndarray  # (N, 3) float64, metres
+    stamp_ns: int
+    frame_id: str
+
+
+def pose_array_from_joints(joints: np.ndarray, stamp_ns: int, frame_id: str) -> PoseArray:
+    """Return the PoseArray of an (N, 3) joint array; ValueError on another shape."""
+    xyz = as_xyz_array(joints, ('N',), 'joints')
+    return PoseArray(
+        header=make_header(stamp_ns, frame_id),
+        poses=[Pose(position=point) for point in points_from_xyz(xyz)],
+    )
+
+
+def joints_from_pose_array(msg: PoseArray) -> StampedJoints:
+    """Return the joints (N, 3), stamp and frame of a PoseArray (N may be 0)."""
+    stamp_ns, frame_id = header_fields(msg.header)
+    return StampedJoints(xyz_from_points(p.position for p in msg.poses), stamp_ns, frame_id)

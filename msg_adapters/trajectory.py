@@ -1,0 +1,93 @@
+"""trajectory_msgs/MultiDOFJointTrajectory <-> predicted future motion.
+
+Topic contract: ``header`` = stamp and frame of the newest input frame used,
+``joint_names`` = the layout's joint names, ``points[k].time_from_start`` =
+(k+1)·dt and ``points[k].transforms[i].translation`` = predicted joint *i* at
+step k (rotation identity: joints are points, not frames).
+"""
+
+from collections.abc import Sequence
+from typing import NamedTuple
+
+import numpy as np
+from geometry_msgs.msg import Transform, Vector3
+from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
+
+from msg_adapters.stamps import (
+    duration_from_seconds,
+    header_fields,
+    make_header,
+    seconds_from_duration,
+)
+from msg_adapters.xyz import as_xyz_array, xyz_from_points
+
+# Largest accepted deviation of time_from_start from (k+1)·dt when reading:
+# Durations are rounded to whole nanoseconds, so allow a little more than that.
+TIME_FROM_START_TOLERANCE_S = 1e-6
+
+
+class PredictedMotion(NamedTuple):
+    """The arrays carried by a MultiDOFJointTrajectory."""
+
+    future: np.ndarray  # (H, N, 3) float64, metres
+    stamp_ns: int
+    frame_id: str
+    joint_names: tuple[str, ...]
+    dt_s: float
+
+
+def trajectory_from_motion(
+    future: np.ndarray,
+    stamp_ns: int,
+    frame_id: str,
+    joint_names: Sequence[str],
+    dt_s: float,
+) -> MultiDOFJointTrajectory:
+    """Return the trajectory message of an (H, N, 3) prediction, H >= 1.
+
+    Raises ValueError if the shape is wrong, ``len(joint_names) != N`` or
+    ``dt_s`` is not a positive finite number.
+    """
+    xyz = as_xyz_array(future, ('H', 'N'), 'future')
+    horizon, joint_count = xyz.shape[:2]
+    if horizon == 0:
+        raise ValueError('future must hold at least one horizon step, got H = 0')
+    if len(joint_names) != joint_count:
+        raise ValueError(
+            f'{len(joint_names)} joint names given for {joint_count} joints in future')
+    if not (np.isfinite(dt_s) and dt_s > 0):
+        raise ValueError(f'dt_s must be a positive finite number of seconds, got {dt_s}')
+    points = [
+        MultiDOFJointTrajectoryPoint(
+            transforms=[Transform(translation=Vector3(x=x, y=y, z=z)) for x, y, z in step],
+            time_from_start=duration_from_seconds((k + 1) * dt_s),
+        )
+        for k, step in enumerate(xyz.tolist())
+    ]
+    return MultiDOFJointTrajectory(
+        header=make_header(stamp_ns, frame_id), joint_names=list(joint_names), points=points)
+
+
+def motion_from_trajectory(msg: MultiDOFJointTrajectory) -> PredictedMotion:
+    """Return the arrays of a trajectory message written by :func:`trajectory_from_motion`.
+
+    Raises ValueError if the message has no points, a point's transform count
+    differs from the joint-name count, or the points are not evenly spaced at
+    (k+1)·dt.
+    """
+    if not msg.points:
+        raise ValueError('trajectory has no points')
+    joint_count = len(msg.joint_names)
+    for k, point in enumerate(msg.points):
+        if len(point.transforms) != joint_count:
+            raise ValueError(f'point {k} has {len(point.transforms)} transforms '
+                             f'for {joint_count} joint names')
+    times_s = np.array([seconds_from_duration(p.time_from_start) for p in msg.points])
+    dt_s = float(times_s[-1] / len(times_s))
+    steps = np.arange(1, len(times_s) + 1)
+    if dt_s <= 0 or np.max(np.abs(times_s - steps * dt_s)) > TIME_FROM_START_TOLERANCE_S:
+        raise ValueError(f'time_from_start {times_s.tolist()} s is not (k+1)*dt for one dt > 0')
+    future = np.stack(
+        [xyz_from_points(t.translation for t in p.transforms) for p in msg.points])
+    stamp_ns, frame_id = header_fields(msg.header)
+    return PredictedMotion(future, stamp_ns, frame_id, tuple(msg.joint_names), dt_s)

@@ -1,0 +1,1 @@
+"""The NGC network (paper sections III-IV): pure torch, no ROS imports."""

@@ -1,0 +1,187 @@
+"""Self-describing, safe checkpoints.
+
+A checkpoint is a ``torch.save`` file holding only tensors and strings:
+``{'format': FORMAT, 'meta': <JSON text>, 'state_dict': {name: tensor}}``.
+It is read with ``torch.load(weights_only=True)``, so no pickled code can
+run, and everything needed to use the weights (hyper-parameters, joint layout
+and names, frame period, tau, horizon, class names, normalisation statistics,
+the training command and data) travels in the JSON metadata.
+"""
+from __future__ import annotations
+
+import json
+import math
+import pickle
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from ngc_ros.model.config import NGCConfig
+from ngc_ros.model.ngc import NGCNet
+
+FORMAT = 'ngc_ros.checkpoint/1'
+REPRESENTATIONS = ('positions', 'expmap')
+
+
+class CheckpointError(ValueError):
+    """A file that is not a usable ngc_ros checkpoint (corrupt, hostile, inconsistent)."""
+
+
+class CheckpointMismatch(CheckpointError):
+    """A valid checkpoint that does not fit the requested configuration."""
+
+
+@dataclass(frozen=True)
+class CheckpointMeta:
+    """Everything besides the weights that a user of the model needs."""
+
+    config: NGCConfig
+    layout: str
+    joint_names: tuple[str, ...]
+    frame_period_s: float
+    class_names: tuple[str, ...]
+    #: Mean and std (per coordinate, length 3) used to normalise model inputs.
+    norm_mean: tuple[float, ...] = (0.0, 0.0, 0.0)
+    norm_std: tuple[float, ...] = (1.0, 1.0, 1.0)
+    representation: str = 'positions'
+    #: Windows are made root-relative / turned to a canonical heading first.
+    root_relative: bool = True
+    canonical_heading: bool = True
+    up_axis: str = 'z'
+    #: Provenance: command line, data, seed, epochs, held-out metrics.
+    training: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        """Check the metadata against itself; an inconsistent file is refused."""
+        c = self.config
+        problems = []
+        if len(self.joint_names) != c.num_joints:
+            problems.append(f'{len(self.joint_names)} joint names for {c.num_joints} joints')
+        if len(self.class_names) != c.num_classes:
+            problems.append(f'{len(self.class_names)} class names for {c.num_classes} classes')
+        if not (math.isfinite(self.frame_period_s) and self.frame_period_s > 0):
+            problems.append(f'frame_period_s must be > 0 (got {self.frame_period_s})')
+        if self.representation not in REPRESENTATIONS:
+            problems.append(f'representation must be one of {REPRESENTATIONS}')
+        if len(self.norm_mean) != len(self.norm_std) or not all(
+                math.isfinite(s) and s > 0 for s in self.norm_std):
+            problems.append('norm_std must be finite, positive and as long as norm_mean')
+        if problems:
+            raise CheckpointError('inconsistent checkpoint metadata: ' + '; '.join(problems))
+
+    @property
+    def tau(self) -> int:
+        """Observed frames per inference."""
+        return self.config.tau
+
+    @property
+    def horizon(self) -> int:
+        """Predicted frames per inference."""
+        return self.config.horizon
+
+    @property
+    def edges(self) -> tuple[tuple[int, int], ...]:
+        """Skeleton bones as (child, parent) joint indices."""
+        return self.config.edges
+
+    def to_json(self) -> str:
+        """Deterministic JSON text (sorted keys)."""
+        data = asdict(self)
+        data['config'] = self.config.to_dict()
+        return json.dumps(data, sort_keys=True)
+
+    @classmethod
+    def from_json(cls, text: str) -> CheckpointMeta:
+        """Parse and validate metadata written by :meth:`to_json`."""
+        try:
+            data = json.loads(text)
+            data['config'] = NGCConfig.from_dict(data['config'])
+            for key in ('joint_names', 'class_names', 'norm_mean', 'norm_std'):
+                data[key] = tuple(data[key])
+            return cls(**data)
+        except CheckpointError:
+            raise
+        except (KeyError, TypeError, ValueError) as exc:
+            raise CheckpointError(f'unreadable checkpoint metadata: {exc}') from exc
+
+    def check_matches(self, **expected: Any) -> None:
+        """Raise CheckpointMismatch naming every field that differs.
+
+        Only truthy expectations are checked, so ``tau=0`` means "take the
+        checkpoint's value".
+        """
+        differences = []
+        for name, wanted in expected.items():
+            if wanted in (None, 0, '', ()):
+                continue
+            have = getattr(self, name)
+            if isinstance(have, tuple):
+                wanted = tuple(wanted)
+            if have != wanted:
+                differences.append(
+                    f'{name}: checkpoint has {have!r}, configuration asks {wanted!r}')
+        if differences:
+            raise CheckpointMismatch('checkpoint does not fit: ' + '; '.join(differences))
+
+
+def save_checkpoint(path: str | Path, model: NGCNet, meta: CheckpointMeta,
+                    half_precision: bool = False) -> Path:
+    """Write weights + metadata; ``half_precision`` stores float tensors as float16."""
+    if model.config != meta.config:
+        raise CheckpointError('model config and metadata config differ')
+    state = {}
+    for name, tensor in model.state_dict().items():
+        tensor = tensor.detach().cpu()
+        if half_precision and tensor.is_floating_point():
+            tensor = tensor.half()
+        state[name] = tensor.clone()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(path.suffix + '.tmp')
+    torch.save({'format': FORMAT, 'meta': meta.to_json(), 'state_dict': state}, tmp)
+    tmp.replace(path)
+    return path
+
+
+def read_checkpoint(path: str | Path) -> tuple[dict[str, torch.Tensor], CheckpointMeta]:
+    """Read a checkpoint safely: (state dict, metadata). Never runs pickled code."""
+    path = Path(path)
+    if not path.is_file():
+        raise CheckpointError(f'checkpoint not found: {path}')
+    try:
+        blob = torch.load(path, map_location='cpu', weights_only=True)
+    except pickle.UnpicklingError as exc:
+        first_line = str(exc).strip().splitlines()[0] if str(exc).strip() else ''
+        raise CheckpointError(f'{path}: refused to load, it holds objects other than tensors '
+                              f'and plain data ({first_line})') from exc
+    except (RuntimeError, EOFError, OSError, ValueError) as exc:
+        raise CheckpointError(f'{path}: not a readable torch checkpoint ({exc})') from exc
+    if not isinstance(blob, dict) or blob.get('format') != FORMAT:
+        raise CheckpointError(f'{path}: not an ngc_ros checkpoint (expected format {FORMAT!r})')
+    state = blob.get('state_dict')
+    if not isinstance(state, dict) or not all(isinstance(v, torch.Tensor) for v in state.values()):
+        raise CheckpointError(f'{path}: state_dict missing or not all tensors')
+    return state, CheckpointMeta.from_json(blob.get('meta', ''))
+
+
+def load_model(path: str | Path) -> tuple[NGCNet, CheckpointMeta]:
+    """Build the network described by a checkpoint and load its weights (float32, eval)."""
+    state, meta = read_checkpoint(path)
+    model = NGCNet(meta.config)
+    expected = model.state_dict()
+    missing = sorted(set(expected) - set(state))
+    unexpected = sorted(set(state) - set(expected))
+    wrong_shape = sorted(k for k in set(expected) & set(state)
+                         if expected[k].shape != state[k].shape)
+    if missing or unexpected or wrong_shape:
+        raise CheckpointError(
+            f'{path}: weights do not match the architecture in its metadata '
+            f'(missing {missing[:5]}, unexpected {unexpected[:5]}, wrong shape {wrong_shape[:5]})')
+    model.load_state_dict({k: v.to(expected[k].dtype) for k, v in state.items()})
+    bad = [k for k, v in model.state_dict().items()
+           if v.is_floating_point() and not torch.isfinite(v).all()]
+    if bad:
+        raise CheckpointError(f'{path}: non-finite weights in {bad[:5]}')
+    return model.eval(), meta

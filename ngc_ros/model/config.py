@@ -1,0 +1,114 @@
+"""One dataclass holding every hyper-parameter of the NGC network and its training.
+
+Defaults are the paper's values (section IV-A); the joint count N, the observed
+length tau, the horizon and the class count are the data-dependent fields.
+The config is plain data (JSON-serialisable) so a checkpoint can carry it.
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, fields
+from typing import Any
+
+ADJACENCY_MODES = ('skeleton', 'full', 'learnable')
+
+
+@dataclass(frozen=True)
+class NGCConfig:
+    """Architecture, loss and optimisation hyper-parameters of one NGC model."""
+
+    # Data shape.
+    num_joints: int = 25
+    tau: int = 10
+    horizon: int = 10
+    num_classes: int = 5
+    #: Skeleton edges as (child, parent) joint index pairs; empty = no bones.
+    edges: tuple[tuple[int, int], ...] = ()
+    #: 'skeleton' (fixed normalised bone graph), 'full' (fully connected graph,
+    #: the paper's NGC wording) or 'learnable' (bone graph as a trainable init).
+    adjacency: str = 'skeleton'
+
+    # GCN-LSTM encoder (eqs. 1-3): Bi-LSTM hidden size is N x hidden_per_joint.
+    lstm_layers: int = 4
+    hidden_per_joint: int = 8
+    # Non-local GCN (eqs. 4-10): per-joint feature sizes of the two Res-GCN layers.
+    qk_gcn_dims: tuple[int, int] = (4, 3)      # N*8 -> N*4 -> N*3
+    value_gcn_dims: tuple[int, int] = (8, 3)   # N*16 -> N*8 -> N*3
+    tc_channels: int = 64                      # TC: tau -> 64 -> tau, kernel 1x1
+    #: Divide Q K^T by sqrt(N*3) before the softmax (the 1/Z of eq. 4).
+    scaled_attention: bool = True
+    # Motion decoder (eqs. 12-14): LSTM hidden size N x decoder_hidden_per_joint.
+    decoder_hidden_per_joint: int = 8
+    # Action decoder: Res-CNN tau -> 64 -> tau; temporal convs N*8 -> N*16.
+    semantic_channels: int = 64
+    action_dims_per_joint: tuple[int, int] = (8, 16)
+    action_kernel: int = 3
+
+    # Losses (eqs. 15-18).
+    loss_lambda: float = 0.4        # L = lambda L_pred + (1 - lambda) L_rec
+    huber_delta: float = 1.0        # beta of eq. 15
+    unit_penalty: bool = True       # gamma_p (x^2+y^2+z^2-1)^2; off for metres
+    unit_penalty_weight: float = 0.1
+    crf_l2: float = 1e-4            # alpha of eq. 16
+
+    # Optimisation (section IV-A).
+    learning_rate: float = 1e-3
+    lr_decay: float = 0.1
+    lr_step_epochs: int = 10
+    batch_size: int = 16
+    epochs: int = 100
+    teacher_forcing_decay: float = 0.995   # p = beta^epoch, p0 = 1
+
+    def __post_init__(self) -> None:
+        """Reject configurations that cannot build a network."""
+        problems = []
+        for name in ('num_joints', 'tau', 'horizon', 'num_classes', 'lstm_layers',
+                     'hidden_per_joint', 'tc_channels', 'decoder_hidden_per_joint',
+                     'semantic_channels', 'batch_size'):
+            if getattr(self, name) < 1:
+                problems.append(f'{name} must be >= 1 (got {getattr(self, name)})')
+        if self.tau < 2:
+            problems.append(f'tau must be >= 2 to form a displacement (got {self.tau})')
+        if self.adjacency not in ADJACENCY_MODES:
+            problems.append(f'adjacency must be one of {ADJACENCY_MODES} (got {self.adjacency!r})')
+        if not 0.0 <= self.loss_lambda <= 1.0:
+            problems.append(f'loss_lambda must lie in [0, 1] (got {self.loss_lambda})')
+        for child, parent in self.edges:
+            if not (0 <= child < self.num_joints and 0 <= parent < self.num_joints):
+                problems.append(f'edge ({child}, {parent}) is outside 0..{self.num_joints - 1}')
+                break
+        if problems:
+            raise ValueError('invalid NGCConfig: ' + '; '.join(problems))
+
+    @property
+    def encoder_hidden(self) -> int:
+        """Bi-LSTM hidden size per direction, N x D_h."""
+        return self.num_joints * self.hidden_per_joint
+
+    @property
+    def pose_size(self) -> int:
+        """Flattened size of one frame, N x 3."""
+        return self.num_joints * 3
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dict (tuples become lists)."""
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> NGCConfig:
+        """Inverse of :meth:`to_dict`; unknown keys are an error, not ignored."""
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ValueError(f'unknown NGCConfig fields: {unknown}')
+        values = dict(data)
+        if 'edges' in values:
+            values['edges'] = tuple(tuple(int(v) for v in e) for e in values['edges'])
+        for name in ('qk_gcn_dims', 'value_gcn_dims', 'action_dims_per_joint'):
+            if name in values:
+                values[name] = tuple(int(v) for v in values[name])
+        return cls(**values)
+
+    def replace(self, **changes: Any) -> NGCConfig:
+        """A copy with some fields changed (validated again)."""
+        return NGCConfig.from_dict({**self.to_dict(), **changes})
+

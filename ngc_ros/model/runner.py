@@ -1,0 +1,84 @@
+"""Numpy-in, numpy-out inference around a loaded NGC checkpoint.
+
+The runner owns the coordinate normalisation stored in the checkpoint; the
+pose normalisation (root-relative, canonical heading) belongs to the caller
+(the inference core and the data pipeline share it).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from ngc_ros.model.checkpoint import CheckpointError, CheckpointMeta, load_model
+from ngc_ros.model.ngc import NGCNet
+
+DEFAULT_MODEL = 'default_model.pt'
+
+
+def default_model_path() -> Path:
+    """The embedded default model shipped inside the package."""
+    path = Path(str(resources.files('ngc_ros') / 'resources' / DEFAULT_MODEL))
+    if not path.is_file():
+        raise CheckpointError(f'embedded default model missing: {path} (reinstall ngc_ros, '
+                              'or run the training command in the README)')
+    return path
+
+
+@dataclass
+class Inference:
+    """Batched model output in the caller's units."""
+
+    future: np.ndarray        # (B, H, N, 3)
+    label_path: np.ndarray    # (B, tau) int64, Viterbi path
+    scores: np.ndarray        # (B, C) float64, newest-frame class probabilities
+
+
+class ModelRunner:
+    """Runs one NGC network on observed windows given as numpy arrays."""
+
+    def __init__(self, model: NGCNet, meta: CheckpointMeta) -> None:
+        self.model = model.eval()
+        self.meta = meta
+        shape = (-1, 3) if len(meta.norm_mean) == meta.config.pose_size else (3,)
+        self._mean = torch.tensor(meta.norm_mean, dtype=torch.float32).reshape(shape)
+        self._std = torch.tensor(meta.norm_std, dtype=torch.float32).reshape(shape)
+
+    @classmethod
+    def from_checkpoint(cls, path: str | Path | None = None) -> ModelRunner:
+        """Load a checkpoint (None = the embedded default model)."""
+        model, meta = load_model(default_model_path() if path is None else path)
+        return cls(model, meta)
+
+    def _observed_tensor(self, observed: np.ndarray) -> torch.Tensor:
+        c = self.meta.config
+        x = np.asarray(observed, dtype=np.float32)
+        if x.ndim == 3:
+            x = x[None]
+        if x.shape[1:] != (c.tau, c.num_joints, 3):
+            raise ValueError(f'observed must be (B, {c.tau}, {c.num_joints}, 3), got {x.shape}')
+        return (torch.from_numpy(x) - self._mean) / self._std
+
+    @torch.inference_mode()
+    def infer(self, observed: np.ndarray, recognise: bool = True) -> Inference:
+        """Predict the future and decode the action path for a batch of windows."""
+        out = self.model(self._observed_tensor(observed), recognise=recognise)
+        future = (out.future * self._std + self._mean).double().numpy()
+        if out.emissions is None:
+            b = future.shape[0]
+            return Inference(future, np.zeros((b, 0), np.int64), np.zeros((b, 0)))
+        crf = self.model.action_decoder.crf
+        path, _ = crf.viterbi(out.emissions)
+        scores = crf.last_frame_marginals(out.emissions)
+        return Inference(future, path.numpy(), scores.double().numpy())
+
+    def predict(self, observed: np.ndarray) -> np.ndarray:
+        """Future frames only, (B, H, N, 3)."""
+        return self.infer(observed, recognise=False).future
+
+    def classify(self, observed: np.ndarray) -> np.ndarray:
+        """Label of the newest frame of each window's Viterbi path, (B,)."""
+        return self.infer(observed).label_path[:, -1]
