@@ -117,7 +117,6 @@ def body_marker_array(bodies: Mapping[int, np.ndarray], stamp_ns: int, frame_id:
     Raises ValueError for a negative body id, N > 100 (ids would collide) or
     ids beyond the int32 range.
     """
-    header = make_header(stamp_ns, frame_id)
     markers = []
     for body_id, joints in bodies.items():
         xyz = as_xyz_array(joints, ('N',), f'joints of body {body_id}')
@@ -126,8 +125,8 @@ def body_marker_array(bodies: Mapping[int, np.ndarray], stamp_ns: int, frame_id:
             raise ValueError(f'body {body_id} with {len(xyz)} joints does not fit the '
                              f'id = body_id * {MARKER_IDS_PER_BODY} + joint scheme')
         markers.extend(
-            Marker(header=header, id=first_id + joint, type=Marker.SPHERE, action=Marker.ADD,
-                   pose=Pose(position=point),
+            Marker(header=make_header(stamp_ns, frame_id), id=first_id + joint,
+                   type=Marker.SPHERE, action=Marker.ADD, pose=Pose(position=point),
                    scale=Vector3(x=diameter_m, y=diameter_m, z=diameter_m),
                    color=ColorRGBA(r=0.2, g=0.8, b=0.2, a=1.0),
                    lifetime=duration_from_seconds(lifetime_s))

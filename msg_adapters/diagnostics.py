@@ -32,7 +32,7 @@ def diagnostic_status(name: str, hardware_id: str, level: int, message: str,
 
     Raises ValueError for a level outside 0..3.
     """
-    if level not in (OK, WARN, ERROR, STALE):
+    if not isinstance(level, int) or level not in (OK, WARN, ERROR, STALE):
         raise ValueError(f'diagnostic level must be 0 OK, 1 WARN, 2 ERROR or 3 STALE, '
                          f'got {level!r}')
     return DiagnosticStatus(

@@ -56,18 +56,20 @@ def skeleton_markers(
     """
     motion = as_xyz_array(future, ('H', 'N'), 'future')
     bones = _bone_indices(edges, motion.shape[1])
-    header = make_header(stamp_ns, frame_id)
+    def header() -> Header:  # a fresh one per marker: no aliasing between markers
+        return make_header(stamp_ns, frame_id)
+
     body_ns = f'{style.namespace}/body_{body_id}'
-    markers = [Marker(header=header, ns=body_ns, action=Marker.DELETEALL)]
+    markers = [Marker(header=header(), ns=body_ns, action=Marker.DELETEALL)]
     if observed is not None:
         now = as_xyz_array(observed, ('N',), 'observed')
         if now.shape[0] != motion.shape[1]:
             raise ValueError(f'observed has {now.shape[0]} joints, future {motion.shape[1]}')
-        markers.append(_bone_marker(header, f'{body_ns}/observed', 0, now[bones],
+        markers.append(_bone_marker(header(), f'{body_ns}/observed', 0, now[bones],
                                     (*style.observed_rgb, style.nearest_alpha), style))
     alphas = np.linspace(style.nearest_alpha, style.farthest_alpha, len(motion))
     markers.extend(
-        _bone_marker(header, f'{body_ns}/predicted', k, step[bones],
+        _bone_marker(header(), f'{body_ns}/predicted', k, step[bones],
                      (*style.predicted_rgb, float(alpha)), style)
         for k, (step, alpha) in enumerate(zip(motion, alphas, strict=True)))
     return MarkerArray(markers=markers)

@@ -153,9 +153,11 @@ def read_checkpoint(path: str | Path) -> tuple[dict[str, torch.Tensor], Checkpoi
     try:
         blob = torch.load(path, map_location='cpu', weights_only=True)
     except pickle.UnpicklingError as exc:
-        first_line = str(exc).strip().splitlines()[0] if str(exc).strip() else ''
-        raise CheckpointError(f'{path}: refused to load, it holds objects other than tensors '
-                              f'and plain data ({first_line})') from exc
+        culprit = [line.strip() for line in str(exc).splitlines() if 'Unsupported global' in line]
+        if culprit:
+            raise CheckpointError(f'{path}: refused to load, it holds objects other than '
+                                  f'tensors and plain data ({culprit[0]})') from exc
+        raise CheckpointError(f'{path}: not a readable torch checkpoint ({exc})') from exc
     except (RuntimeError, EOFError, OSError, ValueError) as exc:
         raise CheckpointError(f'{path}: not a readable torch checkpoint ({exc})') from exc
     if not isinstance(blob, dict) or blob.get('format') != FORMAT:

@@ -1,0 +1,108 @@
+"""Errors raised by bag reading, writing, recording and replay, and their exit codes.
+
+Every failure a user can cause with a bad path or a bad bag is a `BagError`; the
+command-line tools print its message (no traceback) and exit with its `exit_code`:
+
+==========  =====================================================================
+exit code   meaning
+==========  =====================================================================
+3           the bag (or dataset file) is missing, or the output already exists
+4           the file is not a readable bag: truncated, corrupt, unsupported storage,
+            or a message type this installation does not know
+5           the bag lacks the topic the tool needs, or the topic has the wrong type
+==========  =====================================================================
+"""
+
+from __future__ import annotations
+
+import functools
+import sys
+from collections.abc import Callable, Mapping
+from pathlib import Path
+
+
+class BagError(Exception):
+    """Base class of every bag failure; `exit_code` is what a CLI returns for it."""
+
+    exit_code = 3
+
+
+class BagNotFoundError(BagError):
+    """The input path does not exist or holds no bag."""
+
+
+class BagExistsError(BagError):
+    """The output path exists and overwriting was not asked for (or is unsafe)."""
+
+
+class BagFormatError(BagError):
+    """The file exists but is not a bag this package can read."""
+
+    exit_code = 4
+
+
+class UnknownMessageTypeError(BagFormatError):
+    """A message type is neither importable here nor described by the type store."""
+
+
+class BagCorruptError(BagFormatError):
+    """Reading stopped early: the file is truncated or a record is damaged.
+
+    The messages before the damage were delivered to the caller; `messages_read` says
+    how many, so a tool can keep its partial results and still report the failure.
+    """
+
+    def __init__(self, path: Path, *, messages_read: int, offset: int, truncated: bool,
+                 reason: str) -> None:
+        self.path = path
+        self.messages_read = messages_read
+        self.offset = offset
+        self.truncated = truncated
+        what = 'truncated' if truncated else 'corrupt'
+        super().__init__(
+            f'{path}: {what} at byte {offset} ({reason}); '
+            f'{messages_read} messages were read before that point and kept')
+
+
+class TopicError(BagError):
+    """The bag cannot serve the topic a tool needs."""
+
+    exit_code = 5
+
+
+class MissingTopicError(TopicError):
+    """The requested topic is absent; the message lists the topics the bag does have."""
+
+    def __init__(self, path: Path, topic: str, available: Mapping[str, str]) -> None:
+        listing = '\n'.join(f'  {name}  [{type_name}]'
+                            for name, type_name in sorted(available.items()))
+        super().__init__(f'{path}: no topic {topic!r}; the bag has '
+                         + (f'these topics:\n{listing}' if available else 'no topics at all'))
+
+
+class TopicTypeError(TopicError):
+    """The requested topic exists but carries a different message type."""
+
+    def __init__(self, path: Path, topic: str, expected: str, actual: str) -> None:
+        super().__init__(f'{path}: topic {topic!r} has type {actual}, expected {expected}')
+
+
+def exit_on_bag_error(main: Callable[..., int]) -> Callable[..., int]:
+    """Decorate a CLI `main` so a `BagError` prints one line on stderr and sets the exit code.
+
+    Interrupting with Ctrl-C exits with 130, the shell convention, also without a traceback.
+    """
+
+    @functools.wraps(main)
+    def wrapper(*args: object, **kwargs: object) -> int:
+        prog = main.__module__.rsplit('.', 1)[-1]
+        try:
+            return main(*args, **kwargs)
+        except BagError as err:
+            print(f'{prog}: error: {err}', file=sys.stderr)
+            return err.exit_code
+        except KeyboardInterrupt:
+            print(f'{prog}: interrupted', file=sys.stderr)
+            return 130
+
+    return wrapper

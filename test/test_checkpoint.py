@@ -1,0 +1,116 @@
+"""Checkpoints: self-describing round trip, hostile files refused, mismatches named."""
+import numpy as np
+import pytest
+import torch
+
+from conftest import make_meta, small_config
+from ngc_ros.model.checkpoint import (CheckpointError, CheckpointMeta, CheckpointMismatch,
+                                      load_model, read_checkpoint, save_checkpoint)
+from ngc_ros.model.ngc import NGCNet
+from ngc_ros.model.runner import ModelRunner
+
+
+def test_round_trip_restores_weights_metadata_and_outputs(tmp_path, tiny_checkpoint):
+    model, meta = load_model(tiny_checkpoint)
+    again_model, again_meta = load_model(save_checkpoint(tmp_path / 'again.pt', model, meta))
+    assert again_meta == meta and meta.tau == 6 and meta.horizon == 4
+    x = torch.randn(2, 6, 5, 3)
+    with torch.no_grad():
+        assert torch.equal(model(x).future, again_model(x).future)
+
+
+def test_half_precision_storage_halves_the_file_and_stays_close(tmp_path):
+    torch.manual_seed(0)
+    config = small_config()
+    model = NGCNet(config).eval()
+    full = save_checkpoint(tmp_path / 'full.pt', model, make_meta(config))
+    half = save_checkpoint(tmp_path / 'half.pt', model, make_meta(config), half_precision=True)
+    assert half.stat().st_size < 0.7 * full.stat().st_size
+    state, _ = read_checkpoint(half)
+    assert state['encoder.embedding.weight'].dtype == torch.float16
+    loaded, _ = load_model(half)
+    x = torch.randn(1, 6, 5, 3)
+    with torch.no_grad():
+        assert torch.allclose(model(x).future, loaded(x).future, atol=5e-2)
+
+
+def test_runner_applies_and_inverts_the_stored_normalisation(tiny_checkpoint):
+    runner = ModelRunner.from_checkpoint(tiny_checkpoint)
+    observed = np.random.default_rng(0).normal(size=(3, 6, 5, 3))
+    with torch.no_grad():
+        x = (torch.tensor(observed, dtype=torch.float32) - torch.tensor([0.1, -0.2, 0.3])) / 0.5
+        x[..., 2] *= 2.0   # std of z is 0.25
+        raw = runner.model(x)
+    future = raw.future.double().numpy() * np.array([0.5, 0.5, 0.25]) + [0.1, -0.2, 0.3]
+    out = runner.infer(observed)
+    assert np.allclose(out.future, future, atol=1e-5)
+    assert out.label_path.shape == (3, 6) and out.scores.shape == (3, 3)
+    assert np.allclose(out.scores.sum(1), 1.0)
+    assert np.array_equal(runner.classify(observed), out.label_path[:, -1])
+
+
+class _Exploit:
+    def __init__(self, marker):
+        self.marker = marker
+
+    def __reduce__(self):
+        return (open, (self.marker, 'w'))
+
+
+def test_a_pickle_that_would_run_code_is_refused_and_does_not_run(tmp_path):
+    marker = tmp_path / 'pwned'
+    path = tmp_path / 'evil.pt'
+    torch.save({'format': 'ngc_ros.checkpoint/1', 'meta': '{}', 'state_dict': {},
+                'payload': _Exploit(str(marker))}, path)
+    with pytest.raises(CheckpointError, match='refused.*builtins.open'):
+        read_checkpoint(path)
+    assert not marker.exists()
+
+
+@pytest.mark.parametrize('content,message', [
+    (b'not a checkpoint at all', 'not a readable'),
+    (None, 'not found'),
+])
+def test_garbage_and_missing_files_are_refused(tmp_path, content, message):
+    path = tmp_path / 'x.pt'
+    if content is not None:
+        path.write_bytes(content)
+    with pytest.raises(CheckpointError, match=message):
+        read_checkpoint(path)
+
+
+def test_foreign_torch_files_and_inconsistent_metadata_are_refused(tmp_path):
+    foreign = tmp_path / 'foreign.pt'
+    torch.save({'weights': torch.zeros(3)}, foreign)
+    with pytest.raises(CheckpointError, match='not an ngc_ros checkpoint'):
+        read_checkpoint(foreign)
+    config = small_config()
+    with pytest.raises(CheckpointError, match='joint names'):
+        make_meta(config, joint_names=('a', 'b'))
+
+
+def test_weights_that_do_not_fit_the_described_architecture_are_refused(tmp_path):
+    config = small_config()
+    path = save_checkpoint(tmp_path / 'm.pt', NGCNet(config), make_meta(config))
+    blob = torch.load(path, weights_only=True)
+    blob['state_dict']['encoder.embedding.weight'] = torch.zeros(2, 2)
+    torch.save(blob, path)
+    with pytest.raises(CheckpointError, match='wrong shape'):
+        load_model(path)
+
+
+def test_check_matches_names_every_differing_field(tiny_checkpoint):
+    _, meta = read_checkpoint(tiny_checkpoint)
+    meta.check_matches(tau=6, horizon=0, layout='test-chain')   # 0 = take checkpoint's
+    with pytest.raises(CheckpointMismatch) as err:
+        meta.check_matches(tau=50, horizon=25, layout='test-chain')
+    assert 'tau: checkpoint has 6, configuration asks 50' in str(err.value)
+    assert 'horizon: checkpoint has 4, configuration asks 25' in str(err.value)
+
+
+def test_metadata_json_is_deterministic_and_complete(tiny_checkpoint):
+    _, meta = read_checkpoint(tiny_checkpoint)
+    assert CheckpointMeta.from_json(meta.to_json()) == meta
+    assert meta.to_json() == CheckpointMeta.from_json(meta.to_json()).to_json()
+    for key in ('frame_period_s', 'class_names', 'joint_names', 'norm_mean', 'training'):
+        assert f'"{key}"' in meta.to_json()

@@ -1,0 +1,136 @@
+"""The whole NGC network: shapes, gradients, teacher forcing, loss branches."""
+import pytest
+import torch
+
+from conftest import chain_edges, small_config
+from ngc_ros.model.config import NGCConfig
+from ngc_ros.model.motion_decoder import teacher_forcing_probability
+from ngc_ros.model.ngc import NGCNet
+
+
+@pytest.mark.parametrize('num_joints', [17, 25, 32])
+@pytest.mark.parametrize('tau', [10, 50])
+@pytest.mark.parametrize('horizon', [10, 25])
+def test_output_shapes(num_joints, tau, horizon):
+    torch.manual_seed(0)
+    config = NGCConfig(num_joints=num_joints, tau=tau, horizon=horizon, num_classes=7,
+                       edges=chain_edges(num_joints))
+    model = NGCNet(config).eval()
+    with torch.no_grad():
+        out = model(torch.randn(2, tau, num_joints, 3))
+    assert out.future.shape == (2, horizon, num_joints, 3)
+    assert out.emissions.shape == (2, tau, 7)
+    assert out.attention.shape == (2, tau, tau)
+    assert torch.allclose(out.attention.sum(-1), torch.ones(2, tau))
+    assert torch.isfinite(out.future).all() and torch.isfinite(out.emissions).all()
+
+
+def test_paper_dimensions_of_the_default_config():
+    config = NGCConfig(num_joints=25, edges=chain_edges(25))
+    model = NGCNet(config)
+    lstm = model.encoder.lstm
+    assert (lstm.num_layers, lstm.hidden_size, lstm.bidirectional) == (4, 200, True)
+    nl = model.nonlocal_gcn
+    assert nl.query_gcn.first.gcn.weight.shape == (8, 4)
+    assert nl.query_gcn.second.gcn.weight.shape == (4, 3)
+    assert nl.value_gcn.first.gcn.weight.shape == (16, 8)
+    assert nl.value_gcn.second.gcn.weight.shape == (8, 3)
+    assert (nl.query_tc.expand.in_channels, nl.query_tc.expand.out_channels) == (10, 64)
+    assert nl.query_tc.expand.kernel_size == (1,)
+    assert model.motion_decoder.cell.hidden_size == 200
+    convs = [m for m in model.action_decoder.convs if isinstance(m, torch.nn.Conv1d)]
+    assert [(c.in_channels, c.out_channels) for c in convs] == [(75, 200), (200, 400)]
+
+
+def test_forward_backward_on_a_batch_of_16_reaches_every_parameter():
+    torch.manual_seed(1)
+    config = NGCConfig(num_joints=25, tau=10, horizon=10, num_classes=5,
+                       edges=chain_edges(25), adjacency='learnable')
+    model = NGCNet(config).train()
+    observed, future = torch.randn(16, 10, 25, 3), torch.randn(16, 10, 25, 3)
+    labels = torch.randint(0, 5, (16, 10))
+    terms = model.loss(observed, future, labels, teacher_forcing=0.5)
+    terms.total.backward()
+    assert torch.isfinite(terms.total)
+    missing = [n for n, p in model.named_parameters()
+               if p.grad is None or not torch.any(p.grad != 0)]
+    assert missing == []
+
+
+@pytest.mark.parametrize('lam,dead_branch', [(1.0, 'action_decoder'), (0.0, 'motion_decoder')])
+def test_lambda_zero_or_one_trains_only_one_branch(lam, dead_branch):
+    torch.manual_seed(2)
+    model = NGCNet(small_config(loss_lambda=lam)).train()
+    terms = model.loss(torch.randn(4, 6, 5, 3), torch.randn(4, 4, 5, 3),
+                       torch.randint(0, 3, (4, 6)))
+    terms.total.backward()
+    dead = [p.grad for n, p in model.named_parameters() if n.startswith(dead_branch)]
+    assert dead and all(g is None for g in dead)
+    live = 'motion_decoder' if dead_branch == 'action_decoder' else 'action_decoder'
+    assert all(p.grad is not None for n, p in model.named_parameters() if n.startswith(live))
+    assert (terms.recognition is None) == (lam == 1.0)
+    assert (terms.prediction is None) == (lam == 0.0)
+
+
+def test_combined_loss_is_the_lambda_weighted_sum():
+    torch.manual_seed(3)
+    model = NGCNet(small_config(loss_lambda=0.4)).eval()
+    args = (torch.randn(3, 6, 5, 3), torch.randn(3, 4, 5, 3), torch.randint(0, 3, (3, 6)))
+    with torch.no_grad():
+        terms = model.loss(*args)
+    assert float(terms.total) == pytest.approx(
+        0.4 * float(terms.prediction) + 0.6 * float(terms.recognition), rel=1e-6)
+
+
+def test_teacher_forcing_schedule_values():
+    assert teacher_forcing_probability(0) == 1.0
+    assert teacher_forcing_probability(1) == pytest.approx(0.995)
+    assert teacher_forcing_probability(100) == pytest.approx(0.995 ** 100)
+    assert teacher_forcing_probability(10, decay=0.5) == pytest.approx(2 ** -10)
+    with pytest.raises(ValueError):
+        teacher_forcing_probability(-1)
+
+
+def test_teacher_forcing_feeds_ground_truth_and_inference_feeds_predictions():
+    torch.manual_seed(4)
+    model = NGCNet(small_config()).eval()
+    observed = torch.randn(2, 6, 5, 3)
+    future = torch.randn(2, 4, 5, 3)
+    changed = future.clone()
+    changed[:, 1] += 1.0   # ground truth of step 2 changes
+    with torch.no_grad():
+        forced = model(observed, future, teacher_forcing=1.0).future
+        forced_changed = model(observed, changed, teacher_forcing=1.0).future
+        free = model(observed, future, teacher_forcing=0.0).future
+        free_changed = model(observed, changed, teacher_forcing=0.0).future
+        plain = model(observed).future
+    # Steps 1-2 never see truth[1]; step 3 is built on it under full teacher forcing.
+    assert torch.equal(forced[:, :2], forced_changed[:, :2])
+    assert not torch.allclose(forced[:, 2], forced_changed[:, 2])
+    # Under forcing, step 3 = truth[1] + decoded displacement, so the shift carries over.
+    assert torch.allclose(forced_changed[:, 2] - forced[:, 2], torch.ones(2, 5, 3), atol=0.5)
+    # Without forcing the ground truth is ignored entirely.
+    assert torch.equal(free, free_changed) and torch.equal(free, plain)
+
+
+def test_first_prediction_is_a_displacement_from_the_last_observed_frame():
+    torch.manual_seed(5)
+    model = NGCNet(small_config()).eval()
+    observed = torch.randn(1, 6, 5, 3)
+    with torch.no_grad():
+        # Zero the output layer: every decoded displacement is 0, so the
+        # prediction must repeat the last observed pose exactly.
+        model.motion_decoder.output.weight.zero_()
+        model.motion_decoder.output.bias.zero_()
+        future = model(observed).future
+    assert torch.allclose(future, observed[:, -1:].expand(1, 4, 5, 3))
+
+
+def test_bad_input_shape_and_bad_config_are_refused():
+    model = NGCNet(small_config())
+    with pytest.raises(ValueError, match=r'\(B, 6, 5, 3\)'):
+        model(torch.zeros(1, 7, 5, 3))
+    with pytest.raises(ValueError, match='adjacency'):
+        small_config(adjacency='bogus')
+    with pytest.raises(ValueError, match='edge'):
+        small_config(edges=((9, 0),))

@@ -1,0 +1,360 @@
+"""Round trips of every msg_adapters converter through real messages and the wire.
+
+Each adapter is checked array -> message -> serialize -> deserialize -> array,
+plus the ValueError raised for each kind of malformed input.
+"""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Transform
+from rclpy.serialization import deserialize_message, serialize_message
+from std_msgs.msg import Float32MultiArray, MultiArrayDimension
+from visualization_msgs.msg import Marker, MarkerArray
+
+from msg_adapters import action, body_tracking, diagnostics, markers, skeleton, stamps, trajectory
+from msg_adapters.k4abt import K4ABT_JOINT_COUNT, K4ABT_JOINT_NAMES
+from msg_adapters.stamps import NS_PER_S
+
+STAMP_NS = 1_700_000_123_456_789_012 // 1000  # an ordinary wall-clock stamp in 2023
+FRAME = 'depth_camera_link'
+
+
+def through_wire(msg):
+    """Return ``msg`` after CDR serialisation and deserialisation, as DDS delivers it."""
+    return deserialize_message(serialize_message(msg), type(msg))
+
+
+@pytest.fixture
+def rng() -> np.random.Generator:
+    return np.random.default_rng(7)
+
+
+class TestStamps:
+    @pytest.mark.parametrize('stamp_ns', [0, 1, NS_PER_S - 1, NS_PER_S, STAMP_NS,
+                                          (2**31 - 1) * NS_PER_S + NS_PER_S - 1])
+    def test_time_round_trip(self, stamp_ns):
+        msg = through_wire(stamps.stamp_from_ns(stamp_ns))
+        assert 0 <= msg.nanosec < NS_PER_S
+        assert stamps.ns_from_stamp(msg) == stamp_ns
+
+    def test_time_fields(self):
+        assert stamps.stamp_from_ns(3 * NS_PER_S + 25) == Time(sec=3, nanosec=25)
+
+    @pytest.mark.parametrize('stamp_ns', [-1, 2**31 * NS_PER_S])
+    def test_unrepresentable_time_raises(self, stamp_ns):
+        with pytest.raises(ValueError, match='stamp'):
+            stamps.stamp_from_ns(stamp_ns)
+
+    @pytest.mark.parametrize(('seconds', 'sec', 'nanosec'), [
+        (0.0, 0, 0), (0.04, 0, 40_000_000), (1.5, 1, 500_000_000), (-0.25, -1, 750_000_000)])
+    def test_duration_round_trip(self, seconds, sec, nanosec):
+        msg = through_wire(stamps.duration_from_seconds(seconds))
+        assert (msg.sec, msg.nanosec) == (sec, nanosec)
+        assert stamps.seconds_from_duration(msg) == pytest.approx(seconds, abs=1e-9)
+
+    def test_unrepresentable_duration_raises(self):
+        with pytest.raises(ValueError, match='duration'):
+            stamps.duration_from_seconds(2.0**31)
+
+    def test_clock_round_trip(self):
+        msg = through_wire(stamps.clock_from_ns(STAMP_NS))
+        assert stamps.ns_from_clock(msg) == STAMP_NS
+
+    def test_header_round_trip(self):
+        msg = through_wire(stamps.make_header(STAMP_NS, FRAME))
+        assert stamps.header_fields(msg) == (STAMP_NS, FRAME)
+
+
+class TestSkeleton:
+    def test_pose_array_round_trip(self, rng):
+        joints = rng.normal(size=(25, 3))
+        msg = through_wire(skeleton.pose_array_from_joints(joints, STAMP_NS, FRAME))
+        assert [(p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w)
+                for p in msg.poses] == [(0.0, 0.0, 0.0, 1.0)] * 25
+        back = skeleton.joints_from_pose_array(msg)
+        assert back.joints.dtype == np.float64
+        np.testing.assert_array_equal(back.joints, joints)
+        assert (back.stamp_ns, back.frame_id) == (STAMP_NS, FRAME)
+
+    def test_empty_pose_array_reads_as_no_joints(self):
+        msg = through_wire(skeleton.pose_array_from_joints(np.empty((0, 3)), STAMP_NS, FRAME))
+        assert skeleton.joints_from_pose_array(msg).joints.shape == (0, 3)
+
+    @pytest.mark.parametrize('shape', [(25, 2), (25,), (2, 25, 3)])
+    def test_wrong_shape_raises(self, shape):
+        with pytest.raises(ValueError, match=r'joints must have shape \(N, 3\)'):
+            skeleton.pose_array_from_joints(np.zeros(shape), STAMP_NS, FRAME)
+
+    def test_non_numeric_raises(self):
+        with pytest.raises(ValueError, match='numeric'):
+            skeleton.pose_array_from_joints([['a', 'b', 'c']], STAMP_NS, FRAME)
+
+
+class TestTrajectory:
+    NAMES = tuple(f'joint_{i}' for i in range(25))
+
+    def make(self, future, dt_s=0.04, names=NAMES):
+        return trajectory.trajectory_from_motion(future, STAMP_NS, FRAME, names, dt_s)
+
+    def test_round_trip(self, rng):
+        future = rng.normal(size=(10, 25, 3))
+        msg = through_wire(self.make(future))
+        assert [(p.time_from_start.sec, p.time_from_start.nanosec) for p in msg.points] == [
+            (0, 40_000_000 * (k + 1)) for k in range(10)]
+        assert all(t.rotation.w == 1.0 and t.rotation.x == 0.0
+                   for p in msg.points for t in p.transforms)
+        assert all(len(p.velocities) == 0 and len(p.accelerations) == 0 for p in msg.points)
+        back = trajectory.motion_from_trajectory(msg)
+        np.testing.assert_array_equal(back.future, future)
+        assert (back.stamp_ns, back.frame_id, back.joint_names) == (STAMP_NS, FRAME, self.NAMES)
+        assert back.dt_s == pytest.approx(0.04, abs=1e-12)
+
+    def test_non_decimal_period_round_trip(self, rng):
+        msg = through_wire(self.make(rng.normal(size=(25, 25, 3)), dt_s=1 / 30))
+        assert trajectory.motion_from_trajectory(msg).dt_s == pytest.approx(1 / 30, abs=1e-10)
+
+    def test_names_count_mismatch_raises(self, rng):
+        with pytest.raises(ValueError, match='24 joint names given for 25 joints'):
+            self.make(rng.normal(size=(10, 25, 3)), names=self.NAMES[:-1])
+
+    @pytest.mark.parametrize('shape', [(25, 3), (10, 25, 2), (0, 25, 3)])
+    def test_wrong_shape_raises(self, shape):
+        with pytest.raises(ValueError, match='future must'):
+            self.make(np.zeros(shape))
+
+    @pytest.mark.parametrize('dt_s', [0.0, -0.04, float('nan'), float('inf')])
+    def test_bad_period_raises(self, dt_s, rng):
+        with pytest.raises(ValueError, match='dt_s'):
+            self.make(rng.normal(size=(10, 25, 3)), dt_s=dt_s)
+
+    def test_reading_no_points_raises(self, rng):
+        msg = self.make(rng.normal(size=(2, 25, 3)))
+        msg.points = []
+        with pytest.raises(ValueError, match='no points'):
+            trajectory.motion_from_trajectory(msg)
+
+    def test_reading_short_point_raises(self, rng):
+        msg = self.make(rng.normal(size=(3, 25, 3)))
+        msg.points[1].transforms = msg.points[1].transforms[:-1]
+        with pytest.raises(ValueError, match='point 1 has 24 transforms for 25 joint names'):
+            trajectory.motion_from_trajectory(msg)
+
+    def test_reading_uneven_times_raises(self, rng):
+        msg = self.make(rng.normal(size=(3, 25, 3)))
+        msg.points[0].time_from_start = stamps.duration_from_seconds(0.05)
+        with pytest.raises(ValueError, match=r'not \(k\+1\)\*dt'):
+            trajectory.motion_from_trajectory(msg)
+
+    def test_transform_default_is_identity(self):
+        rotation = Transform().rotation
+        assert (rotation.x, rotation.y, rotation.z, rotation.w) == (0.0, 0.0, 0.0, 1.0)
+
+
+class TestAction:
+    def test_label_round_trip(self):
+        msg = through_wire(action.label_message('walking'))
+        assert action.label_from_message(msg) == 'walking'
+
+    def test_scores_round_trip(self):
+        scores = np.array([0.1, 0.7, 0.2])
+        msg = through_wire(action.scores_message(scores))
+        (dim,) = msg.layout.dim
+        assert (dim.label, dim.size, dim.stride, msg.layout.data_offset) == ('class', 3, 3, 0)
+        back = action.scores_from_message(msg)
+        assert back.dtype == np.float32
+        np.testing.assert_array_equal(back, scores.astype(np.float32))
+
+    @pytest.mark.parametrize('scores', [np.zeros((2, 3)), np.zeros(0), np.array(['a', 'b'])])
+    def test_bad_scores_raise(self, scores):
+        with pytest.raises(ValueError, match='non-empty 1-D numeric'):
+            action.scores_message(scores)
+
+    @pytest.mark.parametrize('dims', [
+        [('label', 3, 3)], [('class', 2, 2)], [('class', 3, 3), ('class', 1, 1)], []])
+    def test_reading_other_layout_raises(self, dims):
+        msg = Float32MultiArray(data=[0.1, 0.7, 0.2])
+        msg.layout.dim = [MultiArrayDimension(label=label, size=size, stride=stride)
+                          for label, size, stride in dims]
+        with pytest.raises(ValueError, match='scores layout'):
+            action.scores_from_message(msg)
+
+
+class TestSkeletonMarkers:
+    EDGES = [(1, 0), (2, 1), (3, 1), (4, 3)]
+
+    def test_round_trip(self, rng):
+        future, observed = rng.normal(size=(4, 5, 3)), rng.normal(size=(5, 3))
+        style = markers.SkeletonMarkerStyle(lifetime_s=0.3, line_width_m=0.01)
+        msg = through_wire(markers.skeleton_markers(
+            future, observed, self.EDGES, STAMP_NS, FRAME, body_id=7, style=style))
+        clear, now, *steps = msg.markers
+        assert clear.action == Marker.DELETEALL and 'body_7' in clear.ns
+        assert [m.id for m in steps] == [0, 1, 2, 3]
+        for marker, joints in [(now, observed), *zip(steps, future, strict=True)]:
+            assert 'body_7' in marker.ns
+            assert (marker.type, marker.action) == (Marker.LINE_LIST, Marker.ADD)
+            assert stamps.header_fields(marker.header) == (STAMP_NS, FRAME)
+            assert stamps.seconds_from_duration(marker.lifetime) == pytest.approx(0.3)
+            assert marker.scale.x == pytest.approx(0.01)
+            np.testing.assert_array_equal(bone_ends(marker), [
+                end for child, parent in self.EDGES for end in (joints[child], joints[parent])])
+        assert now.ns != steps[0].ns
+        assert (now.color.r, now.color.g, now.color.b) != (
+            steps[0].color.r, steps[0].color.g, steps[0].color.b)
+        alphas = [m.color.a for m in steps]
+        assert alphas == sorted(alphas, reverse=True) and alphas[0] > alphas[-1]
+
+    def test_without_observed(self, rng):
+        msg = markers.skeleton_markers(rng.normal(size=(3, 5, 3)), None, self.EDGES,
+                                       STAMP_NS, FRAME, body_id=0)
+        assert [m.action for m in msg.markers] == [Marker.DELETEALL] + [Marker.ADD] * 3
+        assert all(m.ns.endswith('/predicted') for m in msg.markers[1:])
+
+    @pytest.mark.parametrize(('edges', 'match'), [
+        ([(5, 0)], r'\[0, 5\)'), ([(-1, 0)], r'\[0, 5\)'), ([(1, 0, 2)], 'pairs')])
+    def test_bad_edges_raise(self, edges, match, rng):
+        with pytest.raises(ValueError, match=match):
+            markers.skeleton_markers(rng.normal(size=(3, 5, 3)), None, edges,
+                                     STAMP_NS, FRAME, body_id=0)
+
+    def test_observed_joint_count_mismatch_raises(self, rng):
+        with pytest.raises(ValueError, match='observed has 4 joints, future 5'):
+            markers.skeleton_markers(rng.normal(size=(3, 5, 3)), rng.normal(size=(4, 3)),
+                                     self.EDGES, STAMP_NS, FRAME, body_id=0)
+
+
+def bone_ends(marker: Marker) -> np.ndarray:
+    """Return the (2E, 3) line-list points of a marker."""
+    return np.array([(p.x, p.y, p.z) for p in marker.points])
+
+
+class TestBodyTracking:
+    @pytest.fixture
+    def bodies(self, rng):
+        return {0: rng.normal(size=(32, 3)), 3: rng.normal(size=(32, 3))}
+
+    def marker_array(self, bodies) -> MarkerArray:
+        return body_tracking.body_marker_array(bodies, STAMP_NS, FRAME)
+
+    def test_round_trip(self, bodies):
+        msg = through_wire(self.marker_array(bodies))
+        assert sorted(m.id for m in msg.markers) == [*range(32), *range(300, 332)]
+        result = body_tracking.bodies_from_marker_array(msg)
+        assert result.issues == ()
+        assert sorted(result.bodies) == [0, 3]
+        for body_id, joints in bodies.items():
+            frame = result.bodies[body_id]
+            np.testing.assert_array_equal(frame.joints, joints)
+            assert (frame.stamp_ns, frame.frame_id) == (STAMP_NS, FRAME)
+
+    def test_control_markers_are_skipped(self, bodies):
+        msg = self.marker_array(bodies)
+        msg.markers.insert(0, Marker(action=Marker.DELETEALL))
+        result = body_tracking.bodies_from_marker_array(through_wire(msg))
+        assert sorted(result.bodies) == [0, 3] and result.issues == ()
+
+    def test_missing_joint_is_reported(self, bodies):
+        msg = self.marker_array(bodies)
+        msg.markers = [m for m in msg.markers if m.id != 305]
+        result = body_tracking.bodies_from_marker_array(through_wire(msg))
+        assert sorted(result.bodies) == [0]
+        assert result.issues == (body_tracking.BodyIssue(3, body_tracking.MISSING_JOINTS, (5,)),)
+        assert result.issues[0].describe() == 'body 3: missing joints (joints [5])'
+
+    def test_duplicate_joint_is_reported(self, bodies):
+        msg = self.marker_array(bodies)
+        msg.markers.append(msg.markers[7])
+        result = body_tracking.bodies_from_marker_array(through_wire(msg))
+        assert sorted(result.bodies) == [3]
+        assert result.issues == (
+            body_tracking.BodyIssue(0, body_tracking.DUPLICATE_JOINTS, (7,)),)
+
+    def test_joint_out_of_range_is_reported(self, bodies):
+        msg = self.marker_array(bodies)
+        msg.markers.append(Marker(header=msg.markers[0].header, id=340, action=Marker.ADD))
+        result = body_tracking.bodies_from_marker_array(through_wire(msg))
+        assert sorted(result.bodies) == [0]
+        assert result.issues == (
+            body_tracking.BodyIssue(3, body_tracking.JOINT_OUT_OF_RANGE, (40,)),)
+
+    def test_mixed_headers_are_reported(self, bodies):
+        msg = self.marker_array(bodies)
+        msg.markers[3].header.stamp = stamps.stamp_from_ns(STAMP_NS + 1)
+        result = body_tracking.bodies_from_marker_array(through_wire(msg))
+        assert sorted(result.bodies) == [3]
+        assert result.issues == (body_tracking.BodyIssue(0, body_tracking.MIXED_HEADERS),)
+
+    def test_negative_id_is_reported(self, bodies):
+        msg = self.marker_array(bodies)
+        msg.markers.append(Marker(header=msg.markers[0].header, id=-5, action=Marker.ADD))
+        result = body_tracking.bodies_from_marker_array(through_wire(msg))
+        assert sorted(result.bodies) == [0, 3]
+        assert [issue.reason for issue in result.issues] == [body_tracking.NEGATIVE_ID]
+
+    @pytest.mark.parametrize(('bodies', 'match'), [
+        ({-1: np.zeros((32, 3))}, 'does not fit'), ({0: np.zeros((101, 3))}, 'does not fit'),
+        ({0: np.zeros((32, 2))}, r'joints of body 0 must have shape \(N, 3\)')])
+    def test_writing_unrepresentable_bodies_raises(self, bodies, match):
+        with pytest.raises(ValueError, match=match):
+            self.marker_array(bodies)
+
+    @pytest.mark.parametrize('joint_count', [0, 101])
+    def test_reading_bad_joint_count_raises(self, joint_count):
+        with pytest.raises(ValueError, match='joint_count'):
+            body_tracking.bodies_from_marker_array(MarkerArray(), joint_count)
+
+    def test_k4abt_joint_names(self):
+        assert K4ABT_JOINT_COUNT == len(set(K4ABT_JOINT_NAMES)) == 32
+        assert K4ABT_JOINT_NAMES[:4] == ('PELVIS', 'SPINE_NAVEL', 'SPINE_CHEST', 'NECK')
+        assert K4ABT_JOINT_NAMES.index('HEAD') == 26
+        assert K4ABT_JOINT_NAMES[-1] == 'EAR_RIGHT'
+
+
+class TestDiagnostics:
+    def test_status_round_trip(self):
+        values = {'input_rate_hz': 29.97, 'rejected_gap': 3, 'mode': 'timer'}
+        msg = through_wire(diagnostics.diagnostic_status(
+            'ngc_ros: predictor', 'body_0', diagnostics.WARN, 'buffer filling', values))
+        assert msg.level == DiagnosticStatus.WARN
+        fields = diagnostics.status_fields(msg)
+        assert fields == diagnostics.StatusFields(
+            'ngc_ros: predictor', 'body_0', diagnostics.WARN, 'buffer filling',
+            {'input_rate_hz': '29.97', 'rejected_gap': '3', 'mode': 'timer'})
+        assert float(fields.values['input_rate_hz']) == 29.97
+
+    def test_array_round_trip(self):
+        statuses = [diagnostics.diagnostic_status(f's{i}', '', diagnostics.OK, 'ok', {'i': i})
+                    for i in range(2)]
+        stamp_ns, fields = diagnostics.array_statuses(
+            through_wire(diagnostics.diagnostic_array(statuses, STAMP_NS)))
+        assert stamp_ns == STAMP_NS
+        assert [(f.name, f.values) for f in fields] == [('s0', {'i': '0'}), ('s1', {'i': '1'})]
+
+    @pytest.mark.parametrize('level', [-1, 4, 1.0])
+    def test_bad_level_raises(self, level):
+        with pytest.raises(ValueError, match='diagnostic level'):
+            diagnostics.diagnostic_status('n', '', level, '', {})
+
+    def test_reading_repeated_key_raises(self):
+        msg = DiagnosticStatus(name='n', values=[KeyValue(key='k', value='1')] * 2)
+        with pytest.raises(ValueError, match=r"repeats keys \['k'\]"):
+            diagnostics.status_fields(msg)
+
+
+@pytest.mark.parametrize(('modules', 'forbidden'), [
+    ('action, body_tracking, diagnostics, markers, skeleton, stamps, trajectory, xyz',
+     ('torch', 'ngc_ros')),
+    ('k4abt', ('rclpy', 'std_msgs', 'geometry_msgs', 'numpy')),
+])
+def test_layering(modules, forbidden):
+    """msg_adapters never loads torch or the model; k4abt loads nothing at all."""
+    code = (f'import sys; from msg_adapters import {modules}; '
+            f'print([m for m in {forbidden!r} if m in sys.modules])')
+    result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                            check=True)
+    assert result.stdout.strip() == '[]'
