@@ -3,11 +3,18 @@ import numpy as np
 import pytest
 import torch
 
-from conftest import make_meta, small_config
-from ngc_ros.model.checkpoint import (CheckpointError, CheckpointMeta, CheckpointMismatch,
-                                      load_model, read_checkpoint, save_checkpoint)
+from ngc_ros.model.checkpoint import (
+    CheckpointError,
+    CheckpointMeta,
+    CheckpointMismatch,
+    load_model,
+    read_checkpoint,
+    save_checkpoint,
+)
 from ngc_ros.model.ngc import NGCNet
 from ngc_ros.model.runner import ModelRunner
+
+from conftest import make_meta, small_config
 
 
 def test_round_trip_restores_weights_metadata_and_outputs(tmp_path, tiny_checkpoint):
@@ -62,7 +69,7 @@ def test_a_pickle_that_would_run_code_is_refused_and_does_not_run(tmp_path):
     path = tmp_path / 'evil.pt'
     torch.save({'format': 'ngc_ros.checkpoint/1', 'meta': '{}', 'state_dict': {},
                 'payload': _Exploit(str(marker))}, path)
-    with pytest.raises(CheckpointError, match='refused.*builtins.open'):
+    with pytest.raises(CheckpointError, match='refused.*io.open'):
         read_checkpoint(path)
     assert not marker.exists()
 

@@ -2,10 +2,11 @@
 import pytest
 import torch
 
-from conftest import chain_edges, small_config
 from ngc_ros.model.config import NGCConfig
 from ngc_ros.model.motion_decoder import teacher_forcing_probability
 from ngc_ros.model.ngc import NGCNet
+
+from conftest import chain_edges, small_config
 
 
 @pytest.mark.parametrize('num_joints', [17, 25, 32])
