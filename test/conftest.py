@@ -28,7 +28,8 @@ def make_meta(config: NGCConfig, **changes) -> CheckpointMeta:
                   joint_names=tuple(f'j{i}' for i in range(config.num_joints)),
                   frame_period_s=0.04,
                   class_names=tuple(f'c{i}' for i in range(config.num_classes)),
-                  norm_mean=(0.1, -0.2, 0.3), norm_std=(0.5, 0.5, 0.25))
+                  norm_mean=(0.1, -0.2, 0.3), norm_std=(0.5, 0.5, 0.25),
+                  heading_joints=(0, 1, 2))
     values.update(changes)
     return CheckpointMeta(**values)
 

@@ -65,7 +65,7 @@ def offered_qos_of(profile: QoSProfile) -> OfferedQos:
 
 def _policy(enum: type, value: str | int) -> Any:
     """A policy enum member from a v9 name or a v8 integer."""
-    return enum(value) if isinstance(value, int) else enum.get_from_short_key(value)
+    return enum(value if isinstance(value, int) else enum.get_from_short_key(value))
 
 
 def parse_offered_qos(value: str | Iterable[Mapping[str, Any]] | None) -> list[OfferedQos]:

@@ -79,7 +79,7 @@ def check_names(requested: Iterable[str], known: Sequence[str], what: str) -> tu
     return requested
 
 
-def downsample(frames: np.ndarray, factor: int) -> np.ndarray:
+def downsample_frames(frames: np.ndarray, factor: int) -> np.ndarray:
     """Keep every ``factor``-th frame starting with the first, as the literature's loaders do."""
     if factor < 1:
         raise ValueError(f'downsampling factor must be >= 1, got {factor}')

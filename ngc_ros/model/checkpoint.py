@@ -50,6 +50,8 @@ class CheckpointMeta:
     root_relative: bool = True
     canonical_heading: bool = True
     up_axis: str = 'z'
+    #: (root, left hip, right hip) joint indices: the origin and the heading line.
+    heading_joints: tuple[int, int, int] = (0, 0, 0)
     #: Provenance: command line, data, seed, epochs, held-out metrics.
     training: dict[str, Any] = field(default_factory=dict)
 
@@ -68,6 +70,13 @@ class CheckpointMeta:
         if len(self.norm_mean) != len(self.norm_std) or not all(
                 math.isfinite(s) and s > 0 for s in self.norm_std):
             problems.append('norm_std must be finite, positive and as long as norm_mean')
+        if self.up_axis not in ('x', 'y', 'z'):
+            problems.append(f"up_axis must be 'x', 'y' or 'z' (got {self.up_axis!r})")
+        if len(self.heading_joints) != 3 or not all(
+                0 <= j < c.num_joints for j in self.heading_joints):
+            problems.append(f'heading_joints must be 3 joint indices (got {self.heading_joints})')
+        elif self.canonical_heading and self.heading_joints[1] == self.heading_joints[2]:
+            problems.append('canonical_heading needs two distinct hip joints in heading_joints')
         if problems:
             raise CheckpointError('inconsistent checkpoint metadata: ' + '; '.join(problems))
 
@@ -98,7 +107,7 @@ class CheckpointMeta:
         try:
             data = json.loads(text)
             data['config'] = NGCConfig.from_dict(data['config'])
-            for key in ('joint_names', 'class_names', 'norm_mean', 'norm_std'):
+            for key in ('joint_names', 'class_names', 'norm_mean', 'norm_std', 'heading_joints'):
                 data[key] = tuple(data[key])
             return cls(**data)
         except CheckpointError:

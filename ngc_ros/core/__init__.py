@@ -1,0 +1,1 @@
+"""The ROS-free inference core shared by the live node and offline replay."""

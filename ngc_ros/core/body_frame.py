@@ -1,0 +1,79 @@
+"""Pose normalisation around the model: a per-window body-centred frame.
+
+Each observed window is expressed relative to the root joint of its newest
+frame and, optionally, turned about the gravity axis so that the hip line
+points along the body's lateral axis (x forward, y left, up = the gravity
+axis, as in REP-103). Predictions are mapped back with the inverse, so the
+output does not depend on where the human stands in the sensor frame.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+AXES = {'x': 0, 'y': 1, 'z': 2}
+
+
+@dataclass(frozen=True)
+class BodyFrame:
+    """A rigid transform: body = rotation @ (world - origin)."""
+
+    origin: np.ndarray     # (3,)
+    rotation: np.ndarray   # (3, 3), rows are the body axes in world coordinates
+
+    def to_body(self, points: np.ndarray) -> np.ndarray:
+        """World points (..., 3) -> body-frame points."""
+        return (points - self.origin) @ self.rotation.T
+
+    def to_world(self, points: np.ndarray) -> np.ndarray:
+        """Body-frame points (..., 3) -> world points."""
+        return points @ self.rotation + self.origin
+
+
+def up_vector(up_axis: str) -> np.ndarray:
+    """Unit vector of a named gravity axis."""
+    if up_axis not in AXES:
+        raise ValueError(f"up_axis must be 'x', 'y' or 'z' (got {up_axis!r})")
+    v = np.zeros(3)
+    v[AXES[up_axis]] = 1.0
+    return v
+
+
+def body_frame(window: np.ndarray, heading_joints: tuple[int, int, int], up_axis: str = 'z',
+               canonical_heading: bool = True) -> BodyFrame:
+    """The body frame of a window (T, N, 3) from its newest frame.
+
+    Origin: the root joint. Rotation (if ``canonical_heading``): lateral axis
+    = right hip -> left hip projected on the horizontal plane, up = gravity
+    axis, forward = lateral x up. A degenerate hip line keeps the identity.
+    """
+    root, left, right = heading_joints
+    newest = window[-1]
+    rotation = np.eye(3)
+    if canonical_heading:
+        up = up_vector(up_axis)
+        lateral = newest[left] - newest[right]
+        lateral = lateral - lateral.dot(up) * up
+        norm = np.linalg.norm(lateral)
+        if norm > 1e-6:
+            lateral = lateral / norm
+            forward = np.cross(lateral, up)
+            # Rows in the order of the up axis convention: for z-up (x fwd, y left, z up).
+            rotation = _axes_for_up(forward, lateral, up, up_axis)
+    return BodyFrame(origin=newest[root].astype(np.float64).copy(), rotation=rotation)
+
+
+def _axes_for_up(forward: np.ndarray, lateral: np.ndarray, up: np.ndarray,
+                 up_axis: str) -> np.ndarray:
+    """Arrange (forward, lateral, up) as a right-handed rotation whose up row sits at up_axis.
+
+    For up = z the rows are (forward, lateral, up) = (x, y, z); for other up
+    axes the cyclic order is kept so the matrix stays a proper rotation.
+    """
+    k = AXES[up_axis]
+    rows = np.empty((3, 3))
+    rows[k] = up
+    rows[(k + 1) % 3] = forward
+    rows[(k + 2) % 3] = lateral
+    return rows

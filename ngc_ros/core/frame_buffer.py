@@ -1,0 +1,73 @@
+"""A time-bounded ring buffer of stamped frames for one tracked body.
+
+It validates each frame's stamp and frame id against what it holds: stamps
+that go backwards or repeat, a gap longer than ``max_gap_s``, or a changed
+frame id reset the buffer (the new frame starts it again).
+"""
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+
+
+class FrameBuffer:
+    """Frames of one body, oldest first, trimmed to the span inference needs."""
+
+    def __init__(self, span_s: float, max_gap_s: float) -> None:
+        self.span_ns = int(round(span_s * 1e9))
+        self.max_gap_ns = int(round(max_gap_s * 1e9))
+        self._stamps: deque[int] = deque()
+        self._frames: deque[np.ndarray] = deque()
+        self.frame_id = ''
+
+    def __len__(self) -> int:
+        return len(self._stamps)
+
+    @property
+    def newest_ns(self) -> int | None:
+        """Stamp of the newest frame, None when empty."""
+        return self._stamps[-1] if self._stamps else None
+
+    @property
+    def covered_ns(self) -> int:
+        """Time between the oldest and the newest buffered frame."""
+        return self._stamps[-1] - self._stamps[0] if self._stamps else 0
+
+    def reset_reason(self, stamp_ns: int, frame_id: str) -> str | None:
+        """Why adding this frame must reset the buffer, or None."""
+        if not self._stamps:
+            return None
+        newest = self._stamps[-1]
+        if stamp_ns < newest:
+            return 'stamp_backwards'
+        if stamp_ns == newest:
+            return 'stamp_repeat'
+        if stamp_ns - newest > self.max_gap_ns:
+            return 'gap'
+        if frame_id != self.frame_id:
+            return 'frame_id_changed'
+        return None
+
+    def clear(self) -> None:
+        """Drop every frame."""
+        self._stamps.clear()
+        self._frames.clear()
+
+    def append(self, stamp_ns: int, joints: np.ndarray, frame_id: str) -> None:
+        """Add a validated frame and drop frames no window can reach any more.
+
+        One frame older than the span is kept so interpolation at the window's
+        oldest sample time always has a left neighbour.
+        """
+        self._stamps.append(stamp_ns)
+        self._frames.append(joints)
+        self.frame_id = frame_id
+        cutoff = stamp_ns - self.span_ns
+        while len(self._stamps) > 2 and self._stamps[1] <= cutoff:
+            self._stamps.popleft()
+            self._frames.popleft()
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """(stamps (M,) int64, frames (M, N, 3))."""
+        return np.fromiter(self._stamps, np.int64, len(self._stamps)), np.stack(self._frames)

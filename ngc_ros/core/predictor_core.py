@@ -1,0 +1,219 @@
+"""One ``step()`` per tick: stamped frames in, predicted skeletons and action out.
+
+The live node and offline replay both drive this object: ``push`` validates
+and buffers a frame (never raises on bad data, it returns a Verdict), ``step``
+resamples the newest tau frames onto the model's period, normalises the pose,
+runs the network and maps the prediction back into the input frame.
+"""
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ngc_ros.core.body_frame import body_frame
+from ngc_ros.core.frame_buffer import FrameBuffer
+from ngc_ros.core.resample import resample, window_times
+from ngc_ros.model.runner import ModelRunner
+
+REJECT_REASONS = ('empty', 'joint_count', 'non_finite', 'absurd', 'stamp_zero')
+RESET_REASONS = ('stamp_backwards', 'stamp_repeat', 'gap', 'frame_id_changed')
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One skeleton observation: joints (M, 3) in metres, capture stamp, sensor frame."""
+
+    stamp_ns: int
+    joints: np.ndarray
+    frame_id: str
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """What ``push`` did with a frame. A reset frame is accepted as the first of a new buffer."""
+
+    accepted: bool
+    reason: str | None = None
+    reset: bool = False
+
+
+@dataclass(frozen=True)
+class Prediction:
+    """Output of one tick for one body, in the input's frame and units."""
+
+    body_id: int
+    stamp_ns: int                  # newest input frame used
+    frame_id: str
+    dt_s: float
+    joint_names: tuple[str, ...]
+    observed: np.ndarray           # (tau, N, 3) the resampled window
+    future: np.ndarray             # (H, N, 3)
+    future_stamps_ns: np.ndarray   # (H,) stamp_ns + (k + 1) dt
+    label_path: np.ndarray         # (tau,) Viterbi path
+    label: str                     # class of the newest frame
+    class_names: tuple[str, ...]
+    scores: np.ndarray             # (C,) newest-frame probabilities
+
+
+@dataclass
+class CoreConfig:
+    """Core parameters (the node exposes each as a ROS parameter)."""
+
+    max_gap_s: float = 0.5
+    #: Layout of incoming joints (None = the model's own layout).
+    input_layout: str | None = None
+    #: Extra tracker-name -> model-name joint aliases for the layout mapping.
+    joint_aliases: dict[str, str] | None = None
+    up_axis: str = 'z'
+    max_abs_coord_m: float = 20.0
+
+
+@dataclass
+class CoreStats:
+    """Counters for diagnostics."""
+
+    accepted: int = 0
+    rejected: Counter = field(default_factory=Counter)
+    resets: Counter = field(default_factory=Counter)
+    inferences: int = 0
+
+
+class PredictorCore:
+    """Per-body buffers around one ModelRunner."""
+
+    def __init__(self, runner: ModelRunner, config: CoreConfig | None = None) -> None:
+        self.runner = runner
+        self.config = config or CoreConfig()
+        meta = runner.meta
+        self.tau, self.horizon, self.dt_s = meta.tau, meta.horizon, meta.frame_period_s
+        self._window_span_ns = int(round((self.tau - 1) * self.dt_s * 1e9))
+        self._mapping = self._input_mapping()
+        self.input_joints = (meta.config.num_joints if self._mapping is None
+                             else self._source_count)
+        self._buffers: dict[int, FrameBuffer] = {}
+        self._cache: dict[int, Prediction] = {}
+        self.stats = CoreStats()
+
+    def _input_mapping(self) -> np.ndarray | None:
+        """Indices of the model's joints among the tracker's (None = same layout)."""
+        meta, layout = self.runner.meta, self.config.input_layout
+        if layout in (None, '', meta.layout):
+            return None
+        from ngc_ros.data.layouts import get_layout, joint_mapping
+        source, target = get_layout(layout), get_layout(meta.layout)
+        self._source_count = len(source.joint_names)
+        return joint_mapping(source, target, self.config.joint_aliases)
+
+    def _buffer(self, body_id: int) -> FrameBuffer:
+        if body_id not in self._buffers:
+            self._buffers[body_id] = FrameBuffer((self.tau - 1) * self.dt_s, self.config.max_gap_s)
+        return self._buffers[body_id]
+
+    def _reject_reason(self, frame: Frame) -> str | None:
+        joints = frame.joints
+        if joints.size == 0:
+            return 'empty'
+        if joints.shape != (self.input_joints, 3):
+            return 'joint_count'
+        if not np.isfinite(joints).all():
+            return 'non_finite'
+        if np.abs(joints).max() > self.config.max_abs_coord_m:
+            return 'absurd'
+        if frame.stamp_ns <= 0:
+            return 'stamp_zero'
+        return None
+
+    def push(self, body_id: int, frame: Frame) -> Verdict:
+        """Validate and buffer a frame; bad frames are counted, never raised."""
+        joints = np.asarray(frame.joints, dtype=np.float64)
+        frame = Frame(int(frame.stamp_ns), joints, frame.frame_id)
+        reason = self._reject_reason(frame)
+        if reason is not None:
+            self.stats.rejected[reason] += 1
+            return Verdict(False, reason)
+        if self._mapping is not None:
+            joints = joints[self._mapping]
+        buffer = self._buffer(body_id)
+        reset = buffer.reset_reason(frame.stamp_ns, frame.frame_id)
+        if reset is not None:
+            self.stats.resets[reset] += 1
+            buffer.clear()
+            self._cache.pop(body_id, None)
+        buffer.append(frame.stamp_ns, joints, frame.frame_id)
+        self.stats.accepted += 1
+        return Verdict(True, reset, reset is not None)
+
+    def fill(self, body_id: int) -> float:
+        """How much of the observation window is buffered, 0..1."""
+        buffer = self._buffers.get(body_id)
+        if buffer is None or self._window_span_ns == 0:
+            return 0.0
+        return min(1.0, buffer.covered_ns / self._window_span_ns)
+
+    def bodies(self) -> list[int]:
+        """Body ids seen so far."""
+        return sorted(self._buffers)
+
+    def window(self, body_id: int) -> np.ndarray | None:
+        """The resampled observed window (tau, N, 3), or None while filling."""
+        buffer = self._buffers.get(body_id)
+        if buffer is None or self.fill(body_id) < 1.0:
+            return None
+        stamps, frames = buffer.arrays()
+        return resample(stamps, frames, window_times(stamps[-1], self.tau, self.dt_s))
+
+    def step(self, body_id: int) -> Prediction | None:
+        """Predict for one body, or None while its buffer fills.
+
+        Without a new frame since the last step the previous prediction is
+        returned (no second inference for the same input).
+        """
+        predictions = self.step_many([body_id])
+        return predictions[0]
+
+    def step_many(self, body_ids: list[int]) -> list[Prediction | None]:
+        """``step`` for several bodies with one batched inference."""
+        results: list[Prediction | None] = [None] * len(body_ids)
+        todo, windows, frames = [], [], []
+        meta = self.runner.meta
+        for i, body_id in enumerate(body_ids):
+            buffer = self._buffers.get(body_id)
+            cached = self._cache.get(body_id)
+            if buffer is not None and cached is not None and cached.stamp_ns == buffer.newest_ns:
+                results[i] = cached
+                continue
+            window = self.window(body_id)
+            if window is None:
+                continue
+            pose_frame = body_frame(window, meta.heading_joints, self.config.up_axis,
+                                    meta.canonical_heading)
+            local = pose_frame.to_body(window) if meta.root_relative else window
+            todo.append((i, body_id, window))
+            windows.append(local)
+            frames.append(pose_frame)
+        if not todo:
+            return results
+        out = self.runner.infer(np.stack(windows))
+        self.stats.inferences += 1
+        for row, ((i, body_id, window), pose_frame) in enumerate(zip(todo, frames, strict=True)):
+            future = out.future[row]
+            if meta.root_relative:
+                future = pose_frame.to_world(future)
+            results[i] = self._cache[body_id] = self._prediction(
+                body_id, window, future, out.label_path[row], out.scores[row])
+        return results
+
+    def _prediction(self, body_id: int, window: np.ndarray, future: np.ndarray,
+                    path: np.ndarray, scores: np.ndarray) -> Prediction:
+        meta = self.runner.meta
+        buffer = self._buffers[body_id]
+        stamp = int(buffer.newest_ns)
+        steps = np.arange(1, self.horizon + 1, dtype=np.float64)
+        return Prediction(
+            body_id=body_id, stamp_ns=stamp, frame_id=buffer.frame_id, dt_s=self.dt_s,
+            joint_names=meta.joint_names, observed=window, future=future,
+            future_stamps_ns=stamp + np.rint(steps * self.dt_s * 1e9).astype(np.int64),
+            label_path=path, label=meta.class_names[int(path[-1])],
+            class_names=meta.class_names, scores=scores)

@@ -1,0 +1,88 @@
+"""Human3.6M in the exp-map text layout of the motion-prediction literature.
+
+The preprocessed release used by Martinez et al. 2017 (and every paper that
+compares with it, the NGC paper included) stores one file per recording,
+``S{subject}/{action}_{subaction}.txt``, at 50 Hz. Each line is a frame of 99
+comma-separated floats: root position (mm), root rotation exp-map, then the
+exp-maps of the other 31 joints of :data:`~ngc_ros.data.expmap_skeletons.H36M_SKELETON`
+(33 triples). Models work at 25 fps, every second frame.
+
+Splits: Martinez et al. train on S1, S6, S7, S8, S9, S11 and test on S5;
+Mao et al. 2019 hold S11 out for validation. Both test on S5.
+"""
+from __future__ import annotations
+
+from collections.abc import Iterable
+from pathlib import Path
+
+import numpy as np
+
+from ngc_ros.data.expmap_skeletons import H36M_SKELETON
+from ngc_ros.data.motion_text import (
+    MissingMotionFileError,
+    UnknownNameError,
+    check_names,
+    downsample_frames,
+    read_motion_text,
+)
+
+ACTIONS = ('walking', 'eating', 'smoking', 'discussion', 'directions', 'greeting', 'phoning',
+           'posing', 'purchases', 'sitting', 'sittingdown', 'takingphoto', 'waiting',
+           'walkingdog', 'walkingtogether')
+SUBJECTS = (1, 5, 6, 7, 8, 9, 11)
+SUBACTIONS = (1, 2)
+TEST_SUBJECT = 5
+VALIDATION_SUBJECT = 11
+TRAIN_SUBJECTS = (1, 6, 7, 8, 9, 11)
+
+VALUES_PER_FRAME = H36M_SKELETON.values_per_frame
+RECORDED_RATE_HZ = 50.0
+#: Factor from the recorded 50 Hz to the 25 fps every published protocol uses.
+DOWNSAMPLE = 2
+
+#: A recording: (subject, action, subaction).
+RecordingKey = tuple[int, str, int]
+
+
+def train_subjects(hold_out_validation: bool = False) -> tuple[int, ...]:
+    """Training subjects: all six (Martinez et al.) or without S11 (Mao et al.)."""
+    if hold_out_validation:
+        return tuple(s for s in TRAIN_SUBJECTS if s != VALIDATION_SUBJECT)
+    return TRAIN_SUBJECTS
+
+
+def recording_path(data_dir: Path | str, subject: int, action: str, subaction: int) -> Path:
+    """Path of one recording in the published layout."""
+    return Path(data_dir) / f'S{subject}' / f'{action}_{subaction}.txt'
+
+
+def read_recording(path: Path | str) -> np.ndarray:
+    """Read one recording at its recorded 50 Hz as ``(frames, 99)`` float64."""
+    return read_motion_text(path, VALUES_PER_FRAME)
+
+
+def load_h36m(data_dir: Path | str, subjects: Iterable[int] = SUBJECTS,
+              actions: Iterable[str] = ACTIONS, downsample: int = DOWNSAMPLE,
+              subactions: Iterable[int] = SUBACTIONS) -> dict[RecordingKey, np.ndarray]:
+    """Load recordings keyed by ``(subject, action, subaction)``, each ``(T, 99)``.
+
+    ``downsample`` keeps every n-th frame from the first (2 gives the
+    literature's 25 fps). Unknown subjects or actions raise
+    :class:`~ngc_ros.data.motion_text.UnknownNameError`; a missing directory
+    or file raises :class:`~ngc_ros.data.motion_text.MissingMotionFileError`.
+    """
+    data_dir = Path(data_dir)
+    actions = check_names(actions, ACTIONS, 'H3.6M action')
+    subjects = tuple(subjects)
+    unknown = [s for s in subjects if s not in SUBJECTS]
+    if unknown or not subjects:
+        raise UnknownNameError(f'unknown H3.6M subjects {unknown or "(none given)"}; '
+                               f'known: {", ".join(map(str, SUBJECTS))}')
+    if not data_dir.is_dir():
+        raise MissingMotionFileError(f'{data_dir}: H3.6M data directory not found '
+                                     '(expected S1/ ... S11/ with {action}_{subaction}.txt)')
+    return {
+        (subject, action, subaction): downsample_frames(
+            read_recording(recording_path(data_dir, subject, action, subaction)), downsample)
+        for subject in subjects for action in actions for subaction in subactions
+    }

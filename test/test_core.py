@@ -1,0 +1,145 @@
+"""The ROS-free inference core: buffering, resampling, validation, pose normalisation."""
+import numpy as np
+import pytest
+
+from ngc_ros.core.body_frame import body_frame
+from ngc_ros.core.predictor_core import CoreConfig, Frame, PredictorCore
+from ngc_ros.core.resample import resample, window_times
+from ngc_ros.model.runner import ModelRunner
+
+MS = 1_000_000
+
+
+def rotation_z(angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def skeleton(t: float) -> np.ndarray:
+    """A 5-joint body: root, left hip (+y), right hip (-y), two moving joints."""
+    return np.array([[0.0, 0.0, 1.0], [0.0, 0.1, 1.0], [0.0, -0.1, 1.0],
+                     [0.3 * np.sin(t), 0.0, 1.5], [0.1 * t, 0.2, 0.5]])
+
+
+@pytest.fixture
+def core(tiny_checkpoint):
+    return PredictorCore(ModelRunner.from_checkpoint(tiny_checkpoint), CoreConfig(max_gap_s=0.2))
+
+
+def feed(core, body_id, start_ns, count, period_ns, transform=lambda p: p, frame_id='cam'):
+    verdicts = []
+    for k in range(count):
+        stamp = start_ns + k * period_ns
+        verdicts.append(core.push(body_id, Frame(stamp, transform(skeleton(stamp * 1e-9)),
+                                                 frame_id)))
+    return verdicts
+
+
+def test_window_times_end_at_the_newest_stamp():
+    assert window_times(1_000 * MS, 3, 0.04).tolist() == [920 * MS, 960 * MS, 1_000 * MS]
+
+
+def test_resample_is_linear_interpolation():
+    stamps = np.array([0, 10, 30], dtype=np.int64)
+    frames = np.array([0.0, 1.0, 5.0])[:, None, None] * np.ones((3, 2, 3))
+    out = resample(stamps, frames, np.array([0, 5, 10, 20, 30]))
+    assert out[:, 0, 0].tolist() == [0.0, 0.5, 1.0, 3.0, 5.0]
+    with pytest.raises(ValueError, match='outside'):
+        resample(stamps, frames, np.array([-1, 5]))
+
+
+def test_no_prediction_until_the_window_is_covered_then_stamps_follow_dt(core):
+    period = 33 * MS   # ~30 Hz tracker, model at 25 fps (dt 40 ms), tau 6 -> 200 ms
+    feed(core, 0, 1_000 * MS, 6, period)
+    assert core.step(0) is None and 0 < core.fill(0) < 1
+    feed(core, 0, 1_000 * MS + 6 * period, 2, period)
+    prediction = core.step(0)
+    newest = 1_000 * MS + 7 * period
+    assert prediction.stamp_ns == newest and prediction.frame_id == 'cam'
+    assert prediction.future.shape == (4, 5, 3) and np.isfinite(prediction.future).all()
+    assert prediction.future_stamps_ns.tolist() == [newest + k * 40 * MS for k in (1, 2, 3, 4)]
+    assert prediction.label == prediction.class_names[prediction.label_path[-1]]
+    assert prediction.scores.shape == (3,) and prediction.scores.sum() == pytest.approx(1.0)
+    # The observed window is the 30 Hz stream resampled at 40 ms ending at the newest frame.
+    times = (newest - np.arange(5, -1, -1) * 40 * MS) * 1e-9
+    expected_joint4_x = 0.1 * times
+    assert np.allclose(prediction.observed[:, 4, 0], expected_joint4_x, atol=1e-9)
+
+
+def test_a_second_step_without_new_frames_reuses_the_prediction(core):
+    feed(core, 0, 1_000 * MS, 10, 33 * MS)
+    first = core.step(0)
+    count = core.stats.inferences
+    assert core.step(0) is first and core.stats.inferences == count
+
+
+@pytest.mark.parametrize('joints,reason', [
+    (np.zeros((0, 3)), 'empty'),
+    (np.zeros((4, 3)), 'joint_count'),
+    (np.full((5, 3), np.nan), 'non_finite'),
+    (np.full((5, 3), np.inf), 'non_finite'),
+    (np.full((5, 3), 1e4), 'absurd'),
+])
+def test_bad_frames_are_rejected_and_counted_without_touching_the_buffer(core, joints, reason):
+    feed(core, 0, 1_000 * MS, 10, 33 * MS)
+    before = core.step(0)
+    verdict = core.push(0, Frame(2_000 * MS, joints, 'cam'))
+    assert not verdict.accepted and verdict.reason == reason
+    assert core.stats.rejected[reason] == 1
+    assert core.step(0) is before   # nothing changed
+
+
+def test_zero_stamp_is_rejected(core):
+    verdict = core.push(0, Frame(0, skeleton(0.0), 'cam'))
+    assert (verdict.accepted, verdict.reason) == (False, 'stamp_zero')
+
+
+@pytest.mark.parametrize('stamp_offset_ns,frame_id,reason', [
+    (-50 * MS, 'cam', 'stamp_backwards'),
+    (0, 'cam', 'stamp_repeat'),
+    (500 * MS, 'cam', 'gap'),
+    (33 * MS, 'other_cam', 'frame_id_changed'),
+])
+def test_stamp_and_frame_problems_reset_the_buffer_and_it_recovers(core, stamp_offset_ns,
+                                                                   frame_id, reason):
+    feed(core, 0, 1_000 * MS, 10, 33 * MS)
+    newest = 1_000 * MS + 9 * 33 * MS
+    assert core.step(0) is not None
+    verdict = core.push(0, Frame(newest + stamp_offset_ns, skeleton(0.0), frame_id))
+    assert verdict.accepted and verdict.reset and verdict.reason == reason
+    assert core.stats.resets[reason] == 1
+    assert core.step(0) is None          # refilling
+    feed(core, 0, newest + stamp_offset_ns + 33 * MS, 8, 33 * MS, frame_id=frame_id)
+    assert core.step(0) is not None      # recovered
+
+
+def test_prediction_is_invariant_to_where_the_human_stands(core, tiny_checkpoint):
+    other = PredictorCore(ModelRunner.from_checkpoint(tiny_checkpoint))
+    rotation, shift = rotation_z(1.1), np.array([3.0, -2.0, 0.0])
+    feed(core, 0, 1_000 * MS, 10, 33 * MS)
+    feed(other, 0, 1_000 * MS, 10, 33 * MS, transform=lambda p: p @ rotation.T + shift)
+    here, there = core.step(0), other.step(0)
+    assert np.allclose(here.future @ rotation.T + shift, there.future, atol=1e-5)
+    assert np.array_equal(here.label_path, there.label_path)
+
+
+def test_body_frame_puts_the_hips_on_the_y_axis():
+    window = (skeleton(0.3) @ rotation_z(0.7).T + [1.0, 2.0, 0.0])[None]
+    frame = body_frame(window, (0, 1, 2), 'z', canonical_heading=True)
+    local = frame.to_body(window[0])
+    assert np.allclose(local[0], 0.0)
+    assert np.allclose(local[1], [0.0, 0.1, 0.0]) and np.allclose(local[2], [0.0, -0.1, 0.0])
+    assert np.allclose(frame.to_world(local), window[0])
+    assert np.linalg.det(frame.rotation) == pytest.approx(1.0)
+
+
+def test_bodies_are_buffered_separately_and_batched_steps_match_single_steps(core):
+    feed(core, 1, 1_000 * MS, 10, 33 * MS)
+    feed(core, 2, 1_000 * MS, 10, 33 * MS, transform=lambda p: p + [0.0, 0.0, 0.1])
+    batched = core.step_many([1, 2])
+    singles = [PredictorCore(core.runner, core.config) for _ in range(2)]
+    feed(singles[0], 1, 1_000 * MS, 10, 33 * MS)
+    feed(singles[1], 2, 1_000 * MS, 10, 33 * MS, transform=lambda p: p + [0.0, 0.0, 0.1])
+    for prediction, single, body in zip(batched, singles, (1, 2), strict=True):
+        assert prediction.body_id == body
+        assert np.allclose(prediction.future, single.step(body).future, atol=1e-5)
