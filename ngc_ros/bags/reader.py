@@ -17,7 +17,6 @@ from pathlib import Path
 from typing import Any, BinaryIO, Protocol
 
 import yaml
-from zstandard import ZstdError
 from mcap.exceptions import EndOfFile, McapError
 from mcap.reader import make_reader
 from mcap.records import Channel, Message, Schema
@@ -25,6 +24,7 @@ from mcap.stream_reader import StreamReader
 from rosbags.rosbag2 import Reader as RosbagsReader
 from rosbags.rosbag2 import ReaderError
 from rosbags.rosbag2.metadata import dump_qos_v9
+from zstandard import ZstdError
 
 from ngc_ros.bags.errors import (
     BagCorruptError,

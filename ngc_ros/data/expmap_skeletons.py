@@ -182,6 +182,7 @@ def forward_kinematics(skeleton: ExpmapSkeleton, frames: np.ndarray) -> np.ndarr
             positions[..., j, :] = offset + frames[..., :3]
             global_rot[..., j, :, :] = local[..., j, :, :]
         else:
-            positions[..., j, :] = offset @ global_rot[..., parent, :, :] + positions[..., parent, :]
-            global_rot[..., j, :, :] = local[..., j, :, :] @ global_rot[..., parent, :, :]
+            parent_rot = global_rot[..., parent, :, :]
+            positions[..., j, :] = offset @ parent_rot + positions[..., parent, :]
+            global_rot[..., j, :, :] = local[..., j, :, :] @ parent_rot
     return positions

@@ -1,37 +1,35 @@
-"""Thread-safe hand-over of decoded frames from the subscription to the worker.
+"""Thread-safe hand-over of decoded input from the subscription to the worker.
 
 The subscription callback must stay cheap so that no frame is lost while the
-model runs, so it only appends decoded frames here; the worker drains them all
-in arrival order, feeds every one to the core (the buffer needs each frame for
-resampling) and then runs one inference per body: latest frame wins.
+model runs, so it only appends decoded messages here; the worker drains them
+all in arrival order, feeds every frame to the core (its buffer needs each one
+for resampling) and then runs one inference per body: latest frame wins.
 """
 
 import threading
 
-from ngc_ros.core.predictor_core import Frame
-
-BodyFrame = tuple[int, Frame]
+from ngc_ros.node.input_decoding import DecodedInput
 
 
 class FrameInbox:
-    """A locked list of (body_id, frame) plus a count of messages received."""
+    """A locked list of decoded messages plus a count of messages received."""
 
     def __init__(self) -> None:
         self._lock = threading.Lock()
-        self._frames: list[BodyFrame] = []
+        self._pending: list[DecodedInput] = []
         self._messages = 0
 
-    def put(self, frames: list[BodyFrame]) -> None:
-        """Append the frames decoded from one input message."""
+    def put(self, decoded: DecodedInput) -> None:
+        """Append one decoded input message."""
         with self._lock:
-            self._frames.extend(frames)
+            self._pending.append(decoded)
             self._messages += 1
 
-    def drain(self) -> list[BodyFrame]:
-        """Return and remove every frame put since the previous drain."""
+    def drain(self) -> list[DecodedInput]:
+        """Return and remove every message put since the previous drain, oldest first."""
         with self._lock:
-            frames, self._frames = self._frames, []
-        return frames
+            pending, self._pending = self._pending, []
+        return pending
 
     @property
     def messages_received(self) -> int:

@@ -13,9 +13,9 @@ from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
+from ngc_ros.node.input_decoding import INPUT_TYPES
 from ngc_ros.node.qos import QOS_NAMES
 
-INPUT_TYPES = ('pose_array', 'body_markers')
 TICK_MODES = ('every_frame', 'timer')
 
 
@@ -37,8 +37,8 @@ class PredictorParameters:
     input_type: str = _param('pose_array', f'input message kind, one of {INPUT_TYPES}')
     input_layout: str = _param('', "joint layout of the input; '' = the checkpoint's layout")
     joint_aliases: tuple[str, ...] = _param(
-        (), "'src:dst' pairs mapping input joint names onto the model layout's names")
-    up_axis: str = _param('z', "the input frame's up axis: 'x', 'y', 'z', optionally '-'")
+        (), "'input:model' pairs mapping input joint names onto the model's names")
+    up_axis: str = _param('z', "the input frame's gravity (up) axis: 'x', 'y' or 'z'")
     max_abs_coord_m: float = _param(20.0, 'frames with a coordinate beyond this are rejected')
     tau: int = _param(0, "observed frames per inference; 0 = the checkpoint's")
     horizon: int = _param(0, "predicted frames; 0 = the checkpoint's")
@@ -73,7 +73,7 @@ class PredictorParameters:
             (self.horizon >= 0, 'horizon', 'must be >= 0'),
             (self.torch_threads >= 0, 'torch_threads', 'must be >= 0'),
             (all(alias.count(':') == 1 for alias in self.joint_aliases), 'joint_aliases',
-             "entries must look like 'src:dst'"),
+             "entries must look like 'input_joint:model_joint'"),
         ]
         return [f'{name} {requirement} (got {getattr(self, name)!r})'
                 for ok, name, requirement in checks if not ok]

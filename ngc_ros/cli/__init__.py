@@ -1,0 +1,1 @@
+"""Command-line entry points: train, evaluate, replay, record, convert, bench, demo."""

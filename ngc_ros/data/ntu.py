@@ -1,0 +1,226 @@
+"""NTU RGB+D ``.skeleton`` files, sample names, standard splits and the NTU-60 action names.
+
+File layout (Shahroudy et al. 2016), one value group per line:
+
+* the frame count;
+* per frame: the body count, then per body a line of 10 values (bodyID,
+  clipedEdges, handLeftConfidence, handLeftState, handRightConfidence,
+  handRightState, isResticted, leanX, leanY, trackingState), the joint count
+  (25), and 25 joint lines of 12 values (x y z depthX depthY colorX colorY
+  orientationW orientationX orientationY orientationZ trackingState).
+
+Joints are Kinect v2 camera coordinates in metres (x to the sensor's left,
+y up, z along the optical axis: Y-up, see
+:func:`ngc_ros.data.kinematics.y_up_to_z_up`), in the order of the
+``ntu-25`` layout.
+
+Sample names read ``SsssCcccPpppRrrrAaaa``: setup, camera, performer
+(subject), replication, action (1-based).
+"""
+from __future__ import annotations
+
+import re
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+NTU_JOINTS = 25
+_BODY_VALUES = 10
+_JOINT_VALUES = 12
+_NAME = re.compile(r'S(\d{3})C(\d{3})P(\d{3})R(\d{3})A(\d{3})')
+
+#: Performers whose samples form the cross-subject (CS) training set.
+CS_TRAIN_SUBJECTS = frozenset(
+    (1, 2, 4, 5, 8, 9, 13, 14, 15, 16, 17, 18, 19, 25, 27, 28, 31, 34, 35, 38))
+#: Cameras whose samples form the cross-view (CV) training set.
+CV_TRAIN_CAMERAS = frozenset((2, 3))
+
+#: The 60 NTU RGB+D action classes; action *a* (1-based) is ``NTU60_ACTIONS[a - 1]``.
+NTU60_ACTIONS: tuple[str, ...] = (
+    'drink water', 'eat meal/snack', 'brushing teeth', 'brushing hair', 'drop', 'pickup',
+    'throw', 'sitting down', 'standing up (from sitting position)', 'clapping', 'reading',
+    'writing', 'tear up paper', 'wear jacket', 'take off jacket', 'wear a shoe',
+    'take off a shoe', 'wear on glasses', 'take off glasses', 'put on a hat/cap',
+    'take off a hat/cap', 'cheer up', 'hand waving', 'kicking something',
+    'reach into pocket', 'hopping (one foot jumping)', 'jump up',
+    'make a phone call/answer phone', 'playing with phone/tablet', 'typing on a keyboard',
+    'pointing to something with finger', 'taking a selfie', 'check time (from watch)',
+    'rub two hands together', 'nod head/bow', 'shake head', 'wipe face', 'salute',
+    'put the palms together', 'cross hands in front (say stop)', 'sneeze/cough',
+    'staggering', 'falling', 'touch head (headache)', 'touch chest (stomachache/heart pain)',
+    'touch back (backache)', 'touch neck (neckache)', 'nausea or vomiting condition',
+    'use a fan (with hand or paper)/feeling warm', 'punching/slapping other person',
+    'kicking other person', 'pushing other person', 'pat on back of other person',
+    'point finger at the other person', 'hugging other person',
+    'giving something to other person', "touch other person's pocket", 'handshaking',
+    'walking towards each other', 'walking apart from each other',
+)
+
+
+class NtuFormatError(ValueError):
+    """An NTU skeleton file or sample name is malformed; the message names file and line."""
+
+
+@dataclass(frozen=True)
+class NtuName:
+    """The fields of an NTU sample name such as ``S001C002P003R002A013``."""
+
+    setup: int
+    camera: int
+    subject: int
+    replication: int
+    action: int
+
+
+@dataclass(frozen=True)
+class NtuSkeleton:
+    """One sample: ``joints (T, max_bodies, 25, 3)`` metres, zero where a body is absent.
+
+    ``body_count[t]`` is the number of bodies the file lists in frame *t*
+    (before keeping at most ``max_bodies``). Body slots are ranked by motion,
+    the most moving body first (see :func:`read_skeleton`).
+    """
+
+    joints: np.ndarray
+    body_count: np.ndarray
+    action: int
+    subject: int
+    camera: int
+    setup: int
+    replication: int
+
+
+def parse_ntu_name(name: str) -> NtuName:
+    """Parse the ``SsssCcccPpppRrrrAaaa`` part of a sample name or path."""
+    match = _NAME.search(Path(name).name)
+    if match is None:
+        raise NtuFormatError(f'{name}: not an NTU sample name (expected SsssCcccPpppRrrrAaaa)')
+    setup, camera, subject, replication, action = (int(g) for g in match.groups())
+    return NtuName(setup, camera, subject, replication, action)
+
+
+def action_name(action: int) -> str:
+    """Name of NTU-60 action ``action`` (1-based)."""
+    if not 1 <= action <= len(NTU60_ACTIONS):
+        raise ValueError(f'NTU-60 actions are numbered 1..{len(NTU60_ACTIONS)}, got {action}')
+    return NTU60_ACTIONS[action - 1]
+
+
+def split(paths: Sequence[Path | str], protocol: str) -> tuple[list[Path], list[Path]]:
+    """(train, test) paths under the cross-subject ('CS') or cross-view ('CV') protocol.
+
+    CS trains on the performers of :data:`CS_TRAIN_SUBJECTS`, CV on the
+    cameras of :data:`CV_TRAIN_CAMERAS`. Input order is kept.
+    """
+    if protocol not in ('CS', 'CV'):
+        raise ValueError(f"NTU protocol must be 'CS' or 'CV', got {protocol!r}")
+    train: list[Path] = []
+    test: list[Path] = []
+    for path in map(Path, paths):
+        name = parse_ntu_name(path.name)
+        in_train = (name.subject in CS_TRAIN_SUBJECTS if protocol == 'CS'
+                    else name.camera in CV_TRAIN_CAMERAS)
+        (train if in_train else test).append(path)
+    return train, test
+
+
+class _Lines:
+    """The lines of a skeleton file, read in order, with errors naming the line."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self._lines: Iterator[str] = iter(path.read_text(encoding='ascii').splitlines())
+        self.number = 0
+
+    def values(self, count: int, what: str) -> list[str]:
+        """The next line's ``count`` whitespace-separated words."""
+        line = next(self._lines, None)
+        self.number += 1
+        if line is None:
+            raise NtuFormatError(f'{self.path}:{self.number}: file ended while reading {what}')
+        words = line.split()
+        if len(words) != count:
+            raise NtuFormatError(f'{self.path}:{self.number}: {what} needs {count} values, '
+                                 f'found {len(words)}')
+        return words
+
+    def count(self, what: str) -> int:
+        """The next line as a non-negative integer."""
+        (word,) = self.values(1, what)
+        if not word.isdigit():
+            raise NtuFormatError(f'{self.path}:{self.number}: {what} must be a non-negative '
+                                 f'integer, found {word!r}')
+        return int(word)
+
+    def floats(self, count: int, what: str) -> np.ndarray:
+        """The next line as ``count`` floats."""
+        words = self.values(count, what)
+        try:
+            return np.array([float(w) for w in words])
+        except ValueError:
+            raise NtuFormatError(f'{self.path}:{self.number}: {what} has a non-numeric '
+                                 'value') from None
+
+    def check_end(self) -> None:
+        """Raise if anything but blank lines follows."""
+        for line in self._lines:
+            self.number += 1
+            if line.strip():
+                raise NtuFormatError(f'{self.path}:{self.number}: unexpected content after '
+                                     'the last frame')
+
+
+def _read_bodies(path: Path) -> tuple[dict[str, dict[int, np.ndarray]], np.ndarray]:
+    """Per body ID, its joints ``(25, 3)`` by frame; and the body count of each frame."""
+    lines = _Lines(path)
+    frames = lines.count('the frame count')
+    bodies: dict[str, dict[int, np.ndarray]] = {}
+    body_count = np.zeros(frames, dtype=np.int64)
+    for frame in range(frames):
+        body_count[frame] = lines.count(f'the body count of frame {frame + 1}')
+        for body in range(body_count[frame]):
+            where = f'frame {frame + 1} body {body + 1}'
+            body_id = lines.values(_BODY_VALUES, f'the body line of {where}')[0]
+            joint_count = lines.count(f'the joint count of {where}')
+            if joint_count != NTU_JOINTS:
+                raise NtuFormatError(f'{path}:{lines.number}: {where} has {joint_count} '
+                                     f'joints, expected {NTU_JOINTS}')
+            joints = np.stack([lines.floats(_JOINT_VALUES, f'joint {j + 1} of {where}')[:3]
+                               for j in range(NTU_JOINTS)])
+            if frame in bodies.setdefault(body_id, {}):
+                raise NtuFormatError(f'{path}:{lines.number}: body ID {body_id} appears twice '
+                                     f'in frame {frame + 1}')
+            bodies[body_id][frame] = joints
+    lines.check_end()
+    return bodies, body_count
+
+
+def _motion(track: dict[int, np.ndarray]) -> float:
+    """A body's amount of motion: the summed variance of its joint coordinates over its frames."""
+    return float(np.stack(list(track.values())).var(axis=0).sum())
+
+
+def read_skeleton(path: Path | str, max_bodies: int = 2) -> NtuSkeleton:
+    """Read an NTU ``.skeleton`` file into at most ``max_bodies`` body slots.
+
+    Bodies are told apart by their bodyID. When more than ``max_bodies``
+    distinct bodies appear (the Kinect often tracks spurious ones, or loses and
+    re-finds a person under a new ID), the ones with the most motion (summed
+    variance of joint coordinates over the frames they appear in) are kept;
+    slots are ordered by that motion, largest first, ties by first appearance.
+    The action and other fields come from the file name.
+    """
+    path = Path(path)
+    if max_bodies < 1:
+        raise ValueError(f'max_bodies must be at least 1, got {max_bodies}')
+    name = parse_ntu_name(path.name)
+    bodies, body_count = _read_bodies(path)
+    ranked = sorted(bodies.values(), key=_motion, reverse=True)[:max_bodies]
+    joints = np.zeros((len(body_count), max_bodies, NTU_JOINTS, 3))
+    for slot, track in enumerate(ranked):
+        for frame, frame_joints in track.items():
+            joints[frame, slot] = frame_joints
+    return NtuSkeleton(joints, body_count, name.action, name.subject, name.camera, name.setup,
+                       name.replication)

@@ -1,0 +1,1 @@
+"""Evaluation protocols of the paper: H3.6M and CMU motion prediction, NTU recognition."""

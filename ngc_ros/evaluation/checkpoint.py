@@ -1,0 +1,69 @@
+"""Trained checkpoints seen through the evaluation protocols.
+
+``ngc_ros.model.runner.ModelRunner`` works on joint arrays ``(B, tau, N, 3)``;
+the motion protocols hand out flat exp-map frames ``(B, 50, D)``. The adapter
+reshapes each frame into ``D / 3`` triples (row 0 is the root position, the
+others the joints' exp-maps, in file order), feeds the model its last ``tau``
+observed frames and cuts its prediction to the requested horizon.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+class CheckpointMismatchError(ValueError):
+    """A checkpoint cannot run the requested protocol (representation, tau, horizon)."""
+
+
+def load_runner(path: Path | str) -> Any:
+    """``ModelRunner.from_checkpoint(path)``; torch is imported only here."""
+    from ngc_ros.model.runner import ModelRunner
+
+    return ModelRunner.from_checkpoint(Path(path))
+
+
+class CheckpointPredictor:
+    """A :class:`~ngc_ros.evaluation.predictors.MotionPredictor` backed by a model runner."""
+
+    def __init__(self, runner: Any, name: str) -> None:
+        meta = runner.meta
+        if meta.representation != 'expmap':
+            raise CheckpointMismatchError(
+                f'{name}: the exp-map protocols need a model trained on exp-maps; this one '
+                f'uses {meta.representation!r}')
+        self.runner = runner
+        self.name = name
+
+    def predict(self, observed: np.ndarray, horizon: int) -> np.ndarray:
+        """Predict ``(B, horizon, D)`` from the last ``tau`` of ``observed`` ``(B, T, D)``."""
+        meta = self.runner.meta
+        batch, frames, values = observed.shape
+        if frames < meta.tau:
+            raise CheckpointMismatchError(
+                f'{self.name} observes tau={meta.tau} frames; the protocol offers {frames}')
+        if horizon > meta.horizon:
+            raise CheckpointMismatchError(
+                f'{self.name} predicts {meta.horizon} frames; the protocol scores {horizon}')
+        joints = observed[:, -meta.tau:].reshape(batch, meta.tau, values // 3, 3)
+        future = np.asarray(self.runner.predict(joints))
+        return future[:, :horizon].reshape(batch, horizon, values)
+
+
+class CheckpointClassifier:
+    """An :class:`~ngc_ros.evaluation.recognition.ActionClassifier` backed by a model runner."""
+
+    def __init__(self, runner: Any, name: str) -> None:
+        self.runner = runner
+        self.name = name
+
+    @property
+    def tau(self) -> int:
+        """Frames per observed window the model expects."""
+        return int(self.runner.meta.tau)
+
+    def classify(self, observed: np.ndarray) -> np.ndarray:
+        """0-based class indices ``(B,)`` for windows ``(B, tau, 25, 3)``."""
+        return np.asarray(self.runner.classify(observed))

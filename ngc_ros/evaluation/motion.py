@@ -1,0 +1,109 @@
+"""H3.6M and CMU motion-prediction benchmarks: predictor in, per-action errors out.
+
+Each action's fixed test sequences (:mod:`ngc_ros.evaluation.sequences`) are
+predicted from their 50 observed frames and scored with both measures of
+:mod:`ngc_ros.evaluation.metrics` at the horizons the target length covers.
+"""
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ngc_ros.data import cmu_li, h36m
+from ngc_ros.data.expmap_skeletons import CMU_LI_SKELETON, H36M_SKELETON, ExpmapSkeleton
+from ngc_ros.evaluation.metrics import (
+    PredictionShapeError,
+    euler_angle_error,
+    mean_joint_position_error,
+)
+from ngc_ros.evaluation.predictors import MotionPredictor
+from ngc_ros.evaluation.sequences import (
+    EvaluationSequences,
+    cmu_sequences,
+    h36m_sequences,
+    horizon_frame,
+    horizons_within,
+)
+
+#: Metric key -> what the number means (used in reports).
+METRICS = {
+    'euler': 'mean angle error in Euler space (rad)',
+    'mpjpe': 'mean per-joint position error (skeleton units: mm for H3.6M)',
+}
+
+#: Per action, per horizon (ms): the error.
+ErrorTable = dict[str, dict[int, float]]
+
+
+@dataclass(frozen=True)
+class MotionResults:
+    """Both error measures of one predictor on one dataset's actions."""
+
+    dataset: str
+    model: str
+    horizons_ms: tuple[int, ...]
+    errors: dict[str, ErrorTable]
+
+    def table(self, metric: str) -> ErrorTable:
+        """Per-action errors of one metric (a key of :data:`METRICS`)."""
+        if metric not in self.errors:
+            raise ValueError(f'unknown metric {metric!r}; known: {", ".join(self.errors)}')
+        return self.errors[metric]
+
+    def average(self, metric: str) -> dict[int, float]:
+        """Mean over actions, per horizon."""
+        return mean_over_actions(self.table(metric), self.horizons_ms)
+
+
+def mean_over_actions(table: ErrorTable, horizons_ms: Iterable[int]) -> dict[int, float]:
+    """Per horizon, the mean of the actions' errors (the paper's "average" column)."""
+    return {ms: float(np.mean([row[ms] for row in table.values()])) for ms in horizons_ms}
+
+
+def evaluate_sequences(predictor: MotionPredictor,
+                       sequences: Mapping[str, EvaluationSequences],
+                       skeleton: ExpmapSkeleton, dataset: str) -> MotionResults:
+    """Predict and score every action's sequences (all with the same target length)."""
+    target_length = next(iter(sequences.values())).target.shape[1]
+    horizons = horizons_within(target_length)
+    errors: dict[str, ErrorTable] = {metric: {} for metric in METRICS}
+    for action, seqs in sequences.items():
+        predicted = np.asarray(predictor.predict(seqs.observed, target_length))
+        if predicted.shape != seqs.target.shape:
+            raise PredictionShapeError(
+                f'{predictor.name} returned shape {predicted.shape} for {action}; expected '
+                f'{seqs.target.shape} (sequences, frames, values per frame)')
+        per_frame = {'euler': euler_angle_error(predicted, seqs.target),
+                     'mpjpe': mean_joint_position_error(predicted, seqs.target, skeleton)}
+        for metric, curve in per_frame.items():
+            errors[metric][action] = {ms: float(curve[horizon_frame(ms)]) for ms in horizons}
+    return MotionResults(dataset, predictor.name, horizons, errors)
+
+
+def evaluate_h36m(predictor: MotionPredictor, data_dir: Path | str,
+                  actions: Iterable[str] = h36m.ACTIONS, target_length: int = 10) -> MotionResults:
+    """Martinez et al.'s protocol: subject 5, eight sequences per action."""
+    actions = tuple(actions)
+    recordings = h36m.load_h36m(data_dir, [h36m.TEST_SUBJECT], actions)
+    return _evaluate(predictor, actions, target_length, recordings, h36m_sequences,
+                     H36M_SKELETON, 'h36m')
+
+
+def evaluate_cmu(predictor: MotionPredictor, data_dir: Path | str,
+                 actions: Iterable[str] = cmu_li.ACTIONS, target_length: int = 25) -> MotionResults:
+    """Mao et al.'s protocol on Li et al.'s test files: eight sequences per file."""
+    actions = tuple(actions)
+    recordings = cmu_li.load_cmu_li(data_dir, 'test', actions)
+    return _evaluate(predictor, actions, target_length, recordings, cmu_sequences,
+                     CMU_LI_SKELETON, 'cmu')
+
+
+def _evaluate(predictor: MotionPredictor, actions: tuple[str, ...], target_length: int,
+              recordings: Mapping, cut: Callable[[Mapping, str, int], EvaluationSequences],
+              skeleton: ExpmapSkeleton, dataset: str) -> MotionResults:
+    """Cut each action's sequences from loaded recordings and score them."""
+    sequences = {action: cut(recordings, action, target_length) for action in actions}
+    return evaluate_sequences(predictor, sequences, skeleton, dataset)

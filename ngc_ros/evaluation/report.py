@@ -1,0 +1,77 @@
+"""Text tables in the paper's layout and the JSON records of evaluation runs.
+
+Motion tables follow Tables I-II of the paper: actions as column groups,
+horizons (ms) as sub-columns, one row per model; wide tables are split into
+blocks of a few actions, with the average over actions as the last group.
+"""
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from ngc_ros.evaluation.motion import ErrorTable, MotionResults, mean_over_actions
+
+AVERAGE = 'average'
+_CELL = 7
+
+
+def _block(title: str, rows: Sequence[tuple[str, ErrorTable]], groups: Sequence[str],
+           horizons_ms: Sequence[int]) -> list[str]:
+    """Lines of one table block: a header with group names, one with horizons, the rows."""
+    width = max(len(title), len('Milliseconds'), *(len(name) for name, _ in rows))
+    group_width = _CELL * len(horizons_ms)
+    header = [f'{title:<{width}}'] + [f'{group:^{group_width}.{group_width}}' for group in groups]
+    sub = [f'{"Milliseconds":<{width}}'] + [
+        ''.join(f'{ms:>{_CELL}}' for ms in horizons_ms) for _ in groups]
+    lines = [' | '.join(header), ' | '.join(sub)]
+    lines.append('-' * len(lines[-1]))
+    for name, table in rows:
+        cells = [''.join(f'{table[group][ms]:>{_CELL}.3f}' for ms in horizons_ms)
+                 for group in groups]
+        lines.append(' | '.join([f'{name:<{width}}', *cells]))
+    return lines
+
+
+def format_motion_table(rows: Sequence[tuple[str, ErrorTable]], horizons_ms: Sequence[int],
+                        actions_per_block: int = 4) -> str:
+    """The paper-style table of per-action errors, one row per ``(model name, errors)``."""
+    actions = list(rows[0][1])
+    rows = [(name, {**table, AVERAGE: mean_over_actions(table, horizons_ms)})
+            for name, table in rows]
+    blocks = [actions[i:i + actions_per_block] for i in range(0, len(actions), actions_per_block)]
+    blocks[-1].append(AVERAGE)
+    return '\n\n'.join('\n'.join(_block('Motion', rows, groups, horizons_ms))
+                       for groups in blocks)
+
+
+def format_accuracy_table(rows: Sequence[tuple[str, Mapping[str, float]]]) -> str:
+    """Recognition accuracy per protocol (percent), one row per ``(model name, accuracies)``."""
+    protocols = list(rows[0][1])
+    width = max(len('Model'), *(len(name) for name, _ in rows))
+    lines = [' | '.join([f'{"Model":<{width}}', *(f'{p:>8}' for p in protocols)])]
+    lines.append('-' * len(lines[0]))
+    for name, accuracies in rows:
+        lines.append(' | '.join([f'{name:<{width}}',
+                                 *(f'{100 * accuracies[p]:>7.2f}%' for p in protocols)]))
+    return '\n'.join(lines)
+
+
+def motion_record(results: MotionResults, metric: str) -> dict[str, Any]:
+    """JSON-ready record of one metric of a motion benchmark run (horizon keys as strings)."""
+    def by_ms(row: Mapping[int, float]) -> dict[str, float]:
+        return {str(ms): row[ms] for ms in results.horizons_ms}
+
+    return {
+        'dataset': results.dataset,
+        'model': results.model,
+        'metric': metric,
+        'horizons_ms': list(results.horizons_ms),
+        'results': {action: by_ms(row) for action, row in results.table(metric).items()},
+        'average': by_ms(results.average(metric)),
+    }
+
+
+def accuracy_record(model: str, accuracies: Mapping[str, float]) -> dict[str, Any]:
+    """JSON-ready record of an NTU run: top-1 accuracy (fraction) per protocol."""
+    return {'dataset': 'ntu', 'model': model, 'metric': 'top1_accuracy',
+            'results': dict(accuracies)}

@@ -1,0 +1,86 @@
+"""The node's 1 Hz DiagnosticStatus: rates, latency and every counter of trouble.
+
+Values (all strings, as diagnostics carry them): ``input_rate_hz``,
+``messages_received``, ``frames_accepted``, ``inferences``,
+``inference_latency_p50_ms`` / ``_p99_ms`` ('n/a' before the first inference),
+``rejected_<reason>`` per core reject reason, ``resets_<reason>`` per reset
+reason and ``resets`` in total, ``skipped_frames`` (accepted frames that got no
+inference of their own because a newer one of the same body won),
+``body_issue_<reason>`` per body-tracking issue, ``non_finite_outputs``
+(predictions withheld because they were not finite), ``warnings`` and
+``buffer_fill_body_<id>`` (0..1) per body. The level is WARN when any frame was
+rejected, a buffer reset, a body left out or an output withheld since the
+previous report, else OK.
+"""
+
+from collections import Counter
+from dataclasses import dataclass, field
+
+from diagnostic_msgs.msg import DiagnosticStatus
+
+from msg_adapters.body_tracking import BODY_ISSUE_REASONS
+from msg_adapters.diagnostics import OK, WARN, diagnostic_status
+from ngc_ros.core.predictor_core import REJECT_REASONS, RESET_REASONS, PredictorCore
+from ngc_ros.node.latency import LatencyWindow
+
+
+@dataclass
+class NodeCounters:
+    """Counters kept by the node itself (the core keeps its own in ``core.stats``)."""
+
+    skipped_frames: int = 0
+    body_issues: Counter = field(default_factory=Counter)
+    non_finite_outputs: int = 0
+    warnings: int = 0
+
+
+class DiagnosticsReporter:
+    """Builds one status per call, with rates and levels relative to the previous call."""
+
+    def __init__(self, name: str, hardware_id: str, start_s: float) -> None:
+        self._name = name
+        self._hardware_id = hardware_id
+        self._previous_s = start_s
+        self._previous_messages = 0
+        self._previous_troubles = 0
+
+    def report(self, now_s: float, messages_received: int, core: PredictorCore,
+               latency: LatencyWindow, counters: NodeCounters) -> DiagnosticStatus:
+        """Return the status at monotonic time ``now_s`` (seconds)."""
+        stats = core.stats
+        elapsed = max(now_s - self._previous_s, 1e-9)
+        rate_hz = (messages_received - self._previous_messages) / elapsed
+        troubles = (sum(stats.rejected.values()) + sum(stats.resets.values())
+                    + sum(counters.body_issues.values()) + counters.non_finite_outputs)
+        new_troubles = troubles - self._previous_troubles
+        self._previous_s, self._previous_messages = now_s, messages_received
+        self._previous_troubles = troubles
+        values = {
+            'input_rate_hz': f'{rate_hz:.2f}',
+            'messages_received': messages_received,
+            'frames_accepted': stats.accepted,
+            'inferences': stats.inferences,
+            'inference_latency_p50_ms': _milliseconds(latency.percentile_ms(50)),
+            'inference_latency_p99_ms': _milliseconds(latency.percentile_ms(99)),
+            **{f'rejected_{reason}': stats.rejected[reason] for reason in REJECT_REASONS},
+            **{f'resets_{reason}': stats.resets[reason] for reason in RESET_REASONS},
+            'resets': sum(stats.resets.values()),
+            'skipped_frames': counters.skipped_frames,
+            **{f'body_issue_{reason}': counters.body_issues[reason]
+               for reason in BODY_ISSUE_REASONS},
+            'non_finite_outputs': counters.non_finite_outputs,
+            'warnings': counters.warnings,
+            **{f'buffer_fill_body_{body}': f'{core.fill(body):.2f}' for body in core.bodies()},
+        }
+        if new_troubles:
+            level, message = WARN, f'{new_troubles} input problems since the last report'
+        elif messages_received == 0:
+            level, message = OK, 'waiting for input'
+        else:
+            level, message = OK, 'ok'
+        return diagnostic_status(self._name, self._hardware_id, level, message, values)
+
+
+def _milliseconds(value: float | None) -> str:
+    """Format a latency for the diagnostics."""
+    return 'n/a' if value is None else f'{value:.2f}'

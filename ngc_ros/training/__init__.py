@@ -1,0 +1,1 @@
+"""Training the NGC network: datasets of windows, the epoch loop, logs and resume."""

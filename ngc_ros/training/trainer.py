@@ -1,0 +1,218 @@
+"""The epoch loop: Adam, step decay, scheduled sampling, logs, checkpoints, resume.
+
+Every epoch writes ``model.pt`` (the self-describing inference checkpoint),
+``state.pt`` (optimiser, scheduler, RNG states: everything ``--resume`` needs
+to continue exactly), ``log.csv`` and ``loss.png`` into the output folder.
+"""
+from __future__ import annotations
+
+import csv
+import json
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch import nn
+from torch.nn.parallel import DistributedDataParallel
+from torch.utils.data import DataLoader, DistributedSampler
+from tqdm import tqdm
+
+from ngc_ros.model.checkpoint import CheckpointError, CheckpointMeta, save_checkpoint
+from ngc_ros.model.motion_decoder import teacher_forcing_probability
+from ngc_ros.model.ngc import NGCNet
+from ngc_ros.training.distributed import ProcessGroup, average, init_process_group, pick_device
+from ngc_ros.training.loss_plot import plot_losses
+from ngc_ros.training.window_dataset import WindowArrays, WindowDataset
+
+STATE_FORMAT = 'ngc_ros.train_state/1'
+LOG_FIELDS = ('epoch', 'lr', 'teacher_forcing', 'train_total', 'train_pred', 'train_rec',
+              'val_total', 'val_pred', 'val_rec', 'val_error', 'val_accuracy', 'seconds')
+
+
+@dataclass
+class TrainSettings:
+    """How to run training (the model's own hyper-parameters live in NGCConfig)."""
+
+    out_dir: Path
+    seed: int = 0
+    device: str = 'auto'
+    resume: bool = False
+    grad_clip: float = 1.0          # max gradient norm; 0 = off
+    torch_threads: int = 0          # 0 = torch default
+    half_precision_export: bool = False
+    progress: bool = True
+
+
+class _LossModule(nn.Module):
+    """Puts the loss inside ``forward`` so DistributedDataParallel syncs gradients."""
+
+    def __init__(self, model: NGCNet) -> None:
+        super().__init__()
+        self.model = model
+
+    def forward(self, observed, future, labels, teacher_forcing: float):
+        terms = self.model.loss(observed, future, labels, teacher_forcing)
+        return terms.total, terms.prediction, terms.recognition
+
+
+def _value(t: torch.Tensor | None) -> float:
+    return float('nan') if t is None else float(t.detach())
+
+
+class Trainer:
+    """Trains one NGCNet on window arrays; resumable and deterministic on CPU."""
+
+    def __init__(self, meta: CheckpointMeta, train: WindowArrays, val: WindowArrays,
+                 settings: TrainSettings) -> None:
+        self.meta, self.settings = meta, settings
+        self.out = Path(settings.out_dir)
+        self.group: ProcessGroup = init_process_group(settings.device)
+        self.device = pick_device(settings.device, self.group)
+        if settings.torch_threads:
+            torch.set_num_threads(settings.torch_threads)
+        torch.manual_seed(settings.seed + self.group.rank)
+        config = meta.config
+        mean, std = np.asarray(meta.norm_mean), np.asarray(meta.norm_std)
+        if len(mean) == config.pose_size:
+            mean, std = mean.reshape(-1, 3), std.reshape(-1, 3)
+        self.std = torch.as_tensor(std, dtype=torch.float32, device=self.device)
+        self.train_set = WindowDataset(train, mean, std)
+        self.val_set = WindowDataset(val, mean, std)
+        self.model = NGCNet(config).to(self.device)
+        self.optimizer = torch.optim.Adam(self.model.parameters(), lr=config.learning_rate)
+        self.scheduler = torch.optim.lr_scheduler.StepLR(
+            self.optimizer, step_size=config.lr_step_epochs, gamma=config.lr_decay)
+        self.shuffle = torch.Generator().manual_seed(settings.seed)
+        self.loss_module: nn.Module = _LossModule(self.model)
+        if self.group.distributed:
+            unused = config.loss_lambda in (0.0, 1.0)
+            self.loss_module = DistributedDataParallel(
+                self.loss_module, find_unused_parameters=unused,
+                device_ids=[self.device.index] if self.device.type == 'cuda' else None)
+        self.epoch = 0
+        self.rows: list[dict[str, float]] = []
+        if settings.resume:
+            self._load_state()
+
+    # -- state ---------------------------------------------------------------
+
+    def _state_path(self) -> Path:
+        return self.out / 'state.pt'
+
+    def _save(self) -> None:
+        if not self.group.is_main:
+            return
+        self.out.mkdir(parents=True, exist_ok=True)
+        state = {'format': STATE_FORMAT, 'epoch': self.epoch,
+                 'model': self.model.state_dict(), 'optimizer': self.optimizer.state_dict(),
+                 'scheduler': self.scheduler.state_dict(), 'torch_rng': torch.get_rng_state(),
+                 'shuffle_rng': self.shuffle.get_state(), 'log': json.dumps(self.rows),
+                 'meta': self.meta.to_json()}
+        tmp = self._state_path().with_suffix('.tmp')
+        torch.save(state, tmp)
+        tmp.replace(self._state_path())
+        save_checkpoint(self.out / 'model.pt', self.model.cpu(), self.meta,
+                        self.settings.half_precision_export)
+        self.model.to(self.device)
+        self._write_log()
+
+    def _load_state(self) -> None:
+        path = self._state_path()
+        if not path.is_file():
+            raise CheckpointError(f'--resume: no training state at {path}')
+        state = torch.load(path, map_location='cpu', weights_only=True)
+        if state.get('format') != STATE_FORMAT:
+            raise CheckpointError(f'{path}: not an ngc_ros training state')
+        saved = CheckpointMeta.from_json(state['meta'])
+        if saved.config != self.meta.config:
+            raise CheckpointError(f'{path}: was trained with another configuration; '
+                                  'resume with the same flags or start a new --out folder')
+        self.model.load_state_dict(state['model'])
+        self.optimizer.load_state_dict(state['optimizer'])
+        self.scheduler.load_state_dict(state['scheduler'])
+        torch.set_rng_state(state['torch_rng'])
+        self.shuffle.set_state(state['shuffle_rng'])
+        self.epoch = int(state['epoch'])
+        self.rows = json.loads(state['log'])
+
+    def _write_log(self) -> None:
+        with open(self.out / 'log.csv', 'w', newline='') as f:
+            writer = csv.DictWriter(f, fieldnames=LOG_FIELDS)
+            writer.writeheader()
+            writer.writerows(self.rows)
+        plot_losses(self.rows, self.out / 'loss.png')
+
+    # -- loop ------------------------------------------------------------------
+
+    def _loader(self, dataset: WindowDataset, train: bool) -> DataLoader:
+        batch = self.meta.config.batch_size
+        if self.group.distributed:
+            sampler = DistributedSampler(dataset, self.group.world_size, self.group.rank,
+                                         shuffle=train, seed=self.settings.seed)
+            sampler.set_epoch(self.epoch)
+            return DataLoader(dataset, batch_size=batch, sampler=sampler)
+        return DataLoader(dataset, batch_size=batch, shuffle=train,
+                          generator=self.shuffle if train else None)
+
+    def _train_epoch(self, teacher_forcing: float) -> dict[str, float]:
+        self.model.train()
+        sums = np.zeros(3)
+        batches = self._loader(self.train_set, train=True)
+        bar = tqdm(batches, desc=f'epoch {self.epoch + 1}', leave=False,
+                   disable=not (self.settings.progress and self.group.is_main), mininterval=1.0)
+        for observed, future, labels in bar:
+            observed, future, labels = (t.to(self.device) for t in (observed, future, labels))
+            total, pred, rec = self.loss_module(observed, future, labels, teacher_forcing)
+            self.optimizer.zero_grad(set_to_none=True)
+            total.backward()
+            if self.settings.grad_clip:
+                nn.utils.clip_grad_norm_(self.model.parameters(), self.settings.grad_clip)
+            self.optimizer.step()
+            sums += (_value(total), _value(pred), _value(rec))
+            bar.set_postfix(loss=f'{_value(total):.4f}')
+        means = sums / max(1, len(batches))
+        return {k: average(v, self.group, self.device)
+                for k, v in zip(('train_total', 'train_pred', 'train_rec'), means, strict=True)}
+
+    @torch.no_grad()
+    def evaluate(self) -> dict[str, float]:
+        """Validation losses, mean joint error (data units) and newest-frame accuracy."""
+        self.model.eval()
+        sums, error, correct, count = np.zeros(3), 0.0, 0, 0
+        for observed, future, labels in self._loader(self.val_set, train=False):
+            observed, future, labels = (t.to(self.device) for t in (observed, future, labels))
+            terms = self.model.loss(observed, future, labels)
+            sums += (_value(terms.total), _value(terms.prediction), _value(terms.recognition))
+            out = self.model(observed)
+            error += float(((out.future - future) * self.std).norm(dim=-1).mean(dim=(1, 2)).sum())
+            path, _ = self.model.action_decoder.crf.viterbi(out.emissions)
+            correct += int((path[:, -1] == labels[:, -1]).sum())
+            count += len(labels)
+        batches = max(1, -(-len(self.val_set) // self.meta.config.batch_size))
+        means = sums / batches
+        return {'val_total': means[0], 'val_pred': means[1], 'val_rec': means[2],
+                'val_error': error / max(1, count), 'val_accuracy': correct / max(1, count)}
+
+    def run(self, epochs: int | None = None) -> list[dict[str, float]]:
+        """Train until ``epochs`` (default: the config's) have been completed in total."""
+        target = self.meta.config.epochs if epochs is None else epochs
+        while self.epoch < target:
+            start = time.perf_counter()
+            tf = teacher_forcing_probability(self.epoch, self.meta.config.teacher_forcing_decay)
+            row = {'epoch': self.epoch + 1, 'lr': self.optimizer.param_groups[0]['lr'],
+                   'teacher_forcing': tf}
+            row.update(self._train_epoch(tf))
+            row.update(self.evaluate())
+            self.scheduler.step()
+            row['seconds'] = time.perf_counter() - start
+            self.rows.append(row)
+            self.epoch += 1
+            self._save()
+        return self.rows
+
+
+def with_training_record(meta: CheckpointMeta, **record) -> CheckpointMeta:
+    """A copy of ``meta`` whose provenance dict gains the given entries."""
+    return replace(meta, training={**meta.training, **record})

@@ -1,0 +1,51 @@
+# Parameters of the ngc_ros predictor node:
+#   ros2 run ngc_ros predictor --ros-args --params-file <share>/ngc_ros/params/predictor.yaml
+# Every parameter is read once at start-up (read-only afterwards). `use_sim_time`
+# (rclpy built-in) may be added here too; it drives the diagnostics header stamps
+# and the tick timer (tick_mode: timer); output headers always carry input stamps.
+predictor:
+  ros__parameters:
+    # --- model ---
+    model_path: ''            # checkpoint file; '' = the embedded default model
+    tau: 0                    # observed frames per inference; 0 = the checkpoint's value.
+    horizon: 0                # predicted frames; 0 = the checkpoint's value. A non-zero tau or
+                              # horizon that differs from the checkpoint stops start-up (exit 1).
+    torch_threads: 1          # CPU threads for inference; 0 = torch's default
+
+    # --- input ---
+    input_topic: /human/skeleton
+    input_type: pose_array    # pose_array: geometry_msgs/PoseArray, poses[i].position = joint i
+                              #   (one body, id 0);
+                              # body_markers: visualization_msgs/MarkerArray in the Azure Kinect
+                              #   driver convention, marker id = body_id * 100 + joint index
+                              #   (any number of bodies; set input_layout: k4abt-32).
+    input_layout: ''          # joint layout of the input, e.g. ntu-25, k4abt-32, h36m-17;
+                              # '' = the checkpoint's own layout. Other layouts are mapped onto
+                              # the model's joints by name.
+    joint_aliases: []         # extra 'input:model' joint-name pairs for that mapping,
+                              # e.g. ['PELVIS:SpineBase', 'SPINE_NAVEL:SpineMid']
+    up_axis: z                # gravity (up) axis of the input frame: x, y or z
+    max_abs_coord_m: 20.0     # frames with any |coordinate| above this (metres) are rejected
+    max_gap_s: 0.5            # a longer gap between input stamps resets the body's buffer
+    input_qos: sensor_data    # sensor_data (best effort, what trackers publish) | reliable
+    qos_depth: 10             # history depth of the input and output topics
+
+    # --- inference schedule ---
+    tick_mode: every_frame    # every_frame: infer after each input frame (latest frame wins when
+                              #   inference is slower than the input: frames in between are fed
+                              #   to the buffer but get no inference of their own, counted as
+                              #   skipped_frames); timer: infer at tick_rate_hz
+    tick_rate_hz: 25.0        # only for tick_mode: timer
+
+    # --- outputs ---
+    # Body 0 (and all PoseArray input) publishes on these topics; body k != 0 on the same
+    # topics suffixed /body_<k> (e.g. /human/action/body_3), with header.frame_id unchanged.
+    predicted_motion_topic: /human/predicted_motion   # trajectory_msgs/MultiDOFJointTrajectory
+    action_topic: /human/action                       # std_msgs/String, newest-frame label
+    action_scores_topic: /human/action/scores         # std_msgs/Float32MultiArray, dim 'class'
+    markers_topic: /human/predicted_motion/markers    # visualization_msgs/MarkerArray
+    publish_markers: true
+    marker_lifetime_s: 0.5    # markers vanish this long after their last update
+    output_qos: reliable      # reliable | sensor_data (best effort)
+    diagnostics_topic: /diagnostics   # diagnostic_msgs/DiagnosticArray at 1 Hz: input rate,
+                                      # latency p50/p99, rejected/skipped frames, resets, fill

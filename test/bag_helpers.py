@@ -1,0 +1,73 @@
+"""Shared pieces of the bag, replay and convert tests: sample messages and DDS isolation.
+
+Importing this module confines DDS to this machine and to a domain id derived from the
+test run's pid (101..200), so parallel test runs and other helpers' nodes do not mix.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+from geometry_msgs.msg import Point, Pose, PoseArray
+from std_msgs.msg import String
+
+REPO = Path(__file__).resolve().parents[1]
+SKELETON_TOPIC = '/human/skeleton'
+SKELETON_TYPE = 'geometry_msgs/msg/PoseArray'
+LABEL_TOPIC = '/human/action/ground_truth'
+STRING_TYPE = 'std_msgs/msg/String'
+START_NS = 1_700_000_000_000_000_000
+PERIOD_NS = 33_333_333
+
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+os.environ['ROS_DOMAIN_ID'] = str(101 + os.getpid() % 100)
+
+
+def skeleton(index: int, joints: int = 25) -> PoseArray:
+    """A PoseArray whose coordinates differ per frame and per joint (and compress poorly)."""
+    rng = np.random.default_rng(index)
+    msg = PoseArray()
+    msg.header.frame_id = 'camera'
+    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(START_NS + index * PERIOD_NS, 10**9)
+    msg.poses = [Pose(position=Point(x=float(x), y=float(y), z=float(z)))
+                 for x, y, z in rng.normal(size=(joints, 3))]
+    return msg
+
+
+def skeleton_stream(count: int) -> list[tuple[str, int, object]]:
+    """(topic, log time, message) of `count` skeleton frames, with a label every 10th."""
+    stream: list[tuple[str, int, object]] = []
+    for i in range(count):
+        stamp = START_NS + i * PERIOD_NS
+        stream.append((SKELETON_TOPIC, stamp, skeleton(i)))
+        if i % 10 == 0:
+            stream.append((LABEL_TOPIC, stamp, String(data=f'label {i // 10}')))
+    return stream
+
+
+def write_stream(writer: object, stream: list[tuple[str, int, object]]) -> None:
+    """Register the sample topics on a BagWriter and write `stream` to it."""
+    writer.add_topic(SKELETON_TOPIC, SKELETON_TYPE)
+    writer.add_topic(LABEL_TOPIC, STRING_TYPE)
+    for topic, stamp, msg in stream:
+        writer.write(topic, stamp, msg)
+
+
+def cli_env() -> dict[str, str]:
+    """Environment for running the package's CLIs as subprocesses of a test."""
+    return {**os.environ, 'PYTHONPATH': str(REPO), 'PYTHONUNBUFFERED': '1'}
+
+
+def cli_command(module: str, *args: str) -> list[str]:
+    """The command line running `python -m ngc_ros.cli.<module> args...`."""
+    return [sys.executable, '-m', f'ngc_ros.cli.{module}', *map(str, args)]
+
+
+def run_cli(module: str, *args: str, timeout: float = 120) -> subprocess.CompletedProcess:
+    """Run a CLI to completion and capture its output."""
+    return subprocess.run(cli_command(module, *args), env=cli_env(), cwd=REPO,
+                          capture_output=True, text=True, timeout=timeout)

@@ -1,0 +1,135 @@
+"""H3.6M exp-map reader and 32-joint forward kinematics on files in the published layout."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ngc_ros.data import h36m
+from ngc_ros.data.expmap_skeletons import H36M_SKELETON, FrameLayoutError, forward_kinematics
+from ngc_ros.data.motion_text import MissingMotionFileError, MotionFileError, UnknownNameError
+
+
+def write_frames(path: Path, frames: np.ndarray) -> None:
+    """One frame per line, comma-separated, as in Martinez et al.'s release."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(''.join(','.join(f'{v:.6f}' for v in frame) + '\n' for frame in frames))
+
+
+def numbered_frames(count: int) -> np.ndarray:
+    """Frames whose value 0 (root x) is the frame number, so picked frames can be told apart."""
+    frames = np.zeros((count, 99))
+    frames[:, 0] = np.arange(count)
+    return frames
+
+
+def joint(name: str) -> int:
+    return H36M_SKELETON.joint_names.index(name)
+
+
+def test_layout_constants():
+    assert len(h36m.ACTIONS) == 15 and h36m.VALUES_PER_FRAME == 99
+    assert H36M_SKELETON.num_joints == 32
+    assert h36m.train_subjects() == (1, 6, 7, 8, 9, 11)
+    assert h36m.train_subjects(hold_out_validation=True) == (1, 6, 7, 8, 9)
+    assert h36m.TEST_SUBJECT not in h36m.train_subjects()
+
+
+def test_load_reads_every_subaction_and_keeps_every_second_frame(tmp_path):
+    write_frames(tmp_path / 'S5' / 'walking_1.txt', numbered_frames(7))
+    write_frames(tmp_path / 'S5' / 'walking_2.txt', numbered_frames(4))
+    data = h36m.load_h36m(tmp_path, [5], ['walking'])
+    assert sorted(data) == [(5, 'walking', 1), (5, 'walking', 2)]
+    np.testing.assert_array_equal(data[(5, 'walking', 1)][:, 0], [0, 2, 4, 6])
+    np.testing.assert_array_equal(data[(5, 'walking', 2)][:, 0], [0, 2])
+    full = h36m.load_h36m(tmp_path, [5], ['walking'], downsample=1)
+    assert full[(5, 'walking', 1)].shape == (7, 99)
+
+
+def test_values_are_read_in_file_order(tmp_path):
+    frames = np.arange(2 * 99, dtype=float).reshape(2, 99) / 8.0
+    path = tmp_path / 'S1' / 'eating_1.txt'
+    write_frames(path, frames)
+    np.testing.assert_array_equal(h36m.read_recording(path), frames)
+
+
+def test_wrong_column_count_names_file_and_line(tmp_path):
+    path = tmp_path / 'S5' / 'walking_1.txt'
+    write_frames(path, np.zeros((3, 99)))
+    lines = path.read_text().splitlines()
+    lines[1] += ',0.5'
+    path.write_text('\n'.join(lines) + '\n')
+    with pytest.raises(MotionFileError, match=r'walking_1\.txt:2: expected 99 .* found 100'):
+        h36m.read_recording(path)
+
+
+@pytest.mark.parametrize('bad', ['abc', 'nan', ''])
+def test_non_numeric_value_names_line_and_column(tmp_path, bad):
+    path = tmp_path / 'S5' / 'walking_1.txt'
+    write_frames(path, np.zeros((3, 99)))
+    lines = path.read_text().splitlines()
+    fields = lines[2].split(',')
+    fields[4] = bad
+    lines[2] = ','.join(fields)
+    path.write_text('\n'.join(lines) + '\n')
+    with pytest.raises(MotionFileError, match=r':3: column 5 is .*not a finite number'):
+        h36m.read_recording(path)
+
+
+def test_missing_file_directory_and_unknown_names(tmp_path):
+    write_frames(tmp_path / 'S5' / 'walking_1.txt', np.zeros((2, 99)))
+    with pytest.raises(MissingMotionFileError, match=r'walking_2\.txt: motion file not found'):
+        h36m.load_h36m(tmp_path, [5], ['walking'])
+    with pytest.raises(FileNotFoundError):  # also a FileNotFoundError ...
+        h36m.load_h36m(tmp_path / 'nowhere', [5], ['walking'])
+    with pytest.raises(ValueError, match='data directory not found'):  # ... and a ValueError
+        h36m.load_h36m(tmp_path / 'nowhere', [5], ['walking'])
+    with pytest.raises(UnknownNameError, match="unknown H3.6M action 'jogging'"):
+        h36m.load_h36m(tmp_path, [5], ['jogging'])
+    with pytest.raises(UnknownNameError, match=r'unknown H3.6M subjects \[2\]'):
+        h36m.load_h36m(tmp_path, [2], ['walking'])
+
+
+def test_empty_file_is_rejected(tmp_path):
+    path = tmp_path / 'S5' / 'walking_1.txt'
+    path.parent.mkdir(parents=True)
+    path.write_text('\n')
+    with pytest.raises(MotionFileError, match='no frames'):
+        h36m.read_recording(path)
+
+
+def test_zero_exp_maps_give_the_rest_pose_of_cumulative_offsets():
+    frame = np.zeros(99)
+    frame[:3] = [10.0, 20.0, 30.0]  # root position shifts every joint
+    positions = forward_kinematics(H36M_SKELETON, frame)
+    assert positions.shape == (32, 3)
+    root = np.array([10.0, 20.0, 30.0])
+    np.testing.assert_allclose(positions[joint('RightFoot')],
+                               root + [-132.948591, -442.894612 - 454.206447, 0.0])
+    np.testing.assert_allclose(positions[joint('LeftToeSite')],
+                               root + [132.948826, -442.894413 - 454.206590,
+                                       162.767426 + 74.999948])
+    head_height = 0.1 + 233.383263 + 257.077681 + 121.134938 + 115.002227
+    np.testing.assert_allclose(positions[joint('HeadSite')], root + [0.0, head_height, 0.0])
+
+
+def test_quarter_turn_at_the_right_hip_swings_only_the_right_leg():
+    frames = np.zeros((2, 99))
+    hip = joint('RightUpLeg')
+    frames[1, 3 + 3 * hip:6 + 3 * hip] = [0.0, 0.0, np.pi / 2]
+    rest, turned = forward_kinematics(H36M_SKELETON, frames)
+    # Row-vector convention (offset @ R): (0, -l, 0) @ Rz(90 deg) = (-l, 0, 0).
+    np.testing.assert_allclose(turned[joint('RightLeg')], [-132.948591 - 442.894612, 0, 0],
+                               atol=1e-9)
+    np.testing.assert_allclose(turned[joint('RightFoot')],
+                               [-132.948591 - 442.894612 - 454.206447, 0, 0], atol=1e-9)
+    # The toe bone points along z, which a turn about z leaves alone.
+    np.testing.assert_allclose(turned[joint('RightToeBase')] - turned[joint('RightFoot')],
+                               [0, 0, 162.767078], atol=1e-9)
+    moved = np.flatnonzero(np.abs(turned - rest).max(axis=1) > 1e-9)
+    assert [H36M_SKELETON.joint_names[j] for j in moved] == [
+        'RightLeg', 'RightFoot', 'RightToeBase', 'RightToeSite']
+
+
+def test_fk_rejects_frames_of_another_layout():
+    with pytest.raises(FrameLayoutError, match='h36m frames need 99 values'):
+        forward_kinematics(H36M_SKELETON, np.zeros((4, 117)))

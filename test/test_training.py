@@ -1,0 +1,76 @@
+"""Training: the loss goes down, a fixed seed repeats, resume continues exactly."""
+import csv
+
+import numpy as np
+import pytest
+import torch
+
+from ngc_ros.model.checkpoint import CheckpointError, load_model
+from ngc_ros.training.trainer import Trainer, TrainSettings
+from ngc_ros.training.window_dataset import WindowArrays
+
+from conftest import make_meta, small_config
+
+
+def sine_windows(samples: int, seed: int) -> WindowArrays:
+    """Joints oscillating with a per-sample phase; the class is the frequency band."""
+    rng = np.random.default_rng(seed)
+    tau, horizon, joints = 6, 4, 5
+    t = np.arange(tau + horizon)[None, :, None, None] * 0.2
+    freq_class = rng.integers(0, 3, samples)
+    freq = (1.0 + freq_class)[:, None, None, None]
+    phase = rng.uniform(0, 2 * np.pi, (samples, 1, joints, 3))
+    motion = np.sin(freq * t + phase)
+    labels = np.repeat(freq_class[:, None], tau, axis=1)
+    return WindowArrays(motion[:, :tau], motion[:, tau:], labels)
+
+
+def make_trainer(out_dir, epochs=4, resume=False, seed=3, lr_step=3):
+    config = small_config(batch_size=8, epochs=epochs, learning_rate=5e-3, unit_penalty=False,
+                          lr_step_epochs=lr_step)
+    settings = TrainSettings(out_dir=out_dir, seed=seed, device='cpu', resume=resume,
+                             progress=False)
+    return Trainer(make_meta(config, norm_mean=(0.0, 0.0, 0.0), norm_std=(1.0, 1.0, 1.0)),
+                   sine_windows(192, 0), sine_windows(32, 1), settings)
+
+
+def test_a_short_run_lowers_the_loss_and_writes_every_artefact(tmp_path):
+    torch.manual_seed(0)
+    rows = make_trainer(tmp_path).run()
+    assert len(rows) == 4
+    assert rows[-1]['train_total'] < 0.9 * rows[0]['train_total']
+    assert rows[-1]['val_total'] < rows[0]['val_total']
+    # lr decays x0.1 every lr_step_epochs (2 here); teacher forcing 0.995^epoch.
+    assert [r['lr'] for r in rows] == pytest.approx([5e-3, 5e-3, 5e-3, 5e-4])
+    assert [r['teacher_forcing'] for r in rows] == pytest.approx([0.995 ** e for e in range(4)])
+    with open(tmp_path / 'log.csv') as f:
+        assert [int(r['epoch']) for r in csv.DictReader(f)] == [1, 2, 3, 4]
+    assert (tmp_path / 'loss.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+    model, meta = load_model(tmp_path / 'model.pt')
+    assert meta.tau == 6 and model.config.epochs == 4
+
+
+def _weights(path):
+    model, _ = load_model(path)
+    return model.state_dict()
+
+
+def test_same_seed_same_weights_and_resume_continues_exactly(tmp_path):
+    make_trainer(tmp_path / 'a').run()
+    make_trainer(tmp_path / 'b').run()
+    make_trainer(tmp_path / 'c').run(epochs=2)
+    resumed = make_trainer(tmp_path / 'c', resume=True)
+    assert resumed.epoch == 2
+    resumed.run()
+    a, b, c = (_weights(tmp_path / d / 'model.pt') for d in 'abc')
+    assert all(torch.equal(a[k], b[k]) for k in a)
+    assert all(torch.equal(a[k], c[k]) for k in a)
+    assert len(resumed.rows) == 4
+
+
+def test_resume_refuses_a_missing_state_or_another_configuration(tmp_path):
+    with pytest.raises(CheckpointError, match='no training state'):
+        make_trainer(tmp_path / 'none', resume=True)
+    make_trainer(tmp_path / 'x', epochs=1).run()
+    with pytest.raises(CheckpointError, match='another configuration'):
+        make_trainer(tmp_path / 'x', epochs=9, resume=True)
