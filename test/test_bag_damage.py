@@ -11,7 +11,6 @@ from bag_helpers import (
     skeleton_stream,
     write_stream,
 )
-from rclpy.serialization import serialize_message
 
 from ngc_ros.bags.errors import (
     BagCorruptError,
@@ -19,6 +18,7 @@ from ngc_ros.bags.errors import (
     MissingTopicError,
     TopicTypeError,
 )
+from ngc_ros.bags.message_types import serialize
 from ngc_ros.bags.reader import BagReader
 from ngc_ros.bags.writer import BagWriter
 
@@ -52,8 +52,8 @@ def test_truncated_file_keeps_every_intact_message(tmp_path, mcap_bytes, fractio
     assert error.messages_read == len(delivered) > 0
     assert f'{len(delivered)} messages' in str(error)
     # Everything delivered is exactly the recorded prefix, so it can be used.
-    assert [serialize_message(m.decode()) for m in delivered] == [
-        serialize_message(msg) for _, _, msg in STREAM[:len(delivered)]]
+    assert [serialize(m.decode()) for m in delivered] == [
+        serialize(msg) for _, _, msg in STREAM[:len(delivered)]]
     if fraction > 0.99:  # only the index was cut off: no message is lost
         assert len(delivered) == len(STREAM)
 

@@ -18,7 +18,6 @@ from bag_helpers import (
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from mcap_ros2.writer import Writer as McapRos2Writer
-from rclpy.serialization import serialize_message
 from rosbags.interfaces import (
     Qos,
     QosDurability,
@@ -33,7 +32,8 @@ from rosbags.rosbag2 import Writer as RosbagsWriter
 from rosbags.typesys import Stores, get_typestore
 
 from ngc_ros.bags.errors import BagExistsError, BagNotFoundError
-from ngc_ros.bags.reader import BagReader
+from ngc_ros.bags.message_types import serialize
+from ngc_ros.bags.reader import BagMessage, BagReader
 from ngc_ros.bags.writer import BagWriter
 
 STREAM = skeleton_stream(60)
@@ -60,7 +60,7 @@ def test_rosbags_reads_what_we_write(bag):
         assert qos.reliability == QosReliability.RELIABLE and qos.depth == 10
         assert reader.start_time == START_NS
         read = [(c.topic, t, bytes(d)) for c, t, d in reader.messages()]
-    assert read == [(topic, t, serialize_message(m)) for topic, t, m in STREAM]
+    assert read == [(topic, t, serialize(m)) for topic, t, m in STREAM]
     first = TYPESTORE.deserialize_cdr(read[0][2], SKELETON_TYPE)
     assert first.poses[3].position.y == STREAM[0][2].poses[3].position.y
 
@@ -99,8 +99,16 @@ def test_our_reader_round_trip(bag):
     assert reader.topics[SKELETON_TOPIC].offered_qos[0]['reliability'] == 'reliable'
     skeletons = list(reader.messages([SKELETON_TOPIC]))
     assert len(skeletons) == 60
-    assert [serialize_message(m.decode()) for m in skeletons] == [
-        serialize_message(m) for t, _, m in STREAM if t == SKELETON_TOPIC]
+    assert [serialize(m.decode()) for m in skeletons] == [
+        serialize(m) for t, _, m in STREAM if t == SKELETON_TOPIC]
+
+
+def test_serialisation_is_canonical_cdr():
+    """Equal content gives the bytes rosbags' own serialiser (zeroed padding) gives."""
+    for index in range(20):
+        theirs = bytes(TYPESTORE.serialize_cdr(_rosbags_pose_array(index), SKELETON_TYPE))
+        ours = serialize(BagMessage('/x', SKELETON_TYPE, 0, theirs).decode())
+        assert ours == theirs
 
 
 def test_writing_is_deterministic(tmp_path, bag):

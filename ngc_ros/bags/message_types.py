@@ -1,9 +1,10 @@
 """ROS 2 message types by name: the rclpy class, CDR (de)serialisation and the bag schema.
 
 Messages in memory are the rclpy message objects the node itself receives, serialised
-with rclpy's own CDR codec. The schema stored beside them in a bag (the `ros2msg` text
-with its dependencies, and the RIHS01 type hash) comes from the rosbags Jazzy type
-store, whose hashes are the ones rosidl generates for the installed packages.
+with rclpy's own CDR codec (padding made reproducible, see `serialize`). The schema
+stored beside them in a bag (the `ros2msg` text with its dependencies, and the RIHS01
+type hash) comes from the rosbags Jazzy type store, whose hashes are the ones rosidl
+generates for the installed packages.
 """
 
 from __future__ import annotations
@@ -58,8 +59,16 @@ def schema_of(type_name: str) -> tuple[str, str]:
 
 
 def serialize(message: Any) -> bytes:
-    """CDR bytes of an rclpy message, exactly as DDS would carry them."""
-    return serialize_message(message)
+    """CDR bytes of an rclpy message, with every alignment padding byte zero.
+
+    rclpy's serialiser leaves padding bytes uninitialised, so equal messages can give
+    different bytes; decoding and re-encoding through the rosbags type store (same CDR,
+    zeroed padding) makes what is written reproducible byte for byte.
+    """
+    type_name = type_name_of(message)
+    store = _typestore()
+    raw = serialize_message(message)
+    return bytes(store.serialize_cdr(store.deserialize_cdr(raw, type_name), type_name))
 
 
 def deserialize(data: bytes, type_name: str) -> Any:

@@ -252,13 +252,16 @@ class BagReader:
         """Every topic of the bag by name."""
         return self._storage.topics()
 
-    def require_topic(self, name: str, type_name: str) -> TopicInfo:
-        """The topic `name`, which must exist and carry `type_name`, else a `TopicError`."""
+    def require_topic(self, name: str, type_name: str | None = None) -> TopicInfo:
+        """The topic `name`, which must exist (and carry `type_name` if given).
+
+        Raises `MissingTopicError` (listing the bag's topics) or `TopicTypeError`.
+        """
         info = self.topics.get(name)
         if info is None:
             raise MissingTopicError(self.path, name,
                                     {t.name: t.type_name for t in self.topics.values()})
-        if info.type_name != type_name:
+        if type_name is not None and info.type_name != type_name:
             raise TopicTypeError(self.path, name, type_name, info.type_name)
         return info
 

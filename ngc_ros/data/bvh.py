@@ -16,7 +16,12 @@ them only on request. BVH files are Y-up: use
 :func:`ngc_ros.data.kinematics.y_up_to_z_up` for the package's REP-103 frame.
 
 The CMU conversions (cgspeed "cmuconvert" release) keep the ASF length unit
-(1/0.45 inch): :data:`CGSPEED_METRES_PER_UNIT` takes them to metres.
+(1/0.45 inch): :data:`CGSPEED_METRES_PER_UNIT` takes them to metres. With it,
+the legs of the shared clips measure as an adult's (femur 0.41 m, hips 0.95 m
+above the toes) but the head top is only ~1.37 m high, because the conversion
+gives the ASF thorax bone zero length (``Chest2`` -> ``lowerneck`` offset 0)
+and shortens the neck: the upper body is ~0.2 m shorter than in the ASF/AMC
+clips. Larger scales would make the legs implausibly long.
 """
 from __future__ import annotations
 

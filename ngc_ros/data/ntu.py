@@ -131,7 +131,8 @@ class _Lines:
 
     def __init__(self, path: Path) -> None:
         self.path = path
-        self._lines: Iterator[str] = iter(path.read_text(encoding='ascii').splitlines())
+        self._lines: Iterator[str] = iter(
+            path.read_text(encoding='ascii', errors='replace').splitlines())
         self.number = 0
 
     def values(self, count: int, what: str) -> list[str]:

@@ -53,7 +53,12 @@ class CheckpointPredictor:
 
 
 class CheckpointClassifier:
-    """An :class:`~ngc_ros.evaluation.recognition.ActionClassifier` backed by a model runner."""
+    """An :class:`~ngc_ros.evaluation.recognition.ActionClassifier` backed by a model runner.
+
+    Windows are moved into the body frame first when the checkpoint was
+    trained that way (``meta.root_relative``), exactly as the inference core
+    and the training windows do.
+    """
 
     def __init__(self, runner: Any, name: str) -> None:
         self.runner = runner
@@ -66,4 +71,12 @@ class CheckpointClassifier:
 
     def classify(self, observed: np.ndarray) -> np.ndarray:
         """0-based class indices ``(B,)`` for windows ``(B, tau, 25, 3)``."""
+        from ngc_ros.core.body_frame import body_frame
+
+        meta = self.runner.meta
+        if meta.root_relative:
+            observed = np.stack([
+                body_frame(window, meta.heading_joints, meta.up_axis,
+                           meta.canonical_heading).to_body(window)
+                for window in observed])
         return np.asarray(self.runner.classify(observed))

@@ -5,9 +5,11 @@ and returns 0-based class indices ``(B,)``; sample ``s`` counts as correct when
 the index equals ``s.action - 1`` (NTU numbers actions A001.. from 1).
 
 The paper does not say which frames of a variable-length sample the network
-observes. Here it is the *first* body, ``tau`` consecutive frames centred in
-the recording; a recording shorter than ``tau`` is padded by repeating its last
-frame. Training should cut its windows the same way.
+observes. Here it is body slot 0 (the NTU reader puts the most moving body
+there; training uses the same slot), ``tau`` consecutive frames centred in the
+recording; a recording shorter than ``tau`` is padded by repeating its last
+frame. Training slides windows over whole samples, so the centred window is one
+of the kinds of window the model was trained on.
 """
 from __future__ import annotations
 
@@ -41,7 +43,7 @@ class LabelledSkeleton(Protocol):
 
 
 def observed_window(joints: np.ndarray, tau: int) -> np.ndarray:
-    """The centred ``(tau, 25, 3)`` window of the first body (see the module docstring)."""
+    """The centred ``(tau, 25, 3)`` window of body slot 0 (see the module docstring)."""
     joints = np.asarray(joints, dtype=np.float64)
     if joints.ndim != 4 or joints.shape[2:] != (NTU_JOINTS, 3) or joints.shape[0] == 0:
         raise ValueError(f'NTU joints must be (frames >= 1, bodies, {NTU_JOINTS}, 3), '

@@ -29,7 +29,7 @@ def _block(title: str, rows: Sequence[tuple[str, ErrorTable]], groups: Sequence[
         cells = [''.join(f'{table[group][ms]:>{_CELL}.3f}' for ms in horizons_ms)
                  for group in groups]
         lines.append(' | '.join([f'{name:<{width}}', *cells]))
-    return lines
+    return [line.rstrip() for line in lines]
 
 
 def format_motion_table(rows: Sequence[tuple[str, ErrorTable]], horizons_ms: Sequence[int],

@@ -171,7 +171,7 @@ class Trainer:
                 nn.utils.clip_grad_norm_(self.model.parameters(), self.settings.grad_clip)
             self.optimizer.step()
             sums += (_value(total), _value(pred), _value(rec))
-            bar.set_postfix(loss=f'{_value(total):.4f}')
+            bar.set_postfix(loss=f'{_value(total):.4f}', refresh=False)
         means = sums / max(1, len(batches))
         return {k: average(v, self.group, self.device)
                 for k, v in zip(('train_total', 'train_pred', 'train_rec'), means, strict=True)}

@@ -1,0 +1,117 @@
+"""`replay`: run the predictor over a skeleton bag, offline or live on DDS.
+
+Offline (`--output OUT_BAG`): the bag's skeleton messages go through the very decoding,
+inference core and message building the node uses, with bag time as the clock, as fast
+as the CPU allows; every output topic is written to OUT_BAG (byte-identical for the same
+bag, model and parameters) and a summary is printed: frames, ticks, rejected frames per
+reason, the action timeline, the prediction error against the bag's own later frames
+per horizon, and the throughput.
+
+Live (`--live`): the bag is published onto DDS in real time (or `--rate` times faster)
+with /clock for nodes running with use_sim_time; `--record OUT_BAG` records the node's
+outputs meanwhile.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ngc_ros.bags.errors import exit_on_bag_error
+from ngc_ros.bags.live_playback import PlaybackSettings, play_live
+from ngc_ros.bags.reader import BagReader
+from ngc_ros.bags.topics import NODE_OUTPUT_TOPICS
+from ngc_ros.bags.writer import BagWriter
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Command-line interface of `replay`."""
+    parser = argparse.ArgumentParser(
+        prog='replay', description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog='examples:\n'
+               '  replay bags/demo_walk --output out/walk_predictions\n'
+               '  replay bags/demo_walk --live --rate 2 --record out/walk_live')
+    parser.add_argument('bag', help='input bag: rosbag2 directory or .mcap file')
+    mode = parser.add_mutually_exclusive_group(required=True)
+    mode.add_argument('--output', metavar='OUT_BAG',
+                      help='offline: write the predictions to this new bag')
+    mode.add_argument('--live', action='store_true', help='publish the bag onto DDS')
+    parser.add_argument('--overwrite', action='store_true',
+                        help='replace an existing OUT_BAG')
+
+    offline = parser.add_argument_group('offline replay')
+    offline.add_argument('--model', metavar='CKPT',
+                         help='checkpoint (default: params file model_path, else the '
+                              'embedded default model)')
+    offline.add_argument('--params-file', metavar='YAML',
+                         help='node parameters (params/predictor.yaml format); the same '
+                              'values the node would run with')
+    offline.add_argument('--no-progress', action='store_true', help='no progress bar')
+
+    live = parser.add_argument_group('live playback')
+    live.add_argument('--rate', type=float, default=1.0,
+                      help='playback speed factor (default 1: real time)')
+    live.add_argument('--topics', nargs='+', metavar='TOPIC',
+                      help='topics to publish (default: all topics of the bag)')
+    live.add_argument('--clock-hz', type=float, default=100.0,
+                      help='/clock publication rate between messages; 0 disables /clock')
+    live.add_argument('--record', metavar='OUT_BAG',
+                      help="record the node's outputs into this new bag")
+    live.add_argument('--record-topics', nargs='+', metavar='TOPIC',
+                      default=list(NODE_OUTPUT_TOPICS),
+                      help='topics to record (default: %(default)s)')
+    live.add_argument('--wait', type=float, default=10.0, metavar='S',
+                      help='wait up to S seconds for a subscriber and for a publisher on '
+                           'every recorded topic before playing (default: %(default)s)')
+    live.add_argument('--linger', type=float, default=1.0, metavar='S',
+                      help='keep recording S seconds after the last message (default: '
+                           '%(default)s)')
+    return parser
+
+
+def _replay_live(args: argparse.Namespace) -> int:
+    reader = BagReader(args.bag)
+    for topic in args.topics or ():
+        reader.require_topic(topic)
+    settings = PlaybackSettings(topics=args.topics, rate=args.rate, clock_hz=args.clock_hz,
+                                wait_s=args.wait, linger_s=args.linger)
+    if args.record:
+        with BagWriter(args.record, overwrite=args.overwrite) as writer:
+            result = play_live(reader, settings, writer, args.record_topics)
+    else:
+        result = play_live(reader, settings)
+    for missing in result.not_ready:
+        print(f'warning: played without waiting longer for {missing}', file=sys.stderr)
+    total = sum(result.published.values())
+    print(f'published {total} messages in {result.wall_s:.1f} s'
+          + (' (stopped early)' if result.stopped else ''))
+    for topic, count in result.published.items():
+        print(f'  {topic}: {count}')
+    if args.record:
+        print(f'recorded into {args.record}:')
+        for topic, count in sorted(result.recorded.items()):
+            print(f'  {topic}: {count}')
+        for topic in result.never_published:
+            print(f'  {topic}: never published', file=sys.stderr)
+    if result.damage is not None:
+        raise result.damage
+    return 0
+
+
+def _replay_offline(args: argparse.Namespace) -> int:
+    from ngc_ros.bags.offline_replay import run_offline_replay  # loads torch: only here
+    return run_offline_replay(args.bag, args.output, model=args.model,
+                              params_file=args.params_file, overwrite=args.overwrite,
+                              progress=not args.no_progress)
+
+
+@exit_on_bag_error
+def main(argv: list[str] | None = None) -> int:
+    """Replay a bag offline or live; returns the exit status."""
+    args = build_parser().parse_args(argv)
+    return _replay_live(args) if args.live else _replay_offline(args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

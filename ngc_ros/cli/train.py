@@ -1,0 +1,179 @@
+"""`train`: fit an NGC model on the CMU clips, H3.6M, CMU (Li et al.) or NTU RGB+D.
+
+Defaults are the paper's recipe (NGCConfig); a YAML file under params/ can set
+any NGCConfig field or training setting, and every field is also a flag
+(flags win over the YAML file, which wins over the defaults).
+"""
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+import time
+from dataclasses import fields
+from pathlib import Path
+
+import numpy as np
+import torch
+import yaml
+
+from ngc_ros.model.checkpoint import CheckpointError, CheckpointMeta, load_model, save_checkpoint
+from ngc_ros.model.config import NGCConfig
+from ngc_ros.model.runner import ModelRunner
+from ngc_ros.training.data_sources import TrainingData
+from ngc_ros.training.heldout import compare_on_windows, format_comparison
+from ngc_ros.training.trainer import Trainer, TrainSettings
+from ngc_ros.training.window_dataset import coordinate_stats
+
+DATASETS = ('cmu-clips', 'h36m', 'cmu-li', 'ntu')
+TUNABLE = [f for f in fields(NGCConfig)
+           if f.name not in ('edges', 'num_joints', 'num_classes')]
+
+
+def _flag_type(default):
+    if isinstance(default, bool):
+        return lambda text: text.lower() in ('1', 'true', 'yes', 'on')
+    if isinstance(default, tuple):
+        return lambda text: tuple(int(v) for v in text.split(','))
+    return type(default)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """All flags: data, run settings, and one per NGCConfig hyper-parameter."""
+    parser = argparse.ArgumentParser(
+        prog='train', description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog='example: train --data cmu-clips --data-dir ../shared/data/cmu '
+               '--config params/train_default.yaml --out runs/default')
+    parser.add_argument('--data', choices=DATASETS, help='dataset kind (required)')
+    parser.add_argument('--data-dir', type=Path, help='dataset root folder')
+    parser.add_argument('--config', type=Path, help='YAML file with any of these settings')
+    parser.add_argument('--out', type=Path, help='output folder (model.pt, state.pt, log.csv, '
+                        'loss.png)')
+    parser.add_argument('--resume', action='store_true', help='continue from OUT/state.pt')
+    parser.add_argument('--seed', type=int, help='random seed (default 0)')
+    parser.add_argument('--device', help="'auto' (default), 'cpu', 'cuda'")
+    parser.add_argument('--torch-threads', type=int, help='CPU threads (0 = torch default)')
+    parser.add_argument('--actions', help='comma-separated subset of actions (h36m, cmu-li)')
+    parser.add_argument('--protocol', choices=('CS', 'CV'), help='NTU split (default CS)')
+    parser.add_argument('--synthetic', type=int,
+                        help='cmu-clips: synthetic labelled sequences added to training')
+    parser.add_argument('--export', type=Path, help='also write the final model here')
+    parser.add_argument('--half', action='store_true', default=None,
+                        help='store exported weights as float16 (half the file size)')
+    hyper = parser.add_argument_group('model and optimisation (NGCConfig; paper defaults)')
+    for f in TUNABLE:
+        hyper.add_argument('--' + f.name.replace('_', '-'), dest=f.name,
+                           type=_flag_type(f.default), help=f'default {f.default}')
+    return parser
+
+
+def resolve(args: argparse.Namespace) -> dict:
+    """Defaults < YAML file < flags, as one flat dict."""
+    settings = {'seed': 0, 'device': 'auto', 'torch_threads': 0, 'protocol': 'CS',
+                'synthetic': 0, 'half': False}
+    if args.config is not None:
+        loaded = yaml.safe_load(args.config.read_text()) or {}
+        if not isinstance(loaded, dict):
+            raise ValueError(f'{args.config}: expected a mapping of settings')
+        known = {f.name for f in TUNABLE} | set(vars(args))
+        unknown = sorted(set(k.replace('-', '_') for k in loaded) - known)
+        if unknown:
+            raise ValueError(f'{args.config}: unknown settings {unknown}')
+        settings.update({k.replace('-', '_'): v for k, v in loaded.items()})
+    settings.update({k: v for k, v in vars(args).items() if v is not None and k != 'config'})
+    for required in ('data', 'data_dir', 'out'):
+        if settings.get(required) is None:
+            raise ValueError(f'--{required.replace("_", "-")} is required (flag or YAML)')
+    return settings
+
+
+def load_data(settings: dict, config: NGCConfig) -> TrainingData:
+    """Dispatch to the dataset's window builder."""
+    from ngc_ros.training import data_sources as sources
+    data_dir = Path(settings['data_dir'])
+    actions = tuple(settings['actions'].split(',')) if settings.get('actions') else None
+    if settings['data'] == 'h36m':
+        return sources.h36m_data(data_dir, config.tau, config.horizon, actions)
+    if settings['data'] == 'cmu-li':
+        return sources.cmu_li_data(data_dir, config.tau, config.horizon, actions)
+    if settings['data'] == 'ntu':
+        return sources.ntu_data(data_dir, config.tau, config.horizon, settings['protocol'])
+    synthetic, classes = None, ()
+    if settings['synthetic']:
+        from ngc_ros.training.synthetic_windows import synthetic_windows
+        synthetic, classes = synthetic_windows(settings['synthetic'], config.tau,
+                                               config.horizon, 0.04, settings['seed'])
+    return sources.cmu_clips_data(data_dir, config.tau, config.horizon, synthetic=synthetic,
+                                  synthetic_classes=classes)
+
+
+def make_meta(settings: dict, data: TrainingData, argv: list[str]) -> CheckpointMeta:
+    """Checkpoint metadata: config sized to the data, statistics, provenance."""
+    hyper = {f.name: settings[f.name] for f in TUNABLE if f.name in settings}
+    config = NGCConfig(num_joints=len(data.joint_names), num_classes=len(data.class_names),
+                       edges=data.edges, **hyper)
+    mean, std = coordinate_stats(data.train)
+    return CheckpointMeta(
+        config=config, layout=data.layout, joint_names=data.joint_names,
+        frame_period_s=data.frame_period_s, class_names=data.class_names,
+        norm_mean=tuple(float(v) for v in mean), norm_std=tuple(float(v) for v in std),
+        representation=data.representation, root_relative=data.body_relative,
+        canonical_heading=data.body_relative, heading_joints=data.heading_joints,
+        training={'command': 'train ' + shlex.join(argv), 'data': data.description,
+                  'seed': settings['seed'], 'train_windows': len(data.train),
+                  'val_windows': len(data.val)})
+
+
+def run(argv: list[str]) -> int:
+    """Train, report held-out errors next to the baselines, optionally export."""
+    settings = resolve(build_parser().parse_args(argv))
+    config_fields = {f.name: settings[f.name] for f in TUNABLE if f.name in settings}
+    sized = NGCConfig(**config_fields)
+    data = load_data(settings, sized)
+    meta = make_meta(settings, data, argv)
+    print(f'{data.description}: {len(data.train)} training / {len(data.val)} validation '
+          f'windows, {meta.config.num_joints} joints, classes {list(data.class_names)}')
+    trainer = Trainer(meta, data.train, data.val, TrainSettings(
+        out_dir=settings['out'], seed=settings['seed'], device=settings['device'],
+        resume=settings.get('resume', False), torch_threads=settings['torch_threads']))
+    start = time.perf_counter()
+    rows = trainer.run()
+    if not trainer.group.is_main:
+        return 0
+    minutes = (time.perf_counter() - start) / 60
+    model, meta = load_model(Path(settings['out']) / 'model.pt')
+    runner = ModelRunner(model, meta)
+    results = compare_on_windows('NGC', runner.predict, data.val)
+    table = format_comparison(results, meta.frame_period_s,
+                              *((1000.0, 'mm') if meta.representation == 'positions'
+                                else (1.0, 'data units')))
+    print(f'\nheld-out validation windows ({len(data.val)}), after {len(rows)} epochs:')
+    print(table)
+    if settings.get('export'):
+        final = CheckpointMeta.from_json(meta.to_json())
+        record = {**final.training, 'epochs_run': len(rows),
+                  'train_minutes_this_run': round(minutes, 1),
+                  'heldout_mean_joint_error_m': {k: [round(float(e), 5) for e in v]
+                                                 for k, v in results.items()}}
+        final = CheckpointMeta(**{**{f.name: getattr(final, f.name) for f in fields(final)},
+                                  'training': record})
+        save_checkpoint(settings['export'], model, final, bool(settings['half']))
+        print(f'exported {settings["export"]}')
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point: clear one-line errors instead of tracebacks for bad input."""
+    argv = sys.argv[1:] if argv is None else argv
+    torch.use_deterministic_algorithms(True, warn_only=True)
+    np.set_printoptions(precision=4)
+    try:
+        return run(argv)
+    except (ValueError, FileNotFoundError, CheckpointError, yaml.YAMLError) as exc:
+        print(f'train: error: {exc}', file=sys.stderr)
+        return 2
+
+
+if __name__ == '__main__':
+    sys.exit(main())

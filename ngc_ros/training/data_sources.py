@@ -1,0 +1,167 @@
+"""Turn each supported dataset into training/validation windows plus model metadata.
+
+Positions datasets (the CMU clips, NTU RGB+D) are trained in metres in the
+body frame, as the live node feeds them; the exp-map datasets (H3.6M, CMU of
+Li et al.) are trained on their exp-map triples (one "joint" per triple), as
+the paper's angle-space tables require.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ngc_ros.data.layouts import Layout, get_layout
+from ngc_ros.training.clip_windows import LabelledClip, clip_windows
+from ngc_ros.training.window_dataset import WindowArrays
+
+
+@dataclass
+class TrainingData:
+    """Windows and everything the checkpoint must record about them."""
+
+    train: WindowArrays
+    val: WindowArrays
+    layout: str
+    joint_names: tuple[str, ...]
+    edges: tuple[tuple[int, int], ...]
+    class_names: tuple[str, ...]
+    frame_period_s: float
+    representation: str
+    heading_joints: tuple[int, int, int]
+    body_relative: bool
+    description: str
+
+
+def heading_joints(layout: Layout) -> tuple[int, int, int]:
+    """(root, left hip, right hip) indices from a layout's first lateral pair."""
+    left, right = layout.lateral_pairs[0]
+    return layout.root, layout.index(left), layout.index(right)
+
+
+def windows_for(clips: list[LabelledClip], tau: int, horizon: int, period_s: float,
+                heading: tuple[int, int, int], body_relative: bool, phases: int,
+                stride: int) -> WindowArrays:
+    """clip_windows with this module's conventions (z up, canonical heading when body-relative)."""
+    return clip_windows(clips, tau, horizon, period_s, heading, 'z', phases=phases,
+                        stride=stride, canonical_heading=body_relative,
+                        body_relative=body_relative)
+
+
+def expmap_edges(parents: tuple[int, ...]) -> tuple[tuple[int, int], ...]:
+    """Graph over exp-map triples: triple 0 is the root position, triple j + 1 joint j."""
+    edges = [(1, 0)]
+    edges += [(j + 1, p + 1) for j, p in enumerate(parents) if p >= 0]
+    return tuple(edges)
+
+
+def _expmap_clips(recordings: dict, actions: tuple[str, ...], fps: float,
+                  action_of) -> list[LabelledClip]:
+    clips = []
+    for key, frames in sorted(recordings.items()):
+        label = actions.index(action_of(key))
+        triples = frames.reshape(len(frames), -1, 3)
+        clips.append(LabelledClip(triples, np.full(len(frames), label), fps, str(key)))
+    return clips
+
+
+def h36m_data(data_dir: Path, tau: int, horizon: int, actions: tuple[str, ...] | None = None,
+              stride: int = 5) -> TrainingData:
+    """H3.6M exp-maps at 25 fps: train S1, S6, S7, S8, S9; validate on S11 (S5 is the test)."""
+    from ngc_ros.data import h36m
+    from ngc_ros.data.expmap_skeletons import H36M_SKELETON
+    actions = tuple(actions or h36m.ACTIONS)
+    fps = h36m.RECORDED_RATE_HZ / h36m.DOWNSAMPLE
+
+    def load(subjects):
+        recordings = h36m.load_h36m(data_dir, subjects, actions)
+        return _expmap_clips(recordings, actions, fps, lambda key: key[1])
+
+    train_subjects = h36m.train_subjects(hold_out_validation=True)
+    names = ('root_position',) + H36M_SKELETON.joint_names
+    windows = [windows_for(load(subjects), tau, horizon, 1 / fps, (0, 0, 0), False, 1, stride)
+               for subjects in (train_subjects, (h36m.VALIDATION_SUBJECT,))]
+    return TrainingData(windows[0], windows[1], 'h36m-expmap-33', names,
+                        expmap_edges(H36M_SKELETON.parents), actions, 1 / fps, 'expmap',
+                        (0, 0, 0), False, f'H3.6M exp-maps from {data_dir}, subjects '
+                        f'{train_subjects}, validation S{h36m.VALIDATION_SUBJECT}')
+
+
+def cmu_li_data(data_dir: Path, tau: int, horizon: int, actions: tuple[str, ...] | None = None,
+                stride: int = 5) -> TrainingData:
+    """CMU (Li et al.) exp-maps: train split for training, test split for validation."""
+    from ngc_ros.data import cmu_li
+    from ngc_ros.data.expmap_skeletons import CMU_LI_SKELETON
+    actions = tuple(actions or cmu_li.ACTIONS)
+    # The literature scores CMU horizons at 40 ms per frame after the 2x downsampling.
+    fps = 25.0
+
+    def load(split):
+        recordings = cmu_li.load_cmu_li(data_dir, split, actions)
+        return _expmap_clips(recordings, actions, fps, lambda key: key[0])
+
+    names = ('root_position',) + CMU_LI_SKELETON.joint_names
+    windows = [windows_for(load(split), tau, horizon, 1 / fps, (0, 0, 0), False, 1, stride)
+               for split in ('train', 'test')]
+    return TrainingData(windows[0], windows[1], 'cmu-li-expmap-39', names,
+                        expmap_edges(CMU_LI_SKELETON.parents), actions, 1 / fps, 'expmap',
+                        (0, 0, 0), False, f'CMU (Li et al.) exp-maps from {data_dir}')
+
+
+def ntu_data(data_dir: Path, tau: int, horizon: int, protocol: str = 'CS',
+             stride: int = 10) -> TrainingData:
+    """NTU RGB+D positions (first body, 30 fps) with the CS or CV split."""
+    from ngc_ros.data import ntu
+    layout = get_layout('ntu-25')
+    heading = heading_joints(layout)
+    paths = sorted(Path(data_dir).glob('*.skeleton'))
+    if not paths:
+        raise FileNotFoundError(f'{data_dir}: no .skeleton files')
+    train_paths, test_paths = ntu.split(paths, protocol)
+
+    def load(selected):
+        clips = []
+        for path in selected:
+            sample = ntu.read_skeleton(path)
+            frames = sample.joints[:, 0]
+            clips.append(LabelledClip(frames, np.full(len(frames), sample.action - 1), 30.0,
+                                      path.name))
+        return clips
+
+    windows = [windows_for(load(p), tau, horizon, 1 / 30.0, heading, True, 1, stride)
+               for p in (train_paths, test_paths)]
+    return TrainingData(windows[0], windows[1], layout.name, layout.joint_names,
+                        layout.edges(), ntu.NTU60_ACTIONS, 1 / 30.0, 'positions', heading,
+                        True, f'NTU RGB+D {protocol} from {data_dir}')
+
+
+def cmu_clips_data(data_dir: Path, tau: int, horizon: int, period_s: float = 0.04,
+                   held_out_fraction: float = 0.25, phases: int = 4,
+                   synthetic: WindowArrays | None = None,
+                   synthetic_classes: tuple[str, ...] = ()) -> TrainingData:
+    """The real CMU clips on the NTU-25 layout: the last ``held_out_fraction`` of every
+    clip is held out for validation; optional synthetic windows top up training."""
+    from ngc_ros.data.cmu_clips import load_clips
+    layout = get_layout('ntu-25')
+    heading = heading_joints(layout)
+    clips = load_clips(data_dir, target_layout=layout.name)
+    class_names = tuple(dict.fromkeys([c.label for c in clips] + list(synthetic_classes)))
+    train_clips, val_clips = [], []
+    for clip in clips:
+        labelled = LabelledClip(clip.positions, np.full(len(clip.positions),
+                                class_names.index(clip.label)), clip.fps, clip.source.name)
+        head, tail = labelled.split(1.0 - held_out_fraction)
+        train_clips.append(head)
+        val_clips.append(tail)
+    train = windows_for(train_clips, tau, horizon, period_s, heading, True, phases, 1)
+    if synthetic is not None:
+        train = WindowArrays(*(np.concatenate((a, b)) for a, b in zip(
+            (train.observed, train.future, train.labels),
+            (synthetic.observed, synthetic.future, synthetic.labels), strict=True)))
+    val = windows_for(val_clips, tau, horizon, period_s, heading, True, 1, 1)
+    names = ', '.join(sorted(c.source.name for c in clips))
+    return TrainingData(train, val, layout.name, layout.joint_names, layout.edges(),
+                        class_names, period_s, 'positions', heading, True,
+                        f'CMU clips {names} from {data_dir} (last {held_out_fraction:.0%} of '
+                        f'each held out)' + (' + synthetic motion' if synthetic else ''))

@@ -1,0 +1,87 @@
+"""CMU (Li et al.) exp-map reader and 38-joint FK on files in the published layout."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ngc_ros.data import cmu_li
+from ngc_ros.data.expmap_skeletons import CMU_LI_SKELETON, forward_kinematics
+from ngc_ros.data.motion_text import MissingMotionFileError, MotionFileError, UnknownNameError
+
+SCALE = 70.0
+
+
+def write_frames(path: Path, frames: np.ndarray) -> None:
+    """One frame per line, comma-separated, as in Li et al.'s release."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(''.join(','.join(f'{v:.6f}' for v in frame) + '\n' for frame in frames))
+
+
+def numbered_frames(count: int, first: int = 0) -> np.ndarray:
+    frames = np.zeros((count, 117))
+    frames[:, 0] = np.arange(first, first + count)
+    return frames
+
+
+def joint(name: str) -> int:
+    return CMU_LI_SKELETON.joint_names.index(name)
+
+
+def test_layout_constants():
+    assert len(cmu_li.ACTIONS) == 8 and cmu_li.VALUES_PER_FRAME == 117
+    assert CMU_LI_SKELETON.num_joints == 38
+
+
+def test_files_are_taken_by_number_and_downsampled(tmp_path):
+    folder = tmp_path / 'test' / 'walking'
+    write_frames(folder / 'walking_10.txt', numbered_frames(3, first=1000))
+    write_frames(folder / 'walking_2.txt', numbered_frames(5, first=200))
+    write_frames(folder / 'walking_1.txt', numbered_frames(4, first=100))
+    (folder / 'README').write_text('not a motion file\n')
+    write_frames(tmp_path / 'test' / 'walking_extra' / 'walking_1.txt', numbered_frames(2))
+    assert [n for n, _ in cmu_li.recording_paths(tmp_path, 'test', 'walking')] == [1, 2, 10]
+    data = cmu_li.load_cmu_li(tmp_path, 'test', ['walking'])
+    assert list(data) == [('walking', 1), ('walking', 2), ('walking', 10)]
+    np.testing.assert_array_equal(data[('walking', 1)][:, 0], [100, 102])
+    np.testing.assert_array_equal(data[('walking', 2)][:, 0], [200, 202, 204])
+    np.testing.assert_array_equal(data[('walking', 10)][:, 0], [1000, 1002])
+
+
+def test_h36m_width_file_is_rejected(tmp_path):
+    path = tmp_path / 'train' / 'soccer' / 'soccer_1.txt'
+    write_frames(path, np.zeros((2, 99)))
+    with pytest.raises(MotionFileError, match=r'soccer_1\.txt:1: expected 117 .* found 99'):
+        cmu_li.load_cmu_li(tmp_path, 'train', ['soccer'])
+
+
+def test_missing_directories_and_unknown_names(tmp_path):
+    with pytest.raises(MissingMotionFileError, match=r'test[/\\]jumping: CMU action directory'):
+        cmu_li.load_cmu_li(tmp_path, 'test', ['jumping'])
+    (tmp_path / 'test' / 'jumping').mkdir(parents=True)
+    with pytest.raises(MissingMotionFileError, match='no jumping_N.txt files'):
+        cmu_li.load_cmu_li(tmp_path, 'test', ['jumping'])
+    with pytest.raises(UnknownNameError, match="unknown CMU action 'swimming'"):
+        cmu_li.load_cmu_li(tmp_path, 'test', ['swimming'])
+    with pytest.raises(UnknownNameError, match="unknown CMU split 'val'"):
+        cmu_li.load_cmu_li(tmp_path, 'val', ['jumping'])
+
+
+def test_zero_exp_maps_give_the_rest_pose_of_scaled_offsets():
+    positions = forward_kinematics(CMU_LI_SKELETON, np.zeros(117))
+    assert positions.shape == (38, 3)
+    np.testing.assert_allclose(positions[joint('LeftFoot')],
+                               SCALE * np.array([1.65674 + 2.59720 + 2.49236,
+                                                 -1.80282 - 7.13576 - 6.84770, 0.62477]))
+    np.testing.assert_allclose(positions[joint('HeadSite')],
+                               SCALE * np.array([0.01961 + 0.01021 + 0.00713 + 0.03429 + 0.01305,
+                                                 2.05450 + 2.06436 + 1.56711 + 1.56041 + 1.62560,
+                                                 -0.14112 - 0.05921 + 0.14968 - 0.10006
+                                                 - 0.05265]))
+
+
+def test_root_quarter_turn_about_y_turns_the_whole_body():
+    frames = np.zeros((2, 117))
+    frames[1, 3:6] = [0.0, np.pi / 2, 0.0]
+    rest, turned = forward_kinematics(CMU_LI_SKELETON, frames)
+    # Row vectors: (x, y, z) @ Ry(90 deg) = (-z, y, x).
+    np.testing.assert_allclose(turned, rest[:, [2, 1, 0]] * [-1, 1, 1], atol=1e-9)

@@ -1,0 +1,343 @@
+"""Evaluation protocols on tiny H3.6M / CMU trees whose errors can be computed by hand.
+
+In the synthetic recordings one joint turns about z by ``theta(n) = c * n^2``
+(raw frame ``n``), so its only changing Euler angle is ``-theta``; the root
+moves and turns (both must be ignored) and one other joint holds a constant
+non-zero rotation (a constant dimension, to be excluded). At 25 fps the
+downsampled frame ``m`` is raw frame ``2 m``, so ``theta = 4 c m^2``.
+"""
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from ngc_ros.cli.evaluate import main
+from ngc_ros.data import h36m
+from ngc_ros.data.expmap_skeletons import CMU_LI_SKELETON, H36M_SKELETON
+from ngc_ros.data.ntu import read_skeleton, split
+from ngc_ros.evaluation.checkpoint import CheckpointClassifier
+from ngc_ros.evaluation.metrics import (
+    PredictionShapeError,
+    euler_angle_error,
+    euler_channels,
+    mean_joint_position_error,
+    used_euler_dims,
+)
+from ngc_ros.evaluation.motion import evaluate_cmu, evaluate_h36m
+from ngc_ros.evaluation.predictors import ConstantVelocity, ZeroVelocity
+from ngc_ros.evaluation.recognition import evaluate_ntu, observed_window, top1_accuracy
+from ngc_ros.evaluation.sequences import (
+    SequenceTooShortError,
+    cmu_start_indices,
+    h36m_sequences,
+    h36m_start_indices,
+    horizon_frame,
+    horizons_within,
+)
+from ngc_ros.model.checkpoint import save_checkpoint
+from ngc_ros.model.ngc import NGCNet
+from ngc_ros.model.runner import ModelRunner
+
+from conftest import make_meta, small_config
+
+# Raw (50 Hz) lengths and the turning speed c of each synthetic recording.
+H36M_RAW = {1: 420, 2: 401}  # 210 and 201 frames at 25 fps
+H36M_C = {1: 5e-6, 2: 3e-6}
+# Martinez et al.'s draws for lengths 210 / 201, computed once with the literal
+# find_indices_srnn loop: RandomState(1234567890), randint(16, T - 150),
+# alternating subaction 1, 2.
+H36M_STARTS = [18, 28, 49, 30, 25, 20, 48, 32]
+CMU_RAW = {1: 240, 2: 200}  # 120 and 100 frames after downsampling
+CMU_C = {1: 4e-5, 2: 6e-5}
+# Mao et al.'s draws, RandomState(1234567890) per file, randint(0, T - 75).
+CMU_STARTS = {1: [2, 38, 12, 33, 43, 41, 14, 9], 2: [2, 6, 15, 12, 19, 1, 11, 9]}
+
+H36M_HIP = 3 + 3 * H36M_SKELETON.joint_names.index('RightUpLeg')  # first of its 3 values
+H36M_NECK = 3 + 3 * H36M_SKELETON.joint_names.index('Neck')
+CMU_HIP = 3 + 3 * CMU_LI_SKELETON.joint_names.index('LeftUpLeg')
+RIGHT_THIGH, RIGHT_SHIN = 442.894612, 454.206447
+
+
+def write_frames(path: Path, frames: np.ndarray) -> None:
+    """One frame per line, comma-separated, as in the published releases."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(''.join(','.join(f'{v:.9g}' for v in frame) + '\n' for frame in frames))
+
+
+def turning_frames(raw_count: int, width: int, turning: int, c: float) -> np.ndarray:
+    """Root x = raw frame number, root turning about y, ``turning`` joint at theta = c n^2."""
+    n = np.arange(raw_count, dtype=float)
+    frames = np.zeros((raw_count, width))
+    frames[:, 0] = n
+    frames[:, 4] = 1e-3 * n
+    frames[:, turning + 2] = c * n ** 2
+    return frames
+
+
+def theta(c: float, m: np.ndarray) -> np.ndarray:
+    """The turning angle at downsampled frame ``m``."""
+    return 4.0 * c * np.asarray(m, dtype=float) ** 2
+
+
+@pytest.fixture
+def h36m_dir(tmp_path: Path) -> Path:
+    for sub, raw in H36M_RAW.items():
+        frames = turning_frames(raw, 99, H36M_HIP, H36M_C[sub])
+        frames[:, H36M_NECK] = 0.3
+        write_frames(tmp_path / 'S5' / f'walking_{sub}.txt', frames)
+    return tmp_path
+
+
+@pytest.fixture
+def cmu_dir(tmp_path: Path) -> Path:
+    for n, raw in CMU_RAW.items():
+        write_frames(tmp_path / 'test' / 'walking' / f'walking_{n}.txt',
+                     turning_frames(raw, 117, CMU_HIP, CMU_C[n]))
+    return tmp_path
+
+
+def h36m_zero_velocity_euler(k: np.ndarray) -> np.ndarray:
+    """Mean over the 8 sequences of |theta(s + 50 + k) - theta(s + 49)|."""
+    return np.mean([theta(H36M_C[i % 2 + 1], s + 50 + k) - theta(H36M_C[i % 2 + 1], s + 49)
+                    for i, s in enumerate(H36M_STARTS)], axis=0)
+
+
+def test_horizons():
+    assert horizons_within(10) == (80, 160, 320, 400)
+    assert horizons_within(25) == (80, 160, 320, 400, 560, 1000)
+    assert [horizon_frame(ms) for ms in horizons_within(25)] == [1, 3, 7, 9, 13, 24]
+
+
+def test_h36m_seed_indices_are_martinez_draws():
+    assert h36m_start_indices(210, 201) == list(zip([1, 2] * 4, H36M_STARTS, strict=True))
+
+
+def test_h36m_sequences_cut_the_expected_frames(h36m_dir):
+    recordings = h36m.load_h36m(h36m_dir, [5], ['walking'])
+    seqs = h36m_sequences(recordings, 'walking', 10)
+    assert seqs.observed.shape == (8, 50, 99) and seqs.target.shape == (8, 10, 99)
+    assert seqs.origins == tuple(((5, 'walking', i % 2 + 1), s)
+                                 for i, s in enumerate(H36M_STARTS))
+    starts = np.array(H36M_STARTS)
+    # Value 0 is the raw frame number: observed = 25 fps frames s .. s+49, then the target.
+    np.testing.assert_array_equal(seqs.observed[:, 0, 0], 2 * starts)
+    np.testing.assert_array_equal(seqs.observed[:, -1, 0], 2 * (starts + 49))
+    np.testing.assert_array_equal(seqs.target[:, :, 0], 2 * (starts[:, None] + 50 + np.arange(10)))
+
+
+def test_only_varying_joint_dimensions_are_scored(h36m_dir):
+    seqs = h36m_sequences(h36m.load_h36m(h36m_dir, [5], ['walking']), 'walking', 10)
+    used = used_euler_dims(euler_channels(seqs.target))
+    # Root position and rotation vary but are global; the neck is constant.
+    for row in used:
+        assert np.flatnonzero(row).tolist() == [H36M_HIP + 2]
+
+
+def test_zero_velocity_errors_match_hand_computation(h36m_dir):
+    seqs = h36m_sequences(h36m.load_h36m(h36m_dir, [5], ['walking']), 'walking', 10)
+    predicted = ZeroVelocity().predict(seqs.observed, 10)
+    k = np.arange(10)
+    np.testing.assert_allclose(euler_angle_error(predicted, seqs.target),
+                               h36m_zero_velocity_euler(k), rtol=1e-6)
+    # Only the right leg moves: the knee at radius RIGHT_THIGH from the hip, the
+    # ankle and both toe joints at RIGHT_THIGH + RIGHT_SHIN; averaged over 32 joints.
+    deltas = np.array([theta(H36M_C[i % 2 + 1], s + 50 + k) - theta(H36M_C[i % 2 + 1], s + 49)
+                       for i, s in enumerate(H36M_STARTS)])
+    chords = 2 * np.sin(deltas / 2) * (RIGHT_THIGH + 3 * (RIGHT_THIGH + RIGHT_SHIN)) / 32
+    np.testing.assert_allclose(mean_joint_position_error(predicted, seqs.target, H36M_SKELETON),
+                               chords.mean(axis=0), rtol=1e-6)
+
+
+def test_h36m_long_term_benchmark(h36m_dir):
+    results = evaluate_h36m(ZeroVelocity(), h36m_dir, ['walking'], target_length=25)
+    assert results.horizons_ms == (80, 160, 320, 400, 560, 1000)
+    row = results.table('euler')['walking']
+    expected = h36m_zero_velocity_euler(np.array([1, 3, 7, 9, 13, 24]))
+    np.testing.assert_allclose([row[ms] for ms in results.horizons_ms], expected, rtol=1e-6)
+    assert results.average('euler') == row  # one action: the average is that action
+
+
+def test_constant_velocity_error_is_independent_of_the_start(h36m_dir):
+    # theta is quadratic, so extrapolating the last step misses by 4 c (j^2 + j).
+    results = evaluate_h36m(ConstantVelocity(), h36m_dir, ['walking'], target_length=10)
+    j = np.array([2, 4, 8, 10])
+    expected = 4 * np.mean([H36M_C[1], H36M_C[2]]) * (j ** 2 + j)
+    row = results.table('euler')['walking']
+    np.testing.assert_allclose([row[ms] for ms in results.horizons_ms], expected, rtol=1e-6)
+
+
+def test_cmu_benchmark_draws_eight_sequences_per_file(cmu_dir):
+    assert cmu_start_indices(120) == CMU_STARTS[1]
+    assert cmu_start_indices(100) == CMU_STARTS[2]
+    results = evaluate_cmu(ZeroVelocity(), cmu_dir, ['walking'], target_length=25)
+    k = np.array([1, 3, 7, 9, 13, 24])
+    expected = np.mean([theta(CMU_C[n], s + 50 + k) - theta(CMU_C[n], s + 49)
+                        for n, starts in CMU_STARTS.items() for s in starts], axis=0)
+    row = results.table('euler')['walking']
+    np.testing.assert_allclose([row[ms] for ms in results.horizons_ms], expected, rtol=1e-6)
+
+
+def test_short_recordings_and_bad_predictions_are_reported():
+    with pytest.raises(SequenceTooShortError, match=r'subaction 1 \(166 frames'):
+        h36m_start_indices(166, 300)
+    h36m_start_indices(167, 167)
+    target = np.zeros((8, 10, 99))
+    with pytest.raises(PredictionShapeError, match=r'\(8, 9, 99\)'):
+        euler_angle_error(np.zeros((8, 9, 99)), target)
+    with pytest.raises(PredictionShapeError, match='NaN'):
+        euler_angle_error(np.full((8, 10, 99), np.nan), target)
+
+
+@dataclass
+class Sample:
+    """A stand-in for ngc_ros.data.ntu.NtuSkeleton with the two fields the accuracy reads."""
+
+    joints: np.ndarray
+    action: int
+
+
+class MeanXClassifier:
+    """Predicts the class written into joint 0's x coordinate of body slot 0."""
+
+    name = 'mean-x'
+
+    def classify(self, observed: np.ndarray) -> np.ndarray:
+        return np.rint(observed[:, :, 0, 0].mean(axis=1)).astype(int)
+
+
+def test_ntu_window_is_centred_on_the_first_body_and_padded():
+    joints = np.zeros((10, 2, 25, 3))
+    joints[:, 0, 0, 0] = np.arange(10)
+    joints[:, 1] = -1.0
+    np.testing.assert_array_equal(observed_window(joints, 4)[:, 0, 0], [3, 4, 5, 6])
+    np.testing.assert_array_equal(observed_window(joints[:2], 4)[:, 0, 0], [0, 1, 1, 1])
+    with pytest.raises(ValueError, match=r'\(frames >= 1, bodies, 25, 3\)'):
+        observed_window(np.zeros((5, 1, 20, 3)), 4)
+
+
+def test_top1_accuracy_counts_zero_based_classes_across_batches():
+    samples = []
+    for i in range(10):
+        joints = np.zeros((6, 1, 25, 3))
+        joints[:, 0, 0, 0] = i % 3  # the classifier will answer i % 3
+        samples.append(Sample(joints, action=i % 3 + 1 if i < 7 else 1 + (i % 3 + 1) % 3))
+    assert top1_accuracy(MeanXClassifier(), samples, tau=4, batch_size=3) == pytest.approx(0.7)
+
+
+def test_cli_writes_json_and_prints_the_table(h36m_dir, tmp_path, capsys):
+    out = tmp_path / 'result.json'
+    code = main(['--dataset', 'h36m', '--data-dir', str(h36m_dir), '--actions', 'walking',
+                 '--model', 'zero-velocity', '--json', str(out)])
+    assert code == 0
+    record = json.loads(out.read_text())
+    assert record['dataset'] == 'h36m' and record['model'] == 'zero-velocity'
+    assert record['metric'] == 'euler' and record['horizons_ms'] == [80, 160, 320, 400]
+    expected = h36m_zero_velocity_euler(np.array([1, 3, 7, 9]))
+    row = record['results']['walking']
+    np.testing.assert_allclose([row[str(ms)] for ms in (80, 160, 320, 400)], expected, rtol=1e-6)
+    assert record['average'] == record['results']['walking']
+    table = capsys.readouterr().out
+    assert 'walking' in table and 'average' in table and 'zero-velocity' in table
+    assert f'{expected[0]:.3f}' in table
+
+
+@pytest.mark.parametrize('args, message', [
+    (['--dataset', 'h36m', '--data-dir', 'MISSING', '--model', 'zero-velocity'],
+     'data directory not found'),
+    (['--dataset', 'h36m', '--data-dir', 'DIR', '--actions', 'jogging', '--model', 'zero-velocity'],
+     "unknown H3.6M action 'jogging'"),
+    (['--dataset', 'cmu', '--data-dir', 'DIR', '--model', 'no-such.pt'],
+     'neither a baseline'),
+    (['--dataset', 'ntu', '--data-dir', 'DIR', '--model', 'zero-velocity'],
+     'needs a checkpoint'),
+])
+def test_cli_reports_bad_input_with_exit_code_2(h36m_dir, capsys, args, message):
+    args = [str(h36m_dir) if a == 'DIR' else str(h36m_dir / 'missing') if a == 'MISSING' else a
+            for a in args]
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert message in err and 'Traceback' not in err
+
+
+def test_cli_help_lists_models_and_layouts(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(['--help'])
+    assert exit_info.value.code == 0
+    text = capsys.readouterr().out
+    assert 'zero-velocity' in text and 'S5/{action}_{1,2}.txt' in text
+
+
+
+def save_tiny_model(path: Path, **meta_changes) -> Path:
+    """A random-init checkpoint; ``meta_changes`` set representation, joints, normalisation."""
+    torch.manual_seed(0)
+    config = small_config(**meta_changes.pop('config'))
+    return save_checkpoint(path, NGCNet(config).eval(), make_meta(config, **meta_changes))
+
+
+def test_cli_feeds_an_expmap_checkpoint_the_last_tau_frames(h36m_dir, tmp_path):
+    path = save_tiny_model(
+        tmp_path / 'expmap.pt', config=dict(num_joints=33, tau=10, horizon=10, edges=()),
+        representation='expmap', root_relative=False, canonical_heading=False,
+        norm_mean=(0.0, 0.0, 0.0), norm_std=(1.0, 1.0, 1.0), heading_joints=(0, 0, 0))
+    out = tmp_path / 'expmap.json'
+    assert main(['--dataset', 'h36m', '--data-dir', str(h36m_dir), '--actions', 'walking',
+                 '--model', str(path), '--json', str(out)]) == 0
+    record = json.loads(out.read_text())
+    assert record['model'] == 'expmap'
+    # The same numbers by hand: triples of the last 10 observed frames in, 99 values out.
+    seqs = h36m_sequences(h36m.load_h36m(h36m_dir, [5], ['walking']), 'walking', 10)
+    future = ModelRunner.from_checkpoint(path).predict(
+        seqs.observed[:, -10:].reshape(8, 10, 33, 3)).reshape(8, 10, 99)
+    expected = euler_angle_error(future, seqs.target)[[1, 3, 7, 9]]
+    row = record['results']['walking']
+    np.testing.assert_allclose([row[str(ms)] for ms in (80, 160, 320, 400)], expected, rtol=1e-9)
+
+
+def test_cli_refuses_a_positions_checkpoint_for_the_angle_protocol(h36m_dir, tmp_path, capsys):
+    path = save_tiny_model(tmp_path / 'positions.pt', config={})
+    assert main(['--dataset', 'h36m', '--data-dir', str(h36m_dir), '--actions', 'walking',
+                 '--model', str(path)]) == 2
+    assert "need a model trained on exp-maps; this one uses 'positions'" in capsys.readouterr().err
+
+
+def write_ntu_sample(path: Path, joints: np.ndarray) -> None:
+    """One tracked body per frame in the NTU .skeleton text layout."""
+    lines = [str(len(joints))]
+    for frame in joints:
+        lines += ['1', '72057594037931101 0 1 1 1 1 0 0.01 0.02 2', '25']
+        lines += [f'{x:.6f} {y:.6f} {z:.6f} 0 0 0 0 0 0 0 0 2' for x, y, z in frame]
+    path.write_text('\n'.join(lines) + '\n')
+
+
+NTU_HEADING = dict(heading_joints=(0, 12, 16), up_axis='y')  # spine base, left/right hip
+
+
+def test_ntu_accuracy_uses_each_protocols_test_split(tmp_path):
+    rng = np.random.default_rng(5)
+    # P1 trains under CS, C2 trains under CV: CS tests {b, c}, CV tests {a, c}.
+    for name in ('S001C001P001R001A001', 'S001C002P003R001A002', 'S001C001P003R001A003'):
+        write_ntu_sample(tmp_path / f'{name}.skeleton', rng.normal(size=(9, 25, 3)))
+    path = save_tiny_model(tmp_path / 'ntu.pt', config=dict(num_joints=25, edges=()),
+                           **NTU_HEADING)
+    classifier = CheckpointClassifier(ModelRunner.from_checkpoint(path), 'ntu')
+    accuracies = evaluate_ntu(classifier, tmp_path, tau=6)
+    paths = sorted(tmp_path.glob('*.skeleton'))
+    for protocol in ('CS', 'CV'):
+        test = split(paths, protocol)[1]
+        assert len(test) == 2
+        assert accuracies[protocol] == top1_accuracy(classifier, map(read_skeleton, test), 6)
+
+
+def test_checkpoint_classifier_sees_windows_in_the_body_frame(tmp_path):
+    path = save_tiny_model(tmp_path / 'ntu.pt', config=dict(num_joints=25, num_classes=60,
+                                                           edges=()), **NTU_HEADING)
+    classifier = CheckpointClassifier(ModelRunner.from_checkpoint(path), 'ntu')
+    windows = np.random.default_rng(2).normal(size=(40, 6, 25, 3))
+    shifted = windows + np.array([3.0, -1.0, 2.0])  # the person stands elsewhere
+    labels = classifier.classify(windows)
+    assert len(np.unique(labels)) > 1  # the random model does tell windows apart
+    np.testing.assert_array_equal(classifier.classify(shifted), labels)

@@ -1,0 +1,492 @@
+"""End-to-end tests of the predictor node, started as a separate process as a user does.
+
+The node runs the installed ``predictor`` console script with a parameter file
+and a tiny random-init checkpoint made here. This process plays skeleton frames
+on real DDS topics (own domain id, localhost only) and records every output.
+"""
+
+import math
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from collections import defaultdict
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pytest
+import rclpy
+import torch
+import yaml
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseArray
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Float32MultiArray, String
+from trajectory_msgs.msg import MultiDOFJointTrajectory
+from visualization_msgs.msg import Marker, MarkerArray
+
+from msg_adapters.action import scores_from_message
+from msg_adapters.body_tracking import body_marker_array
+from msg_adapters.diagnostics import WARN, array_statuses
+from msg_adapters.skeleton import pose_array_from_joints
+from msg_adapters.stamps import NS_PER_S, header_fields, seconds_from_duration
+from msg_adapters.trajectory import motion_from_trajectory
+from ngc_ros.core.predictor_core import CoreConfig, Frame, PredictorCore
+from ngc_ros.data.layouts import get_layout
+from ngc_ros.model.checkpoint import CheckpointMeta, save_checkpoint
+from ngc_ros.model.config import NGCConfig
+from ngc_ros.model.ngc import NGCNet
+from ngc_ros.model.runner import ModelRunner
+
+PREDICTOR = Path(sys.executable).with_name('predictor')
+DOMAIN_ID = 1 + os.getpid() % 100
+TAU, HORIZON, PERIOD_S = 5, 3, 0.04
+PERIOD_NS = round(PERIOD_S * NS_PER_S)
+CLASS_NAMES = ('walk', 'wave', 'sit')
+SENSOR_FRAME = 'camera_link'
+STATUS_NAME = 'human motion prediction'
+TIMEOUT_S = 10.0
+
+RESULTS = {
+    'motion': ('/human/predicted_motion', MultiDOFJointTrajectory),
+    'action': ('/human/action', String),
+    'scores': ('/human/action/scores', Float32MultiArray),
+    'markers': ('/human/predicted_motion/markers', MarkerArray),
+}
+
+
+def make_checkpoint(path: Path, layout_name: str) -> Path:
+    """Write a tiny random-init checkpoint (fast to run) for ``layout_name``."""
+    layout = get_layout(layout_name)
+    left, right = layout.lateral_pairs[0]
+    config = NGCConfig(num_joints=layout.num_joints, tau=TAU, horizon=HORIZON,
+                       num_classes=len(CLASS_NAMES), edges=layout.edges(), lstm_layers=1,
+                       hidden_per_joint=2, tc_channels=4, decoder_hidden_per_joint=2,
+                       semantic_channels=4, action_dims_per_joint=(2, 2))
+    torch.manual_seed(0)
+    meta = CheckpointMeta(config=config, layout=layout_name, joint_names=layout.joint_names,
+                          frame_period_s=PERIOD_S, class_names=CLASS_NAMES,
+                          heading_joints=(layout.root, layout.index(left), layout.index(right)))
+    return save_checkpoint(path, NGCNet(config), meta)
+
+
+def skeleton(joint_count: int, stamp_ns: int, body_id: int = 0) -> np.ndarray:
+    """A smoothly moving synthetic skeleton (metres, about 1 m above the floor)."""
+    rest = np.random.default_rng(body_id).normal(scale=0.3, size=(joint_count, 3))
+    phase = np.arange(joint_count)[:, None] * 0.3 + np.arange(3)
+    t = stamp_ns / NS_PER_S
+    return rest + [body_id, 0.0, 1.0] + 0.05 * np.sin(2 * math.pi * 0.7 * t + phase)
+
+
+class NodeProcess:
+    """The predictor started like a user does: console script plus a parameter file."""
+
+    def __init__(self, workdir: Path, parameters: dict) -> None:
+        if not PREDICTOR.is_file():
+            pytest.fail(f'{PREDICTOR} missing: run `pip install -e . --no-deps`')
+        params_file = workdir / 'predictor.yaml'
+        params_file.write_text(yaml.safe_dump({'predictor': {'ros__parameters': parameters}}))
+        self.log_path = workdir / 'predictor.log'
+        env = {**os.environ, 'ROS_DOMAIN_ID': str(DOMAIN_ID),
+               'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST', 'PYTHONUNBUFFERED': '1'}
+        with self.log_path.open('w') as log:
+            self.process = subprocess.Popen(
+                [str(PREDICTOR), '--ros-args', '--params-file', str(params_file)],
+                stdout=log, stderr=subprocess.STDOUT, env=env)
+
+    def log(self) -> str:
+        """Everything the node printed so far."""
+        return self.log_path.read_text()
+
+    def wait(self, timeout_s: float = 20.0) -> int:
+        """Wait for the process to exit and return its exit code."""
+        try:
+            return self.process.wait(timeout_s)
+        except subprocess.TimeoutExpired:
+            self.process.kill()
+            self.process.wait()
+            pytest.fail(f'predictor did not exit within {timeout_s} s:\n{self.log()}')
+
+    def stop(self, signum: int = signal.SIGINT) -> int:
+        """Send ``signum`` and return the exit code."""
+        if self.process.poll() is None:
+            self.process.send_signal(signum)
+        return self.wait()
+
+
+class Probe:
+    """The test's own ROS node: plays input and records every output message."""
+
+    count = 0  # probes made so far, for unique node names
+
+    def __init__(self, context: Context, input_type: type, input_reliable: bool,
+                 input_topic: str = '/human/skeleton',
+                 body_suffixes: tuple[str, ...] = ('',)) -> None:
+        Probe.count += 1
+        self.node = rclpy.create_node(f'ngc_test_probe_{Probe.count}', context=context)
+        self.executor = SingleThreadedExecutor(context=context)
+        self.executor.add_node(self.node)
+        reliability = ReliabilityPolicy.RELIABLE if input_reliable else \
+            ReliabilityPolicy.BEST_EFFORT
+        self.input = self.node.create_publisher(
+            input_type, input_topic, QoSProfile(depth=100, reliability=reliability))
+        self.published = 0
+        self.messages: dict[str, list] = defaultdict(list)
+        self.subscriptions = [self._record(DiagnosticArray, '/diagnostics', 'diagnostics')]
+        for suffix in body_suffixes:
+            for kind, (topic, msg_type) in RESULTS.items():
+                self.subscriptions.append(
+                    self._record(msg_type, topic + suffix, kind + suffix))
+
+    def _record(self, msg_type: type, topic: str, key: str):
+        return self.node.create_subscription(
+            msg_type, topic, self.messages[key].append, QoSProfile(depth=1000))
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+
+    def spin_until(self, condition: Callable[[], object], what: str,
+                   timeout_s: float = TIMEOUT_S) -> None:
+        """Process callbacks until ``condition()`` holds; fail naming ``what`` otherwise."""
+        deadline = time.monotonic() + timeout_s
+        while not condition():
+            if time.monotonic() > deadline:
+                pytest.fail(f'timed out after {timeout_s} s waiting for {what}')
+            self.executor.spin_once(timeout_sec=0.02)
+
+    def spin_for(self, seconds: float) -> None:
+        """Process callbacks for ``seconds``."""
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.005)
+
+    def connect(self, node: NodeProcess, outputs: tuple[str, ...]) -> None:
+        """Wait until the node's subscription and the given outputs are matched."""
+        self.spin_until(lambda: self.input.get_subscription_count() >= 1 or
+                        node.process.poll() is not None, 'the node to subscribe to the input')
+        assert node.process.poll() is None, node.log()
+        for subscription in self.subscriptions:
+            if subscription.topic_name in outputs:
+                self.spin_until(lambda s=subscription: s.get_publisher_count() >= 1,
+                                f'a publisher on {subscription.topic_name}')
+
+    def publish(self, msg: object) -> None:
+        self.input.publish(msg)
+        self.published += 1
+
+    def statuses(self) -> list[dict[str, str]]:
+        """Values of every predictor status received so far, oldest first."""
+        return [status.values for msg in self.messages['diagnostics']
+                for status in array_statuses(msg)[1] if STATUS_NAME in status.name]
+
+    def settled_diagnostics(self) -> dict[str, str]:
+        """Values of the first status that accounts for every message published so far."""
+        def settled() -> dict[str, str] | None:
+            return next((s for s in reversed(self.statuses())
+                         if int(s['messages_received']) == self.published), None)
+        self.spin_until(settled, f'diagnostics counting {self.published} input messages')
+        return settled()
+
+    def trajectory_stamps(self, key: str = 'motion') -> list[int]:
+        return [header_fields(m.header)[0] for m in self.messages[key]]
+
+
+class PosePlayer:
+    """Plays PoseArray frames of one body on a stamp clock the tests can bend."""
+
+    def __init__(self, probe: Probe, joint_count: int) -> None:
+        self.probe = probe
+        self.joint_count = joint_count
+        self.stamp_ns = 1_000 * NS_PER_S
+        self.frame_id = SENSOR_FRAME
+
+    def send(self, joints: np.ndarray, stamp_ns: int, frame_id: str | None = None) -> None:
+        self.probe.publish(pose_array_from_joints(joints, stamp_ns, frame_id or self.frame_id))
+
+    def good(self) -> int:
+        """Publish the next good frame, one model period after the previous; return its stamp."""
+        self.stamp_ns += PERIOD_NS
+        self.send(skeleton(self.joint_count, self.stamp_ns), self.stamp_ns)
+        return self.stamp_ns
+
+    def restart(self) -> None:
+        """Jump the clock past max_gap_s so the node's buffer starts afresh."""
+        self.stamp_ns += 2 * NS_PER_S
+
+    def play_until_output(self, frames: int) -> int:
+        """Publish ``frames`` good frames and wait for the trajectory of the last one."""
+        for _ in range(frames):
+            stamp = self.good()
+        self.probe.spin_until(lambda: stamp in self.probe.trajectory_stamps(),
+                              f'the trajectory stamped {stamp}')
+        return stamp
+
+
+@pytest.fixture(scope='module')
+def ros_context():
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+        patch.setenv('ROS_DOMAIN_ID', str(DOMAIN_ID))
+        context = Context()
+        rclpy.init(context=context, domain_id=DOMAIN_ID)
+        yield context
+        rclpy.shutdown(context=context)
+
+
+@pytest.fixture(scope='module')
+def ntu_checkpoint(tmp_path_factory) -> Path:
+    return make_checkpoint(tmp_path_factory.mktemp('model') / 'ntu.pt', 'ntu-25')
+
+
+def pose_parameters(checkpoint: Path, **changes: object) -> dict:
+    """Parameters of a PoseArray node on the tiny checkpoint.
+
+    Input is reliable and deep enough to hold a burst of frames published
+    back-to-back (far faster than any tracker), so that counts are exact.
+    """
+    return {'model_path': str(checkpoint), 'input_qos': 'reliable', 'qos_depth': 100,
+            **changes}
+
+
+@pytest.fixture(scope='module')
+def pose_node(ros_context, ntu_checkpoint, tmp_path_factory):
+    node = NodeProcess(tmp_path_factory.mktemp('pose_node'), pose_parameters(ntu_checkpoint))
+    probe = Probe(ros_context, PoseArray, input_reliable=True)
+    probe.connect(node, tuple(topic for topic, _ in RESULTS.values()) + ('/diagnostics',))
+    yield PosePlayer(probe, 25), node
+    probe.close()
+    assert node.stop() == 0, node.log()
+
+
+def assert_all_finite(probe: Probe) -> None:
+    """Nothing non-finite was ever published."""
+    for msg in probe.messages['motion']:
+        assert np.isfinite(motion_from_trajectory(msg).future).all()
+    for msg in probe.messages['scores']:
+        assert np.isfinite(scores_from_message(msg)).all()
+
+
+def test_outputs_follow_the_contract_and_equal_the_core(pose_node, ntu_checkpoint):
+    player, _ = pose_node
+    probe = player.probe
+    core = PredictorCore(ModelRunner.from_checkpoint(ntu_checkpoint), CoreConfig())
+    player.restart()
+    first = len(probe.messages['motion'])
+    expected = []
+    for _ in range(TAU + 3):
+        stamp = player.good()
+        core.push(0, Frame(stamp, skeleton(25, stamp), SENSOR_FRAME))
+        prediction = core.step(0)
+        if prediction is not None:  # wait for each output, so that no frame is skipped
+            expected.append(prediction)
+            probe.spin_until(lambda s=stamp: s in probe.trajectory_stamps(), f'output {stamp}')
+    assert len(expected) == 4
+    probe.spin_until(lambda: all(len(probe.messages[k]) >= first + 4 for k in RESULTS),
+                     'labels, scores and markers of every prediction')
+    for want, trajectory, label, scores, markers in zip(
+            expected, *(probe.messages[k][first:] for k in RESULTS), strict=True):
+        motion = motion_from_trajectory(trajectory)
+        assert (motion.stamp_ns, motion.frame_id) == (want.stamp_ns, SENSOR_FRAME)
+        assert motion.joint_names == get_layout('ntu-25').joint_names
+        assert motion.future.shape == (HORIZON, 25, 3)
+        assert [seconds_from_duration(p.time_from_start) for p in trajectory.points] == \
+            pytest.approx([PERIOD_S * (k + 1) for k in range(HORIZON)])
+        np.testing.assert_allclose(motion.future, want.future, atol=1e-5)
+        assert label.data == want.label and label.data in CLASS_NAMES
+        np.testing.assert_allclose(scores_from_message(scores), want.scores, atol=1e-6)
+        assert scores_from_message(scores).sum() == pytest.approx(1.0, abs=1e-5)
+        assert markers.markers[0].action == Marker.DELETEALL
+        assert [m.type for m in markers.markers[1:]] == [Marker.LINE_LIST] * (1 + HORIZON)
+        assert {header_fields(m.header) for m in markers.markers} == {
+            (want.stamp_ns, SENSOR_FRAME)}
+    assert_all_finite(probe)
+
+
+def test_diagnostics_report_rate_latency_and_counters(pose_node):
+    player, _ = pose_node
+    player.play_until_output(TAU)
+    values = player.probe.settled_diagnostics()
+    assert float(values['inference_latency_p50_ms']) > 0
+    assert float(values['inference_latency_p99_ms']) >= float(values['inference_latency_p50_ms'])
+    assert int(values['inferences']) >= 1
+    assert int(values['frames_accepted']) >= TAU
+    assert values['buffer_fill_body_0'] == '1.00'
+    player.play_until_output(1)
+    assert float(player.probe.settled_diagnostics()['input_rate_hz']) > 0
+
+
+def _bad(joints: Callable[[np.ndarray], np.ndarray]):
+    """A bad frame made by changing the joints of the next good one."""
+    def make(player: PosePlayer) -> None:
+        stamp = player.stamp_ns + PERIOD_NS
+        player.send(joints(skeleton(25, stamp)), stamp)
+    return make
+
+
+def _at_stamp(offset_ns: Callable[[PosePlayer], int]):
+    """A good skeleton at a bad stamp, from which the player's clock continues."""
+    def make(player: PosePlayer) -> None:
+        player.stamp_ns = offset_ns(player)
+        player.send(skeleton(25, player.stamp_ns), player.stamp_ns)
+    return make
+
+
+def _new_frame_id(player: PosePlayer) -> None:
+    player.frame_id = 'another_camera'
+    player.good()
+
+
+def _with_nan(joints: np.ndarray) -> np.ndarray:
+    joints[3, 1] = np.nan
+    return joints
+
+
+BAD_INPUTS = {
+    'rejected_joint_count': _bad(lambda j: j[:-1]),
+    'rejected_non_finite': _bad(_with_nan),
+    'rejected_empty': _bad(lambda j: j[:0]),
+    'rejected_absurd': _bad(lambda j: j + 1000.0),
+    'rejected_stamp_zero': lambda player: player.send(skeleton(25, 0), 0),
+    'resets_stamp_backwards': _at_stamp(lambda p: p.stamp_ns - 10 * PERIOD_NS),
+    'resets_stamp_repeat': _at_stamp(lambda p: p.stamp_ns),
+    'resets_gap': _at_stamp(lambda p: p.stamp_ns + NS_PER_S),
+    'resets_frame_id_changed': _new_frame_id,
+}
+
+
+@pytest.mark.parametrize('counter', BAD_INPUTS)
+def test_bad_input_is_counted_and_output_resumes(pose_node, counter):
+    player, node = pose_node
+    probe = player.probe
+    player.play_until_output(TAU)  # a full buffer, whatever earlier tests did
+    before = probe.settled_diagnostics()
+    first = len(probe.messages['motion'])
+    BAD_INPUTS[counter](player)
+    resumed = player.play_until_output(TAU)
+    after = probe.settled_diagnostics()
+    counters = [key for key in before if key.startswith(('rejected_', 'resets'))]
+    expected = dict.fromkeys(counters, 0) | {counter: 1}
+    if counter.startswith('resets_'):
+        expected['resets'] = 1
+    assert {key: int(after[key]) - int(before[key]) for key in counters} == expected
+    assert int(after['warnings']) > int(before['warnings'])
+    assert node.process.poll() is None, node.log()
+    assert resumed in probe.trajectory_stamps()[first:]
+    assert_all_finite(probe)
+
+
+def test_warning_level_on_bad_input(pose_node):
+    player, _ = pose_node
+    probe = player.probe
+    seen = len(probe.messages['diagnostics'])
+    BAD_INPUTS['rejected_non_finite'](player)
+    probe.spin_until(lambda: len(probe.messages['diagnostics']) > seen + 1, 'two reports')
+    levels = [status.level for msg in probe.messages['diagnostics'][seen:]
+              for status in array_statuses(msg)[1]]
+    assert WARN in levels
+
+
+def test_latest_frame_wins_and_every_frame_is_accounted(pose_node):
+    player, _ = pose_node
+    probe = player.probe
+    player.play_until_output(TAU)
+    before = probe.settled_diagnostics()
+    first = len(probe.messages['motion'])
+    burst = 30
+    newest = player.play_until_output(burst)
+    after = probe.settled_diagnostics()
+    inferences = int(after['inferences']) - int(before['inferences'])
+    skipped = int(after['skipped_frames']) - int(before['skipped_frames'])
+    assert int(after['frames_accepted']) - int(before['frames_accepted']) == burst
+    assert inferences + skipped == burst
+    assert len(probe.messages['motion']) - first == inferences
+    assert probe.trajectory_stamps()[-1] == newest
+
+
+@pytest.fixture(scope='module')
+def k4abt_checkpoint(tmp_path_factory) -> Path:
+    return make_checkpoint(tmp_path_factory.mktemp('model') / 'k4abt.pt', 'k4abt-32')
+
+
+def test_two_bodies_from_body_markers_on_their_own_topics(ros_context, k4abt_checkpoint,
+                                                          tmp_path):
+    """Body-tracking markers, default (best-effort) input QoS, tick_mode timer."""
+    topic = '/body_tracking_data'  # the Azure Kinect driver's topic name
+    node = NodeProcess(tmp_path, {'model_path': str(k4abt_checkpoint), 'input_topic': topic,
+                                  'input_type': 'body_markers', 'tick_mode': 'timer',
+                                  'tick_rate_hz': 50.0})
+    probe = Probe(ros_context, MarkerArray, input_reliable=False, input_topic=topic,
+                  body_suffixes=('', '/body_3'))
+    try:
+        probe.connect(node, ('/human/predicted_motion', '/diagnostics'))
+        stamp = 1_000 * NS_PER_S
+
+        def next_frame() -> MarkerArray:
+            """The driver's array of bodies 0 and 3 one period after the previous one."""
+            nonlocal stamp
+            stamp += PERIOD_NS
+            return body_marker_array({body: skeleton(32, stamp, body) for body in (0, 3)},
+                                     stamp, SENSOR_FRAME)
+
+        deadline = time.monotonic() + 20.0
+        while not all(probe.messages[kind + '/body_3'] for kind in RESULTS):
+            assert time.monotonic() < deadline, f'no outputs of body 3:\n{node.log()}'
+            probe.publish(next_frame())
+            probe.spin_for(0.02)
+        for suffix, body in (('', 0), ('/body_3', 3)):
+            motion = motion_from_trajectory(probe.messages['motion' + suffix][-1])
+            assert motion.frame_id == SENSOR_FRAME
+            assert motion.future.shape == (HORIZON, 32, 3)
+            # Each body's prediction stays near that body (bodies stand 3 m apart in x).
+            assert abs(motion.future[..., 0].mean() - body) < 1.5
+            assert probe.messages['action' + suffix][-1].data in CLASS_NAMES
+            assert all(f'body_{body}' in m.ns for m in probe.messages['markers' + suffix][-1]
+                       .markers)
+
+        msg = next_frame()
+        msg.markers = [m for m in msg.markers if m.id != 305]  # body 3 lacks joint 5
+        probe.publish(msg)
+        probe.spin_until(lambda: probe.statuses() and int(
+            probe.statuses()[-1]['body_issue_missing_joints']) == 1, 'the missing joint counted')
+        probe.spin_until(lambda: stamp in probe.trajectory_stamps(),
+                         'body 0 predicting on the frame where body 3 is incomplete')
+        assert stamp not in probe.trajectory_stamps('motion/body_3')
+        assert_all_finite(probe)
+    finally:
+        probe.close()
+        assert node.stop() == 0, node.log()
+
+
+def test_tau_and_horizon_differing_from_the_checkpoint_stop_start_up(ntu_checkpoint, tmp_path):
+    node = NodeProcess(tmp_path, pose_parameters(ntu_checkpoint, tau=TAU + 2,
+                                                 horizon=HORIZON + 1))
+    assert node.wait() == 1
+    log = node.log()
+    assert re.search(rf'tau\D*{TAU}\D+{TAU + 2}\b', log), log
+    assert re.search(rf'horizon\D*{HORIZON}\D+{HORIZON + 1}\b', log), log
+
+
+def test_invalid_parameter_stops_start_up(ntu_checkpoint, tmp_path):
+    node = NodeProcess(tmp_path, pose_parameters(ntu_checkpoint, input_type='kinect'))
+    assert node.wait() == 1
+    assert "input_type must be one of ('pose_array', 'body_markers') (got 'kinect')" in \
+        node.log()
+
+
+@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM])
+def test_signal_shuts_down_cleanly(ros_context, ntu_checkpoint, tmp_path, signum):
+    node = NodeProcess(tmp_path, pose_parameters(ntu_checkpoint))
+    probe = Probe(ros_context, PoseArray, input_reliable=True)
+    try:
+        probe.connect(node, ('/diagnostics',))
+        probe.spin_until(probe.statuses, 'the node spinning (a diagnostics report)')
+    finally:
+        probe.close()
+    assert node.stop(signum) == 0, node.log()
+    assert 'Traceback' not in node.log()
