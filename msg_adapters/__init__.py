@@ -14,4 +14,5 @@ Submodules:
     body_tracking  Azure Kinect body-tracking MarkerArray <-> frames per body
     k4abt          the 32 Azure Kinect body-tracking joint names (pure data)
     diagnostics    diagnostic_msgs DiagnosticArray / DiagnosticStatus
+    xyz            shared shape checks and Point <-> array conversion
 """

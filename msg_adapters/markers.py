@@ -56,6 +56,7 @@ def skeleton_markers(
     """
     motion = as_xyz_array(future, ('H', 'N'), 'future')
     bones = _bone_indices(edges, motion.shape[1])
+
     def header() -> Header:  # a fresh one per marker: no aliasing between markers
         return make_header(stamp_ns, frame_id)
 

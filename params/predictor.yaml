@@ -47,5 +47,7 @@ predictor:
     publish_markers: true
     marker_lifetime_s: 0.5    # markers vanish this long after their last update
     output_qos: reliable      # reliable | sensor_data (best effort)
-    diagnostics_topic: /diagnostics   # diagnostic_msgs/DiagnosticArray at 1 Hz: input rate,
-                                      # latency p50/p99, rejected/skipped frames, resets, fill
+    diagnostics_topic: /diagnostics   # diagnostic_msgs/DiagnosticArray: input rate, inference
+                                      # latency p50/p99, rejected and skipped frames, resets,
+                                      # body-tracking issues, buffer fill per body
+    diagnostics_rate_hz: 1.0  # on the steady clock, also under use_sim_time

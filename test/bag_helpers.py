@@ -71,3 +71,24 @@ def run_cli(module: str, *args: str, timeout: float = 120) -> subprocess.Complet
     """Run a CLI to completion and capture its output."""
     return subprocess.run(cli_command(module, *args), env=cli_env(), cwd=REPO,
                           capture_output=True, text=True, timeout=timeout)
+
+
+def write_ntu_checkpoint(path: Path) -> Path:
+    """A small random-weight NGC checkpoint on the ntu-25 layout (tau 10, horizon 10)."""
+    # Imported here: the tests that need no model should not pay for loading torch.
+    import torch
+
+    from ngc_ros.data.layouts import get_layout
+    from ngc_ros.model.checkpoint import save_checkpoint
+    from ngc_ros.model.ngc import NGCNet
+
+    from conftest import make_meta, small_config
+
+    layout = get_layout('ntu-25')
+    torch.manual_seed(0)
+    config = small_config(num_joints=25, tau=10, horizon=10, num_classes=3, lstm_layers=1,
+                          edges=tuple(layout.edges()), unit_penalty=False)
+    meta = make_meta(config, layout='ntu-25', joint_names=layout.joint_names,
+                     class_names=('walk', 'hop', 'jump'), norm_mean=(0.0, 0.0, 0.0),
+                     norm_std=(0.5, 0.5, 0.5), heading_joints=(0, 12, 16))
+    return save_checkpoint(path, NGCNet(config).eval(), meta)

@@ -106,7 +106,7 @@ def test_forward_kinematics_by_hand(tmp_path):
                                atol=1e-12)
 
 
-def test_real_subject_01_jumps(tmp_path):
+def test_real_subject_01_jumps():
     skeleton = read_asf(CMU / '01.asf')
     motion = read_amc(CMU / '01_01.amc')
     assert len(skeleton.bones) == 30

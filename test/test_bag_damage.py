@@ -79,6 +79,13 @@ def test_recording_killed_before_metadata_is_still_readable(tmp_path, mcap_bytes
     assert error.truncated and len(delivered) > 0
 
 
+def test_topic_lost_to_damage_is_not_called_missing(tmp_path, mcap_bytes):
+    path = tmp_path / 'stub.mcap'
+    path.write_bytes(mcap_bytes[:100])  # the header, and not even one whole chunk
+    with pytest.raises(BagFormatError, match='damaged .* has no topic'):
+        BagReader(path).require_topic(SKELETON_TOPIC, SKELETON_TYPE)
+
+
 def test_not_an_mcap_file(tmp_path):
     path = tmp_path / 'notes.mcap'
     path.write_text('these are not the bytes you are looking for')

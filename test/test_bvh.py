@@ -106,8 +106,9 @@ def test_y_up_becomes_rep103_z_up_by_a_proper_rotation():
     (('0 0 0 0 0 0 0 0 0\n', '0 0 0 0 0 0 0 0\n'), r'clip.bvh:20: expected 9 channel values'),
     (('Xrotation Yrotation Zrotation', 'Xrotation Yrotation Wrotation'),
      r'clip.bvh:9: unknown channel'),
-    (('Frames: 2', 'Frames: two'), r'clip.bvh:17: Frames: must be a positive int'),
+    (('Frames: 2', 'Frames: two'), r'clip.bvh:17: Frames: must be a non-negative integer'),
     (('0.5 2 3 90', '0.5 x 3 90'), r'clip.bvh:19: non-numeric'),
+    (('Frame Time: 0.04', 'Frame Time: 0'), r'clip.bvh:18: Frame Time: must be a positive'),
 ])
 def test_malformed_files_name_the_line(tmp_path, change, message):
     with pytest.raises(BvhFormatError, match=message):

@@ -4,7 +4,8 @@ import pytest
 
 from ngc_ros.core.body_frame import body_frame
 from ngc_ros.core.predictor_core import CoreConfig, Frame, PredictorCore
-from ngc_ros.core.resample import resample, window_times
+from ngc_ros.core.resample import window_times
+from ngc_ros.data.interpolation import interpolate_frames
 from ngc_ros.model.runner import ModelRunner
 
 MS = 1_000_000
@@ -42,10 +43,10 @@ def test_window_times_end_at_the_newest_stamp():
 def test_resample_is_linear_interpolation():
     stamps = np.array([0, 10, 30], dtype=np.int64)
     frames = np.array([0.0, 1.0, 5.0])[:, None, None] * np.ones((3, 2, 3))
-    out = resample(stamps, frames, np.array([0, 5, 10, 20, 30]))
+    out = interpolate_frames(stamps, frames, np.array([0, 5, 10, 20, 30]))
     assert out[:, 0, 0].tolist() == [0.0, 0.5, 1.0, 3.0, 5.0]
     with pytest.raises(ValueError, match='outside'):
-        resample(stamps, frames, np.array([-1, 5]))
+        interpolate_frames(stamps, frames, np.array([-1, 5]))
 
 
 def test_no_prediction_until_the_window_is_covered_then_stamps_follow_dt(core):

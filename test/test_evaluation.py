@@ -180,10 +180,13 @@ def test_cmu_benchmark_draws_eight_sequences_per_file(cmu_dir):
     np.testing.assert_allclose([row[ms] for ms in results.horizons_ms], expected, rtol=1e-6)
 
 
-def test_short_recordings_and_bad_predictions_are_reported():
+def test_short_recordings_and_bad_predictions_are_reported(tmp_path):
     with pytest.raises(SequenceTooShortError, match=r'subaction 1 \(166 frames'):
         h36m_start_indices(166, 300)
     h36m_start_indices(167, 167)
+    write_frames(tmp_path / 'test' / 'soccer' / 'soccer_1.txt', np.zeros((150, 117)))
+    with pytest.raises(SequenceTooShortError, match=r'soccer_1\.txt: a CMU file of 75 frames'):
+        evaluate_cmu(ZeroVelocity(), tmp_path, ['soccer'])
     target = np.zeros((8, 10, 99))
     with pytest.raises(PredictionShapeError, match=r'\(8, 9, 99\)'):
         euler_angle_error(np.zeros((8, 9, 99)), target)
@@ -297,11 +300,17 @@ def test_cli_feeds_an_expmap_checkpoint_the_last_tau_frames(h36m_dir, tmp_path):
     np.testing.assert_allclose([row[str(ms)] for ms in (80, 160, 320, 400)], expected, rtol=1e-9)
 
 
-def test_cli_refuses_a_positions_checkpoint_for_the_angle_protocol(h36m_dir, tmp_path, capsys):
-    path = save_tiny_model(tmp_path / 'positions.pt', config={})
-    assert main(['--dataset', 'h36m', '--data-dir', str(h36m_dir), '--actions', 'walking',
-                 '--model', str(path)]) == 2
+def test_cli_refuses_checkpoints_that_do_not_fit_the_protocol(h36m_dir, tmp_path, capsys):
+    args = ['--dataset', 'h36m', '--data-dir', str(h36m_dir), '--actions', 'walking', '--model']
+    positions = save_tiny_model(tmp_path / 'positions.pt', config={})
+    assert main([*args, str(positions)]) == 2
     assert "need a model trained on exp-maps; this one uses 'positions'" in capsys.readouterr().err
+    cmu = save_tiny_model(
+        tmp_path / 'cmu.pt', config=dict(num_joints=39, tau=10, horizon=10, edges=()),
+        representation='expmap', root_relative=False, canonical_heading=False,
+        heading_joints=(0, 0, 0))
+    assert main([*args, str(cmu)]) == 2
+    assert 'trained on 39 triples per frame' in capsys.readouterr().err
 
 
 def write_ntu_sample(path: Path, joints: np.ndarray) -> None:

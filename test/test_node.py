@@ -26,6 +26,7 @@ from geometry_msgs.msg import PoseArray
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float32MultiArray, String
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 from visualization_msgs.msg import Marker, MarkerArray
@@ -34,7 +35,7 @@ from msg_adapters.action import scores_from_message
 from msg_adapters.body_tracking import body_marker_array
 from msg_adapters.diagnostics import WARN, array_statuses
 from msg_adapters.skeleton import pose_array_from_joints
-from msg_adapters.stamps import NS_PER_S, header_fields, seconds_from_duration
+from msg_adapters.stamps import NS_PER_S, clock_from_ns, header_fields, seconds_from_duration
 from msg_adapters.trajectory import motion_from_trajectory
 from ngc_ros.core.predictor_core import CoreConfig, Frame, PredictorCore
 from ngc_ros.data.layouts import get_layout
@@ -51,12 +52,15 @@ CLASS_NAMES = ('walk', 'wave', 'sit')
 SENSOR_FRAME = 'camera_link'
 STATUS_NAME = 'human motion prediction'
 TIMEOUT_S = 10.0
+DIAGNOSTICS_RATE_HZ = 5.0  # faster than the default 1 Hz, to keep the tests short
 
-RESULTS = {
-    'motion': ('/human/predicted_motion', MultiDOFJointTrajectory),
-    'action': ('/human/action', String),
-    'scores': ('/human/action/scores', Float32MultiArray),
-    'markers': ('/human/predicted_motion/markers', MarkerArray),
+INPUT_TOPIC = '/human/skeleton'
+DIAGNOSTICS_TOPIC = '/diagnostics'
+RESULTS = {  # kind: (node parameter, default topic, message type)
+    'motion': ('predicted_motion_topic', '/human/predicted_motion', MultiDOFJointTrajectory),
+    'action': ('action_topic', '/human/action', String),
+    'scores': ('action_scores_topic', '/human/action/scores', Float32MultiArray),
+    'markers': ('markers_topic', '/human/predicted_motion/markers', MarkerArray),
 }
 
 
@@ -120,28 +124,37 @@ class NodeProcess:
 
 
 class Probe:
-    """The test's own ROS node: plays input and records every output message."""
+    """The test's own ROS node: plays input and records every output message.
+
+    A non-empty ``prefix`` moves every topic under it (pass
+    :attr:`topic_parameters` to the node), so that nodes of different tests
+    alive at the same time cannot be mistaken for one another.
+    """
 
     count = 0  # probes made so far, for unique node names
 
     def __init__(self, context: Context, input_type: type, input_reliable: bool,
-                 input_topic: str = '/human/skeleton',
-                 body_suffixes: tuple[str, ...] = ('',)) -> None:
+                 prefix: str = '', body_suffixes: tuple[str, ...] = ('',)) -> None:
         Probe.count += 1
         self.node = rclpy.create_node(f'ngc_test_probe_{Probe.count}', context=context)
         self.executor = SingleThreadedExecutor(context=context)
         self.executor.add_node(self.node)
+        topics = {'input_topic': INPUT_TOPIC, 'diagnostics_topic': DIAGNOSTICS_TOPIC,
+                  **{param: topic for param, topic, _ in RESULTS.values()}}
+        self.topic_parameters = {param: prefix + topic for param, topic in topics.items()
+                                 if prefix}
         reliability = ReliabilityPolicy.RELIABLE if input_reliable else \
             ReliabilityPolicy.BEST_EFFORT
         self.input = self.node.create_publisher(
-            input_type, input_topic, QoSProfile(depth=100, reliability=reliability))
+            input_type, prefix + INPUT_TOPIC, QoSProfile(depth=100, reliability=reliability))
         self.published = 0
         self.messages: dict[str, list] = defaultdict(list)
-        self.subscriptions = [self._record(DiagnosticArray, '/diagnostics', 'diagnostics')]
+        self.subscriptions = {
+            'diagnostics': self._record(DiagnosticArray, prefix + DIAGNOSTICS_TOPIC, 'diagnostics')}
         for suffix in body_suffixes:
-            for kind, (topic, msg_type) in RESULTS.items():
-                self.subscriptions.append(
-                    self._record(msg_type, topic + suffix, kind + suffix))
+            for kind, (_, topic, msg_type) in RESULTS.items():
+                self.subscriptions[kind + suffix] = self._record(
+                    msg_type, prefix + topic + suffix, kind + suffix)
 
     def _record(self, msg_type: type, topic: str, key: str):
         return self.node.create_subscription(
@@ -167,14 +180,14 @@ class Probe:
             self.executor.spin_once(timeout_sec=0.005)
 
     def connect(self, node: NodeProcess, outputs: tuple[str, ...]) -> None:
-        """Wait until the node's subscription and the given outputs are matched."""
+        """Wait until the node's subscription and the given kinds of output are matched."""
         self.spin_until(lambda: self.input.get_subscription_count() >= 1 or
                         node.process.poll() is not None, 'the node to subscribe to the input')
         assert node.process.poll() is None, node.log()
-        for subscription in self.subscriptions:
-            if subscription.topic_name in outputs:
-                self.spin_until(lambda s=subscription: s.get_publisher_count() >= 1,
-                                f'a publisher on {subscription.topic_name}')
+        for kind in outputs:
+            subscription = self.subscriptions[kind]
+            self.spin_until(lambda s=subscription: s.get_publisher_count() >= 1,
+                            f'a publisher on {subscription.topic_name}')
 
     def publish(self, msg: object) -> None:
         self.input.publish(msg)
@@ -251,17 +264,20 @@ def pose_parameters(checkpoint: Path, **changes: object) -> dict:
     back-to-back (far faster than any tracker), so that counts are exact.
     """
     return {'model_path': str(checkpoint), 'input_qos': 'reliable', 'qos_depth': 100,
-            **changes}
+            'diagnostics_rate_hz': DIAGNOSTICS_RATE_HZ, **changes}
 
 
 @pytest.fixture(scope='module')
 def pose_node(ros_context, ntu_checkpoint, tmp_path_factory):
     node = NodeProcess(tmp_path_factory.mktemp('pose_node'), pose_parameters(ntu_checkpoint))
     probe = Probe(ros_context, PoseArray, input_reliable=True)
-    probe.connect(node, tuple(topic for topic, _ in RESULTS.values()) + ('/diagnostics',))
-    yield PosePlayer(probe, 25), node
-    probe.close()
-    assert node.stop() == 0, node.log()
+    try:
+        probe.connect(node, (*RESULTS, 'diagnostics'))
+        yield PosePlayer(probe, 25), node
+    finally:
+        probe.close()
+        exit_code = node.stop()
+    assert exit_code == 0, node.log()
 
 
 def assert_all_finite(probe: Probe) -> None:
@@ -417,14 +433,14 @@ def k4abt_checkpoint(tmp_path_factory) -> Path:
 def test_two_bodies_from_body_markers_on_their_own_topics(ros_context, k4abt_checkpoint,
                                                           tmp_path):
     """Body-tracking markers, default (best-effort) input QoS, tick_mode timer."""
-    topic = '/body_tracking_data'  # the Azure Kinect driver's topic name
-    node = NodeProcess(tmp_path, {'model_path': str(k4abt_checkpoint), 'input_topic': topic,
-                                  'input_type': 'body_markers', 'tick_mode': 'timer',
-                                  'tick_rate_hz': 50.0})
-    probe = Probe(ros_context, MarkerArray, input_reliable=False, input_topic=topic,
+    probe = Probe(ros_context, MarkerArray, input_reliable=False, prefix='/markers_test',
                   body_suffixes=('', '/body_3'))
+    node = NodeProcess(tmp_path, {'model_path': str(k4abt_checkpoint),
+                                  'input_type': 'body_markers', 'tick_mode': 'timer',
+                                  'tick_rate_hz': 50.0, 'diagnostics_rate_hz': DIAGNOSTICS_RATE_HZ,
+                                  **probe.topic_parameters})
     try:
-        probe.connect(node, ('/human/predicted_motion', '/diagnostics'))
+        probe.connect(node, ('motion', 'diagnostics'))
         stamp = 1_000 * NS_PER_S
 
         def next_frame() -> MarkerArray:
@@ -460,7 +476,7 @@ def test_two_bodies_from_body_markers_on_their_own_topics(ros_context, k4abt_che
         assert_all_finite(probe)
     finally:
         probe.close()
-        assert node.stop() == 0, node.log()
+        assert node.stop(signal.SIGINT) == 0, node.log()
 
 
 def test_tau_and_horizon_differing_from_the_checkpoint_stop_start_up(ntu_checkpoint, tmp_path):
@@ -479,14 +495,22 @@ def test_invalid_parameter_stops_start_up(ntu_checkpoint, tmp_path):
         node.log()
 
 
-@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM])
-def test_signal_shuts_down_cleanly(ros_context, ntu_checkpoint, tmp_path, signum):
-    node = NodeProcess(tmp_path, pose_parameters(ntu_checkpoint))
-    probe = Probe(ros_context, PoseArray, input_reliable=True)
+def test_use_sim_time_stamps_diagnostics_and_sigterm_exits_0(ros_context, ntu_checkpoint,
+                                                             tmp_path):
+    """(SIGINT is how the other tests stop their nodes, asserting exit code 0.)"""
+    probe = Probe(ros_context, PoseArray, input_reliable=True, prefix='/sim_test')
+    node = NodeProcess(tmp_path, pose_parameters(ntu_checkpoint, use_sim_time=True,
+                                                 **probe.topic_parameters))
+    clock = probe.node.create_publisher(Clock, '/clock', 10)
+    sim_ns = 5_000 * NS_PER_S
     try:
-        probe.connect(node, ('/diagnostics',))
-        probe.spin_until(probe.statuses, 'the node spinning (a diagnostics report)')
+        probe.connect(node, ('diagnostics',))
+        deadline = time.monotonic() + TIMEOUT_S
+        while not any(array_statuses(msg)[0] == sim_ns for msg in probe.messages['diagnostics']):
+            assert time.monotonic() < deadline, 'no diagnostics stamped with the simulated time'
+            clock.publish(clock_from_ns(sim_ns))  # again: the first may precede matching
+            probe.spin_for(0.1)
     finally:
         probe.close()
-    assert node.stop(signum) == 0, node.log()
+    assert node.stop(signal.SIGTERM) == 0, node.log()
     assert 'Traceback' not in node.log()

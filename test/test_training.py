@@ -5,14 +5,14 @@ import numpy as np
 import pytest
 import torch
 
+from ngc_ros.data.windows import WindowSet
 from ngc_ros.model.checkpoint import CheckpointError, load_model
 from ngc_ros.training.trainer import Trainer, TrainSettings
-from ngc_ros.training.window_dataset import WindowArrays
 
 from conftest import make_meta, small_config
 
 
-def sine_windows(samples: int, seed: int) -> WindowArrays:
+def sine_windows(samples: int, seed: int) -> WindowSet:
     """Joints oscillating with a per-sample phase; the class is the frequency band."""
     rng = np.random.default_rng(seed)
     tau, horizon, joints = 6, 4, 5
@@ -22,7 +22,7 @@ def sine_windows(samples: int, seed: int) -> WindowArrays:
     phase = rng.uniform(0, 2 * np.pi, (samples, 1, joints, 3))
     motion = np.sin(freq * t + phase)
     labels = np.repeat(freq_class[:, None], tau, axis=1)
-    return WindowArrays(motion[:, :tau], motion[:, tau:], labels)
+    return WindowSet(motion[:, :tau], motion[:, tau:], labels)
 
 
 def make_trainer(out_dir, epochs=4, resume=False, seed=3, lr_step=3):

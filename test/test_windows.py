@@ -6,16 +6,12 @@ import json
 import numpy as np
 import pytest
 
-from ngc_ros.data.kinematics import y_up_to_z_up
 from ngc_ros.data.layouts import get_layout
 from ngc_ros.data.windows import (
     NormStats,
     WindowError,
     WindowSet,
-    canonical_frame,
-    from_canonical,
     sliding_windows,
-    to_canonical,
 )
 
 NTU = get_layout('ntu-25')
@@ -81,44 +77,3 @@ def test_per_joint_norm_stats_have_one_row_per_joint():
     with pytest.raises(WindowError, match='lack'):
         NormStats.from_dict({'mean': [0.0, 0.0, 0.0]})
 
-
-def facing_plus_y_frame() -> np.ndarray:
-    """An NTU skeleton at (2, 3, 1) whose left side points to world -x: it faces +y."""
-    frame = np.zeros((NTU.num_joints, 3))
-    frame[:] = (2.0, 3.0, 1.0)
-    frame[NTU.index('HipLeft')] += (-0.1, 0.02, 0.0)
-    frame[NTU.index('HipRight')] += (0.1, 0.02, 0.0)
-    frame[NTU.index('ShoulderLeft')] += (-0.2, -0.02, 0.5)
-    frame[NTU.index('ShoulderRight')] += (0.2, -0.02, 0.5)
-    return frame
-
-
-def test_canonical_frame_faces_plus_x_from_the_last_frame():
-    window = np.stack([np.zeros((NTU.num_joints, 3)), facing_plus_y_frame()])
-    rotation, origin = canonical_frame(window, NTU)
-    assert origin.tolist() == [2.0, 3.0, 1.0]
-    np.testing.assert_allclose(rotation, [[0, 1, 0], [-1, 0, 0], [0, 0, 1]], atol=1e-12)
-    # A point one metre in front of the person is +x; one metre to its left is +y.
-    np.testing.assert_allclose(to_canonical(np.array([[2.0, 4.0, 1.0], [1.0, 3.0, 2.0]]),
-                                            rotation, origin), [[1, 0, 0], [0, 1, 1]],
-                               atol=1e-12)
-    points = np.random.default_rng(0).normal(size=(5, 4, 3))
-    np.testing.assert_allclose(from_canonical(to_canonical(points, rotation, origin),
-                                              rotation, origin), points)
-
-
-def test_canonical_frame_of_y_up_data_matches_z_up_data():
-    z_up = facing_plus_y_frame()[None]
-    y_up = z_up[..., [1, 2, 0]]  # inverse of y_up_to_z_up
-    np.testing.assert_allclose(y_up_to_z_up(y_up), z_up)
-    rotation_z, origin_z = canonical_frame(z_up, NTU)
-    rotation_y, origin_y = canonical_frame(y_up, NTU, up_axis='y')
-    np.testing.assert_allclose(to_canonical(y_up, rotation_y, origin_y),
-                               to_canonical(z_up, rotation_z, origin_z), atol=1e-12)
-
-
-def test_canonical_frame_refuses_degenerate_or_misshaped_windows():
-    with pytest.raises(WindowError, match='heading'):
-        canonical_frame(np.zeros((3, NTU.num_joints, 3)), NTU)
-    with pytest.raises(WindowError, match=r"\(T, 25, 3\) for layout 'ntu-25'"):
-        canonical_frame(np.zeros((3, 17, 3)), NTU)

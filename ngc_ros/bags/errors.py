@@ -7,9 +7,11 @@ command-line tools print its message (no traceback) and exit with its `exit_code
 exit code   meaning
 ==========  =====================================================================
 3           the bag (or dataset file) is missing, or the output already exists
-4           the file is not a readable bag: truncated, corrupt, unsupported storage,
-            or a message type this installation does not know
+4           the file is not a readable bag (truncated, corrupt, unsupported storage,
+            a message type this installation does not know) or dataset file
 5           the bag lacks the topic the tool needs, or the topic has the wrong type
+6           the model or the node parameters cannot be used (bad params file, a
+            checkpoint that does not fit them)
 ==========  =====================================================================
 """
 
@@ -39,6 +41,10 @@ class BagFormatError(BagError):
     """The file exists but is not a bag this package can read."""
 
     exit_code = 4
+
+
+class DatasetFormatError(BagFormatError):
+    """A dataset file (BVH, ASF/AMC, exp-map text, NTU skeleton) cannot be converted."""
 
 
 class UnknownMessageTypeError(BagFormatError):
@@ -87,22 +93,30 @@ class TopicTypeError(TopicError):
         super().__init__(f'{path}: topic {topic!r} has type {actual}, expected {expected}')
 
 
-def exit_on_bag_error(main: Callable[..., int]) -> Callable[..., int]:
-    """Decorate a CLI `main` so a `BagError` prints one line on stderr and sets the exit code.
+class ConfigurationError(BagError):
+    """The parameters or the model cannot be used as given; the message says which and why."""
+
+    exit_code = 6
+
+
+def exit_on_bag_error(prog: str) -> Callable[[Callable[..., int]], Callable[..., int]]:
+    """Decorate the `main` of CLI `prog`: a `BagError` prints one line and sets the exit code.
 
     Interrupting with Ctrl-C exits with 130, the shell convention, also without a traceback.
     """
 
-    @functools.wraps(main)
-    def wrapper(*args: object, **kwargs: object) -> int:
-        prog = main.__module__.rsplit('.', 1)[-1]
-        try:
-            return main(*args, **kwargs)
-        except BagError as err:
-            print(f'{prog}: error: {err}', file=sys.stderr)
-            return err.exit_code
-        except KeyboardInterrupt:
-            print(f'{prog}: interrupted', file=sys.stderr)
-            return 130
+    def decorate(main: Callable[..., int]) -> Callable[..., int]:
+        @functools.wraps(main)
+        def wrapper(*args: object, **kwargs: object) -> int:
+            try:
+                return main(*args, **kwargs)
+            except BagError as err:
+                print(f'{prog}: error: {err}', file=sys.stderr)
+                return err.exit_code
+            except KeyboardInterrupt:
+                print(f'{prog}: interrupted', file=sys.stderr)
+                return 130
 
-    return wrapper
+        return wrapper
+
+    return decorate

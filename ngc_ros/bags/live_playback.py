@@ -11,7 +11,7 @@ time playback had reached, so they line up with the input in the output bag.
 from __future__ import annotations
 
 import time
-from collections.abc import Collection
+from collections.abc import Callable, Collection
 from dataclasses import dataclass, field
 
 from ngc_ros.bags.errors import BagCorruptError
@@ -49,9 +49,13 @@ class PlaybackResult:
 
 
 def play_live(reader: BagReader, settings: PlaybackSettings,
-              recording: BagWriter | None = None,
-              record_topics: Collection[str] = ()) -> PlaybackResult:
-    """Play `reader` onto DDS; with `recording`, record `record_topics` into it meanwhile."""
+              recording: BagWriter | None = None, record_topics: Collection[str] = (),
+              partner_alive: Callable[[], bool] = lambda: True) -> PlaybackResult:
+    """Play `reader` onto DDS; with `recording`, record `record_topics` into it meanwhile.
+
+    `partner_alive` (e.g. "the node's process still runs") cuts the initial wait short;
+    when it turns False before playback, nothing is played.
+    """
     with RosSession('ngc_ros_player') as session:
         player = BagPlayer(session, reader, settings.topics, settings.rate, settings.clock_hz)
         recorder = None
@@ -66,9 +70,12 @@ def play_live(reader: BagReader, settings: PlaybackSettings,
 
         start = time.monotonic()
         try:
-            if not session.spin_until(ready, settings.wait_s):
+            session.spin_until(lambda: ready() or not partner_alive(), settings.wait_s)
+            if not ready():
                 result.not_ready = ([] if player.has_subscribers() else ['a subscriber']) + (
                     [f'a publisher on {t}' for t in recorder.pending] if recorder else [])
+            if not partner_alive():
+                return result
             start = time.monotonic()
             try:
                 player.play()

@@ -72,6 +72,9 @@ class BagMessage:
 
 
 class _Storage(Protocol):
+    incomplete: bool
+    """Set by `topics()` when damage kept it from seeing the whole bag."""
+
     def topics(self) -> dict[str, TopicInfo]: ...
 
     def messages(self, topics: Collection[str]) -> Iterator[BagMessage]: ...
@@ -82,12 +85,17 @@ class _McapFiles:
 
     def __init__(self, files: list[Path]) -> None:
         self.files = files
+        self.incomplete = False
 
     def topics(self) -> dict[str, TopicInfo]:
         found: dict[str, TopicInfo] = {}
         for path in self.files:
             with path.open('rb') as stream:
-                found.update(_indexed_topics(stream) or _scanned_topics(stream))
+                indexed = _indexed_topics(stream)
+                if indexed is None:
+                    indexed, damaged = _scanned_topics(stream)
+                    self.incomplete |= damaged
+                found.update(indexed)
         return found
 
     def messages(self, topics: Collection[str]) -> Iterator[BagMessage]:
@@ -156,8 +164,8 @@ def _indexed_topics(stream: BinaryIO) -> dict[str, TopicInfo] | None:
             for ch in summary.channels.values()}
 
 
-def _scanned_topics(stream: BinaryIO) -> dict[str, TopicInfo]:
-    """Topics found by reading the file front to back, up to any damage."""
+def _scanned_topics(stream: BinaryIO) -> tuple[dict[str, TopicInfo], bool]:
+    """Topics found by reading the file front to back up to any damage; damage found?"""
     stream.seek(0)
     schemas: dict[int, Schema] = {}
     found: dict[str, TopicInfo] = {}
@@ -168,8 +176,8 @@ def _scanned_topics(stream: BinaryIO) -> dict[str, TopicInfo]:
             elif isinstance(record, Channel):
                 found[record.topic] = _topic_info(record, schemas, None)
     except _DAMAGE_ERRORS:
-        pass  # the damage is reported by messages(), which is where the data is lost
-    return found
+        return found, True  # messages() says where and why, as it loses data there
+    return found, False
 
 
 class _RosbagsBag:
@@ -177,6 +185,7 @@ class _RosbagsBag:
 
     def __init__(self, path: Path) -> None:
         self.path = path
+        self.incomplete = False  # rosbags refuses damaged bags outright
 
     def _open(self) -> RosbagsReader:
         try:
@@ -258,6 +267,10 @@ class BagReader:
         Raises `MissingTopicError` (listing the bag's topics) or `TopicTypeError`.
         """
         info = self.topics.get(name)
+        if info is None and self._storage.incomplete:
+            raise BagFormatError(
+                f'{self.path}: damaged (it ends early or is corrupt), and its intact part '
+                f'has no topic {name!r}; found: {", ".join(sorted(self.topics)) or "none"}')
         if info is None:
             raise MissingTopicError(self.path, name,
                                     {t.name: t.type_name for t in self.topics.values()})

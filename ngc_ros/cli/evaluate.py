@@ -51,7 +51,7 @@ examples:
 def build_parser() -> argparse.ArgumentParser:
     """The command-line interface of ``evaluate``."""
     parser = argparse.ArgumentParser(
-        prog='evaluate', description=__doc__.split('\n\n')[0],
+        prog='evaluate', description=__doc__.split('\n\n')[0].replace('``', ''),
         epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--dataset', required=True, choices=('h36m', 'cmu', 'ntu'))
     parser.add_argument('--data-dir', required=True, type=Path, metavar='DIR',

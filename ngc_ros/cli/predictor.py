@@ -2,25 +2,52 @@
 
 Usage: ``predictor --ros-args --params-file params/predictor.yaml``. Exits 0
 after SIGINT or SIGTERM, 1 when the configuration does not fit (the reason is
-logged, e.g. a tau that differs from the checkpoint's).
+logged, e.g. a tau that differs from the checkpoint's), 2 for a malformed
+command line.
 """
 
+import argparse
 import sys
+from dataclasses import fields
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.logging import get_logger
+from rclpy.utilities import remove_ros_args
 
-from ngc_ros.node.parameters import StartupError
+from ngc_ros.node.parameters import PredictorParameters, StartupError
 from ngc_ros.node.predictor_node import NODE_NAME, PredictorNode
 
 # The input subscription, the worker group and rclpy's own services each get a thread.
 EXECUTOR_THREADS = 3
 
+_DESCRIPTION = (
+    'Predicts human motion and recognises the action from a skeleton stream: subscribes '
+    'to the input topic, publishes the predicted trajectory, action label, class scores, '
+    'RViz markers and /diagnostics. Configure it with ROS parameters.')
+
+
+def _parser() -> argparse.ArgumentParser:
+    """The command line: no options of its own; the help lists every ROS parameter."""
+    lines = [f'  {spec.name} (default {spec.default!r}): {spec.metadata["doc"]}'
+             for spec in fields(PredictorParameters)]
+    epilog = ('ROS parameters (node name "predictor"; see params/predictor.yaml):\n'
+              + '\n'.join(lines)
+              + '\n\nexample:\n  predictor --ros-args --params-file params/predictor.yaml'
+              '\n  predictor --ros-args -p model_path:=model.pt -p input_type:=body_markers')
+    return argparse.ArgumentParser(prog='predictor', description=_DESCRIPTION, epilog=epilog,
+                                   formatter_class=argparse.RawDescriptionHelpFormatter)
+
 
 def main(argv: list[str] | None = None) -> int:
     """Run the node until shutdown; return the process exit code."""
-    rclpy.init(args=sys.argv if argv is None else [NODE_NAME, *argv])
+    args = [NODE_NAME, *(sys.argv[1:] if argv is None else argv)]
+    try:
+        _parser().parse_args(remove_ros_args(args)[1:])
+    except RuntimeError as error:  # rcl's RCLInvalidROSArgsError, e.g. a missing params file
+        print(f'predictor: invalid ROS arguments: {error}', file=sys.stderr)
+        return 2
+    rclpy.init(args=args)
     try:
         return _run()
     except (KeyboardInterrupt, ExternalShutdownException):

@@ -38,7 +38,7 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-@exit_on_bag_error
+@exit_on_bag_error('record')
 def main(argv: list[str] | None = None) -> int:
     """Record until the duration ends or a stop is requested; print what was recorded."""
     args = build_parser().parse_args(argv)

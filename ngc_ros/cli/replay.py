@@ -100,13 +100,15 @@ def _replay_live(args: argparse.Namespace) -> int:
 
 
 def _replay_offline(args: argparse.Namespace) -> int:
-    from ngc_ros.bags.offline_replay import run_offline_replay  # loads torch: only here
-    return run_offline_replay(args.bag, args.output, model=args.model,
-                              params_file=args.params_file, overwrite=args.overwrite,
-                              progress=not args.no_progress)
+    # Both load torch and the node: only for offline replay.
+    from ngc_ros.bags.node_parameters import load_parameters
+    from ngc_ros.bags.offline_replay import run_offline_replay
+    run_offline_replay(args.bag, args.output, load_parameters(args.params_file, args.model),
+                       overwrite=args.overwrite, progress=not args.no_progress)
+    return 0
 
 
-@exit_on_bag_error
+@exit_on_bag_error('replay')
 def main(argv: list[str] | None = None) -> int:
     """Replay a bag offline or live; returns the exit status."""
     args = build_parser().parse_args(argv)

@@ -23,7 +23,7 @@ from ngc_ros.model.runner import ModelRunner
 from ngc_ros.training.data_sources import TrainingData
 from ngc_ros.training.heldout import compare_on_windows, format_comparison
 from ngc_ros.training.trainer import Trainer, TrainSettings
-from ngc_ros.training.window_dataset import coordinate_stats
+from ngc_ros.training.window_dataset import window_stats
 
 DATASETS = ('cmu-clips', 'h36m', 'cmu-li', 'ntu')
 TUNABLE = [f for f in fields(NGCConfig)
@@ -99,13 +99,8 @@ def load_data(settings: dict, config: NGCConfig) -> TrainingData:
         return sources.cmu_li_data(data_dir, config.tau, config.horizon, actions)
     if settings['data'] == 'ntu':
         return sources.ntu_data(data_dir, config.tau, config.horizon, settings['protocol'])
-    synthetic, classes = None, ()
-    if settings['synthetic']:
-        from ngc_ros.training.synthetic_windows import synthetic_windows
-        synthetic, classes = synthetic_windows(settings['synthetic'], config.tau,
-                                               config.horizon, 0.04, settings['seed'])
-    return sources.cmu_clips_data(data_dir, config.tau, config.horizon, synthetic=synthetic,
-                                  synthetic_classes=classes)
+    return sources.cmu_clips_data(data_dir, config.tau, config.horizon,
+                                  synthetic_count=settings['synthetic'], seed=settings['seed'])
 
 
 def make_meta(settings: dict, data: TrainingData, argv: list[str]) -> CheckpointMeta:
@@ -113,11 +108,11 @@ def make_meta(settings: dict, data: TrainingData, argv: list[str]) -> Checkpoint
     hyper = {f.name: settings[f.name] for f in TUNABLE if f.name in settings}
     config = NGCConfig(num_joints=len(data.joint_names), num_classes=len(data.class_names),
                        edges=data.edges, **hyper)
-    mean, std = coordinate_stats(data.train)
+    stats = window_stats(data.train)
     return CheckpointMeta(
         config=config, layout=data.layout, joint_names=data.joint_names,
         frame_period_s=data.frame_period_s, class_names=data.class_names,
-        norm_mean=tuple(float(v) for v in mean), norm_std=tuple(float(v) for v in std),
+        norm_mean=tuple(stats.mean.tolist()), norm_std=tuple(stats.std.tolist()),
         representation=data.representation, root_relative=data.body_relative,
         canonical_heading=data.body_relative, heading_joints=data.heading_joints,
         training={'command': 'train ' + shlex.join(argv), 'data': data.description,

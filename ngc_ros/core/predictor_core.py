@@ -14,7 +14,8 @@ import numpy as np
 
 from ngc_ros.core.body_frame import body_frame
 from ngc_ros.core.frame_buffer import FrameBuffer
-from ngc_ros.core.resample import resample, window_times
+from ngc_ros.core.resample import window_times
+from ngc_ros.data.interpolation import interpolate_frames
 from ngc_ros.model.runner import ModelRunner
 
 REJECT_REASONS = ('empty', 'joint_count', 'non_finite', 'absurd', 'stamp_zero')
@@ -162,7 +163,7 @@ class PredictorCore:
         if buffer is None or self.fill(body_id) < 1.0:
             return None
         stamps, frames = buffer.arrays()
-        return resample(stamps, frames, window_times(stamps[-1], self.tau, self.dt_s))
+        return interpolate_frames(stamps, frames, window_times(stamps[-1], self.tau, self.dt_s))
 
     def step(self, body_id: int) -> Prediction | None:
         """Predict for one body, or None while its buffer fills.

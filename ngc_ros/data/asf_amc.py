@@ -7,7 +7,7 @@ axis + order, dof, limits) and ``:hierarchy``. AMC: ``:FULLY-SPECIFIED``,
 ``:DEGREES``/``:RADIANS`` (degrees unless ``:RADIANS``), then per frame its
 number and one ``bone value...`` line per bone. ``#`` starts a comment line.
 
-Kinematics (the Acclaim convention, as in CMU's own viewer): a bone's
+Kinematics (the Acclaim convention, as in the CMU reference parsers): a bone's
 ``axis`` angles give its local frame ``C`` and its AMC dof values a rotation
 ``M``, both applied in the listed order (``XYZ`` / ``rx ry rz`` mean
 ``Rz @ Ry @ Rx``). The bone's global rotation is
@@ -123,13 +123,13 @@ def _content_lines(path: Path) -> Iterator[tuple[int, str]]:
 
 def _floats(path: Path, number: int, words: list[str], count: int, what: str) -> np.ndarray:
     """``count`` floats from ``words`` or an :class:`AsfFormatError` at ``number``."""
-    try:
-        if len(words) != count:
-            raise ValueError
-        return np.array([float(w) for w in words])
-    except ValueError:
-        raise AsfFormatError(f'{path}:{number}: {what} needs {count} numbers, found '
-                             f'{" ".join(words)!r}') from None
+    if len(words) == count:
+        try:
+            return np.array([float(w) for w in words])
+        except ValueError:
+            pass
+    raise AsfFormatError(f'{path}:{number}: {what} needs {count} numbers, found '
+                         f'{" ".join(words)!r}')
 
 
 class _AsfReader:
@@ -144,6 +144,7 @@ class _AsfReader:
         self.hierarchy: dict[str, str] = {}
 
     def error(self, number: int, message: str) -> AsfFormatError:
+        """An error located at line ``number``."""
         return AsfFormatError(f'{self.path}:{number}: {message}')
 
     def section_lines(self) -> Iterator[tuple[int, list[str]]]:
@@ -175,13 +176,16 @@ class _AsfReader:
         return self.build()
 
     def skip_section(self, _argument: str) -> None:
+        """Ignore a section's lines (``:version``, ``:documentation``)."""
         list(self.section_lines())
 
     def name_section(self, argument: str) -> None:
+        """``:name NAME``."""
         self.fields['name'] = argument
         self.skip_section(argument)
 
     def units_section(self, _argument: str) -> None:
+        """``mass``, ``length`` and ``angle`` lines."""
         for number, words in self.section_lines():
             if len(words) != 2 or words[0] not in ('mass', 'length', 'angle'):
                 raise self.error(number, f'expected "mass|length|angle VALUE", found {words}')
@@ -195,6 +199,7 @@ class _AsfReader:
             raise AsfFormatError(f'{self.path}: length unit must be positive')
 
     def root_section(self, _argument: str) -> None:
+        """``order``, ``axis``, ``position`` and ``orientation`` lines."""
         for number, words in self.section_lines():
             key, values = words[0], words[1:]
             if key == 'order':
@@ -211,6 +216,7 @@ class _AsfReader:
                                  f'each, found {order}')
 
     def bonedata_section(self, _argument: str) -> None:
+        """``begin`` ... ``end`` blocks, one per bone."""
         bone: dict[str, object] | None = None
         for number, words in self.section_lines():
             key = words[0]
@@ -250,8 +256,8 @@ class _AsfReader:
             match = _LIMIT.match(text)
             if match is None:
                 raise self.error(number, f'limits must read "(min max)", found {text!r}')
-            bone['limits'].append(tuple(self.angle(np.array(
-                [float(match[1]), float(match[2])]))))
+            limit = _floats(self.path, number, [match[1], match[2]], 2, 'limits')
+            bone['limits'].append(tuple(self.angle(limit)))
         else:
             raise self.error(number, f'unknown bone field {key!r}')
 
@@ -272,6 +278,7 @@ class _AsfReader:
         return bone
 
     def hierarchy_section(self, _argument: str) -> None:
+        """``begin``, lines ``parent child...``, ``end``."""
         lines = list(self.section_lines())
         if not lines or lines[0][1] != ['begin'] or lines[-1][1] != ['end']:
             raise AsfFormatError(f'{self.path}: :hierarchy must be a begin ... end block')
@@ -284,6 +291,7 @@ class _AsfReader:
                 self.hierarchy[child] = parent
 
     def build(self) -> AsfSkeleton:
+        """The skeleton, after checking every bone has a parent and the tree has no cycle."""
         orphans = [b['name'] for b in self.bones if b['name'] not in self.hierarchy]
         if not self.bones or orphans:
             raise AsfFormatError(f'{self.path}: bones without a parent in :hierarchy: {orphans}'

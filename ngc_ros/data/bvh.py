@@ -140,11 +140,13 @@ class _Hierarchy:
 
 
 def _parse_offset(tokens: _Tokens) -> tuple[float, float, float]:
+    """``OFFSET x y z``."""
     tokens.expect('OFFSET')
     return (tokens.number('OFFSET x'), tokens.number('OFFSET y'), tokens.number('OFFSET z'))
 
 
 def _parse_channels(tokens: _Tokens) -> tuple[str, ...]:
+    """``CHANNELS n name...`` with canonical channel names, each at most once."""
     tokens.expect('CHANNELS')
     count_word = tokens.next('the channel count')
     if not count_word.isdigit():
@@ -185,24 +187,30 @@ def _parse_joint(tokens: _Tokens, tree: _Hierarchy, name: str, parent: int) -> N
             raise tokens.error(f"expected 'JOINT', 'End Site' or '}}', found {word!r}")
 
 
+def _header_value(path: Path, lines: list[str], index: int, label: str) -> str:
+    """The text after ``label`` on line ``index`` (0-based), which must start with it."""
+    line = lines[index].strip() if index < len(lines) else ''
+    if not line.startswith(label):
+        raise BvhFormatError(f'{path}:{index + 1}: expected {label!r}, found {line!r}')
+    return line[len(label):].strip()
+
+
 def _parse_motion(path: Path, lines: list[str], start: int, channel_count: int
                   ) -> tuple[np.ndarray, float]:
     """Parse ``Frames:``, ``Frame Time:`` and the frame lines after the MOTION line."""
-    def header(offset: int, label: str, kind: type[int] | type[float]) -> int | float:
-        number = start + offset + 1
-        line = lines[start + offset].strip() if start + offset < len(lines) else ''
-        if not line.startswith(label):
-            raise BvhFormatError(f'{path}:{number}: expected {label!r}, found {line!r}')
-        try:
-            value = kind(line[len(label):])
-        except ValueError:
-            value = -1
-        if not value > 0 and not (kind is int and value == 0):
-            raise BvhFormatError(f'{path}:{number}: {label} must be a positive {kind.__name__}, '
-                                 f'found {line[len(label):].strip()!r}')
-        return value
-
-    frame_count, frame_time = header(1, 'Frames:', int), header(2, 'Frame Time:', float)
+    count_text = _header_value(path, lines, start + 1, 'Frames:')
+    if not count_text.isdigit():
+        raise BvhFormatError(f'{path}:{start + 2}: Frames: must be a non-negative integer, '
+                             f'found {count_text!r}')
+    frame_count = int(count_text)
+    time_text = _header_value(path, lines, start + 2, 'Frame Time:')
+    try:
+        frame_time = float(time_text)
+    except ValueError:
+        frame_time = float('nan')
+    if not frame_time > 0:
+        raise BvhFormatError(f'{path}:{start + 3}: Frame Time: must be a positive number, '
+                             f'found {time_text!r}')
     first = start + 3
     rows = [(n, line) for n, line in enumerate(lines[first:], start=first + 1) if line.strip()]
     if len(rows) != frame_count:
@@ -258,9 +266,9 @@ def bvh_positions(motion: BvhMotion, scale: float = 1.0, end_sites: bool = False
     for joint, channels in enumerate(motion.channels):
         values = motion.motion[:, column:column + len(channels)]
         column += len(channels)
-        rotation_axes = [c[0] for c in channels if c.endswith('rotation')]
-        rotation_values = values[:, [i for i, c in enumerate(channels) if c.endswith('rotation')]]
-        rotations[:, joint] = rotation_sequence(np.deg2rad(rotation_values), rotation_axes)
+        turns = [i for i, channel in enumerate(channels) if channel.endswith('rotation')]
+        rotations[:, joint] = rotation_sequence(np.deg2rad(values[:, turns]),
+                                                [channels[i][0] for i in turns])
         for i, channel in enumerate(channels):
             if channel.endswith('position'):
                 translations[:, joint, 'XYZ'.index(channel[0])] += values[:, i]

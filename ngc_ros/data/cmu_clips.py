@@ -16,6 +16,7 @@ import numpy as np
 
 from ngc_ros.data.asf_amc import CMU_FPS, amc_positions, read_amc, read_asf
 from ngc_ros.data.bvh import CGSPEED_METRES_PER_UNIT, bvh_positions, read_bvh
+from ngc_ros.data.interpolation import interpolate_frames
 from ngc_ros.data.kinematics import y_up_to_z_up
 from ngc_ros.data.layouts import Layout, LayoutError, get_layout, joint_mapping, remap
 
@@ -60,11 +61,8 @@ def resample(frames: np.ndarray, src_fps: float, dst_fps: float) -> np.ndarray:
         raise ValueError(f'need positive frame rates and at least one frame, got {src_fps}, '
                          f'{dst_fps} and {len(frames)} frames')
     count = int(np.floor((len(frames) - 1) * dst_fps / src_fps + 1e-9)) + 1
-    position = np.arange(count) * (src_fps / dst_fps)
-    lower = np.minimum(np.floor(position).astype(np.int64), len(frames) - 1)
-    upper = np.minimum(lower + 1, len(frames) - 1)
-    weight = (position - lower).reshape((-1,) + (1,) * (frames.ndim - 1))
-    return frames[lower] * (1 - weight) + frames[upper] * weight
+    positions = np.minimum(np.arange(count) * (src_fps / dst_fps), len(frames) - 1)
+    return interpolate_frames(np.arange(len(frames), dtype=np.float64), frames, positions)
 
 
 def _read_positions(path: Path) -> tuple[np.ndarray, float, Layout]:

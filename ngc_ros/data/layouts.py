@@ -38,7 +38,7 @@ registry :data:`LAYOUTS` holds the layouts of the datasets the package reads:
 
 Every layout also names its *lateral pairs*: (left, right) joints across the
 hips and the shoulders, from which the body's heading is found
-(:func:`ngc_ros.data.windows.canonical_frame`).
+(:mod:`ngc_ros.core.body_frame` uses the first pair).
 
 :func:`joint_mapping` maps one layout onto another by joint names, through a
 built-in alias table (:data:`JOINT_ALIASES`) for pairs of layouts whose names

@@ -102,6 +102,7 @@ class _Track:
 
 
 def _phase(t: np.ndarray, hertz: float, style: _Style) -> np.ndarray:
+    """Cycle phase (radians) at times ``t`` for an action of base rate ``hertz``."""
     return 2 * np.pi * hertz * style.speed * t + style.phase
 
 

@@ -4,12 +4,9 @@
   ``tau`` observed + ``horizon`` future frames, every ``stride`` frames.
 * :class:`NormStats` standardises coordinates and round-trips through plain
   JSON-serialisable dicts, so it can be stored in a checkpoint.
-* :func:`canonical_frame` finds the frame centred on the root joint of the
-  newest observed frame and turned about the gravity axis so the body faces +x
-  (left +y, up +z: REP-103's body convention); :func:`to_canonical` and
-  :func:`from_canonical` move points into and out of it. The model sees
-  windows in this frame, so its predictions do not depend on where the person
-  stands or which way they face.
+
+The body-centred frame that windows are expressed in before the model sees
+them is :mod:`ngc_ros.core.body_frame`, shared by training and inference.
 """
 from __future__ import annotations
 
@@ -17,8 +14,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-
-from ngc_ros.data.layouts import Layout
 
 _AXES = {'x': 0, 'y': 1, 'z': 2}
 #: Below this horizontal left-right extent (metres) the heading is undefined.
@@ -132,45 +127,3 @@ class NormStats:
         return cls(np.array(data['mean'], dtype=np.float64),
                    np.array(data['std'], dtype=np.float64))
 
-
-def canonical_frame(window: np.ndarray, layout: Layout,
-                    up_axis: str = 'z') -> tuple[np.ndarray, np.ndarray]:
-    """(rotation (3, 3), origin (3,)) of the body frame of ``window``'s last frame.
-
-    ``window`` is ``(T, N, 3)`` in ``layout`` (pass only observed frames). The
-    origin is the root joint of the last frame. The body's left direction is
-    the mean of left-minus-right over the layout's lateral pairs (hips and
-    shoulders), projected onto the plane normal to ``up_axis``; forward is
-    left x up. ``rotation`` has rows (forward, left, up), so
-    ``rotation @ (p - origin)`` gives a point in the frame where the body faces
-    +x, its left is +y and up is +z, whatever ``up_axis`` the input used.
-    Raises :class:`WindowError` when left and right coincide horizontally.
-    """
-    window = np.asarray(window, dtype=np.float64)
-    if window.ndim != 3 or window.shape[1:] != (layout.num_joints, 3) or not len(window):
-        raise WindowError(f'window must have shape (T, {layout.num_joints}, 3) for layout '
-                          f'{layout.name!r}, got {window.shape}')
-    if up_axis not in _AXES:
-        raise WindowError(f"up_axis must be 'x', 'y' or 'z', got {up_axis!r}")
-    frame = window[-1]
-    up = np.eye(3)[_AXES[up_axis]]
-    left = np.mean([frame[layout.index(a)] - frame[layout.index(b)]
-                    for a, b in layout.lateral_pairs], axis=0)
-    left = left - left.dot(up) * up
-    norm = np.linalg.norm(left)
-    if not norm > _MIN_LATERAL:
-        raise WindowError('cannot find the heading: the left and right joints coincide '
-                          'horizontally in the last frame')
-    left = left / norm
-    rotation = np.stack([np.cross(left, up), left, up])
-    return rotation, frame[layout.root].copy()
-
-
-def to_canonical(points: np.ndarray, rotation: np.ndarray, origin: np.ndarray) -> np.ndarray:
-    """Points ``(..., 3)`` into the canonical frame: ``rotation @ (p - origin)``."""
-    return (np.asarray(points) - origin) @ rotation.T
-
-
-def from_canonical(points: np.ndarray, rotation: np.ndarray, origin: np.ndarray) -> np.ndarray:
-    """Inverse of :func:`to_canonical`: ``rotation.T @ q + origin``."""
-    return np.asarray(points) @ rotation + origin

@@ -41,6 +41,10 @@ class CheckpointPredictor:
         """Predict ``(B, horizon, D)`` from the last ``tau`` of ``observed`` ``(B, T, D)``."""
         meta = self.runner.meta
         batch, frames, values = observed.shape
+        if values != 3 * meta.config.num_joints:
+            raise CheckpointMismatchError(
+                f'{self.name} was trained on {meta.config.num_joints} triples per frame '
+                f'({meta.layout}); this dataset has {values // 3}')
         if frames < meta.tau:
             raise CheckpointMismatchError(
                 f'{self.name} observes tau={meta.tau} frames; the protocol offers {frames}')

@@ -6,7 +6,7 @@ predicted from their 50 observed frames and scored with both measures of
 """
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -67,6 +67,8 @@ def evaluate_sequences(predictor: MotionPredictor,
                        sequences: Mapping[str, EvaluationSequences],
                        skeleton: ExpmapSkeleton, dataset: str) -> MotionResults:
     """Predict and score every action's sequences (all with the same target length)."""
+    if not sequences:
+        raise ValueError('no actions to evaluate')
     target_length = next(iter(sequences.values())).target.shape[1]
     horizons = horizons_within(target_length)
     errors: dict[str, ErrorTable] = {metric: {} for metric in METRICS}
@@ -88,8 +90,8 @@ def evaluate_h36m(predictor: MotionPredictor, data_dir: Path | str,
     """Martinez et al.'s protocol: subject 5, eight sequences per action."""
     actions = tuple(actions)
     recordings = h36m.load_h36m(data_dir, [h36m.TEST_SUBJECT], actions)
-    return _evaluate(predictor, actions, target_length, recordings, h36m_sequences,
-                     H36M_SKELETON, 'h36m')
+    sequences = {a: h36m_sequences(recordings, a, target_length) for a in actions}
+    return evaluate_sequences(predictor, sequences, H36M_SKELETON, 'h36m')
 
 
 def evaluate_cmu(predictor: MotionPredictor, data_dir: Path | str,
@@ -97,13 +99,6 @@ def evaluate_cmu(predictor: MotionPredictor, data_dir: Path | str,
     """Mao et al.'s protocol on Li et al.'s test files: eight sequences per file."""
     actions = tuple(actions)
     recordings = cmu_li.load_cmu_li(data_dir, 'test', actions)
-    return _evaluate(predictor, actions, target_length, recordings, cmu_sequences,
-                     CMU_LI_SKELETON, 'cmu')
+    sequences = {a: cmu_sequences(recordings, a, target_length) for a in actions}
+    return evaluate_sequences(predictor, sequences, CMU_LI_SKELETON, 'cmu')
 
-
-def _evaluate(predictor: MotionPredictor, actions: tuple[str, ...], target_length: int,
-              recordings: Mapping, cut: Callable[[Mapping, str, int], EvaluationSequences],
-              skeleton: ExpmapSkeleton, dataset: str) -> MotionResults:
-    """Cut each action's sequences from loaded recordings and score them."""
-    sequences = {action: cut(recordings, action, target_length) for action in actions}
-    return evaluate_sequences(predictor, sequences, skeleton, dataset)

@@ -17,6 +17,10 @@ paper's CMU table compares with): every test file of an action, 25 fps, a fresh
 (fixed 50 + 25 frames); each observes ``idx .. idx + 49`` and is scored on the
 following frames. Li et al.'s own code differs: it draws all eight sequences
 of an action from ``{action}_1.txt`` with ``randint(0, T - 50 - target)``.
+
+Horizons: predicted frame ``i`` (0-based) lies ``40 (i + 1)`` ms after the last
+observed frame, and the reported 80, 160, 320, 400, 560, 1000 ms are indices
+1, 3, 7, 9, 13, 24, as in every published table.
 """
 from __future__ import annotations
 
@@ -118,7 +122,10 @@ def h36m_sequences(recordings: Mapping[tuple[int, str, int], np.ndarray], action
     missing = [key for key in keys.values() if key not in recordings]
     if missing:
         raise ValueError(f'H3.6M test recordings {missing} were not loaded')
-    draws = h36m_start_indices(len(recordings[keys[1]]), len(recordings[keys[2]]))
+    try:
+        draws = h36m_start_indices(len(recordings[keys[1]]), len(recordings[keys[2]]))
+    except SequenceTooShortError as error:
+        raise SequenceTooShortError(f'S{TEST_SUBJECT} {action}: {error}') from None
     return _cut(recordings, [(keys[sub], idx) for sub, idx in draws], target_length)
 
 
@@ -131,5 +138,10 @@ def cmu_sequences(recordings: Mapping[tuple[str, int], np.ndarray], action: str,
     keys = sorted(key for key in recordings if key[0] == action)
     if not keys:
         raise ValueError(f'no CMU test recordings of {action!r} were loaded')
-    starts = [(key, idx) for key in keys for idx in cmu_start_indices(len(recordings[key]))]
+    starts = []
+    for key in keys:
+        try:
+            starts += [(key, idx) for idx in cmu_start_indices(len(recordings[key]))]
+        except SequenceTooShortError as error:
+            raise SequenceTooShortError(f'{key[0]}_{key[1]}.txt: {error}') from None
     return _cut(recordings, starts, target_length)

@@ -1,4 +1,4 @@
-"""The node's 1 Hz DiagnosticStatus: rates, latency and every counter of trouble.
+"""The node's periodic DiagnosticStatus: rates, latency and every counter of trouble.
 
 Values (all strings, as diagnostics carry them): ``input_rate_hz``,
 ``messages_received``, ``frames_accepted``, ``inferences``,

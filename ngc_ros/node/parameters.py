@@ -9,14 +9,16 @@ from dataclasses import dataclass, field, fields
 from typing import Any
 
 from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.exceptions import InvalidParameterTypeException
+from rclpy.exceptions import InvalidParameterTypeException, InvalidTopicNameException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.validate_topic_name import validate_topic_name
 
 from ngc_ros.node.input_decoding import INPUT_TYPES
 from ngc_ros.node.qos import QOS_NAMES
 
 TICK_MODES = ('every_frame', 'timer')
+_FLOAT_HINT = ' (write floating-point values with a decimal point, e.g. 30.0)'
 
 
 class StartupError(ValueError):
@@ -49,7 +51,8 @@ class PredictorParameters:
     action_topic: str = _param('/human/action', 'action label output')
     action_scores_topic: str = _param('/human/action/scores', 'class scores output')
     markers_topic: str = _param('/human/predicted_motion/markers', 'RViz markers output')
-    diagnostics_topic: str = _param('/diagnostics', 'diagnostics output (1 Hz)')
+    diagnostics_topic: str = _param('/diagnostics', 'diagnostics output')
+    diagnostics_rate_hz: float = _param(1.0, 'diagnostics publication rate (steady clock)')
     publish_markers: bool = _param(True, 'publish the RViz marker array')
     marker_lifetime_s: float = _param(0.5, 'markers vanish this long after the last update')
     input_qos: str = _param('sensor_data', f'input reliability, one of {QOS_NAMES}')
@@ -65,6 +68,7 @@ class PredictorParameters:
             (self.input_qos in QOS_NAMES, 'input_qos', f'must be one of {QOS_NAMES}'),
             (self.output_qos in QOS_NAMES, 'output_qos', f'must be one of {QOS_NAMES}'),
             (self.tick_rate_hz > 0, 'tick_rate_hz', 'must be > 0'),
+            (self.diagnostics_rate_hz > 0, 'diagnostics_rate_hz', 'must be > 0'),
             (self.max_gap_s > 0, 'max_gap_s', 'must be > 0'),
             (self.max_abs_coord_m > 0, 'max_abs_coord_m', 'must be > 0'),
             (self.marker_lifetime_s >= 0, 'marker_lifetime_s', 'must be >= 0'),
@@ -75,12 +79,23 @@ class PredictorParameters:
             (all(alias.count(':') == 1 for alias in self.joint_aliases), 'joint_aliases',
              "entries must look like 'input_joint:model_joint'"),
         ]
+        checks.extend((_is_topic_name(getattr(self, spec.name)), spec.name,
+                       'must be a valid ROS topic name')
+                      for spec in fields(self) if spec.name.endswith('_topic'))
         return [f'{name} {requirement} (got {getattr(self, name)!r})'
                 for ok, name, requirement in checks if not ok]
 
     def alias_map(self) -> dict[str, str]:
         """Return joint_aliases as {input joint name: model joint name}."""
         return dict(alias.split(':') for alias in self.joint_aliases)
+
+
+def _is_topic_name(name: str) -> bool:
+    """Whether ``name`` is a valid (absolute or relative) ROS topic name."""
+    try:
+        return validate_topic_name(name)
+    except InvalidTopicNameException:
+        return False
 
 
 def declare_parameters(node: Node) -> PredictorParameters:
@@ -96,7 +111,9 @@ def declare_parameters(node: Node) -> PredictorParameters:
         try:
             value = node.declare_parameter(spec.name, default, descriptor).value
         except InvalidParameterTypeException as error:
-            raise StartupError(f'parameter {spec.name} has the wrong type: {error}') from error
+            hint = _FLOAT_HINT if isinstance(spec.default, float) else ''
+            message = f'parameter {spec.name} has the wrong type: {error}{hint}'
+            raise StartupError(message) from error
         values[spec.name] = tuple(value or ()) if isinstance(spec.default, tuple) else value
     parameters = PredictorParameters(**values)
     problems = parameters.problems()

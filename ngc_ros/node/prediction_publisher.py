@@ -1,4 +1,4 @@
-"""Publishing of predictions, one set of topics per tracked body.
+"""The output messages of a prediction and their topics, one set of topics per body.
 
 Topic rule for several bodies: body 0 (and every PoseArray input, which is body
 0) publishes on the configured topics; body k != 0 publishes on the same topics
@@ -11,6 +11,7 @@ DELETEALL only clears that body's skeletons.
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 from rclpy.node import Node
 from rclpy.publisher import Publisher
@@ -23,6 +24,7 @@ from msg_adapters.action import label_message, scores_message
 from msg_adapters.markers import SkeletonMarkerStyle, skeleton_markers
 from msg_adapters.trajectory import trajectory_from_motion
 from ngc_ros.core.predictor_core import Prediction
+from ngc_ros.node.parameters import PredictorParameters
 
 
 def body_topic(base: str, body_id: int) -> str:
@@ -39,24 +41,45 @@ class OutputTopics:
     action_scores: str
     markers: str | None
 
+    @classmethod
+    def from_parameters(cls, params: PredictorParameters) -> 'OutputTopics':
+        """The output topics configured by the node parameters."""
+        return cls(params.predicted_motion_topic, params.action_topic,
+                   params.action_scores_topic,
+                   params.markers_topic if params.publish_markers else None)
 
-class _BodyPublishers:
-    """The publishers of one body's outputs."""
+    def of_body(self, body_id: int) -> list[tuple[str, type]]:
+        """(topic, message type) of every output of ``body_id``, in publication order."""
+        outputs = [(self.predicted_motion, MultiDOFJointTrajectory), (self.action, String),
+                   (self.action_scores, Float32MultiArray)]
+        if self.markers is not None:
+            outputs.append((self.markers, MarkerArray))
+        return [(body_topic(base, body_id), msg_type) for base, msg_type in outputs]
 
-    def __init__(self, node: Node, topics: OutputTopics, body_id: int, qos: QoSProfile) -> None:
-        self.motion = node.create_publisher(
-            MultiDOFJointTrajectory, body_topic(topics.predicted_motion, body_id), qos)
-        self.action = node.create_publisher(String, body_topic(topics.action, body_id), qos)
-        self.scores = node.create_publisher(
-            Float32MultiArray, body_topic(topics.action_scores, body_id), qos)
-        self.markers: Publisher | None = None
-        if topics.markers is not None:
-            self.markers = node.create_publisher(
-                MarkerArray, body_topic(topics.markers, body_id), qos)
+
+def prediction_messages(prediction: Prediction, topics: OutputTopics,
+                        edges: Sequence[tuple[int, int]],
+                        marker_style: SkeletonMarkerStyle) -> list[tuple[str, Any]]:
+    """(topic, message) of everything published for one prediction, in order.
+
+    Trajectory, label, scores and (if enabled) markers; shared by the live node
+    and offline replay so that both emit the same messages.
+    """
+    p = prediction
+    messages = [
+        trajectory_from_motion(p.future, p.stamp_ns, p.frame_id, p.joint_names, p.dt_s),
+        label_message(p.label),
+        scores_message(p.scores),
+    ]
+    if topics.markers is not None:
+        messages.append(skeleton_markers(p.future, p.observed[-1], edges, p.stamp_ns,
+                                         p.frame_id, p.body_id, marker_style))
+    return [(topic, msg) for (topic, _), msg in
+            zip(topics.of_body(p.body_id), messages, strict=True)]
 
 
 class PredictionPublisher:
-    """Converts predictions to messages and publishes them on their body's topics."""
+    """Publishes predictions on their body's topics, creating publishers as bodies appear."""
 
     def __init__(self, node: Node, topics: OutputTopics, qos: QoSProfile,
                  edges: Sequence[tuple[int, int]], marker_style: SkeletonMarkerStyle) -> None:
@@ -65,20 +88,14 @@ class PredictionPublisher:
         self._qos = qos
         self._edges = edges
         self._marker_style = marker_style
-        self._bodies = {0: _BodyPublishers(node, topics, 0, qos)}
+        self._publishers: dict[str, Publisher] = {
+            topic: node.create_publisher(msg_type, topic, qos)
+            for topic, msg_type in topics.of_body(0)}
 
     def publish(self, prediction: Prediction) -> None:
-        """Publish trajectory, label, scores and (if enabled) markers of one prediction."""
-        body_id = prediction.body_id
-        if body_id not in self._bodies:
-            self._bodies[body_id] = _BodyPublishers(self._node, self._topics, body_id, self._qos)
-        publishers = self._bodies[body_id]
-        publishers.motion.publish(trajectory_from_motion(
-            prediction.future, prediction.stamp_ns, prediction.frame_id,
-            prediction.joint_names, prediction.dt_s))
-        publishers.action.publish(label_message(prediction.label))
-        publishers.scores.publish(scores_message(prediction.scores))
-        if publishers.markers is not None:
-            publishers.markers.publish(skeleton_markers(
-                prediction.future, prediction.observed[-1], self._edges, prediction.stamp_ns,
-                prediction.frame_id, body_id, self._marker_style))
+        """Publish every output message of one prediction."""
+        for topic, msg in prediction_messages(prediction, self._topics, self._edges,
+                                              self._marker_style):
+            if topic not in self._publishers:
+                self._publishers[topic] = self._node.create_publisher(type(msg), topic, self._qos)
+            self._publishers[topic].publish(msg)

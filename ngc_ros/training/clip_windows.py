@@ -12,8 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ngc_ros.core.body_frame import body_frame
-from ngc_ros.core.resample import resample
-from ngc_ros.training.window_dataset import WindowArrays
+from ngc_ros.data.interpolation import interpolate_frames
+from ngc_ros.data.windows import WindowSet, sliding_windows
 
 
 @dataclass(frozen=True)
@@ -45,10 +45,9 @@ def resample_clip(clip: LabelledClip, period_s: float, offset_s: float = 0.0
 
     Labels take the nearest original frame.
     """
-    stamps = np.rint(np.arange(len(clip.positions)) / clip.fps * 1e9).astype(np.int64)
-    grid = np.arange(offset_s, stamps[-1] * 1e-9 + 1e-12, period_s)
-    times = np.rint(grid * 1e9).astype(np.int64)
-    positions = resample(stamps, clip.positions, times)
+    stamps = np.arange(len(clip.positions)) / clip.fps
+    grid = np.arange(offset_s, stamps[-1] + 1e-9, period_s)
+    positions = interpolate_frames(stamps, clip.positions, np.minimum(grid, stamps[-1]))
     nearest = np.clip(np.rint(grid * clip.fps).astype(int), 0, len(clip.labels) - 1)
     return positions, clip.labels[nearest]
 
@@ -56,26 +55,23 @@ def resample_clip(clip: LabelledClip, period_s: float, offset_s: float = 0.0
 def clip_windows(clips: list[LabelledClip], tau: int, horizon: int, period_s: float,
                  heading_joints: tuple[int, int, int], up_axis: str = 'z',
                  phases: int = 1, stride: int = 1, canonical_heading: bool = True,
-                 body_relative: bool = True) -> WindowArrays:
+                 body_relative: bool = True) -> WindowSet:
     """Body-frame windows of every clip, ``phases`` resampling offsets per clip.
 
     ``body_relative=False`` keeps the values as they are (exp-map data).
     """
-    observed, future, labels = [], [], []
-    length = tau + horizon
+    sets = []
     for clip in clips:
-        for phase in range(phases):
-            if len(clip.positions) < 2:
-                continue
-            positions, frame_labels = resample_clip(clip, period_s, phase * period_s / phases)
-            for start in range(0, len(positions) - length + 1, stride):
-                local = positions[start:start + length]
-                if body_relative:
-                    frame = body_frame(local[:tau], heading_joints, up_axis, canonical_heading)
-                    local = frame.to_body(local)
-                observed.append(local[:tau])
-                future.append(local[tau:])
-                labels.append(frame_labels[start:start + tau])
-    if not observed:
-        raise ValueError(f'no clip is long enough for a window of {length} frames')
-    return WindowArrays(np.stack(observed), np.stack(future), np.stack(labels))
+        for phase in range(phases if len(clip.positions) > 1 else 0):
+            positions, labels = resample_clip(clip, period_s, phase * period_s / phases)
+            windows = sliding_windows(positions, labels, tau, horizon, stride)
+            if body_relative:
+                for i in range(len(windows)):
+                    frame = body_frame(windows.observed[i], heading_joints, up_axis,
+                                       canonical_heading)
+                    windows.observed[i] = frame.to_body(windows.observed[i])
+                    windows.future[i] = frame.to_body(windows.future[i])
+            sets.append(windows)
+    if not sets or sum(len(s) for s in sets) == 0:
+        raise ValueError(f'no clip is long enough for a window of {tau + horizon} frames')
+    return WindowSet.concatenate(sets)

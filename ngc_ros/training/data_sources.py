@@ -13,16 +13,16 @@ from pathlib import Path
 import numpy as np
 
 from ngc_ros.data.layouts import Layout, get_layout
+from ngc_ros.data.windows import WindowSet
 from ngc_ros.training.clip_windows import LabelledClip, clip_windows
-from ngc_ros.training.window_dataset import WindowArrays
 
 
 @dataclass
 class TrainingData:
     """Windows and everything the checkpoint must record about them."""
 
-    train: WindowArrays
-    val: WindowArrays
+    train: WindowSet
+    val: WindowSet
     layout: str
     joint_names: tuple[str, ...]
     edges: tuple[tuple[int, int], ...]
@@ -42,7 +42,7 @@ def heading_joints(layout: Layout) -> tuple[int, int, int]:
 
 def windows_for(clips: list[LabelledClip], tau: int, horizon: int, period_s: float,
                 heading: tuple[int, int, int], body_relative: bool, phases: int,
-                stride: int) -> WindowArrays:
+                stride: int) -> WindowSet:
     """clip_windows with this module's conventions (z up, canonical heading when body-relative)."""
     return clip_windows(clips, tau, horizon, period_s, heading, 'z', phases=phases,
                         stride=stride, canonical_heading=body_relative,
@@ -136,17 +136,31 @@ def ntu_data(data_dir: Path, tau: int, horizon: int, protocol: str = 'CS',
                         True, f'NTU RGB+D {protocol} from {data_dir}')
 
 
+def synthetic_clips(count: int, seed: int, fps: float = 25.0
+                    ) -> tuple[list[LabelledClip], tuple[str, ...]]:
+    """``count`` synthetic labelled NTU-25 sequences (labels index the returned names)."""
+    from ngc_ros.data.synthetic import SYNTHETIC_CLASSES, generate_dataset
+    clips = [LabelledClip(seq.positions, seq.labels, seq.fps, f'synthetic_{i}')
+             for i, seq in enumerate(generate_dataset(seed, count, fps=fps))]
+    return clips, SYNTHETIC_CLASSES
+
+
 def cmu_clips_data(data_dir: Path, tau: int, horizon: int, period_s: float = 0.04,
                    held_out_fraction: float = 0.25, phases: int = 4,
-                   synthetic: WindowArrays | None = None,
-                   synthetic_classes: tuple[str, ...] = ()) -> TrainingData:
-    """The real CMU clips on the NTU-25 layout: the last ``held_out_fraction`` of every
-    clip is held out for validation; optional synthetic windows top up training."""
+                   synthetic_count: int = 0, seed: int = 0) -> TrainingData:
+    """The real CMU clips on the NTU-25 layout.
+
+    The last ``held_out_fraction`` of every clip is held out for validation;
+    ``synthetic_count`` synthetic labelled sequences top up training (their
+    classes join the clips' own, shared names such as 'walk' merge).
+    """
     from ngc_ros.data.cmu_clips import load_clips
     layout = get_layout('ntu-25')
     heading = heading_joints(layout)
     clips = load_clips(data_dir, target_layout=layout.name)
-    class_names = tuple(dict.fromkeys([c.label for c in clips] + list(synthetic_classes)))
+    synthetic, synthetic_names = (synthetic_clips(synthetic_count, seed) if synthetic_count
+                                  else ([], ()))
+    class_names = tuple(dict.fromkeys([c.label for c in clips] + list(synthetic_names)))
     train_clips, val_clips = [], []
     for clip in clips:
         labelled = LabelledClip(clip.positions, np.full(len(clip.positions),
@@ -154,14 +168,13 @@ def cmu_clips_data(data_dir: Path, tau: int, horizon: int, period_s: float = 0.0
         head, tail = labelled.split(1.0 - held_out_fraction)
         train_clips.append(head)
         val_clips.append(tail)
+    merged = np.array([class_names.index(n) for n in synthetic_names], dtype=np.int64)
+    train_clips += [LabelledClip(c.positions, merged[c.labels], c.fps, c.name) for c in synthetic]
     train = windows_for(train_clips, tau, horizon, period_s, heading, True, phases, 1)
-    if synthetic is not None:
-        train = WindowArrays(*(np.concatenate((a, b)) for a, b in zip(
-            (train.observed, train.future, train.labels),
-            (synthetic.observed, synthetic.future, synthetic.labels), strict=True)))
     val = windows_for(val_clips, tau, horizon, period_s, heading, True, 1, 1)
     names = ', '.join(sorted(c.source.name for c in clips))
+    extra = f' + {synthetic_count} synthetic sequences (seed {seed})' if synthetic_count else ''
     return TrainingData(train, val, layout.name, layout.joint_names, layout.edges(),
                         class_names, period_s, 'positions', heading, True,
                         f'CMU clips {names} from {data_dir} (last {held_out_fraction:.0%} of '
-                        f'each held out)' + (' + synthetic motion' if synthetic else ''))
+                        f'each held out){extra}')

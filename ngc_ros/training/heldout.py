@@ -5,8 +5,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ngc_ros.data.windows import WindowSet
 from ngc_ros.evaluation.predictors import BASELINES
-from ngc_ros.training.window_dataset import WindowArrays
 
 Predict = Callable[[np.ndarray], np.ndarray]
 
@@ -27,7 +27,7 @@ def baseline_predict(name: str, horizon: int) -> Predict:
     return predict
 
 
-def compare_on_windows(model_name: str, model: Predict, windows: WindowArrays,
+def compare_on_windows(model_name: str, model: Predict, windows: WindowSet,
                        batch: int = 256) -> dict[str, np.ndarray]:
     """Per-horizon errors of the model and each baseline on the same windows."""
     horizon = windows.future.shape[1]

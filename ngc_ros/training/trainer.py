@@ -19,12 +19,13 @@ from torch.nn.parallel import DistributedDataParallel
 from torch.utils.data import DataLoader, DistributedSampler
 from tqdm import tqdm
 
+from ngc_ros.data.windows import NormStats, WindowSet
 from ngc_ros.model.checkpoint import CheckpointError, CheckpointMeta, save_checkpoint
 from ngc_ros.model.motion_decoder import teacher_forcing_probability
 from ngc_ros.model.ngc import NGCNet
 from ngc_ros.training.distributed import ProcessGroup, average, init_process_group, pick_device
 from ngc_ros.training.loss_plot import plot_losses
-from ngc_ros.training.window_dataset import WindowArrays, WindowDataset
+from ngc_ros.training.window_dataset import WindowDataset
 
 STATE_FORMAT = 'ngc_ros.train_state/1'
 LOG_FIELDS = ('epoch', 'lr', 'teacher_forcing', 'train_total', 'train_pred', 'train_rec',
@@ -64,7 +65,7 @@ def _value(t: torch.Tensor | None) -> float:
 class Trainer:
     """Trains one NGCNet on window arrays; resumable and deterministic on CPU."""
 
-    def __init__(self, meta: CheckpointMeta, train: WindowArrays, val: WindowArrays,
+    def __init__(self, meta: CheckpointMeta, train: WindowSet, val: WindowSet,
                  settings: TrainSettings) -> None:
         self.meta, self.settings = meta, settings
         self.out = Path(settings.out_dir)
@@ -74,12 +75,11 @@ class Trainer:
             torch.set_num_threads(settings.torch_threads)
         torch.manual_seed(settings.seed + self.group.rank)
         config = meta.config
-        mean, std = np.asarray(meta.norm_mean), np.asarray(meta.norm_std)
-        if len(mean) == config.pose_size:
-            mean, std = mean.reshape(-1, 3), std.reshape(-1, 3)
-        self.std = torch.as_tensor(std, dtype=torch.float32, device=self.device)
-        self.train_set = WindowDataset(train, mean, std)
-        self.val_set = WindowDataset(val, mean, std)
+        shape = (-1, 3) if len(meta.norm_mean) == config.pose_size else (3,)
+        stats = NormStats(np.reshape(meta.norm_mean, shape), np.reshape(meta.norm_std, shape))
+        self.std = torch.as_tensor(stats.std, dtype=torch.float32, device=self.device)
+        self.train_set = WindowDataset(train, stats)
+        self.val_set = WindowDataset(val, stats)
         self.model = NGCNet(config).to(self.device)
         self.optimizer = torch.optim.Adam(self.model.parameters(), lr=config.learning_rate)
         self.scheduler = torch.optim.lr_scheduler.StepLR(

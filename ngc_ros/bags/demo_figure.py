@@ -1,0 +1,105 @@
+"""The demo's picture: observed, predicted and true future skeletons, and the actions.
+
+The top row shows a few instants of the run in side view (forward x against up z): the
+newest observed skeleton, the predicted skeletons at a few horizon steps (fading with
+distance) and the true skeleton the bag shows at the last predicted step. The bottom
+row is the action timeline: the node's label over time, and the ground truth if the
+bag has one.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from msg_adapters.skeleton import joints_from_pose_array
+from ngc_ros.bags.output_comparison import predicted_motions
+from ngc_ros.bags.reader import BagReader
+from ngc_ros.bags.topics import ACTION_TOPIC, GROUND_TRUTH_TOPIC, SKELETON_TOPIC
+from ngc_ros.data.layouts import get_layout, joint_mapping, remap
+
+OBSERVED, PREDICTED, TRUE = 'tab:blue', 'tab:orange', 'tab:green'
+SHOWN_STEPS = 3
+
+
+def _input_frames(reader: BagReader, layout: str, model_layout: str
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """Stamps and joints (in the model's layout) of every well-formed input frame."""
+    width = get_layout(layout).num_joints
+    frames = [joints_from_pose_array(m.decode()) for m in reader.messages([SKELETON_TOPIC])]
+    kept = [f for f in frames if f.joints.shape == (width, 3) and np.isfinite(f.joints).all()]
+    stamps = np.array([f.stamp_ns for f in kept])
+    joints = np.stack([f.joints for f in kept])
+    if layout != model_layout:
+        joints = remap(joints, joint_mapping(get_layout(layout), get_layout(model_layout)))
+    order = np.argsort(stamps, kind='stable')
+    return stamps[order], joints[order]
+
+
+def _labels(reader: BagReader, topic: str) -> list[tuple[int, str]]:
+    """(log time, label) of every String on `topic`, if the bag has it."""
+    if topic not in reader.topics:
+        return []
+    return [(m.log_time_ns, m.decode().data) for m in reader.messages([topic])]
+
+
+def _draw(axis: Axes, joints: np.ndarray, edges: list[tuple[int, int]], color: str,
+          alpha: float = 1.0, label: str | None = None) -> None:
+    for index, (child, parent) in enumerate(edges):
+        axis.plot(joints[[child, parent], 0], joints[[child, parent], 2], color=color,
+                  alpha=alpha, linewidth=1.5, label=label if index == 0 else None)
+
+
+def _timeline(axis: Axes, labels: list[tuple[int, str]], origin_ns: int, names: list[str],
+              style: dict) -> None:
+    if labels:
+        times = [(t - origin_ns) / 1e9 for t, _ in labels]
+        axis.step(times, [names.index(label) for _, label in labels], where='post', **style)
+
+
+def render_demo_figure(input_bag: BagReader, outputs: BagReader, input_layout: str,
+                       model_layout: str, png: Path, instants: int = 4) -> Path:
+    """Draw the demo figure of `outputs` (predictions made from `input_bag`) into `png`."""
+    stamps, truth = _input_frames(input_bag, input_layout, model_layout)
+    motions = predicted_motions(outputs)
+    edges = list(get_layout(model_layout).edges())
+    origin = int(stamps[0])
+    # A bare Figure renders with Agg into a file: no pyplot state, no display.
+    figure = Figure(figsize=(4 * instants, 7.5), layout='constrained')
+    grid = figure.add_gridspec(2, instants, height_ratios=(3, 1))
+    chosen = sorted(motions)[len(motions) // (2 * instants)::max(1, len(motions) // instants)]
+    for column, stamp in enumerate(chosen[:instants]):
+        motion = motions[stamp]
+        axis = figure.add_subplot(grid[0, column])
+        _draw(axis, truth[np.searchsorted(stamps, stamp)], edges, OBSERVED, label='observed')
+        steps = np.linspace(0, len(motion.future) - 1, SHOWN_STEPS).round().astype(int)
+        for rank, step in enumerate(steps):
+            _draw(axis, motion.future[step], edges, PREDICTED, alpha=0.35 + 0.65 * rank / (
+                SHOWN_STEPS - 1), label='predicted' if rank == SHOWN_STEPS - 1 else None)
+        horizon_ns = int(round(len(motion.future) * motion.dt_s * 1e9))
+        if stamp + horizon_ns <= stamps[-1]:
+            future = np.stack([np.interp(stamp + horizon_ns, stamps, truth[:, j, c])
+                               for j in range(truth.shape[1]) for c in range(3)])
+            _draw(axis, future.reshape(-1, 3), edges, TRUE, label='true future')
+        axis.set_title(f't = {(stamp - origin) / 1e9:.1f} s, up to '
+                       f'+{horizon_ns / 1e6:.0f} ms')
+        axis.set_xlabel('x (m)')
+        axis.set_ylabel('z (m)')
+        axis.set_aspect('equal', adjustable='datalim')
+        axis.legend(loc='upper left', fontsize='small')
+    predicted, actual = _labels(outputs, ACTION_TOPIC), _labels(input_bag, GROUND_TRUTH_TOPIC)
+    names = sorted({label for _, label in predicted + actual})
+    timeline = figure.add_subplot(grid[1, :])
+    _timeline(timeline, predicted, origin, names, {'color': PREDICTED, 'label': 'predicted'})
+    _timeline(timeline, actual, origin, names, {'color': TRUE, 'linestyle': '--',
+                                                'label': 'ground truth'})
+    timeline.set_yticks(range(len(names)), names)
+    timeline.set_xlabel('time from the first frame (s)')
+    timeline.set_title('action')
+    timeline.legend(loc='upper right', fontsize='small')
+    png.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(png, dpi=90)
+    return png

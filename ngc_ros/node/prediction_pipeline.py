@@ -1,0 +1,81 @@
+"""One tick of the predictor without ROS: decoded input in, publishable predictions out.
+
+The live node runs it on whatever its inbox collected since the previous tick;
+offline replay can run it on one message at a time. Every frame is pushed into
+the core (its buffer needs each one for resampling), then one batched
+inference covers every body that got an accepted frame: latest frame wins, and
+the other new frames of that body are counted as skipped. Predictions with a
+non-finite number are withheld and counted, never returned.
+"""
+
+import time
+from collections.abc import Callable, Iterable
+
+import numpy as np
+
+from ngc_ros.core.predictor_core import Prediction, PredictorCore
+from ngc_ros.node.diagnostics_report import NodeCounters
+from ngc_ros.node.input_decoding import DecodedInput
+from ngc_ros.node.latency import LatencyWindow
+
+
+class PredictionPipeline:
+    """The core plus the node's counters, latency window and warnings."""
+
+    def __init__(self, core: PredictorCore, warn: Callable[[str], None] | None = None) -> None:
+        """``warn`` receives each warning's text (e.g. a throttled logger); all are counted."""
+        self.core = core
+        self.counters = NodeCounters()
+        self.latency = LatencyWindow()
+        self._warn_hook = warn
+
+    def tick(self, inputs: Iterable[DecodedInput]) -> list[Prediction]:
+        """Push every frame of ``inputs`` (oldest first); return the new finite predictions."""
+        new_frames = self._push(inputs)
+        return self._infer(new_frames) if new_frames else []
+
+    def _push(self, inputs: Iterable[DecodedInput]) -> dict[int, int]:
+        """Push all frames; return {body_id: frames accepted}."""
+        new_frames: dict[int, int] = {}
+        for decoded in inputs:
+            for issue in decoded.issues:
+                self.counters.body_issues[issue.reason] += 1
+                self._warn(f'body-tracking input left out {issue.describe()}')
+            for body_id, frame in decoded.frames:
+                verdict = self.core.push(body_id, frame)
+                if not verdict.accepted:
+                    self._warn(f'rejected a frame of body {body_id}: {verdict.reason}')
+                    continue
+                if verdict.reset:
+                    self._warn(f'reset the buffer of body {body_id}: {verdict.reason}')
+                new_frames[body_id] = new_frames.get(body_id, 0) + 1
+        return new_frames
+
+    def _infer(self, new_frames: dict[int, int]) -> list[Prediction]:
+        """One batched inference over the updated bodies; keep each finite prediction."""
+        bodies = sorted(new_frames)
+        start = time.perf_counter()
+        predictions = self.core.step_many(bodies)
+        if any(p is not None for p in predictions):
+            self.latency.add(time.perf_counter() - start)
+        publishable = []
+        for body_id, prediction in zip(bodies, predictions, strict=True):
+            if prediction is None:  # the buffer is still filling
+                continue
+            self.counters.skipped_frames += new_frames[body_id] - 1
+            if _is_finite(prediction):
+                publishable.append(prediction)
+            else:
+                self.counters.non_finite_outputs += 1
+                self._warn(f'withheld a non-finite prediction of body {body_id}')
+        return publishable
+
+    def _warn(self, text: str) -> None:
+        self.counters.warnings += 1
+        if self._warn_hook is not None:
+            self._warn_hook(text)
+
+
+def _is_finite(prediction: Prediction) -> bool:
+    """Whether every published number of a prediction is finite."""
+    return bool(np.isfinite(prediction.future).all() and np.isfinite(prediction.scores).all())

@@ -1,0 +1,249 @@
+"""In-process tests of the predictor node's building blocks (no node process, no DDS traffic)."""
+
+import os
+from dataclasses import fields
+from pathlib import Path
+
+import numpy as np
+import pytest
+import rclpy
+import yaml
+from geometry_msgs.msg import PoseArray
+from rclpy.context import Context
+from rclpy.parameter import Parameter
+from rclpy.qos import ReliabilityPolicy
+from test_node import HORIZON, PERIOD_NS, TAU, make_checkpoint, skeleton
+from visualization_msgs.msg import MarkerArray
+
+from msg_adapters.body_tracking import MISSING_JOINTS, BodyIssue, body_marker_array
+from msg_adapters.skeleton import pose_array_from_joints
+from ngc_ros.cli.predictor import main as predictor_main
+from ngc_ros.core.predictor_core import Frame
+from ngc_ros.data.layouts import get_layout
+from ngc_ros.node.core_setup import build_core
+from ngc_ros.node.frame_inbox import FrameInbox
+from ngc_ros.node.input_decoding import DecodedInput, input_decoder
+from ngc_ros.node.latency import LatencyWindow
+from ngc_ros.node.parameters import PredictorParameters, StartupError, declare_parameters
+from ngc_ros.node.prediction_pipeline import PredictionPipeline
+from ngc_ros.node.prediction_publisher import body_topic
+from ngc_ros.node.qos import qos_profile
+
+PARAMS_YAML = Path(__file__).resolve().parents[1] / 'params' / 'predictor.yaml'
+
+
+@pytest.fixture(scope='module')
+def context():
+    context = Context()
+    rclpy.init(context=context, domain_id=1 + (os.getpid() + 50) % 100)
+    yield context
+    rclpy.shutdown(context=context)
+
+
+def node_with(context: Context, tmp_path: Path, overrides: dict) -> rclpy.node.Node:
+    """A plain node named like the predictor, started with a parameter file."""
+    params_file = tmp_path / 'params.yaml'
+    params_file.write_text(yaml.safe_dump({'predictor': {'ros__parameters': overrides}}))
+    return rclpy.create_node('predictor', context=context, cli_args=[
+        '--ros-args', '--params-file', str(params_file)])
+
+
+class TestParameters:
+    def test_yaml_documents_every_parameter_with_the_code_default(self):
+        documented = yaml.safe_load(PARAMS_YAML.read_text())['predictor']['ros__parameters']
+        defaults = {spec.name: spec.default for spec in fields(PredictorParameters)}
+        assert {name: tuple(v) if isinstance(v, list) else v
+                for name, v in documented.items()} == defaults
+
+    def test_defaults_are_valid(self):
+        assert PredictorParameters().problems() == []
+
+    def test_every_invalid_value_is_named(self):
+        problems = PredictorParameters(input_type='kinect', tick_rate_hz=0.0, tau=-1,
+                                       joint_aliases=('a-b',), action_topic='/human action',
+                                       markers_topic='').problems()
+        assert [p.split(' ', 1)[0] for p in problems] == [
+            'input_type', 'tick_rate_hz', 'tau', 'joint_aliases', 'action_topic', 'markers_topic']
+        assert "input_type must be one of ('pose_array', 'body_markers') (got 'kinect')" in problems
+
+    def test_alias_map(self):
+        aliases = PredictorParameters(joint_aliases=('PELVIS:SpineBase', 'NECK:Neck'))
+        assert aliases.alias_map() == {'PELVIS': 'SpineBase', 'NECK': 'Neck'}
+
+    def test_declared_from_a_parameter_file(self, context, tmp_path):
+        node = node_with(context, tmp_path, {
+            'input_type': 'body_markers', 'joint_aliases': ['PELVIS:SpineBase'],
+            'tick_rate_hz': 30.0, 'publish_markers': False})
+        try:
+            params = declare_parameters(node)
+            assert (params.input_type, params.joint_aliases, params.tick_rate_hz,
+                    params.publish_markers, params.input_topic) == (
+                'body_markers', ('PELVIS:SpineBase',), 30.0, False, '/human/skeleton')
+            refused = node.set_parameters([Parameter('tick_rate_hz', value=10.0)])
+            assert not refused[0].successful
+        finally:
+            node.destroy_node()
+
+    def test_empty_list_in_the_file_is_no_aliases(self, context, tmp_path):
+        node = node_with(context, tmp_path, {'joint_aliases': []})
+        try:
+            assert declare_parameters(node).joint_aliases == ()
+        finally:
+            node.destroy_node()
+
+    @pytest.mark.parametrize(('overrides', 'match'), [
+        ({'tick_rate_hz': 30}, r'tick_rate_hz has the wrong type.*e\.g\. 30\.0'),
+        ({'tick_mode': 'sometimes'}, r"tick_mode must be one of .* \(got 'sometimes'\)"),
+    ])
+    def test_bad_values_stop_start_up(self, context, tmp_path, overrides, match):
+        node = node_with(context, tmp_path, overrides)
+        try:
+            with pytest.raises(StartupError, match=match):
+                declare_parameters(node)
+        finally:
+            node.destroy_node()
+
+
+@pytest.fixture(scope='module')
+def checkpoint(tmp_path_factory) -> Path:
+    return make_checkpoint(tmp_path_factory.mktemp('model') / 'ntu.pt', 'ntu-25')
+
+
+class TestCoreSetup:
+    def test_builds_the_core_of_the_checkpoint(self, checkpoint):
+        core = build_core(PredictorParameters(model_path=str(checkpoint), tau=TAU))
+        assert (core.tau, core.horizon, core.input_joints) == (TAU, HORIZON, 25)
+
+    def test_joint_aliases_map_input_names_onto_model_names(self, checkpoint):
+        """'input:model' entries, as documented in params/predictor.yaml and CoreConfig."""
+        k4abt = get_layout('k4abt-32').joint_names
+        ntu = get_layout('ntu-25').joint_names
+        same_place = dict(zip(k4abt, ntu, strict=False))  # any complete 1:1 naming will do
+        core = build_core(PredictorParameters(
+            model_path=str(checkpoint), input_layout='k4abt-32',
+            joint_aliases=tuple(f'{src}:{dst}' for src, dst in same_place.items())))
+        assert core.input_joints == 32
+        for k in range(TAU):
+            joints = skeleton(32, PERIOD_NS * (k + 1))
+            assert core.push(0, Frame(PERIOD_NS * (k + 1), joints, 'cam')).accepted
+        np.testing.assert_allclose(core.window(0)[-1], joints[:25])
+
+    @pytest.mark.parametrize(('changes', 'match'), [
+        ({'tau': TAU + 1}, rf'tau\D*{TAU}\D+{TAU + 1}'),
+        ({'horizon': HORIZON + 2}, rf'horizon\D*{HORIZON}\D+{HORIZON + 2}'),
+        ({'input_layout': 'nope'}, "unknown joint layout 'nope'"),
+        ({'model_path': '/no/such/model.pt'}, 'not found'),
+    ])
+    def test_misfit_is_a_startup_error(self, checkpoint, changes, match):
+        params = PredictorParameters(**{'model_path': str(checkpoint), **changes})
+        with pytest.raises(StartupError, match=match):
+            build_core(params)
+
+
+def test_qos_profiles():
+    assert qos_profile('sensor_data', 5).reliability == ReliabilityPolicy.BEST_EFFORT
+    reliable = qos_profile('reliable', 7)
+    assert (reliable.reliability, reliable.depth) == (ReliabilityPolicy.RELIABLE, 7)
+    with pytest.raises(ValueError, match='QoS must be one of'):
+        qos_profile('fast', 5)
+
+
+def test_body_topic_rule():
+    assert body_topic('/human/action', 0) == '/human/action'
+    assert body_topic('/human/action', 3) == '/human/action/body_3'
+
+
+class TestInputDecoding:
+    def test_pose_array_is_body_0(self):
+        decoder = input_decoder('pose_array', 25)
+        joints = np.arange(75.0).reshape(25, 3)
+        decoded = decoder.decode(pose_array_from_joints(joints, 7, 'cam'))
+        assert decoder.msg_type is PoseArray and decoded.issues == ()
+        [(body_id, frame)] = decoded.frames
+        assert (body_id, frame.stamp_ns, frame.frame_id) == (0, 7, 'cam')
+        np.testing.assert_array_equal(frame.joints, joints)
+
+    def test_body_markers_with_an_incomplete_body(self):
+        decoder = input_decoder('body_markers', 32)
+        msg = body_marker_array({1: np.zeros((32, 3)), 2: np.ones((31, 3))}, 7, 'cam')
+        decoded = decoder.decode(msg)
+        assert decoder.msg_type is MarkerArray
+        assert [body for body, _ in decoded.frames] == [1]
+        assert [(i.body_id, i.reason, i.joints) for i in decoded.issues] == [
+            (2, MISSING_JOINTS, (31,))]
+
+    def test_unknown_input_type(self):
+        with pytest.raises(ValueError, match='input_type must be one of'):
+            input_decoder('kinect', 32)
+
+
+def test_frame_inbox_hands_over_in_order_and_counts():
+    inbox = FrameInbox()
+    first, second = DecodedInput([]), DecodedInput([])
+    inbox.put(first)
+    inbox.put(second)
+    assert inbox.drain() == [first, second]
+    assert inbox.drain() == []
+    assert inbox.messages_received == 2
+
+
+def test_latency_window_percentiles():
+    window = LatencyWindow(size=4)
+    assert window.percentile_ms(50) is None
+    for seconds in (1.0, 0.001, 0.002, 0.003, 0.004):  # the first falls out of the window
+        window.add(seconds)
+    assert window.percentile_ms(50) == pytest.approx(2.5)
+    assert window.percentile_ms(100) == pytest.approx(4.0)
+
+
+
+class TestPredictionPipeline:
+    @pytest.fixture
+    def pipeline(self, checkpoint):
+        self.warnings = []
+        return PredictionPipeline(build_core(PredictorParameters(model_path=str(checkpoint))),
+                                  self.warnings.append)
+
+    @staticmethod
+    def frames(*stamps: int, joint_count: int = 25) -> list[DecodedInput]:
+        """One decoded message per stamp of body 0."""
+        return [DecodedInput([(0, Frame(s, skeleton(joint_count, s), 'cam'))]) for s in stamps]
+
+    def test_fills_then_predicts_the_newest_frame(self, pipeline):
+        stamps = [PERIOD_NS * (k + 1) for k in range(TAU + 3)]
+        for stamp in stamps[:TAU - 1]:
+            assert pipeline.tick(self.frames(stamp)) == []
+        [prediction] = pipeline.tick(self.frames(stamps[TAU - 1]))
+        assert prediction.stamp_ns == stamps[TAU - 1]
+        [newest] = pipeline.tick(self.frames(*stamps[TAU:]))  # three frames, one inference
+        assert newest.stamp_ns == stamps[-1]
+        assert pipeline.counters.skipped_frames == 2
+        assert pipeline.latency.percentile_ms(50) > 0
+        assert self.warnings == [] and pipeline.counters.warnings == 0
+
+    def test_bad_input_is_counted_and_warned(self, pipeline):
+        issue = BodyIssue(4, MISSING_JOINTS, (5,))
+        assert pipeline.tick([DecodedInput([], (issue,)), *self.frames(7, joint_count=24)]) == []
+        assert pipeline.counters.body_issues == {MISSING_JOINTS: 1}
+        assert pipeline.core.stats.rejected == {'joint_count': 1}
+        assert pipeline.counters.warnings == 2
+        assert self.warnings == ['body-tracking input left out body 4: missing joints (joints [5])',
+                                 'rejected a frame of body 0: joint_count']
+
+
+class TestCommandLine:
+    def test_help_lists_every_parameter(self, capsys):
+        with pytest.raises(SystemExit) as exit_info:
+            predictor_main(['--help'])
+        assert exit_info.value.code == 0
+        text = capsys.readouterr().out
+        assert all(f'  {spec.name} (default ' in text for spec in fields(PredictorParameters))
+
+    def test_missing_params_file_is_a_usage_error(self, capsys):
+        assert predictor_main(['--ros-args', '--params-file', '/no/such/params.yaml']) == 2
+        assert 'invalid ROS arguments' in capsys.readouterr().err
+
+    def test_unknown_option_is_a_usage_error(self):
+        with pytest.raises(SystemExit) as exit_info:
+            predictor_main(['--bogus'])
+        assert exit_info.value.code == 2

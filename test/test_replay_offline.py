@@ -1,0 +1,212 @@
+"""Offline replay: the node's pipeline over a bag, deterministic, into the node's topics."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from bag_helpers import LABEL_TOPIC, REPO, SKELETON_TOPIC, write_ntu_checkpoint
+
+from msg_adapters.diagnostics import array_statuses
+from msg_adapters.skeleton import joints_from_pose_array
+from ngc_ros.bags.dataset_motion import load_motion
+from ngc_ros.bags.node_parameters import load_parameters
+from ngc_ros.bags.offline_replay import deterministic_torch, run_offline_replay
+from ngc_ros.bags.output_comparison import predicted_motions
+from ngc_ros.bags.reader import BagReader
+from ngc_ros.bags.skeleton_bag import StreamSettings, write_skeleton_bag
+from ngc_ros.bags.topics import (
+    ACTION_SCORES_TOPIC,
+    ACTION_TOPIC,
+    DIAGNOSTICS_TOPIC,
+    MARKERS_TOPIC,
+    PREDICTED_MOTION_TOPIC,
+)
+from ngc_ros.bags.tracker_stream import TrackerImperfections
+from ngc_ros.bags.writer import BagWriter
+from ngc_ros.cli.replay import main as replay
+from ngc_ros.core.predictor_core import Frame
+from ngc_ros.data.cmu_clips import default_cmu_dir
+from ngc_ros.data.layouts import get_layout
+from ngc_ros.node.core_setup import build_core
+
+WALK = default_cmu_dir() / '131_01.bvh'
+pytestmark = pytest.mark.skipif(not WALK.exists(), reason='CMU clips not present')
+SECONDS = 3.0
+TAU, HORIZON, DT_S = 10, 10, 0.04
+
+
+@pytest.fixture(scope='module')
+def files(tmp_path_factory):
+    """A tiny ntu-25 checkpoint and a 3 s jittery walk bag with ground truth."""
+    root = tmp_path_factory.mktemp('offline')
+    motion = load_motion(WALK, 'bvh', 'ntu-25')
+    motion = dataclasses.replace(motion, positions=motion.positions[:int(SECONDS * motion.fps)])
+    bag = root / 'walk'
+    write_skeleton_bag(motion, bag, StreamSettings(
+        imperfections=TrackerImperfections(jitter_ms=3, drop_prob=0.05, seed=2)))
+    return write_ntu_checkpoint(root / 'ntu.pt'), bag, root
+
+
+@pytest.fixture(scope='module')
+def params(files):
+    return load_parameters(model_path=str(files[0]))
+
+
+@pytest.fixture(scope='module')
+def replayed(files, params):
+    """(output bag, summary) of one replay of the walk bag."""
+    _, bag, root = files
+    output = root / 'first' / 'predictions'
+    return output, run_offline_replay(bag, output, params, progress=False)
+
+
+def _input_stamps(bag):
+    return [joints_from_pose_array(m.decode()).stamp_ns
+            for m in BagReader(bag).messages([SKELETON_TOPIC])]
+
+
+def test_outputs_follow_the_topic_contract(files, replayed):
+    output, summary = replayed
+    reader = BagReader(output)
+    assert {t: i.type_name for t, i in reader.topics.items()} == {
+        PREDICTED_MOTION_TOPIC: 'trajectory_msgs/msg/MultiDOFJointTrajectory',
+        ACTION_TOPIC: 'std_msgs/msg/String',
+        ACTION_SCORES_TOPIC: 'std_msgs/msg/Float32MultiArray',
+        MARKERS_TOPIC: 'visualization_msgs/msg/MarkerArray',
+        DIAGNOSTICS_TOPIC: 'diagnostic_msgs/msg/DiagnosticArray',
+    }
+    stamps = _input_stamps(files[1])
+    motions = predicted_motions(reader)
+    # One prediction per input frame once tau frames span the window ((tau - 1) * dt).
+    filled = [s for s in stamps if s - stamps[0] >= (TAU - 1) * DT_S * 1e9]
+    assert sorted(motions) == filled and summary.ticks == len(filled)
+    motion = motions[filled[0]]
+    assert motion.joint_names == get_layout('ntu-25').joint_names
+    assert motion.future.shape == (HORIZON, 25, 3) and motion.dt_s == pytest.approx(DT_S)
+    assert motion.frame_id == 'world'
+    labels = [m.decode().data for m in reader.messages([ACTION_TOPIC])]
+    assert len(labels) == len(filled) and set(labels) <= {'walk', 'hop', 'jump'}
+    scores = next(reader.messages([ACTION_SCORES_TOPIC])).decode()
+    assert scores.layout.dim[0].label == 'class' and sum(scores.data) == pytest.approx(1, 1e-5)
+    # Outputs are logged at the bag time of the frame they answer.
+    assert [m.log_time_ns for m in reader.messages([PREDICTED_MOTION_TOPIC])] == filled
+    reports = [array_statuses(m.decode()) for m in reader.messages([DIAGNOSTICS_TOPIC])]
+    assert len(reports) == int((stamps[-1] - stamps[0]) / 1e9)  # 1 Hz on bag time
+    assert reports[-1][1][0].values['inference_latency_p50_ms'] == 'n/a'  # no wall clock
+    assert reader.topics[ACTION_TOPIC].offered_qos[0]['reliability'] == 'reliable'
+
+
+def test_replay_is_byte_identical(files, params, replayed):
+    output, _ = replayed
+    again = files[2] / 'second' / 'predictions'
+    run_offline_replay(files[1], again, params, progress=False)
+    for name in ('metadata.yaml', 'predictions_0.mcap'):
+        assert (again / name).read_bytes() == (output / name).read_bytes()
+
+
+def test_predictions_are_those_of_the_core(files, params, replayed):
+    """Feeding the bag's frames to a core built from the same parameters gives the same."""
+    with deterministic_torch(1):
+        core = build_core(params)
+        expected = {}
+        for message in BagReader(files[1]).messages([SKELETON_TOPIC]):
+            joints, stamp, frame_id = joints_from_pose_array(message.decode())
+            core.push(0, Frame(stamp, joints, frame_id))
+            prediction = core.step(0)
+            if prediction is not None:
+                expected[stamp] = prediction.future
+    written = predicted_motions(BagReader(replayed[0]))
+    assert written.keys() == expected.keys()
+    for stamp, future in expected.items():
+        np.testing.assert_allclose(written[stamp].future, future, rtol=0, atol=1e-12)
+
+
+def test_summary_reports_the_run(replayed, capsys, files, params):
+    run_offline_replay(files[1], files[2] / 'printed', params, progress=False)
+    out = capsys.readouterr().out
+    assert 'frames/s' in out and 'x real time' in out
+    assert 'action timeline, body 0' in out and 'ground truth:' in out
+    assert 'agreement with ground truth' in out
+    assert 'horizon ms       80     160     320     400' in out  # the paper's horizons
+    summary = replayed[1]
+    assert summary.error_counts[0] > 0 and np.all(np.isfinite(summary.error_m))
+    assert summary.error_m[-1] > summary.error_m[0]  # further ahead, further off
+
+
+def test_every_input_fault_is_counted(files, params, capsys):
+    summary = run_offline_replay(REPO / 'bags' / 'bad_input', files[2] / 'bad', params,
+                                 progress=False)
+    assert dict(summary.rejected) == {'non_finite': 2, 'joint_count': 1, 'empty': 1,
+                                      'absurd': 1, 'stamp_zero': 1}
+    assert dict(summary.resets) == {'stamp_backwards': 1, 'stamp_repeat': 1,
+                                    'frame_id_changed': 2, 'gap': 1}
+    motions = predicted_motions(BagReader(files[2] / 'bad'))
+    assert all(np.isfinite(m.future).all() for m in motions.values())
+
+
+def test_two_bodies_publish_per_body_topics(files, params, capsys):
+    body_params = dataclasses.replace(params, input_type='body_markers',
+                                      input_topic='/body_tracking_data', input_layout='ntu-25')
+    run_offline_replay(REPO / 'bags' / 'two_bodies', files[2] / 'two', body_params,
+                       progress=False)
+    topics = BagReader(files[2] / 'two').topics
+    assert PREDICTED_MOTION_TOPIC in topics and f'{PREDICTED_MOTION_TOPIC}/body_1' in topics
+    assert 'action timeline, body 1' in capsys.readouterr().out
+
+
+def test_truncated_input_keeps_the_results_so_far(files, capsys):
+    chunked = files[2] / 'chunked.mcap'
+    with BagWriter(chunked, chunk_bytes=16 * 1024) as writer:  # chunks to lose a third of
+        for message in BagReader(files[1]).messages():
+            writer.add_topic(message.topic, message.type_name)
+            writer.write(message.topic, message.log_time_ns, message.data)
+    cut = files[2] / 'cut.mcap'
+    cut.write_bytes(chunked.read_bytes()[:chunked.stat().st_size * 2 // 3])
+    output = files[2] / 'from_cut'
+    code = replay([str(cut), '--output', str(output), '--model', str(files[0]),
+                   '--no-progress'])
+    err = capsys.readouterr().err
+    assert code == 4 and 'truncated' in err and 'Traceback' not in err
+    assert 0 < len(predicted_motions(BagReader(output))) < len(_input_stamps(files[1]))
+
+
+def _replay_error(files, capsys, bag, *options):
+    code = replay([str(bag), '--output', str(files[2] / 'never'), '--no-progress', *options])
+    assert not (files[2] / 'never').exists()
+    return code, capsys.readouterr().err
+
+
+def test_bag_without_a_skeleton_topic(files, capsys):
+    code, err = _replay_error(files, capsys, REPO / 'bags' / 'two_bodies', '--model',
+                              str(files[0]))
+    assert code == 5
+    assert "no topic '/human/skeleton'" in err and '/body_tracking_data' in err
+
+
+def test_skeleton_topic_of_the_wrong_type(files, capsys, tmp_path):
+    params_file = tmp_path / 'params.yaml'
+    params_file.write_text(f'predictor:\n  ros__parameters:\n    input_topic: {LABEL_TOPIC}\n')
+    code, err = _replay_error(files, capsys, files[1], '--model', str(files[0]),
+                              '--params-file', str(params_file))
+    assert code == 5 and 'has type std_msgs/msg/String, expected' in err
+
+
+@pytest.mark.parametrize(('yaml_text', 'message'), [
+    ('predictor:\n  ros__parameters:\n    no_such_thing: 1\n', "unknown parameters ['no_such"),
+    ('predictor:\n  ros__parameters:\n    max_gap_s: 1\n', 'max_gap_s must be of type float'),
+    ('predictor:\n  ros__parameters:\n    max_gap_s: -1.0\n', 'max_gap_s must be > 0'),
+    ('/**:\n  ros__parameters:\n    tau: 7\n', 'tau'),
+])
+def test_unusable_parameters(files, capsys, tmp_path, yaml_text, message):
+    params_file = tmp_path / 'params.yaml'
+    params_file.write_text(yaml_text)
+    code, err = _replay_error(files, capsys, files[1], '--model', str(files[0]),
+                              '--params-file', str(params_file))
+    assert code == 6 and message in err and 'Traceback' not in err
+
+
+def test_missing_checkpoint(files, capsys, tmp_path):
+    code, err = _replay_error(files, capsys, files[1], '--model', str(tmp_path / 'none.pt'))
+    assert code == 6 and 'none.pt' in err
