@@ -65,7 +65,8 @@ class CoreConfig:
     max_gap_s: float = 0.5
     #: Layout of incoming joints (None = the model's own layout).
     input_layout: str | None = None
-    #: Extra tracker-name -> model-name joint aliases for the layout mapping.
+    #: Extra tracker-name -> model-name joint aliases, on top of the built-in
+    #: table of ngc_ros.data.layouts.JOINT_ALIASES for the two layouts.
     joint_aliases: dict[str, str] | None = None
     up_axis: str = 'z'
     max_abs_coord_m: float = 20.0
@@ -102,10 +103,14 @@ class PredictorCore:
         meta, layout = self.runner.meta, self.config.input_layout
         if layout in (None, '', meta.layout):
             return None
-        from ngc_ros.data.layouts import get_layout, joint_mapping
+        from ngc_ros.data.layouts import JOINT_ALIASES, get_layout, joint_mapping
         source, target = get_layout(layout), get_layout(meta.layout)
         self._source_count = len(source.joint_names)
-        return joint_mapping(source, target, self.config.joint_aliases)
+        # joint_mapping wants model (destination) name -> tracker (source) name.
+        aliases = dict(JOINT_ALIASES.get((source.name, target.name), {}))
+        aliases.update({model: tracker for tracker, model in
+                        (self.config.joint_aliases or {}).items()})
+        return joint_mapping(source, target, aliases)
 
     def _buffer(self, body_id: int) -> FrameBuffer:
         if body_id not in self._buffers:

@@ -19,6 +19,7 @@ from typing import Protocol
 
 import numpy as np
 
+from ngc_ros.data.kinematics import y_up_to_z_up
 from ngc_ros.data.motion_text import MissingMotionFileError, check_names
 
 NTU_JOINTS = 25
@@ -43,12 +44,13 @@ class LabelledSkeleton(Protocol):
 
 
 def observed_window(joints: np.ndarray, tau: int) -> np.ndarray:
-    """The centred ``(tau, 25, 3)`` window of body slot 0 (see the module docstring)."""
+    """The centred ``(tau, 25, 3)`` window of body slot 0, turned from the Kinect's y-up
+    camera frame to the package's z-up convention (as training does)."""
     joints = np.asarray(joints, dtype=np.float64)
     if joints.ndim != 4 or joints.shape[2:] != (NTU_JOINTS, 3) or joints.shape[0] == 0:
         raise ValueError(f'NTU joints must be (frames >= 1, bodies, {NTU_JOINTS}, 3), '
                          f'got {joints.shape}')
-    body = joints[:, 0]
+    body = y_up_to_z_up(joints[:, 0])
     if len(body) < tau:
         body = np.concatenate([body, np.repeat(body[-1:], tau - len(body), axis=0)])
     start = (len(body) - tau) // 2

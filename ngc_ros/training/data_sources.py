@@ -111,8 +111,9 @@ def cmu_li_data(data_dir: Path, tau: int, horizon: int, actions: tuple[str, ...]
 
 def ntu_data(data_dir: Path, tau: int, horizon: int, protocol: str = 'CS',
              stride: int = 10) -> TrainingData:
-    """NTU RGB+D positions (first body, 30 fps) with the CS or CV split."""
+    """NTU RGB+D positions (first body, 30 fps, turned z-up) with the CS or CV split."""
     from ngc_ros.data import ntu
+    from ngc_ros.data.kinematics import y_up_to_z_up
     layout = get_layout('ntu-25')
     heading = heading_joints(layout)
     paths = sorted(Path(data_dir).glob('*.skeleton'))
@@ -124,7 +125,7 @@ def ntu_data(data_dir: Path, tau: int, horizon: int, protocol: str = 'CS',
         clips = []
         for path in selected:
             sample = ntu.read_skeleton(path)
-            frames = sample.joints[:, 0]
+            frames = y_up_to_z_up(sample.joints[:, 0])
             clips.append(LabelledClip(frames, np.full(len(frames), sample.action - 1), 30.0,
                                       path.name))
         return clips
