@@ -203,20 +203,22 @@ class Sample:
 
 
 class MeanXClassifier:
-    """Predicts the class written into joint 0's x coordinate of body slot 0."""
+    """Predicts the class written into joint 0's camera x of body slot 0 (y once turned z-up)."""
 
     name = 'mean-x'
 
     def classify(self, observed: np.ndarray) -> np.ndarray:
-        return np.rint(observed[:, :, 0, 0].mean(axis=1)).astype(int)
+        return np.rint(observed[:, :, 0, 1].mean(axis=1)).astype(int)
 
 
 def test_ntu_window_is_centred_on_the_first_body_and_padded():
     joints = np.zeros((10, 2, 25, 3))
     joints[:, 0, 0, 0] = np.arange(10)
+    joints[:, 0, 0, 1] = 2.0   # camera y is up: z once turned to the z-up convention
     joints[:, 1] = -1.0
-    np.testing.assert_array_equal(observed_window(joints, 4)[:, 0, 0], [3, 4, 5, 6])
-    np.testing.assert_array_equal(observed_window(joints[:2], 4)[:, 0, 0], [0, 1, 1, 1])
+    np.testing.assert_array_equal(observed_window(joints, 4)[:, 0, 1], [3, 4, 5, 6])
+    np.testing.assert_array_equal(observed_window(joints, 4)[:, 0, 2], [2, 2, 2, 2])
+    np.testing.assert_array_equal(observed_window(joints[:2], 4)[:, 0, 1], [0, 1, 1, 1])
     with pytest.raises(ValueError, match=r'\(frames >= 1, bodies, 25, 3\)'):
         observed_window(np.zeros((5, 1, 20, 3)), 4)
 
