@@ -92,3 +92,19 @@ def write_ntu_checkpoint(path: Path) -> Path:
                      class_names=('walk', 'hop', 'jump'), norm_mean=(0.0, 0.0, 0.0),
                      norm_std=(0.5, 0.5, 0.5), heading_joints=(0, 12, 16))
     return save_checkpoint(path, NGCNet(config).eval(), meta)
+
+
+def write_short_walk(path: Path, seconds: float = 3.0) -> Path:
+    """A jittery 30 Hz ntu-25 skeleton bag of the first `seconds` of CMU 131_01 (walk)."""
+    import dataclasses
+
+    from ngc_ros.bags.dataset_motion import load_motion
+    from ngc_ros.bags.skeleton_bag import StreamSettings, write_skeleton_bag
+    from ngc_ros.bags.tracker_stream import TrackerImperfections
+    from ngc_ros.data.cmu_clips import default_cmu_dir
+
+    motion = load_motion(default_cmu_dir() / '131_01.bvh', 'bvh', 'ntu-25')
+    motion = dataclasses.replace(motion, positions=motion.positions[:int(seconds * motion.fps)])
+    write_skeleton_bag(motion, path, StreamSettings(
+        imperfections=TrackerImperfections(jitter_ms=3, drop_prob=0.05, seed=2)))
+    return path

@@ -139,13 +139,14 @@ def _rosbags_pose_array(index: int):
     return types[SKELETON_TYPE](header=header, poses=[pose, pose])
 
 
-@pytest.mark.parametrize('storage', [StoragePlugin.MCAP, StoragePlugin.SQLITE3])
-def test_reads_rosbag2_directory_written_by_rosbags(tmp_path, storage):
+@pytest.mark.parametrize(('version', 'storage'), [
+    (9, StoragePlugin.MCAP), (8, StoragePlugin.MCAP), (9, StoragePlugin.SQLITE3)])
+def test_reads_rosbag2_directory_written_by_rosbags(tmp_path, version, storage):
     path = tmp_path / 'from_rosbags'
     best_effort = Qos(QosHistory.KEEP_LAST, 5, QosReliability.BEST_EFFORT,
                       QosDurability.VOLATILE, QosTime(0, 0), QosTime(0, 0),
                       QosLiveliness.AUTOMATIC, QosTime(0, 0), False)
-    with RosbagsWriter(path, version=9, storage_plugin=storage) as writer:
+    with RosbagsWriter(path, version=version, storage_plugin=storage) as writer:
         connection = writer.add_connection(SKELETON_TOPIC, SKELETON_TYPE, typestore=TYPESTORE,
                                            offered_qos_profiles=[best_effort])
         for i in range(5):

@@ -144,3 +144,17 @@ def test_bodies_are_buffered_separately_and_batched_steps_match_single_steps(cor
     for prediction, single, body in zip(batched, singles, (1, 2), strict=True):
         assert prediction.body_id == body
         assert np.allclose(prediction.future, single.step(body).future, atol=1e-5)
+
+
+@pytest.mark.parametrize('up_axis', ['x', 'y', 'z'])
+def test_body_frame_is_z_up_whatever_the_input_gravity_axis(up_axis):
+    z_up = skeleton(0.3) @ rotation_z(0.7).T
+    k = 'xyz'.index(up_axis)
+    moved = z_up[:, [(2 - k) % 3, (3 - k) % 3, (4 - k) % 3]]   # world z lands on up_axis
+    assert np.allclose(moved[:, k], z_up[:, 2])
+    for heading in (True, False):
+        expected = body_frame(z_up[None], (0, 1, 2), 'z', heading).to_body(z_up)
+        got = body_frame(moved[None], (0, 1, 2), up_axis, heading).to_body(moved)
+        assert np.allclose(got[:, 2], expected[:, 2])    # height is always z
+        if heading:
+            assert np.allclose(got, expected)

@@ -6,16 +6,20 @@ import dataclasses
 
 import numpy as np
 import pytest
-from bag_helpers import LABEL_TOPIC, REPO, SKELETON_TOPIC, write_ntu_checkpoint
+from bag_helpers import (
+    LABEL_TOPIC,
+    REPO,
+    SKELETON_TOPIC,
+    write_ntu_checkpoint,
+    write_short_walk,
+)
 
 from msg_adapters.diagnostics import array_statuses
 from msg_adapters.skeleton import joints_from_pose_array
-from ngc_ros.bags.dataset_motion import load_motion
 from ngc_ros.bags.node_parameters import load_parameters
 from ngc_ros.bags.offline_replay import deterministic_torch, run_offline_replay
 from ngc_ros.bags.output_comparison import predicted_motions
 from ngc_ros.bags.reader import BagReader
-from ngc_ros.bags.skeleton_bag import StreamSettings, write_skeleton_bag
 from ngc_ros.bags.topics import (
     ACTION_SCORES_TOPIC,
     ACTION_TOPIC,
@@ -23,7 +27,6 @@ from ngc_ros.bags.topics import (
     MARKERS_TOPIC,
     PREDICTED_MOTION_TOPIC,
 )
-from ngc_ros.bags.tracker_stream import TrackerImperfections
 from ngc_ros.bags.writer import BagWriter
 from ngc_ros.cli.replay import main as replay
 from ngc_ros.core.predictor_core import Frame
@@ -33,20 +36,14 @@ from ngc_ros.node.core_setup import build_core
 
 WALK = default_cmu_dir() / '131_01.bvh'
 pytestmark = pytest.mark.skipif(not WALK.exists(), reason='CMU clips not present')
-SECONDS = 3.0
 TAU, HORIZON, DT_S = 10, 10, 0.04
 
 
 @pytest.fixture(scope='module')
 def files(tmp_path_factory):
-    """A tiny ntu-25 checkpoint and a 3 s jittery walk bag with ground truth."""
+    """A tiny ntu-25 checkpoint and a 3 s jittery walk bag with ground truth, and a folder."""
     root = tmp_path_factory.mktemp('offline')
-    motion = load_motion(WALK, 'bvh', 'ntu-25')
-    motion = dataclasses.replace(motion, positions=motion.positions[:int(SECONDS * motion.fps)])
-    bag = root / 'walk'
-    write_skeleton_bag(motion, bag, StreamSettings(
-        imperfections=TrackerImperfections(jitter_ms=3, drop_prob=0.05, seed=2)))
-    return write_ntu_checkpoint(root / 'ntu.pt'), bag, root
+    return write_ntu_checkpoint(root / 'ntu.pt'), write_short_walk(root / 'walk'), root
 
 
 @pytest.fixture(scope='module')

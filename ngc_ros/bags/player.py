@@ -49,11 +49,6 @@ class BagPlayer:
         self._bag_start_ns = 0
         self._bag_now_ns = 0
 
-    @property
-    def topics(self) -> list[str]:
-        """The topics being played."""
-        return list(self._publishers)
-
     def has_subscribers(self) -> bool:
         """Whether anything subscribes to at least one played topic."""
         return any(p.get_subscription_count() > 0 for p in self._publishers.values())

@@ -121,11 +121,6 @@ class BagWriter:
         self.close()
 
     @property
-    def topics(self) -> dict[str, str]:
-        """Registered topics and their type names."""
-        return {name: topic.type_name for name, topic in self._topics.items()}
-
-    @property
     def message_count(self) -> int:
         """Messages written so far."""
         return sum(topic.count for topic in self._topics.values())

@@ -23,7 +23,7 @@ from ngc_ros.model.runner import ModelRunner
 from ngc_ros.training.data_sources import TrainingData
 from ngc_ros.training.heldout import compare_on_windows, format_comparison
 from ngc_ros.training.trainer import Trainer, TrainSettings
-from ngc_ros.training.window_dataset import window_stats
+from ngc_ros.training.window_dataset import displacement_scale, window_stats
 
 DATASETS = ('cmu-clips', 'h36m', 'cmu-li', 'ntu')
 TUNABLE = [f for f in fields(NGCConfig)
@@ -88,27 +88,31 @@ def resolve(args: argparse.Namespace) -> dict:
     return settings
 
 
-def load_data(settings: dict, config: NGCConfig) -> TrainingData:
+def load_data(settings: dict) -> TrainingData:
     """Dispatch to the dataset's window builder."""
     from ngc_ros.training import data_sources as sources
+    defaults = NGCConfig()
+    tau, horizon = settings.get('tau', defaults.tau), settings.get('horizon', defaults.horizon)
     data_dir = Path(settings['data_dir'])
     actions = tuple(settings['actions'].split(',')) if settings.get('actions') else None
     if settings['data'] == 'h36m':
-        return sources.h36m_data(data_dir, config.tau, config.horizon, actions)
+        return sources.h36m_data(data_dir, tau, horizon, actions)
     if settings['data'] == 'cmu-li':
-        return sources.cmu_li_data(data_dir, config.tau, config.horizon, actions)
+        return sources.cmu_li_data(data_dir, tau, horizon, actions)
     if settings['data'] == 'ntu':
-        return sources.ntu_data(data_dir, config.tau, config.horizon, settings['protocol'])
-    return sources.cmu_clips_data(data_dir, config.tau, config.horizon,
+        return sources.ntu_data(data_dir, tau, horizon, settings['protocol'])
+    return sources.cmu_clips_data(data_dir, tau, horizon,
                                   synthetic_count=settings['synthetic'], seed=settings['seed'])
 
 
 def make_meta(settings: dict, data: TrainingData, argv: list[str]) -> CheckpointMeta:
     """Checkpoint metadata: config sized to the data, statistics, provenance."""
     hyper = {f.name: settings[f.name] for f in TUNABLE if f.name in settings}
+    stats = window_stats(data.train)
+    if hyper.get('displacement_scale') == 0:   # 0 = measure it on the training data
+        hyper['displacement_scale'] = displacement_scale(data.train, stats)
     config = NGCConfig(num_joints=len(data.joint_names), num_classes=len(data.class_names),
                        edges=data.edges, **hyper)
-    stats = window_stats(data.train)
     return CheckpointMeta(
         config=config, layout=data.layout, joint_names=data.joint_names,
         frame_period_s=data.frame_period_s, class_names=data.class_names,
@@ -123,9 +127,7 @@ def make_meta(settings: dict, data: TrainingData, argv: list[str]) -> Checkpoint
 def run(argv: list[str]) -> int:
     """Train, report held-out errors next to the baselines, optionally export."""
     settings = resolve(build_parser().parse_args(argv))
-    config_fields = {f.name: settings[f.name] for f in TUNABLE if f.name in settings}
-    sized = NGCConfig(**config_fields)
-    data = load_data(settings, sized)
+    data = load_data(settings)
     meta = make_meta(settings, data, argv)
     print(f'{data.description}: {len(data.train)} training / {len(data.val)} validation '
           f'windows, {meta.config.num_joints} joints, classes {list(data.class_names)}')

@@ -44,36 +44,23 @@ def body_frame(window: np.ndarray, heading_joints: tuple[int, int, int], up_axis
                canonical_heading: bool = True) -> BodyFrame:
     """The body frame of a window (T, N, 3) from its newest frame.
 
-    Origin: the root joint. Rotation (if ``canonical_heading``): lateral axis
-    = right hip -> left hip projected on the horizontal plane, up = gravity
-    axis, forward = lateral x up. A degenerate hip line keeps the identity.
+    Origin: the root joint. The body frame is always x forward, y left, z up,
+    whatever the input's gravity axis: rows (forward, lateral, up) with
+    lateral = right hip -> left hip projected on the horizontal plane and
+    forward = lateral x up. Without ``canonical_heading`` (or with a
+    degenerate hip line) the heading is left as it is and the axes are only
+    permuted so that the gravity axis becomes z.
     """
     root, left, right = heading_joints
     newest = window[-1]
-    rotation = np.eye(3)
+    up = up_vector(up_axis)
+    k = AXES[up_axis]
+    rotation = np.eye(3)[[(k + 1) % 3, (k + 2) % 3, k]]
     if canonical_heading:
-        up = up_vector(up_axis)
         lateral = newest[left] - newest[right]
         lateral = lateral - lateral.dot(up) * up
         norm = np.linalg.norm(lateral)
         if norm > 1e-6:
             lateral = lateral / norm
-            forward = np.cross(lateral, up)
-            # Rows in the order of the up axis convention: for z-up (x fwd, y left, z up).
-            rotation = _axes_for_up(forward, lateral, up, up_axis)
+            rotation = np.stack((np.cross(lateral, up), lateral, up))
     return BodyFrame(origin=newest[root].astype(np.float64).copy(), rotation=rotation)
-
-
-def _axes_for_up(forward: np.ndarray, lateral: np.ndarray, up: np.ndarray,
-                 up_axis: str) -> np.ndarray:
-    """Arrange (forward, lateral, up) as a right-handed rotation whose up row sits at up_axis.
-
-    For up = z the rows are (forward, lateral, up) = (x, y, z); for other up
-    axes the cyclic order is kept so the matrix stays a proper rotation.
-    """
-    k = AXES[up_axis]
-    rows = np.empty((3, 3))
-    rows[k] = up
-    rows[(k + 1) % 3] = forward
-    rows[(k + 2) % 3] = lateral
-    return rows

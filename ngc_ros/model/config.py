@@ -38,6 +38,10 @@ class NGCConfig:
     scaled_attention: bool = True
     # Motion decoder (eqs. 12-14): LSTM hidden size N x decoder_hidden_per_joint.
     decoder_hidden_per_joint: int = 8
+    #: Typical per-frame displacement in normalised units: the decoder reads
+    #: displacements divided by it and scales its output by it, so that
+    #: velocities of a few millimetres per frame are O(1) inside the LSTM.
+    displacement_scale: float = 1.0
     # Action decoder: Res-CNN tau -> 64 -> tau; temporal convs N*8 -> N*16.
     semantic_channels: int = 64
     action_dims_per_joint: tuple[int, int] = (8, 16)
@@ -66,6 +70,8 @@ class NGCConfig:
                      'semantic_channels', 'batch_size'):
             if getattr(self, name) < 1:
                 problems.append(f'{name} must be >= 1 (got {getattr(self, name)})')
+        if not self.displacement_scale > 0:
+            problems.append(f'displacement_scale must be > 0 (got {self.displacement_scale})')
         if self.tau < 2:
             problems.append(f'tau must be >= 2 to form a displacement (got {self.tau})')
         if self.adjacency not in ADJACENCY_MODES:

@@ -3,7 +3,8 @@
 The NGC map P initialises the decoder state (the "context"); each step feeds
 the previous displacement together with Delta P = P_tau - P_(tau-1) and adds
 the decoded displacement to the previous pose:
-x_(k) = x_(k-1) + FC(LSTM([dx_(k-1), Delta P])), with x_0 the last observed frame.
+x_(k) = x_(k-1) + s FC(LSTM([dx_(k-1) / s, Delta P])), with x_0 the last observed
+frame and s the config's displacement_scale (1 = the plain equations).
 The residual is taken on poses rather than on P because P is a non-negative
 attention feature (ReLU outputs), not a pose.
 """
@@ -30,6 +31,7 @@ class MotionDecoder(nn.Module):
         n3 = config.pose_size
         hidden = config.num_joints * config.decoder_hidden_per_joint
         self.hidden = hidden
+        self.scale = config.displacement_scale
         self.context = nn.Linear(config.tau * n3, 2 * hidden)
         self.cell = nn.LSTMCell(2 * n3, hidden)
         self.output = nn.Linear(hidden, n3)
@@ -62,8 +64,8 @@ class MotionDecoder(nn.Module):
                 true_prev = truth[:, k - 2] if k > 1 else observed[:, -1].reshape(b, -1)
                 pose = torch.where(coins[:, k], true_pose, pose)
                 displacement = torch.where(coins[:, k], true_pose - true_prev, displacement)
-            h, c = self.cell(torch.cat((displacement, delta_p), dim=-1), (h, c))
-            displacement = self.output(h)
+            h, c = self.cell(torch.cat((displacement / self.scale, delta_p), dim=-1), (h, c))
+            displacement = self.output(h) * self.scale
             pose = pose + displacement
             outputs.append(pose)
         return torch.stack(outputs, dim=1).reshape(b, horizon, n, 3)

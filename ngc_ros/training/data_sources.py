@@ -169,9 +169,14 @@ def cmu_clips_data(data_dir: Path, tau: int, horizon: int, period_s: float = 0.0
         head, tail = labelled.split(1.0 - held_out_fraction)
         train_clips.append(head)
         val_clips.append(tail)
-    merged = np.array([class_names.index(n) for n in synthetic_names], dtype=np.int64)
-    train_clips += [LabelledClip(c.positions, merged[c.labels], c.fps, c.name) for c in synthetic]
     train = windows_for(train_clips, tau, horizon, period_s, heading, True, phases, 1)
+    if synthetic:
+        # Already at the model's rate: one phase, labels renumbered into class_names.
+        merged = np.array([class_names.index(n) for n in synthetic_names], dtype=np.int64)
+        synthetic = [LabelledClip(c.positions, merged[c.labels], c.fps, c.name)
+                     for c in synthetic]
+        train = WindowSet.concatenate(
+            [train, windows_for(synthetic, tau, horizon, period_s, heading, True, 1, 1)])
     val = windows_for(val_clips, tau, horizon, period_s, heading, True, 1, 1)
     names = ', '.join(sorted(c.source.name for c in clips))
     extra = f' + {synthetic_count} synthetic sequences (seed {seed})' if synthetic_count else ''

@@ -26,3 +26,9 @@ class WindowDataset(Dataset):
 def window_stats(windows: WindowSet) -> NormStats:
     """Per-coordinate statistics over every observed and future frame."""
     return NormStats.fit(np.concatenate((windows.observed, windows.future), axis=1))
+
+
+def displacement_scale(windows: WindowSet, stats: NormStats) -> float:
+    """RMS frame-to-frame displacement of the normalised future frames (for NGCConfig)."""
+    frames = stats.apply(np.concatenate((windows.observed[:, -1:], windows.future), axis=1))
+    return float(np.sqrt(np.mean(np.diff(frames, axis=1) ** 2)))

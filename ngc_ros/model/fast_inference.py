@@ -1,0 +1,230 @@
+"""Fused eval-mode inference for NGCNet: the plain forward's outputs from far fewer calls.
+
+At batch 1 on a CPU the plain forward spends about half its time outside the Bi-LSTM,
+almost all of it in the fixed cost of some 250 small torch calls (graph convolutions,
+batch norms, 1x1 convolutions, the decoder's per-step cat and linear, the CRF's
+per-frame loops). Everything that is affine in eval mode folds, once per model, into
+a few dense matrices:
+
+* input embedding and encoder graph convolution: one ``(N3, N3)`` product;
+* each Res-GCN block (graph convolution, then batch norm with its running statistics)
+  is one dense matrix (``kron(A^T, W)`` scaled per feature). The first blocks of the
+  query, key and value GCNs read the Bi-LSTM output directly (the direction average
+  H and the per-joint layout of O are row operations), so they share one product; the
+  three second blocks are one block-diagonal product;
+* the query and key temporal convolutions run as one batched product;
+* the action decoder's temporal semantics map does not depend on the input: a constant;
+* the motion decoder feeds back FC(h) as the next displacement, so from the second
+  step on ``W_ih[:, :N3] @ FC`` folds into the recurrent weight and each step is one
+  fused ``lstm_cell`` call; the poses are read out of all hidden states at once.
+
+The CRF (:class:`CRFDecoder`) decodes the Viterbi path and the newest frame's
+marginals in one numpy pass, on the same float32 arithmetic as the torch CRF's
+Viterbi. The outputs equal the plain path's to float32 rounding (test/test_fast_inference.py).
+The folded matrices are a snapshot: build the fused model after training, not before.
+"""
+from __future__ import annotations
+
+import numpy as np
+import torch
+from torch import nn
+from torch.nn import functional
+
+from ngc_ros.model.crf import LinearChainCRF
+from ngc_ros.model.graph import GCNBlock, GraphConv, ResGCN
+from ngc_ros.model.ngc import NGCNet
+from ngc_ros.model.temporal import TemporalConv
+
+
+def graph_conv_matrix(conv: GraphConv) -> tuple[torch.Tensor, torch.Tensor]:
+    """The GCN layer A X W + b as one product on flattened nodes: (N F_in, N F_out), (N F_out,).
+
+    out[n, f] = sum_(m, j) A[n, m] x[m, j] W[j, f], so the matrix is kron(A^T, W).
+    """
+    nodes = conv.adjacency.shape[0]
+    return torch.kron(conv.adjacency.t().contiguous(), conv.weight), conv.bias.repeat(nodes)
+
+
+def gcn_block_matrix(block: GCNBlock) -> tuple[torch.Tensor, torch.Tensor]:
+    """A GCN block with its eval-mode batch norm folded in (the ReLU stays outside)."""
+    weight, bias = graph_conv_matrix(block.gcn)
+    norm = block.norm
+    scale = norm.weight / torch.sqrt(norm.running_var + norm.eps)
+    return weight * scale, (bias - norm.running_mean) * scale + norm.bias
+
+
+def conv1d_matrix(conv: nn.Conv1d) -> tuple[torch.Tensor, torch.Tensor]:
+    """A Conv1d as an im2col product: weight (C_in k, C_out) in unfold's (C_in, k) order, bias."""
+    return conv.weight.permute(1, 2, 0).reshape(-1, conv.out_channels), conv.bias
+
+
+def conv_relu_pool_layers(layers: nn.Sequential) -> list[tuple]:
+    """(im2col weight, bias, kernel, padding, pool) per Conv1d, ReLU, MaxPool1d triple."""
+    modules = list(layers)
+    kinds = [type(m) for m in modules]
+    if kinds != [nn.Conv1d, nn.ReLU, nn.MaxPool1d] * (len(modules) // 3):
+        raise ValueError(f'expected Conv1d, ReLU, MaxPool1d triples, got {kinds}')
+    return [(*conv1d_matrix(conv), conv.kernel_size[0], conv.padding[0], pool)
+            for conv, pool in zip(modules[0::3], modules[2::3], strict=True)]
+
+
+def _res_gcn_matrices(gcn: ResGCN) -> tuple[tuple[torch.Tensor, torch.Tensor], ...]:
+    return gcn_block_matrix(gcn.first), gcn_block_matrix(gcn.second)
+
+
+def _stacked_temporal_convs(convs: tuple[TemporalConv, ...]) -> tuple[torch.Tensor, ...]:
+    """(expand W, expand b, contract W, contract b), each stacked over ``convs`` for bmm."""
+    return (torch.stack([c.expand.weight[..., 0] for c in convs]),
+            torch.stack([c.expand.bias[:, None] for c in convs]),
+            torch.stack([c.contract.weight[..., 0] for c in convs]),
+            torch.stack([c.contract.bias[:, None] for c in convs]))
+
+
+class FusedNGC:
+    """Eval-mode NGCNet forward: normalised windows (B, tau, N, 3) -> (future, emissions)."""
+
+    @torch.no_grad()
+    def __init__(self, model: NGCNet) -> None:
+        if model.training:
+            raise ValueError('FusedNGC folds batch norm running statistics: call model.eval()')
+        c = model.config
+        self.config = c
+        encoder, nonlocal_gcn = model.encoder, model.nonlocal_gcn
+        # Encoder: embedding then the graph convolution, both affine.
+        gcn_weight, gcn_bias = graph_conv_matrix(encoder.gcn)
+        self.embed_weight = encoder.embedding.weight.t() @ gcn_weight
+        self.embed_bias = encoder.embedding.bias @ gcn_weight + gcn_bias
+        self.lstm = encoder.lstm
+        # Non-local GCN: first blocks read O (B T, 2 N D_h) as the LSTM lays it out.
+        (q1, q2), (k1, k2), (v1, v2) = (_res_gcn_matrices(g) for g in (
+            nonlocal_gcn.query_gcn, nonlocal_gcn.key_gcn, nonlocal_gcn.value_gcn))
+        from_h = torch.cat((torch.eye(c.encoder_hidden), torch.eye(c.encoder_hidden))) * 0.5
+        from_o = self._joint_layout_rows(c.num_joints, c.hidden_per_joint)
+        self.first_weight = torch.cat((from_h @ q1[0], from_h @ k1[0], v1[0][from_o]), dim=1)
+        self.first_bias = torch.cat((q1[1], k1[1], v1[1]))
+        self.second_weight = torch.block_diag(q2[0], k2[0], v2[0])
+        self.second_bias = torch.cat((q2[1], k2[1], v2[1]))
+        self.qk_features = q2[0].shape[1]
+        self.tc = _stacked_temporal_convs((nonlocal_gcn.query_tc, nonlocal_gcn.key_tc))
+        self.attention_scale = nonlocal_gcn.scale
+        # Motion decoder: step 0 is the plain cell; later steps feed FC(h) back, folded.
+        decoder = model.motion_decoder
+        cell, out = decoder.cell, decoder.output
+        n3 = c.pose_size
+        self.context = (decoder.context.weight.t(), decoder.context.bias)
+        self.decoder_hidden = decoder.hidden
+        self.first_cell = (cell.weight_ih, cell.weight_hh, cell.bias_ih, cell.bias_hh)
+        displacement_in = cell.weight_ih[:, :n3]
+        self.feedback_cell = (cell.weight_ih[:, n3:].contiguous(),
+                              cell.weight_hh + displacement_in @ out.weight,
+                              cell.bias_ih + displacement_in @ out.bias, cell.bias_hh)
+        self.readout = (out.weight.t(), out.bias)
+        # Action decoder: the temporal semantics map is a constant; convolutions as im2col.
+        action = model.action_decoder
+        self.semantics = action.semantics(1)
+        self.action_layers = conv_relu_pool_layers(action.convs)
+        self.classifier = action.classifier
+        self.crf = CRFDecoder(action.crf)
+
+    @staticmethod
+    def _joint_layout_rows(num_joints: int, d_h: int) -> torch.Tensor:
+        """Row index into O (forward | backward halves) of each per-joint O feature (n, f)."""
+        joint = torch.arange(num_joints)[:, None]
+        feature = torch.arange(2 * d_h)[None, :]
+        half = (feature >= d_h).long()
+        index = half * num_joints * d_h + joint * d_h + feature - half * d_h
+        return torch.argsort(index.reshape(-1))
+
+    @torch.inference_mode()
+    def __call__(self, observed: torch.Tensor, recognise: bool = True
+                 ) -> tuple[torch.Tensor, torch.Tensor | None]:
+        """future (B, H, N, 3) and emissions (B, tau, C) (None unless ``recognise``)."""
+        c = self.config
+        b, t = observed.shape[:2]
+        g = torch.relu(torch.addmm(self.embed_bias, observed.reshape(b * t, -1),
+                                   self.embed_weight))
+        o, _ = self.lstm(g.view(b, t, -1))
+        p = self._attention_map(o.reshape(b * t, -1), b, t)
+        future = self._motion(p, observed)
+        if not recognise:
+            return future, None
+        augmented = (p + self.semantics).view(b, t, c.num_joints, 3).permute(0, 3, 1, 2)
+        pooled = torch.max_pool2d(augmented, 3, stride=1, padding=1)
+        features = self._temporal_features(pooled.permute(0, 2, 3, 1).reshape(b, t, -1))
+        return future, self.classifier(features)
+
+    def _temporal_features(self, x: torch.Tensor) -> torch.Tensor:
+        """The action decoder's convolution stack on (B, T, F) frames, as im2col products."""
+        for weight, bias, kernel, padding, pool in self.action_layers:
+            b, _, f = x.shape
+            columns = functional.pad(x, (0, 0, padding, padding)).unfold(1, kernel, 1)
+            y = torch.relu(torch.addmm(bias, columns.reshape(-1, f * kernel), weight))
+            x = pool(y.view(b, columns.shape[1], -1).transpose(1, 2)).transpose(1, 2)
+        return x
+
+    def _attention_map(self, o: torch.Tensor, b: int, t: int) -> torch.Tensor:
+        """P (B, tau, N 3) from the Bi-LSTM output O (B tau, 2 N D_h)."""
+        first = torch.relu(torch.addmm(self.first_bias, o, self.first_weight))
+        second = torch.relu(torch.addmm(self.second_bias, first, self.second_weight)).view(b, t, -1)
+        f = self.qk_features
+        qk = second[..., :2 * f].reshape(b, t, 2, f).permute(2, 1, 0, 3).reshape(2, t, b * f)
+        expand_w, expand_b, contract_w, contract_b = self.tc
+        qk = torch.relu(torch.baddbmm(expand_b, expand_w, qk))
+        qk = torch.relu(torch.baddbmm(contract_b, contract_w, qk)).view(2, t, b, f)
+        q, k = qk[0].transpose(0, 1), qk[1].permute(1, 2, 0)
+        attention = torch.softmax(torch.bmm(q, k) * self.attention_scale, dim=-1)
+        return torch.bmm(attention, second[..., 2 * f:])
+
+    def _motion(self, p: torch.Tensor, observed: torch.Tensor) -> torch.Tensor:
+        """The decoder roll-out without teacher forcing: (B, H, N, 3)."""
+        b, _, n, _ = observed.shape
+        state = torch.tanh(torch.addmm(self.context[1], p.reshape(b, -1), self.context[0]))
+        h, c = state.split(self.decoder_hidden, dim=-1)
+        c = c.contiguous()
+        delta_p = p[:, -1] - p[:, -2]
+        last = observed[:, -1].reshape(b, -1)
+        displacement = last - observed[:, -2].reshape(b, -1)
+        h, c = torch.lstm_cell(torch.cat((displacement, delta_p), dim=-1), (h, c),
+                               *self.first_cell)
+        hidden = [h]
+        for _ in range(1, self.config.horizon):
+            h, c = torch.lstm_cell(delta_p, (h, c), *self.feedback_cell)
+            hidden.append(h)
+        steps = torch.addmm(self.readout[1], torch.cat(hidden), self.readout[0])
+        poses = torch.cat((last, steps)).view(len(hidden) + 1, b, -1).cumsum(dim=0)[1:]
+        return poses.transpose(0, 1).reshape(b, len(hidden), n, 3)
+
+
+class CRFDecoder:
+    """Viterbi path and newest-frame marginals of a LinearChainCRF in one numpy pass.
+
+    The Viterbi recursion repeats the torch CRF's float32 sums and first-index argmax,
+    so the paths are the same; the forward recursion (log space, float32) gives the
+    marginals to float32 rounding.
+    """
+
+    def __init__(self, crf: LinearChainCRF) -> None:
+        self.transitions = crf.transitions.detach().numpy().copy()
+        self.start = crf.start.detach().numpy().copy()
+
+    def decode(self, emissions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """emissions (B, T, C) float32 -> path (B, T) int64, marginals (B, C) float64."""
+        b, t, _ = emissions.shape
+        score = self.start + emissions[:, 0]
+        alpha = score
+        backpointers = []
+        for i in range(1, t):
+            candidates = score[:, :, None] + self.transitions
+            backpointers.append(candidates.argmax(axis=1))
+            score = candidates.max(axis=1) + emissions[:, i]
+            alpha = np.logaddexp.reduce(alpha[:, :, None] + self.transitions, axis=1) \
+                + emissions[:, i]
+        path = np.empty((b, t), np.int64)
+        path[:, -1] = score.argmax(axis=-1)
+        rows = np.arange(b)
+        for i in range(t - 2, -1, -1):
+            path[:, i] = backpointers[i][rows, path[:, i + 1]]
+        alpha = alpha.astype(np.float64)
+        weights = np.exp(alpha - alpha.max(axis=-1, keepdims=True))
+        return path, weights / weights.sum(axis=-1, keepdims=True)
+

@@ -1,0 +1,47 @@
+"""A bag played to the live predictor node gives the predictions the offline replay gives."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+from bag_helpers import REPO, write_ntu_checkpoint, write_short_walk
+
+from ngc_ros.bags.live_playback import PlaybackSettings, play_live
+from ngc_ros.bags.node_parameters import load_parameters
+from ngc_ros.bags.node_process import NodeProcess
+from ngc_ros.bags.offline_replay import run_offline_replay
+from ngc_ros.bags.output_comparison import compare_predictions, predicted_motions
+from ngc_ros.bags.reader import BagReader
+from ngc_ros.bags.topics import NODE_OUTPUT_TOPICS
+from ngc_ros.bags.writer import BagWriter
+from ngc_ros.data.cmu_clips import default_cmu_dir
+
+PARAMS_FILE = REPO / 'params' / 'predictor.yaml'
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not default_cmu_dir().exists(), reason='CMU clips not present')
+def test_live_node_and_offline_replay_agree(tmp_path, capsys):
+    checkpoint = write_ntu_checkpoint(tmp_path / 'ntu.pt')
+    bag = write_short_walk(tmp_path / 'walk')
+    live = tmp_path / 'live'
+    overrides = {'model_path': str(checkpoint), 'input_layout': 'ntu-25',
+                 'use_sim_time': 'true'}
+    with NodeProcess(PARAMS_FILE, overrides, tmp_path / 'node.log') as node:
+        with BagWriter(live) as writer:
+            result = play_live(BagReader(bag), PlaybackSettings(wait_s=60, linger_s=2),
+                               writer, NODE_OUTPUT_TOPICS, partner_alive=node.alive)
+        assert node.alive(), node.log_tail()
+    assert not result.not_ready, node.log_tail()
+    params = dataclasses.replace(load_parameters(PARAMS_FILE, str(checkpoint)),
+                                 input_layout='ntu-25')
+    run_offline_replay(bag, tmp_path / 'offline', params, progress=False)
+    comparison = compare_predictions(BagReader(live), BagReader(tmp_path / 'offline'))
+    offline_ticks = len(predicted_motions(BagReader(tmp_path / 'offline')))
+    # A live node that falls behind skips frames (latest wins); whatever it predicted is
+    # what the replay predicted for the same frame, up to float32 rounding of the model.
+    assert comparison.only_first == 0
+    assert comparison.matched >= offline_ticks // 3
+    assert comparison.max_abs_diff_m < 1e-6
+    assert set(result.recorded) == set(NODE_OUTPUT_TOPICS)
