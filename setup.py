@@ -28,9 +28,9 @@ setup(
         (f'share/{PACKAGE}', ['package.xml']),
         (f'share/{PACKAGE}/params', glob('params/*.yaml')),
         (f'share/{PACKAGE}/models', glob(f'{PACKAGE}/resources/*.pt')),
-        (f'share/{PACKAGE}/bags', glob('bags/**/*', recursive=True) and [
-            p for p in glob('bags/**/*', recursive=True) if not p.endswith('/')
-            and '.' in p.rsplit('/', 1)[-1]]),
+        (f'share/{PACKAGE}/bags', ['bags/README.md']),
+        *[(f'share/{PACKAGE}/{bag.rstrip("/")}', glob(f'{bag}*'))
+          for bag in sorted(glob('bags/*/'))],
     ],
     install_requires=['setuptools', 'numpy', 'pyyaml', 'tqdm'],
     extras_require={'test': ['pytest']},

@@ -71,3 +71,7 @@ def _run() -> int:
         executor.shutdown()
         node.destroy_node()
     return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

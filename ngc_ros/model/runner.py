@@ -14,6 +14,7 @@ import numpy as np
 import torch
 
 from ngc_ros.model.checkpoint import CheckpointError, CheckpointMeta, load_model
+from ngc_ros.model.fast_inference import FusedNGC
 from ngc_ros.model.ngc import NGCNet
 
 DEFAULT_MODEL = 'default_model.pt'
@@ -40,18 +41,21 @@ class Inference:
 class ModelRunner:
     """Runs one NGC network on observed windows given as numpy arrays."""
 
-    def __init__(self, model: NGCNet, meta: CheckpointMeta) -> None:
+    def __init__(self, model: NGCNet, meta: CheckpointMeta, fast: bool = False) -> None:
         self.model = model.eval()
         self.meta = meta
+        #: ``fast``: run the fused path (same outputs, see fast_inference) on a snapshot
+        #: of the weights; off by default because a model handed in may still train.
+        self.fused = FusedNGC(self.model) if fast else None
         shape = (-1, 3) if len(meta.norm_mean) == meta.config.pose_size else (3,)
         self._mean = torch.tensor(meta.norm_mean, dtype=torch.float32).reshape(shape)
         self._std = torch.tensor(meta.norm_std, dtype=torch.float32).reshape(shape)
 
     @classmethod
-    def from_checkpoint(cls, path: str | Path | None = None) -> ModelRunner:
-        """Load a checkpoint (None = the embedded default model)."""
+    def from_checkpoint(cls, path: str | Path | None = None, fast: bool = True) -> ModelRunner:
+        """Load a checkpoint (None = the embedded default model), fused path by default."""
         model, meta = load_model(default_model_path() if path is None else path)
-        return cls(model, meta)
+        return cls(model, meta, fast)
 
     def _observed_tensor(self, observed: np.ndarray) -> torch.Tensor:
         c = self.meta.config
@@ -65,14 +69,21 @@ class ModelRunner:
     @torch.inference_mode()
     def infer(self, observed: np.ndarray, recognise: bool = True) -> Inference:
         """Predict the future and decode the action path for a batch of windows."""
-        out = self.model(self._observed_tensor(observed), recognise=recognise)
-        future = (out.future * self._std + self._mean).double().numpy()
-        if out.emissions is None:
+        x = self._observed_tensor(observed)
+        if self.fused is not None:
+            future, emissions = self.fused(x, recognise)
+        else:
+            out = self.model(x, recognise=recognise)
+            future, emissions = out.future, out.emissions
+        future = (future * self._std + self._mean).double().numpy()
+        if emissions is None:
             b = future.shape[0]
             return Inference(future, np.zeros((b, 0), np.int64), np.zeros((b, 0)))
+        if self.fused is not None:
+            return Inference(future, *self.fused.crf.decode(emissions.numpy()))
         crf = self.model.action_decoder.crf
-        path, _ = crf.viterbi(out.emissions)
-        scores = crf.last_frame_marginals(out.emissions)
+        path, _ = crf.viterbi(emissions)
+        scores = crf.last_frame_marginals(emissions)
         return Inference(future, path.numpy(), scores.double().numpy())
 
     def predict(self, observed: np.ndarray) -> np.ndarray:

@@ -1,0 +1,41 @@
+"""What the numbers were measured on: CPU, cores, load, library versions, command line."""
+from __future__ import annotations
+
+import os
+import platform
+import shlex
+import sys
+from importlib import metadata
+from pathlib import Path
+
+LIBRARIES = ('torch', 'numpy', 'rclpy')
+
+
+def cpu_model() -> str:
+    """The CPU's marketing name from /proc/cpuinfo (the platform's name elsewhere)."""
+    cpuinfo = Path('/proc/cpuinfo')
+    if cpuinfo.is_file():
+        for line in cpuinfo.read_text().splitlines():
+            if line.startswith('model name'):
+                return line.split(':', 1)[1].strip()
+    return platform.processor() or platform.machine()
+
+
+def _version(package: str) -> str:
+    try:
+        return metadata.version(package)
+    except metadata.PackageNotFoundError:
+        return 'not installed'
+
+
+def machine_rows(argv: list[str]) -> list[tuple[str, str]]:
+    """(field, value) rows describing this run."""
+    usable = len(os.sched_getaffinity(0)) if hasattr(os, 'sched_getaffinity') else os.cpu_count()
+    load = ', '.join(f'{v:.2f}' for v in os.getloadavg())
+    rows = [('CPU', cpu_model()),
+            ('cores', f'{os.cpu_count()} logical, {usable} usable by this process'),
+            ('load average at start (1, 5, 15 min)', load),
+            ('python', platform.python_version())]
+    rows += [(name, _version(name)) for name in LIBRARIES]
+    rows.append(('command', shlex.join([sys.argv[0], *argv])))
+    return rows
