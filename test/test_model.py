@@ -43,10 +43,12 @@ def test_paper_dimensions_of_the_default_config():
     assert [(c.in_channels, c.out_channels) for c in convs] == [(75, 200), (200, 400)]
 
 
-def test_forward_backward_on_a_batch_of_16_reaches_every_parameter():
+@pytest.mark.parametrize('ablation', [{}, {'bidirectional': False},
+                                      {'nonlocal_attention': False}])
+def test_forward_backward_on_a_batch_of_16_reaches_every_parameter(ablation):
     torch.manual_seed(1)
     config = NGCConfig(num_joints=25, tau=10, horizon=10, num_classes=5,
-                       edges=chain_edges(25), adjacency='learnable')
+                       edges=chain_edges(25), adjacency='learnable', **ablation)
     model = NGCNet(config).train()
     observed, future = torch.randn(16, 10, 25, 3), torch.randn(16, 10, 25, 3)
     labels = torch.randint(0, 5, (16, 10))
@@ -135,3 +137,14 @@ def test_bad_input_shape_and_bad_config_are_refused():
         small_config(adjacency='bogus')
     with pytest.raises(ValueError, match='edge'):
         small_config(edges=((9, 0),))
+
+
+def test_the_ablations_remove_what_table_v_removes():
+    unidirectional = NGCNet(small_config(bidirectional=False))
+    assert not unidirectional.encoder.lstm.bidirectional
+    assert unidirectional.nonlocal_gcn.value_gcn.first.gcn.weight.shape[0] == 8
+    plain = NGCNet(small_config(nonlocal_attention=False)).eval()
+    assert not hasattr(plain.nonlocal_gcn, 'query_gcn')
+    with torch.no_grad():
+        out = plain(torch.randn(2, 6, 5, 3))
+    assert torch.equal(out.attention, torch.eye(6).expand(2, 6, 6))

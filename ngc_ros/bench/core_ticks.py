@@ -49,13 +49,19 @@ class TickResult:
 
 
 def measure_ticks(core: PredictorCore, motion: np.ndarray, ticks: int, warmup: int,
-                  rate_hz: float = INPUT_RATE_HZ) -> tuple[Percentiles, float]:
-    """(wall percentiles, median CPU ms) of ``ticks`` push + step calls that infer."""
+                  budget_s: float, rate_hz: float = INPUT_RATE_HZ) -> tuple[Percentiles, float]:
+    """(wall percentiles, median CPU ms) of ``ticks`` push + step calls that infer.
+
+    Measuring stops early once ``budget_s`` have passed (a slow shape, e.g. two threads
+    on a busy machine, then gets fewer samples; the count says how many).
+    """
     period_ns = round(1e9 / rate_hz)
     wall: list[float] = []
     cpu: list[float] = []
     frame_index = 0
-    while len(wall) < warmup + ticks:
+    deadline = time.monotonic() + budget_s
+    while len(wall) < warmup + ticks and not (len(wall) > warmup
+                                               and time.monotonic() > deadline):
         frame = Frame(START_NS + frame_index * period_ns, motion[frame_index % len(motion)],
                       'world')
         frame_index += 1
@@ -69,7 +75,7 @@ def measure_ticks(core: PredictorCore, motion: np.ndarray, ticks: int, warmup: i
     return percentiles(wall[warmup:]), 1e3 * float(np.median(cpu[warmup:]))
 
 
-def tick_grid(workdir: Path, shapes: list[TickShape], ticks: int,
+def tick_grid(workdir: Path, shapes: list[TickShape], ticks: int, budget_s: float,
               warmup: int = 10) -> list[TickResult]:
     """Measure every shape (each on its own random-init checkpoint and core)."""
     results = []
@@ -80,6 +86,6 @@ def tick_grid(workdir: Path, shapes: list[TickShape], ticks: int,
         core = PredictorCore(ModelRunner.from_checkpoint(checkpoint, fast=shape.fused))
         motion = skeleton_motion(shape.num_joints, INPUT_RATE_HZ)
         with torch_threads(shape.threads):
-            wall, cpu = measure_ticks(core, motion, ticks, warmup)
+            wall, cpu = measure_ticks(core, motion, ticks, warmup, budget_s)
         results.append(TickResult(shape, wall, cpu))
     return results

@@ -7,6 +7,7 @@ any NGCConfig field or training setting, and every field is also a flag
 from __future__ import annotations
 
 import argparse
+import json
 import shlex
 import sys
 import time
@@ -55,7 +56,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--device', help="'auto' (default), 'cpu', 'cuda'")
     parser.add_argument('--torch-threads', type=int, help='CPU threads (0 = torch default)')
     parser.add_argument('--actions', help='comma-separated subset of actions (h36m, cmu-li)')
-    parser.add_argument('--protocol', choices=('CS', 'CV'), help='NTU split (default CS)')
+    parser.add_argument('--protocol', choices=('CS', 'CV', 'random'),
+                        help='NTU split (default CS; random = half the performers by --seed)')
     parser.add_argument('--synthetic', type=int,
                         help='cmu-clips: synthetic labelled sequences added to training')
     parser.add_argument('--export', type=Path, help='also write the final model here')
@@ -100,7 +102,8 @@ def load_data(settings: dict) -> TrainingData:
     if settings['data'] == 'cmu-li':
         return sources.cmu_li_data(data_dir, tau, horizon, actions)
     if settings['data'] == 'ntu':
-        return sources.ntu_data(data_dir, tau, horizon, settings['protocol'])
+        return sources.ntu_data(data_dir, tau, horizon, settings['protocol'],
+                                seed=settings['seed'])
     return sources.cmu_clips_data(data_dir, tau, horizon,
                                   synthetic_count=settings['synthetic'], seed=settings['seed'])
 
@@ -147,6 +150,11 @@ def run(argv: list[str]) -> int:
                                 else (1.0, 'data units')))
     print(f'\nheld-out validation windows ({len(data.val)}), after {len(rows)} epochs:')
     print(table)
+    summary = {'epochs': len(rows), 'val_accuracy': rows[-1]['val_accuracy'],
+               'horizons_ms': [round((k + 1) * meta.frame_period_s * 1000)
+                               for k in range(meta.horizon)],
+               'heldout_error': {k: v.tolist() for k, v in results.items()}}
+    (Path(settings['out']) / 'summary.json').write_text(json.dumps(summary, indent=1))
     if settings.get('export'):
         final = CheckpointMeta.from_json(meta.to_json())
         record = {**final.training, 'epochs_run': len(rows),

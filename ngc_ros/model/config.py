@@ -30,6 +30,10 @@ class NGCConfig:
     # GCN-LSTM encoder (eqs. 1-3): Bi-LSTM hidden size is N x hidden_per_joint.
     lstm_layers: int = 4
     hidden_per_joint: int = 8
+    #: False = a unidirectional LSTM (the "Without Bi-LSTM" ablation of Table V).
+    bidirectional: bool = True
+    #: False = P is f_RG(O) without the frame attention ("Without NGC", Table V).
+    nonlocal_attention: bool = True
     # Non-local GCN (eqs. 4-10): per-joint feature sizes of the two Res-GCN layers.
     qk_gcn_dims: tuple[int, int] = (4, 3)      # N*8 -> N*4 -> N*3
     value_gcn_dims: tuple[int, int] = (8, 3)   # N*16 -> N*8 -> N*3
@@ -89,6 +93,11 @@ class NGCConfig:
     def encoder_hidden(self) -> int:
         """Bi-LSTM hidden size per direction, N x D_h."""
         return self.num_joints * self.hidden_per_joint
+
+    @property
+    def directions(self) -> int:
+        """2 for the Bi-LSTM, 1 for the unidirectional ablation."""
+        return 2 if self.bidirectional else 1
 
     @property
     def pose_size(self) -> int:

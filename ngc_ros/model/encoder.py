@@ -14,7 +14,8 @@ class GCNLSTMEncoder(nn.Module):
     Returns O (B, tau, N, 2 D_h), the concatenated forward/backward outputs of
     the last layer, and H (B, tau, N, D_h), the per-step hidden states of the
     last layer averaged over the two directions (the paper's H has D_h
-    features per joint, O has 2 D_h).
+    features per joint, O has 2 D_h). Without ``bidirectional`` both are the
+    forward outputs (D_h per joint).
     """
 
     def __init__(self, config: NGCConfig, adjacency: torch.Tensor) -> None:
@@ -24,7 +25,7 @@ class GCNLSTMEncoder(nn.Module):
         self.embedding = nn.Linear(n3, n3)
         self.gcn = GraphConv(3, 3, adjacency, learnable=config.adjacency == 'learnable')
         self.lstm = nn.LSTM(n3, config.encoder_hidden, num_layers=config.lstm_layers,
-                            batch_first=True, bidirectional=True)
+                            batch_first=True, bidirectional=config.bidirectional)
 
     def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """x (B, tau, N, 3) -> (O, H)."""
@@ -33,6 +34,9 @@ class GCNLSTMEncoder(nn.Module):
         g = torch.relu(self.gcn(e))
         o, _ = self.lstm(g.reshape(b, t, n * 3))
         d_h = self.config.hidden_per_joint
+        if not self.config.bidirectional:
+            o_joints = o.reshape(b, t, n, d_h)
+            return o_joints, o_joints
         forward_h, backward_h = o.chunk(2, dim=-1)
         h = 0.5 * (forward_h + backward_h)
         # Per-joint view: joint j gets its D_h forward then its D_h backward features.

@@ -22,17 +22,23 @@ class NonLocalGCN(nn.Module):
         super().__init__()
         n, d_h = config.num_joints, config.hidden_per_joint
         learnable = config.adjacency == 'learnable'
-        self.query_gcn = ResGCN(d_h, config.qk_gcn_dims, n, adjacency, learnable)
-        self.key_gcn = ResGCN(d_h, config.qk_gcn_dims, n, adjacency, learnable)
-        self.value_gcn = ResGCN(2 * d_h, config.value_gcn_dims, n, adjacency, learnable)
-        self.query_tc = TemporalConv(config.tau, config.tc_channels)
-        self.key_tc = TemporalConv(config.tau, config.tc_channels)
+        self.value_gcn = ResGCN(config.directions * d_h, config.value_gcn_dims, n, adjacency,
+                                learnable)
+        self.attend = config.nonlocal_attention
+        if self.attend:
+            self.query_gcn = ResGCN(d_h, config.qk_gcn_dims, n, adjacency, learnable)
+            self.key_gcn = ResGCN(d_h, config.qk_gcn_dims, n, adjacency, learnable)
+            self.query_tc = TemporalConv(config.tau, config.tc_channels)
+            self.key_tc = TemporalConv(config.tau, config.tc_channels)
         qk_features = n * config.qk_gcn_dims[1]
         self.scale = 1.0 / math.sqrt(qk_features) if config.scaled_attention else 1.0
 
     def forward(self, o: torch.Tensor, h: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """o (B, tau, N, 2 D_h), h (B, tau, N, D_h) -> (P (B, tau, N, 3), attention)."""
         b, t = h.shape[:2]
+        if not self.attend:
+            eye = torch.eye(t, device=h.device, dtype=h.dtype).expand(b, t, t)
+            return self.value_gcn(o), eye
         q = self.query_tc(self.query_gcn(h).reshape(b, t, -1))
         k = self.key_tc(self.key_gcn(h).reshape(b, t, -1))
         v = self.value_gcn(o)

@@ -109,9 +109,24 @@ def cmu_li_data(data_dir: Path, tau: int, horizon: int, actions: tuple[str, ...]
                         (0, 0, 0), False, f'CMU (Li et al.) exp-maps from {data_dir}')
 
 
+def random_subject_split(paths: list[Path], seed: int) -> tuple[list[Path], list[Path]]:
+    """Half of the performers (drawn with ``seed``) train, the others test (Table V's splits)."""
+    from ngc_ros.data import ntu
+    subjects = sorted({ntu.parse_ntu_name(p.name).subject for p in paths})
+    rng = np.random.default_rng(seed)
+    train = set(rng.choice(subjects, size=len(subjects) // 2, replace=False).tolist())
+    chosen = [ntu.parse_ntu_name(p.name).subject in train for p in paths]
+    return ([p for p, c in zip(paths, chosen, strict=True) if c],
+            [p for p, c in zip(paths, chosen, strict=True) if not c])
+
+
 def ntu_data(data_dir: Path, tau: int, horizon: int, protocol: str = 'CS',
-             stride: int = 10) -> TrainingData:
-    """NTU RGB+D positions (first body, 30 fps, turned z-up) with the CS or CV split."""
+             stride: int = 10, seed: int = 0) -> TrainingData:
+    """NTU RGB+D positions (first body, 30 fps, turned z-up).
+
+    ``protocol`` is 'CS' or 'CV' (the standard splits) or 'random' (half of
+    the performers drawn with ``seed``, for the Monte Carlo runs of Table V).
+    """
     from ngc_ros.data import ntu
     from ngc_ros.data.kinematics import y_up_to_z_up
     layout = get_layout('ntu-25')
@@ -119,7 +134,8 @@ def ntu_data(data_dir: Path, tau: int, horizon: int, protocol: str = 'CS',
     paths = sorted(Path(data_dir).glob('*.skeleton'))
     if not paths:
         raise FileNotFoundError(f'{data_dir}: no .skeleton files')
-    train_paths, test_paths = ntu.split(paths, protocol)
+    train_paths, test_paths = (random_subject_split(paths, seed) if protocol == 'random'
+                               else ntu.split(paths, protocol))
 
     def load(selected):
         clips = []
@@ -134,7 +150,7 @@ def ntu_data(data_dir: Path, tau: int, horizon: int, protocol: str = 'CS',
                for p in (train_paths, test_paths)]
     return TrainingData(windows[0], windows[1], layout.name, layout.joint_names,
                         layout.edges(), ntu.NTU60_ACTIONS, 1 / 30.0, 'positions', heading,
-                        True, f'NTU RGB+D {protocol} from {data_dir}')
+                        True, f'NTU RGB+D {protocol} split (seed {seed}) from {data_dir}')
 
 
 def synthetic_clips(count: int, seed: int, fps: float = 25.0
