@@ -1,0 +1,57 @@
+"""The train command line: defaults < YAML < flags, clear errors, the shipped recipe."""
+from pathlib import Path
+
+import pytest
+
+from ngc_ros.cli.train import build_parser, main, resolve
+from ngc_ros.model.config import NGCConfig
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def settings_for(argv):
+    return resolve(build_parser().parse_args(argv))
+
+
+def test_flags_override_the_yaml_file_which_overrides_defaults(tmp_path):
+    config = tmp_path / 'c.yaml'
+    config.write_text('data: cmu-clips\ndata_dir: /x\nout: /y\nepochs: 7\nloss_lambda: 0.9\n')
+    settings = settings_for(['--config', str(config), '--loss-lambda', '0.2'])
+    assert settings['epochs'] == 7 and settings['loss_lambda'] == 0.2
+    assert settings['seed'] == 0 and settings['data_dir'] == '/x'
+
+
+def test_every_config_hyper_parameter_is_a_flag():
+    flags = build_parser().format_help()
+    for name in ('learning-rate', 'lr-decay', 'teacher-forcing-decay', 'unit-penalty',
+                 'crf-l2', 'huber-delta', 'bidirectional', 'nonlocal-attention', 'adjacency'):
+        assert f'--{name}' in flags
+    settings = settings_for(['--data', 'h36m', '--data-dir', 'd', '--out', 'o',
+                             '--qk-gcn-dims', '5,2', '--unit-penalty', 'false'])
+    assert settings['qk_gcn_dims'] == (5, 2) and settings['unit_penalty'] is False
+
+
+def test_the_default_recipe_names_only_known_settings_and_valid_values():
+    settings = settings_for(['--config', str(REPO / 'params' / 'train_default.yaml'),
+                             '--data-dir', 'd'])
+    hyper = {k: v for k, v in settings.items() if k in NGCConfig.__dataclass_fields__}
+    hyper['displacement_scale'] = hyper['displacement_scale'] or 1.0
+    config = NGCConfig(**hyper)
+    assert config.loss_lambda == 0.4 and not config.unit_penalty
+
+
+@pytest.mark.parametrize('argv,message', [
+    (['--data', 'cmu-clips', '--out', 'o'], '--data-dir is required'),
+    (['--data', 'ntu', '--data-dir', '/nonexistent', '--out', 'o'], 'no .skeleton files'),
+])
+def test_bad_invocations_exit_2_with_one_line(argv, message, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and 'Traceback' not in err
+
+
+def test_unknown_yaml_keys_are_refused(tmp_path, capsys):
+    config = tmp_path / 'c.yaml'
+    config.write_text('data: cmu-clips\nlearnig_rate: 0.1\n')
+    assert main(['--config', str(config)]) == 2
+    assert "unknown settings ['learnig_rate']" in capsys.readouterr().err
