@@ -13,15 +13,18 @@ stamp of the newest input frame (not future stamps, so that TF lookups for the
 marker frame succeed) and a lifetime so they expire if the node stops.
 """
 
+import struct
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from std_msgs.msg import ColorRGBA, Header
+from builtin_interfaces.msg import Duration, Time
+from rclpy.serialization import deserialize_message
 from visualization_msgs.msg import Marker, MarkerArray
 
-from msg_adapters.stamps import duration_from_seconds, make_header
-from msg_adapters.xyz import as_xyz_array, points_from_xyz
+from msg_adapters.cdr import CdrWriter
+from msg_adapters.stamps import duration_from_seconds, stamp_from_ns
+from msg_adapters.xyz import as_xyz_array
 
 RGB = tuple[float, float, float]
 
@@ -39,6 +42,49 @@ class SkeletonMarkerStyle:
     lifetime_s: float = 0.5
 
 
+def skeleton_markers_cdr(
+    future: np.ndarray,
+    observed: np.ndarray | None,
+    edges: Sequence[tuple[int, int]],
+    stamp_ns: int,
+    frame_id: str,
+    body_id: int,
+    style: SkeletonMarkerStyle = SkeletonMarkerStyle(),
+) -> bytes:
+    """Return the serialised marker array of one body's prediction (see module docstring).
+
+    The wire form, written straight from the arrays (see :mod:`msg_adapters.cdr`).
+    ``future`` is (H, N, 3), ``observed`` (N, 3) or None to draw only the
+    prediction, ``edges`` (child, parent) pairs of joint indices in [0, N).
+    Raises ValueError on mismatching shapes or out-of-range edge indices.
+    """
+    motion = as_xyz_array(future, ('H', 'N'), 'future')
+    bones = _bone_indices(edges, motion.shape[1])
+    body_ns = f'{style.namespace}/body_{body_id}'
+    lines = []  # (namespace, id, bone ends (2E, 3), rgba)
+    if observed is not None:
+        now = as_xyz_array(observed, ('N',), 'observed')
+        if now.shape[0] != motion.shape[1]:
+            raise ValueError(f'observed has {now.shape[0]} joints, future {motion.shape[1]}')
+        lines.append((f'{body_ns}/observed', 0, now[bones],
+                      (*style.observed_rgb, style.nearest_alpha)))
+    alphas = np.linspace(style.nearest_alpha, style.farthest_alpha, len(motion))
+    lines.extend((f'{body_ns}/predicted', k, step[bones], (*style.predicted_rgb, alpha))
+                 for k, (step, alpha) in enumerate(zip(motion, alphas, strict=True)))
+    header = CdrWriter()  # one header for all markers, serialised once
+    header.header(stamp_from_ns(stamp_ns), frame_id)
+    shared = header.payload()
+    lifetime = duration_from_seconds(style.lifetime_s)
+    writer = CdrWriter()
+    writer.uint32(1 + len(lines))
+    _write_marker(writer, shared, body_ns, 0, Marker.ARROW, Marker.DELETEALL, 0.0, _NO_COLOR,
+                  Duration(), _NO_POINTS)
+    for namespace, marker_id, ends, rgba in lines:
+        _write_marker(writer, shared, namespace, marker_id, Marker.LINE_LIST, Marker.ADD,
+                      style.line_width_m, rgba, lifetime, ends)
+    return writer.data()
+
+
 def skeleton_markers(
     future: np.ndarray,
     observed: np.ndarray | None,
@@ -48,32 +94,12 @@ def skeleton_markers(
     body_id: int,
     style: SkeletonMarkerStyle = SkeletonMarkerStyle(),
 ) -> MarkerArray:
-    """Return the marker array of one body's prediction (see module docstring).
+    """Return the marker array of one body's prediction: :func:`skeleton_markers_cdr`, decoded.
 
-    ``future`` is (H, N, 3), ``observed`` (N, 3) or None to draw only the
-    prediction, ``edges`` (child, parent) pairs of joint indices in [0, N).
-    Raises ValueError on mismatching shapes or out-of-range edge indices.
+    Raises ValueError as :func:`skeleton_markers_cdr` does.
     """
-    motion = as_xyz_array(future, ('H', 'N'), 'future')
-    bones = _bone_indices(edges, motion.shape[1])
-
-    def header() -> Header:  # a fresh one per marker: no aliasing between markers
-        return make_header(stamp_ns, frame_id)
-
-    body_ns = f'{style.namespace}/body_{body_id}'
-    markers = [Marker(header=header(), ns=body_ns, action=Marker.DELETEALL)]
-    if observed is not None:
-        now = as_xyz_array(observed, ('N',), 'observed')
-        if now.shape[0] != motion.shape[1]:
-            raise ValueError(f'observed has {now.shape[0]} joints, future {motion.shape[1]}')
-        markers.append(_bone_marker(header(), f'{body_ns}/observed', 0, now[bones],
-                                    (*style.observed_rgb, style.nearest_alpha), style))
-    alphas = np.linspace(style.nearest_alpha, style.farthest_alpha, len(motion))
-    markers.extend(
-        _bone_marker(header(), f'{body_ns}/predicted', k, step[bones],
-                     (*style.predicted_rgb, float(alpha)), style)
-        for k, (step, alpha) in enumerate(zip(motion, alphas, strict=True)))
-    return MarkerArray(markers=markers)
+    return deserialize_message(skeleton_markers_cdr(
+        future, observed, edges, stamp_ns, frame_id, body_id, style), MarkerArray)
 
 
 def _bone_indices(edges: Sequence[tuple[int, int]], joint_count: int) -> np.ndarray:
@@ -89,13 +115,48 @@ def _bone_indices(edges: Sequence[tuple[int, int]], joint_count: int) -> np.ndar
     return pairs.reshape(-1)
 
 
-def _bone_marker(header: Header, namespace: str, marker_id: int, ends: np.ndarray,
-                 rgba: tuple[float, float, float, float],
-                 style: SkeletonMarkerStyle) -> Marker:
-    """Return one LINE_LIST marker whose consecutive point pairs are bone ends."""
-    marker = Marker(header=header, ns=namespace, id=marker_id, type=Marker.LINE_LIST,
-                    action=Marker.ADD, points=points_from_xyz(ends),
-                    color=ColorRGBA(r=rgba[0], g=rgba[1], b=rgba[2], a=rgba[3]),
-                    lifetime=duration_from_seconds(style.lifetime_s))
-    marker.scale.x = style.line_width_m
-    return marker
+# Runs of fixed-size Marker fields, each field at a multiple of its size: id, type and
+# action; pose (position xyz, orientation xyzw), scale, color rgba, lifetime (sec,
+# nanosec) and frame_locked.
+_ID_TYPE_ACTION = struct.Struct('<3i')
+_POSE_TO_FRAME_LOCKED = struct.Struct('<7d3d4fiI?')
+_IDENTITY_POSE = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)
+_NO_COLOR = (0.0, 0.0, 0.0, 0.0)
+_NO_POINTS = np.zeros((0, 3))
+
+
+def _empty_marker_tail() -> bytes:
+    """The Marker fields after ``points``, all empty: colors up to mesh_use_embedded_materials."""
+    tail = CdrWriter()
+    tail.uint32(0)  # colors
+    tail.string('')  # texture_resource
+    tail.header(Time(), '')  # texture: an empty sensor_msgs/CompressedImage
+    tail.string('')
+    tail.uint32(0)
+    tail.uint32(0)  # uv_coordinates
+    tail.string('')  # text
+    tail.string('')  # mesh_resource
+    tail.string('')  # mesh_file: an empty visualization_msgs/MeshFile
+    tail.uint32(0)
+    tail.boolean(False)  # mesh_use_embedded_materials
+    return tail.payload()
+
+
+_EMPTY_MARKER_TAIL = _empty_marker_tail()  # no field above 4-byte alignment: fits any 4k offset
+
+
+def _write_marker(writer: CdrWriter, header: bytes, namespace: str, marker_id: int,
+                  marker_type: int, action: int, line_width_m: float,
+                  rgba: tuple[float, ...], lifetime: Duration, points: np.ndarray) -> None:
+    """Append one Marker at the identity pose, ``header`` a serialised std_msgs/Header.
+
+    ``points`` is (K, 3); the fields not named here stay empty, as in ``Marker()``.
+    """
+    writer.put(header, 4)
+    writer.string(namespace)
+    writer.put(_ID_TYPE_ACTION.pack(marker_id, marker_type, action), 4)
+    writer.put(_POSE_TO_FRAME_LOCKED.pack(*_IDENTITY_POSE, line_width_m, 0.0, 0.0, *rgba,
+                                          lifetime.sec, lifetime.nanosec, False), 8)
+    writer.uint32(len(points))
+    writer.float64s(points)
+    writer.put(_EMPTY_MARKER_TAIL, 4)

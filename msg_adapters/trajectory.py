@@ -10,15 +10,11 @@ from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
-from geometry_msgs.msg import Transform, Vector3
-from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
+from rclpy.serialization import deserialize_message
+from trajectory_msgs.msg import MultiDOFJointTrajectory
 
-from msg_adapters.stamps import (
-    duration_from_seconds,
-    header_fields,
-    make_header,
-    seconds_from_duration,
-)
+from msg_adapters.cdr import CdrWriter
+from msg_adapters.stamps import header_fields, seconds_from_duration, stamp_from_ns
 from msg_adapters.xyz import as_xyz_array, xyz_from_points
 
 # Largest accepted deviation of time_from_start from (k+1)·dt when reading:
@@ -36,17 +32,18 @@ class PredictedMotion(NamedTuple):
     dt_s: float
 
 
-def trajectory_from_motion(
+def trajectory_cdr(
     future: np.ndarray,
     stamp_ns: int,
     frame_id: str,
     joint_names: Sequence[str],
     dt_s: float,
-) -> MultiDOFJointTrajectory:
-    """Return the trajectory message of an (H, N, 3) prediction, H >= 1.
+) -> bytes:
+    """Return the serialised trajectory message of an (H, N, 3) prediction, H >= 1.
 
-    Raises ValueError if the shape is wrong, ``len(joint_names) != N`` or
-    ``dt_s`` is not a positive finite number.
+    The wire form, written straight from the array (see :mod:`msg_adapters.cdr`):
+    what the node publishes and a bag stores. Raises ValueError if the shape is
+    wrong, ``len(joint_names) != N`` or ``dt_s`` is not a positive finite number.
     """
     xyz = as_xyz_array(future, ('H', 'N'), 'future')
     horizon, joint_count = xyz.shape[:2]
@@ -57,15 +54,35 @@ def trajectory_from_motion(
             f'{len(joint_names)} joint names given for {joint_count} joints in future')
     if not (np.isfinite(dt_s) and dt_s > 0):
         raise ValueError(f'dt_s must be a positive finite number of seconds, got {dt_s}')
-    points = [
-        MultiDOFJointTrajectoryPoint(
-            transforms=[Transform(translation=Vector3(x=x, y=y, z=z)) for x, y, z in step],
-            time_from_start=duration_from_seconds((k + 1) * dt_s),
-        )
-        for k, step in enumerate(xyz.tolist())
-    ]
-    return MultiDOFJointTrajectory(
-        header=make_header(stamp_ns, frame_id), joint_names=list(joint_names), points=points)
+    transforms = np.zeros((horizon, joint_count, 7))  # translation xyz, rotation xyzw
+    transforms[..., :3] = xyz
+    transforms[..., 6] = 1.0
+    writer = CdrWriter()
+    writer.header(stamp_from_ns(stamp_ns), frame_id)
+    writer.strings(tuple(joint_names))
+    writer.uint32(horizon)
+    for k, step in enumerate(transforms):
+        writer.uint32(joint_count)
+        writer.float64s(step)
+        writer.uint32(0)  # no velocities
+        writer.uint32(0)  # no accelerations
+        writer.duration((k + 1) * dt_s)
+    return writer.data()
+
+
+def trajectory_from_motion(
+    future: np.ndarray,
+    stamp_ns: int,
+    frame_id: str,
+    joint_names: Sequence[str],
+    dt_s: float,
+) -> MultiDOFJointTrajectory:
+    """Return the trajectory message of an (H, N, 3) prediction: :func:`trajectory_cdr`, decoded.
+
+    Raises ValueError as :func:`trajectory_cdr` does.
+    """
+    return deserialize_message(trajectory_cdr(future, stamp_ns, frame_id, joint_names, dt_s),
+                               MultiDOFJointTrajectory)
 
 
 def motion_from_trajectory(msg: MultiDOFJointTrajectory) -> PredictedMotion:

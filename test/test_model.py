@@ -94,9 +94,11 @@ def test_teacher_forcing_schedule_values():
         teacher_forcing_probability(-1)
 
 
-def test_teacher_forcing_feeds_ground_truth_and_inference_feeds_predictions():
+@pytest.mark.parametrize('velocity_residual,shift', [(True, 2.0), (False, 1.0)])
+def test_teacher_forcing_feeds_ground_truth_and_inference_feeds_predictions(velocity_residual,
+                                                                            shift):
     torch.manual_seed(4)
-    model = NGCNet(small_config()).eval()
+    model = NGCNet(small_config(velocity_residual=velocity_residual)).eval()
     observed = torch.randn(2, 6, 5, 3)
     future = torch.randn(2, 4, 5, 3)
     changed = future.clone()
@@ -110,23 +112,31 @@ def test_teacher_forcing_feeds_ground_truth_and_inference_feeds_predictions():
     # Steps 1-2 never see truth[1]; step 3 is built on it under full teacher forcing.
     assert torch.equal(forced[:, :2], forced_changed[:, :2])
     assert not torch.allclose(forced[:, 2], forced_changed[:, 2])
-    # Under forcing, step 3 = truth[1] + decoded displacement, so the shift carries over.
-    assert torch.allclose(forced_changed[:, 2] - forced[:, 2], torch.ones(2, 5, 3), atol=0.5)
+    # Under forcing, step 3 = truth[1] + decoded displacement, so the shift carries over
+    # (twice with the velocity residual: truth[1] - truth[0] moved by 1 as well).
+    assert torch.allclose(forced_changed[:, 2] - forced[:, 2], torch.full((2, 5, 3), shift),
+                          atol=0.5)
     # Without forcing the ground truth is ignored entirely.
     assert torch.equal(free, free_changed) and torch.equal(free, plain)
 
 
-def test_first_prediction_is_a_displacement_from_the_last_observed_frame():
+@pytest.mark.parametrize('velocity_residual', [True, False])
+def test_a_silent_decoder_continues_the_last_motion_or_holds_the_last_pose(velocity_residual):
     torch.manual_seed(5)
-    model = NGCNet(small_config()).eval()
+    model = NGCNet(small_config(velocity_residual=velocity_residual,
+                                displacement_scale=0.3)).eval()
     observed = torch.randn(1, 6, 5, 3)
     with torch.no_grad():
-        # Zero the output layer: every decoded displacement is 0, so the
-        # prediction must repeat the last observed pose exactly.
+        # Zero the output layer: every decoded change is 0. With the LSTM's
+        # residual connection the motion continues at the last observed
+        # velocity; without it the last observed pose repeats.
         model.motion_decoder.output.weight.zero_()
         model.motion_decoder.output.bias.zero_()
         future = model(observed).future
-    assert torch.allclose(future, observed[:, -1:].expand(1, 4, 5, 3))
+    last, velocity = observed[:, -1], observed[:, -1] - observed[:, -2]
+    steps = torch.arange(1, 5, dtype=torch.float32).reshape(1, 4, 1, 1)
+    expected = last[:, None] + (steps * velocity[:, None] if velocity_residual else 0.0)
+    assert torch.allclose(future, expected, atol=1e-5)
 
 
 def test_bad_input_shape_and_bad_config_are_refused():

@@ -1,7 +1,9 @@
 """Round trips of every msg_adapters converter through real messages and the wire.
 
 Each adapter is checked array -> message -> serialize -> deserialize -> array,
-plus the ValueError raised for each kind of malformed input.
+plus the ValueError raised for each kind of malformed input. The adapters that
+write CDR straight from numpy are checked byte for byte against the message
+built from rclpy objects field by field and serialised with zeroed padding.
 """
 
 import subprocess
@@ -11,14 +13,17 @@ import numpy as np
 import pytest
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
-from geometry_msgs.msg import Transform
+from geometry_msgs.msg import Point, Transform, Vector3
 from rclpy.serialization import deserialize_message, serialize_message
-from std_msgs.msg import Float32MultiArray, MultiArrayDimension
+from std_msgs.msg import ColorRGBA, Float32MultiArray, MultiArrayDimension
+from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 from visualization_msgs.msg import Marker, MarkerArray
 
 from msg_adapters import action, body_tracking, diagnostics, markers, skeleton, stamps, trajectory
+from msg_adapters.cdr import CdrWriter
 from msg_adapters.k4abt import K4ABT_JOINT_COUNT, K4ABT_JOINT_NAMES
 from msg_adapters.stamps import NS_PER_S
+from ngc_ros.bags.message_types import serialize
 
 STAMP_NS = 1_700_000_123_456_789_012 // 1000  # an ordinary wall-clock stamp in 2023
 FRAME = 'depth_camera_link'
@@ -154,6 +159,25 @@ class TestTrajectory:
         rotation = Transform().rotation
         assert (rotation.x, rotation.y, rotation.z, rotation.w) == (0.0, 0.0, 0.0, 1.0)
 
+    # Frame ids of every length modulo 8 move the float64 fields across alignment cases.
+    @pytest.mark.parametrize('frame_id', ['', 'w', 'world', FRAME, 'camera_l', 'abcdefghi'])
+    @pytest.mark.parametrize(('horizon', 'joints', 'dt_s'), [(10, 25, 0.04), (1, 1, 1 / 30),
+                                                               (3, 2, 0.5)])
+    def test_wire_form_is_the_message_built_field_by_field(self, rng, frame_id, horizon,
+                                                           joints, dt_s):
+        future = rng.normal(size=(horizon, joints, 3))
+        names = [f'j{i}' * (i % 3 + 1) for i in range(joints)]
+        expected = MultiDOFJointTrajectory(
+            header=stamps.make_header(STAMP_NS, frame_id), joint_names=names, points=[
+                MultiDOFJointTrajectoryPoint(
+                    transforms=[Transform(translation=Vector3(x=x, y=y, z=z))
+                                for x, y, z in step],
+                    time_from_start=stamps.duration_from_seconds((k + 1) * dt_s))
+                for k, step in enumerate(future.tolist())])
+        data = trajectory.trajectory_cdr(future, STAMP_NS, frame_id, names, dt_s)
+        assert data == serialize(expected)
+        assert deserialize_message(data, MultiDOFJointTrajectory) == through_wire(expected)
+
 
 class TestAction:
     def test_label_round_trip(self):
@@ -226,6 +250,56 @@ class TestSkeletonMarkers:
         with pytest.raises(ValueError, match='observed has 4 joints, future 5'):
             markers.skeleton_markers(rng.normal(size=(3, 5, 3)), rng.normal(size=(4, 3)),
                                      self.EDGES, STAMP_NS, FRAME, body_id=0)
+
+    @pytest.mark.parametrize('frame_id', ['', 'w', 'world', FRAME, 'abcdefghi'])
+    @pytest.mark.parametrize('body_id', [0, 7, 12])
+    @pytest.mark.parametrize('with_observed', [True, False])
+    @pytest.mark.parametrize('edges', [EDGES, []])
+    def test_wire_form_is_the_message_built_field_by_field(self, rng, frame_id, body_id,
+                                                           with_observed, edges):
+        future, observed = rng.normal(size=(4, 5, 3)), rng.normal(size=(5, 3))
+        style = markers.SkeletonMarkerStyle(lifetime_s=0.3, line_width_m=0.01)
+        expected = reference_markers(future, observed if with_observed else None, edges,
+                                     frame_id, f'ngc/body_{body_id}', style)
+        data = markers.skeleton_markers_cdr(future, observed if with_observed else None, edges,
+                                            STAMP_NS, frame_id, body_id, style)
+        assert data == serialize(expected)
+        assert deserialize_message(data, MarkerArray) == through_wire(expected)
+
+
+def reference_markers(future, observed, edges, frame_id, body_ns, style) -> MarkerArray:
+    """The marker array of the module docstring, built from rclpy objects field by field."""
+    bones = [joint for edge in edges for joint in edge]
+
+    def line_list(namespace, marker_id, joints, rgb, alpha):
+        marker = Marker(header=stamps.make_header(STAMP_NS, frame_id), ns=namespace,
+                        id=marker_id, type=Marker.LINE_LIST, action=Marker.ADD,
+                        points=[Point(x=x, y=y, z=z) for x, y, z in joints[bones].tolist()],
+                        color=ColorRGBA(r=rgb[0], g=rgb[1], b=rgb[2], a=float(alpha)),
+                        lifetime=stamps.duration_from_seconds(style.lifetime_s))
+        marker.scale.x = style.line_width_m
+        return marker
+
+    result = [Marker(header=stamps.make_header(STAMP_NS, frame_id), ns=body_ns,
+                     action=Marker.DELETEALL)]
+    if observed is not None:
+        result.append(line_list(f'{body_ns}/observed', 0, observed, style.observed_rgb,
+                                style.nearest_alpha))
+    alphas = np.linspace(style.nearest_alpha, style.farthest_alpha, len(future))
+    result.extend(line_list(f'{body_ns}/predicted', k, step, style.predicted_rgb, alpha)
+                  for k, (step, alpha) in enumerate(zip(future, alphas, strict=True)))
+    return MarkerArray(markers=result)
+
+
+def test_cdr_padding_is_zero():
+    """A float64 after a 5-byte string waits for its 8-byte boundary on zero bytes."""
+    writer = CdrWriter()
+    writer.string('abcd')  # 4-byte length + 5 bytes: offset 9
+    writer.float64s(np.array([1.5]))
+    data = writer.data()
+    assert data[:4] == b'\x00\x01\x00\x00' and len(data) == 4 + 16 + 8
+    assert data[4 + 9:4 + 16] == bytes(7)
+    assert np.frombuffer(data[-8:], '<f8')[0] == 1.5
 
 
 def bone_ends(marker: Marker) -> np.ndarray:

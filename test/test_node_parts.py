@@ -26,7 +26,7 @@ from ngc_ros.node.input_decoding import DecodedInput, input_decoder
 from ngc_ros.node.latency import LatencyWindow
 from ngc_ros.node.parameters import PredictorParameters, StartupError, declare_parameters
 from ngc_ros.node.prediction_pipeline import PredictionPipeline
-from ngc_ros.node.prediction_publisher import body_topic
+from ngc_ros.node.prediction_outputs import body_topic
 from ngc_ros.node.qos import qos_profile
 
 PARAMS_YAML = Path(__file__).resolve().parents[1] / 'params' / 'predictor.yaml'

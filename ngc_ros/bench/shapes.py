@@ -29,9 +29,8 @@ def _extra_parents(num_joints: int, base_joints: int) -> list[int]:
     return [i % base_joints for i in range(num_joints - base_joints)]
 
 
-def bench_checkpoint(path: Path, num_joints: int, tau: int, horizon: int,
-                     seed: int = 0) -> Path:
-    """Write a random-init paper-sized NGC checkpoint of this shape (N >= 25)."""
+def bench_meta(num_joints: int, tau: int, horizon: int) -> CheckpointMeta:
+    """Metadata of a paper-sized NGC model of this shape (N >= 25), default hyper-parameters."""
     base = get_layout(BASE_LAYOUT)
     if num_joints < base.num_joints:
         raise ValueError(f'num_joints must be >= {base.num_joints} (got {num_joints})')
@@ -41,12 +40,18 @@ def bench_checkpoint(path: Path, num_joints: int, tau: int, horizon: int,
     config = NGCConfig(num_joints=num_joints, tau=tau, horizon=horizon,
                        num_classes=len(SYNTHETIC_CLASSES), edges=edges)
     layout = BASE_LAYOUT if not extra else f'{BASE_LAYOUT}+{len(extra)}'
-    meta = CheckpointMeta(config=config, layout=layout, joint_names=names,
+    return CheckpointMeta(config=config, layout=layout, joint_names=names,
                           frame_period_s=FRAME_PERIOD_S, class_names=SYNTHETIC_CLASSES,
                           heading_joints=heading_joints(base),
                           training={'command': 'random init (ngc_ros.bench.shapes)'})
+
+
+def bench_checkpoint(path: Path, num_joints: int, tau: int, horizon: int,
+                     seed: int = 0) -> Path:
+    """Write a random-init checkpoint of :func:`bench_meta`'s model."""
+    meta = bench_meta(num_joints, tau, horizon)
     torch.manual_seed(seed)
-    return save_checkpoint(path, NGCNet(config).eval(), meta)
+    return save_checkpoint(path, NGCNet(meta.config).eval(), meta)
 
 
 def skeleton_motion(num_joints: int, fps: float, seed: int = 0) -> np.ndarray:

@@ -46,6 +46,10 @@ class NGCConfig:
     #: displacements divided by it and scales its output by it, so that
     #: velocities of a few millimetres per frame are O(1) inside the LSTM.
     displacement_scale: float = 1.0
+    #: The "LSTM layer with residual connections" of section I: the decoded
+    #: displacement is the previous one plus the LSTM/FC output, so a zero
+    #: output continues at constant velocity; False = eq. 14 read literally.
+    velocity_residual: bool = True
     # Action decoder: Res-CNN tau -> 64 -> tau; temporal convs N*8 -> N*16.
     semantic_channels: int = 64
     action_dims_per_joint: tuple[int, int] = (8, 16)

@@ -19,8 +19,8 @@ a few dense matrices:
   fused ``lstm_cell`` call; the poses are read out of all hidden states at once.
 
 The CRF (:class:`CRFDecoder`) decodes the Viterbi path and the newest frame's
-marginals in one numpy pass, on the same float32 arithmetic as the torch CRF's
-Viterbi. The outputs equal the plain path's to float32 rounding (test/test_fast_inference.py).
+marginals in one numpy pass (the same Viterbi arithmetic as the torch CRF, float64
+marginals). The outputs equal the plain path's to float32 rounding (test/test_fast_inference.py).
 The folded matrices are a snapshot: build the fused model after training, not before.
 """
 from __future__ import annotations
@@ -30,6 +30,7 @@ import torch
 from torch import nn
 from torch.nn import functional
 
+from ngc_ros.model.config import NGCConfig
 from ngc_ros.model.crf import LinearChainCRF
 from ngc_ros.model.graph import GCNBlock, GraphConv, ResGCN
 from ngc_ros.model.ngc import NGCNet
@@ -95,30 +96,39 @@ class FusedNGC:
         self.embed_weight = encoder.embedding.weight.t() @ gcn_weight
         self.embed_bias = encoder.embedding.bias @ gcn_weight + gcn_bias
         self.lstm = encoder.lstm
-        # Non-local GCN: first blocks read O (B T, 2 N D_h) as the LSTM lays it out.
-        (q1, q2), (k1, k2), (v1, v2) = (_res_gcn_matrices(g) for g in (
-            nonlocal_gcn.query_gcn, nonlocal_gcn.key_gcn, nonlocal_gcn.value_gcn))
-        from_h = torch.cat((torch.eye(c.encoder_hidden), torch.eye(c.encoder_hidden))) * 0.5
-        from_o = self._joint_layout_rows(c.num_joints, c.hidden_per_joint)
-        self.first_weight = torch.cat((from_h @ q1[0], from_h @ k1[0], v1[0][from_o]), dim=1)
-        self.first_bias = torch.cat((q1[1], k1[1], v1[1]))
-        self.second_weight = torch.block_diag(q2[0], k2[0], v2[0])
-        self.second_bias = torch.cat((q2[1], k2[1], v2[1]))
-        self.qk_features = q2[0].shape[1]
-        self.tc = _stacked_temporal_convs((nonlocal_gcn.query_tc, nonlocal_gcn.key_tc))
+        # Non-local GCN: the value (then query and key) first blocks read the LSTM output
+        # as it lies; H is the mean of the directions, O's per-joint view a row permutation.
+        value = _res_gcn_matrices(nonlocal_gcn.value_gcn)
+        blocks = [(value[0][0][self._joint_layout_rows(c)], value[0][1])]
+        seconds = [value[1]]
+        self.value_features = value[1][0].shape[1]
+        self.tc = None
+        if c.nonlocal_attention:
+            from_h = torch.cat([torch.eye(c.encoder_hidden)] * c.directions) / c.directions
+            for gcn in (nonlocal_gcn.query_gcn, nonlocal_gcn.key_gcn):
+                first, second = _res_gcn_matrices(gcn)
+                blocks.append((from_h @ first[0], first[1]))
+                seconds.append(second)
+            self.tc = _stacked_temporal_convs((nonlocal_gcn.query_tc, nonlocal_gcn.key_tc))
+        self.first_weight = torch.cat([w for w, _ in blocks], dim=1)
+        self.first_bias = torch.cat([b for _, b in blocks])
+        self.second_weight = torch.block_diag(*[w for w, _ in seconds])
+        self.second_bias = torch.cat([b for _, b in seconds])
         self.attention_scale = nonlocal_gcn.scale
-        # Motion decoder: step 0 is the plain cell; later steps feed FC(h) back, folded.
+        # Motion decoder: step 0 is the plain cell; later steps feed FC(h) back, folded
+        # (the cell reads displacement / s = FC(h)); the poses add s FC(h).
         decoder = model.motion_decoder
-        cell, out = decoder.cell, decoder.output
+        cell, out, scale = decoder.cell, decoder.output, decoder.scale
         n3 = c.pose_size
         self.context = (decoder.context.weight.t(), decoder.context.bias)
         self.decoder_hidden = decoder.hidden
+        self.displacement_scale = scale
         self.first_cell = (cell.weight_ih, cell.weight_hh, cell.bias_ih, cell.bias_hh)
         displacement_in = cell.weight_ih[:, :n3]
         self.feedback_cell = (cell.weight_ih[:, n3:].contiguous(),
                               cell.weight_hh + displacement_in @ out.weight,
                               cell.bias_ih + displacement_in @ out.bias, cell.bias_hh)
-        self.readout = (out.weight.t(), out.bias)
+        self.readout = (out.weight.t() * scale, out.bias * scale)
         # Action decoder: the temporal semantics map is a constant; convolutions as im2col.
         action = model.action_decoder
         self.semantics = action.semantics(1)
@@ -127,13 +137,14 @@ class FusedNGC:
         self.crf = CRFDecoder(action.crf)
 
     @staticmethod
-    def _joint_layout_rows(num_joints: int, d_h: int) -> torch.Tensor:
-        """Row index into O (forward | backward halves) of each per-joint O feature (n, f)."""
-        joint = torch.arange(num_joints)[:, None]
-        feature = torch.arange(2 * d_h)[None, :]
-        half = (feature >= d_h).long()
-        index = half * num_joints * d_h + joint * d_h + feature - half * d_h
-        return torch.argsort(index.reshape(-1))
+    def _joint_layout_rows(c: NGCConfig) -> torch.Tensor:
+        """For each LSTM output feature, the row of the per-joint O view (n, direction, d)."""
+        d_h, n = c.hidden_per_joint, c.num_joints
+        joint = torch.arange(n)[:, None]
+        feature = torch.arange(c.directions * d_h)[None, :]
+        direction = feature // d_h
+        lstm_index = direction * n * d_h + joint * d_h + feature % d_h
+        return torch.argsort(lstm_index.reshape(-1))
 
     @torch.inference_mode()
     def __call__(self, observed: torch.Tensor, recognise: bool = True
@@ -163,17 +174,20 @@ class FusedNGC:
         return x
 
     def _attention_map(self, o: torch.Tensor, b: int, t: int) -> torch.Tensor:
-        """P (B, tau, N 3) from the Bi-LSTM output O (B tau, 2 N D_h)."""
+        """P (B, tau, N 3) from the LSTM output O (B tau, directions N D_h)."""
         first = torch.relu(torch.addmm(self.first_bias, o, self.first_weight))
         second = torch.relu(torch.addmm(self.second_bias, first, self.second_weight)).view(b, t, -1)
-        f = self.qk_features
-        qk = second[..., :2 * f].reshape(b, t, 2, f).permute(2, 1, 0, 3).reshape(2, t, b * f)
+        v = second[..., :self.value_features]
+        if self.tc is None:  # the "without NGC" ablation: P = f_RG(O)
+            return v
+        f = (second.shape[-1] - self.value_features) // 2
+        qk = second[..., self.value_features:].reshape(b, t, 2, f).permute(2, 1, 0, 3)
         expand_w, expand_b, contract_w, contract_b = self.tc
-        qk = torch.relu(torch.baddbmm(expand_b, expand_w, qk))
+        qk = torch.relu(torch.baddbmm(expand_b, expand_w, qk.reshape(2, t, b * f)))
         qk = torch.relu(torch.baddbmm(contract_b, contract_w, qk)).view(2, t, b, f)
         q, k = qk[0].transpose(0, 1), qk[1].permute(1, 2, 0)
         attention = torch.softmax(torch.bmm(q, k) * self.attention_scale, dim=-1)
-        return torch.bmm(attention, second[..., 2 * f:])
+        return torch.bmm(attention, v)
 
     def _motion(self, p: torch.Tensor, observed: torch.Tensor) -> torch.Tensor:
         """The decoder roll-out without teacher forcing: (B, H, N, 3)."""
@@ -183,7 +197,7 @@ class FusedNGC:
         c = c.contiguous()
         delta_p = p[:, -1] - p[:, -2]
         last = observed[:, -1].reshape(b, -1)
-        displacement = last - observed[:, -2].reshape(b, -1)
+        displacement = (last - observed[:, -2].reshape(b, -1)) / self.displacement_scale
         h, c = torch.lstm_cell(torch.cat((displacement, delta_p), dim=-1), (h, c),
                                *self.first_cell)
         hidden = [h]
@@ -199,32 +213,32 @@ class CRFDecoder:
     """Viterbi path and newest-frame marginals of a LinearChainCRF in one numpy pass.
 
     The Viterbi recursion repeats the torch CRF's float32 sums and first-index argmax,
-    so the paths are the same; the forward recursion (log space, float32) gives the
-    marginals to float32 rounding.
+    so the paths are the same, ties included; the forward recursion runs in float64
+    (log space), so the marginals are the exact ones to float64 rounding.
     """
 
     def __init__(self, crf: LinearChainCRF) -> None:
         self.transitions = crf.transitions.detach().numpy().copy()
         self.start = crf.start.detach().numpy().copy()
+        self._transitions64 = self.transitions.astype(np.float64)
+        self._start64 = self.start.astype(np.float64)
 
     def decode(self, emissions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """emissions (B, T, C) float32 -> path (B, T) int64, marginals (B, C) float64."""
         b, t, _ = emissions.shape
         score = self.start + emissions[:, 0]
-        alpha = score
+        alpha = self._start64 + emissions[:, 0]
         backpointers = []
         for i in range(1, t):
             candidates = score[:, :, None] + self.transitions
             backpointers.append(candidates.argmax(axis=1))
             score = candidates.max(axis=1) + emissions[:, i]
-            alpha = np.logaddexp.reduce(alpha[:, :, None] + self.transitions, axis=1) \
+            alpha = np.logaddexp.reduce(alpha[:, :, None] + self._transitions64, axis=1) \
                 + emissions[:, i]
         path = np.empty((b, t), np.int64)
         path[:, -1] = score.argmax(axis=-1)
         rows = np.arange(b)
         for i in range(t - 2, -1, -1):
             path[:, i] = backpointers[i][rows, path[:, i + 1]]
-        alpha = alpha.astype(np.float64)
         weights = np.exp(alpha - alpha.max(axis=-1, keepdims=True))
         return path, weights / weights.sum(axis=-1, keepdims=True)
-

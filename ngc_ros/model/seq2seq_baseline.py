@@ -3,7 +3,7 @@
 The classic deep baseline NGC is compared with: an encoder GRU reads the observed
 frames but the last, a decoder GRU cell starts from its state and the last observed
 frame and, at every step, adds a decoded residual to its input pose,
-pose_k = pose_(k-1) + FC(GRU(pose_(k-1), h)), feeding its own prediction back in. Training
+pose_k = pose_(k-1) + s FC(GRU(pose_(k-1), h)), feeding its own prediction back in. Training
 runs that same loop (the paper's "sampling-based loss"), so there is no teacher forcing.
 Unlike "Res-sup" no action one-hot goes in: at inference the node does not know the
 action, and NGC does not get it either.
@@ -33,6 +33,9 @@ class Seq2SeqMeta:
     tau: int
     horizon: int
     hidden: int = 800
+    #: The decoded residual is multiplied by this (the typical normalised per-frame
+    #: displacement), so that the layer's outputs are O(1); 1 = Martinez et al. exactly.
+    residual_scale: float = 1.0
     #: Per-coordinate mean and std (length 3) the inputs are normalised with.
     norm_mean: tuple[float, ...] = (0.0, 0.0, 0.0)
     norm_std: tuple[float, ...] = (1.0, 1.0, 1.0)
@@ -48,6 +51,9 @@ class ResidualSeq2Seq(nn.Module):
         self.encoder = nn.GRU(meta.pose_size, meta.hidden, batch_first=True)
         self.decoder = nn.GRUCell(meta.pose_size, meta.hidden)
         self.residual = nn.Linear(meta.hidden, meta.pose_size)
+        # Start as the zero-velocity predictor: training only has to learn the motion.
+        nn.init.zeros_(self.residual.weight)
+        nn.init.zeros_(self.residual.bias)
 
     def forward(self, observed: torch.Tensor) -> torch.Tensor:
         """Encode frames 0..tau-2, then decode ``horizon`` residual steps from frame tau-1."""
@@ -56,7 +62,7 @@ class ResidualSeq2Seq(nn.Module):
         poses = []
         for _ in range(self.meta.horizon):
             h = self.decoder(pose, h)
-            pose = pose + self.residual(h)
+            pose = pose + self.meta.residual_scale * self.residual(h)
             poses.append(pose)
         return torch.stack(poses, dim=1)
 

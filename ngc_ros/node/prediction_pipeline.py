@@ -1,7 +1,7 @@
 """One tick of the predictor without ROS: decoded input in, publishable predictions out.
 
 The live node runs it on whatever its inbox collected since the previous tick;
-offline replay can run it on one message at a time. Every frame is pushed into
+offline replay runs it on one bag message at a time. Every frame is pushed into
 the core (its buffer needs each one for resampling), then one batched
 inference covers every body that got an accepted frame: latest frame wins, and
 the other new frames of that body are counted as skipped. Predictions with a
@@ -22,12 +22,18 @@ from ngc_ros.node.latency import LatencyWindow
 class PredictionPipeline:
     """The core plus the node's counters, latency window and warnings."""
 
-    def __init__(self, core: PredictorCore, warn: Callable[[str], None] | None = None) -> None:
-        """``warn`` receives each warning's text (e.g. a throttled logger); all are counted."""
+    def __init__(self, core: PredictorCore, warn: Callable[[str], None] | None = None,
+                 clock: Callable[[], float] | None = time.perf_counter) -> None:
+        """``warn`` receives each warning's text (e.g. a throttled logger); all are counted.
+
+        ``clock`` (seconds) times each inference into ``latency``; None leaves it empty,
+        for offline replay, whose output must not depend on the wall clock.
+        """
         self.core = core
         self.counters = NodeCounters()
         self.latency = LatencyWindow()
         self._warn_hook = warn
+        self._clock = clock
 
     def tick(self, inputs: Iterable[DecodedInput]) -> list[Prediction]:
         """Push every frame of ``inputs`` (oldest first); return the new finite predictions."""
@@ -54,10 +60,10 @@ class PredictionPipeline:
     def _infer(self, new_frames: dict[int, int]) -> list[Prediction]:
         """One batched inference over the updated bodies; keep each finite prediction."""
         bodies = sorted(new_frames)
-        start = time.perf_counter()
+        start = self._clock() if self._clock is not None else 0.0
         predictions = self.core.step_many(bodies)
-        if any(p is not None for p in predictions):
-            self.latency.add(time.perf_counter() - start)
+        if self._clock is not None and any(p is not None for p in predictions):
+            self.latency.add(self._clock() - start)
         publishable = []
         for body_id, prediction in zip(bodies, predictions, strict=True):
             if prediction is None:  # the buffer is still filling

@@ -18,14 +18,14 @@ from rclpy.guard_condition import GuardCondition
 from rclpy.node import Node
 
 from msg_adapters.diagnostics import diagnostic_array
-from msg_adapters.markers import SkeletonMarkerStyle
 from ngc_ros.node.core_setup import build_core
 from ngc_ros.node.diagnostics_report import DiagnosticsReporter
 from ngc_ros.node.frame_inbox import FrameInbox
 from ngc_ros.node.input_decoding import input_decoder
 from ngc_ros.node.parameters import declare_parameters
+from ngc_ros.node.prediction_outputs import PredictionOutputs
 from ngc_ros.node.prediction_pipeline import PredictionPipeline
-from ngc_ros.node.prediction_publisher import OutputTopics, PredictionPublisher
+from ngc_ros.node.prediction_publisher import PredictionPublisher
 from ngc_ros.node.qos import qos_profile
 
 NODE_NAME = 'predictor'
@@ -45,9 +45,8 @@ class PredictorNode(Node):
         self._decoder = input_decoder(params.input_type, core.input_joints)
         self._inbox = FrameInbox()
         self._publisher = PredictionPublisher(
-            self, OutputTopics.from_parameters(params),
-            qos_profile(params.output_qos, params.qos_depth), meta.edges,
-            SkeletonMarkerStyle(lifetime_s=params.marker_lifetime_s))
+            self, PredictionOutputs.from_parameters(params, meta.edges),
+            qos_profile(params.output_qos, params.qos_depth))
         self._diagnostics_pub = self.create_publisher(
             DiagnosticArray, params.diagnostics_topic, DIAGNOSTICS_DEPTH)
         self._reporter = DiagnosticsReporter(

@@ -1,0 +1,102 @@
+"""CDR bytes of ROS 2 messages written straight from numpy, every padding byte zero.
+
+A prediction's trajectory and marker array hold hundreds of nested messages
+(Transform, Point, ...). Building them as rclpy objects and serialising those
+costs milliseconds per message, and rclpy's serialiser leaves alignment padding
+uninitialised, so equal messages can give different bytes. The adapters that
+publish large messages therefore write the wire form directly with
+:class:`CdrWriter`: the little-endian CDR (XCDR1) that ROS 2 calls ``cdr``,
+which rclpy's ``publish`` takes as serialised bytes, rclpy's deserialiser reads
+and a bag stores as it is. Equal inputs give equal bytes.
+
+Alignment follows CDR: a primitive of size s starts at a multiple of s counted
+from the end of the 4-byte encapsulation header.
+"""
+
+import struct
+
+import numpy as np
+from builtin_interfaces.msg import Time
+
+from msg_adapters.stamps import duration_from_seconds
+
+ENCAPSULATION = b'\x00\x01\x00\x00'  # CDR, little endian, no options
+_UINT32 = struct.Struct('<I')
+_INT32 = struct.Struct('<i')
+_INT32_UINT32 = struct.Struct('<iI')
+
+
+class CdrWriter:
+    """Appends CDR fields in declaration order; :meth:`data` returns the message bytes."""
+
+    def __init__(self) -> None:
+        self._chunks: list[bytes] = []
+        self._offset = 0  # bytes written after the encapsulation header
+
+    def put(self, data: bytes, alignment: int) -> None:
+        """Append bytes already in CDR layout, padded to start at a multiple of ``alignment``.
+
+        ``data`` is a run of fields packed by one little-endian ``struct`` (each at a
+        multiple of its own size from the start) or another writer's :meth:`payload`;
+        ``alignment`` is the largest alignment of the fields inside, and the first field
+        must need that much, so that the run's layout is what CDR gives at this offset.
+        """
+        padding = -self._offset % alignment
+        if padding:
+            self._chunks.append(bytes(padding))
+        self._chunks.append(data)
+        self._offset += padding + len(data)
+
+    def uint32(self, value: int) -> None:
+        """A uint32 field, or the length of a sequence whose elements follow."""
+        self.put(_UINT32.pack(value), 4)
+
+    def int32(self, value: int) -> None:
+        """An int32 field."""
+        self.put(_INT32.pack(value), 4)
+
+    def boolean(self, value: bool) -> None:
+        """A bool field (one byte)."""
+        self.put(b'\x01' if value else b'\x00', 1)
+
+    def string(self, text: str) -> None:
+        """A string field: length with the terminating NUL, UTF-8 bytes, NUL."""
+        data = text.encode() + b'\x00'
+        self.put(_UINT32.pack(len(data)) + data, 4)
+
+    def strings(self, texts: list[str] | tuple[str, ...]) -> None:
+        """A string[] field."""
+        self.uint32(len(texts))
+        for text in texts:
+            self.string(text)
+
+    def float64s(self, values: np.ndarray) -> None:
+        """Consecutive float64 fields, e.g. a Pose, or the elements of a Point[] after its length.
+
+        An empty array writes nothing (no element, so no alignment either).
+        """
+        if values.size:
+            self.put(np.ascontiguousarray(values, dtype='<f8').tobytes(), 8)
+
+    def float32s(self, values: np.ndarray) -> None:
+        """Consecutive float32 fields, e.g. a ColorRGBA."""
+        if values.size:
+            self.put(np.ascontiguousarray(values, dtype='<f4').tobytes(), 4)
+
+    def header(self, stamp: Time, frame_id: str) -> None:
+        """A std_msgs/Header (``stamp`` from :func:`msg_adapters.stamps.stamp_from_ns`)."""
+        self.put(_INT32_UINT32.pack(stamp.sec, stamp.nanosec), 4)
+        self.string(frame_id)
+
+    def duration(self, seconds: float) -> None:
+        """A builtin_interfaces/Duration, rounded to the nanosecond like the message adapters."""
+        duration = duration_from_seconds(seconds)
+        self.put(_INT32_UINT32.pack(duration.sec, duration.nanosec), 4)
+
+    def payload(self) -> bytes:
+        """The fields written so far, without the encapsulation header: a part to :meth:`put`."""
+        return b''.join(self._chunks)
+
+    def data(self) -> bytes:
+        """The serialised message, encapsulation header included."""
+        return ENCAPSULATION + self.payload()

@@ -1,0 +1,85 @@
+"""Offline replay throughput: the node's pipeline driven by a bag as fast as it goes.
+
+`run_offline_replay` is timed as a user runs it (decode, core, output messages, output
+bag), on one torch thread. The batched row beside it times the network alone on 64
+windows per call: what a replay that batched its ticks could reach.
+"""
+from __future__ import annotations
+
+import io
+import time
+from contextlib import redirect_stdout
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+import ngc_ros
+from ngc_ros.bags.dataset_motion import DatasetMotion
+from ngc_ros.bags.node_parameters import load_parameters
+from ngc_ros.bags.offline_replay import run_offline_replay
+from ngc_ros.bags.skeleton_bag import StreamSettings, write_skeleton_bag
+from ngc_ros.bench.shapes import BASE_LAYOUT, skeleton_motion
+from ngc_ros.bench.threads import torch_threads
+from ngc_ros.model.runner import ModelRunner
+
+DEMO_BAG = Path(ngc_ros.__file__).resolve().parents[1] / 'bags' / 'demo_walk'
+SYNTHETIC_BAG_S = 20.0
+SYNTHETIC_RATE_HZ = 30.0
+
+
+@dataclass(frozen=True)
+class ReplayResult:
+    """Frames of a bag replayed, the bag's duration and the wall time it took."""
+
+    bag: str
+    frames: int
+    ticks: int
+    bag_s: float
+    wall_s: float
+
+    @property
+    def frames_per_s(self) -> float:
+        """Input frames handled per wall-clock second."""
+        return self.frames / self.wall_s
+
+    @property
+    def realtime_factor(self) -> float:
+        """Bag seconds replayed per wall-clock second."""
+        return self.bag_s / self.wall_s
+
+
+def synthetic_bag(path: Path) -> Path:
+    """A PoseArray bag of the synthetic benchmark motion, for when no demo bag is there."""
+    positions = skeleton_motion(25, SYNTHETIC_RATE_HZ)[:int(SYNTHETIC_BAG_S * SYNTHETIC_RATE_HZ)]
+    motion = DatasetMotion(positions[:, None], SYNTHETIC_RATE_HZ, BASE_LAYOUT, None,
+                           Path('synthetic'))
+    write_skeleton_bag(motion, path, StreamSettings(rate_hz=SYNTHETIC_RATE_HZ), overwrite=True)
+    return path
+
+
+def measure_replay(bag: Path, model: Path, workdir: Path) -> ReplayResult:
+    """Replay ``bag`` through ``model`` into a scratch bag; its printed summary is dropped."""
+    params = load_parameters(None, str(model))
+    start = time.perf_counter()
+    with redirect_stdout(io.StringIO()):
+        summary = run_offline_replay(bag, workdir / 'replay_output', params, overwrite=True,
+                                     progress=False)
+    wall_s = time.perf_counter() - start
+    return ReplayResult(str(bag), summary.frames, summary.ticks,
+                        (summary.last_ns - summary.first_ns) / 1e9, wall_s)
+
+
+def batched_windows_per_s(model: Path, batch: int = 64, repeats: int = 5) -> float:
+    """Windows per second of the network alone at ``batch`` windows per call, 1 thread."""
+    runner = ModelRunner.from_checkpoint(model)
+    c = runner.meta.config
+    windows = np.random.default_rng(0).normal(scale=0.3, size=(batch, c.tau, c.num_joints, 3))
+    with torch_threads(1):
+        runner.infer(windows)
+        times = []
+        for _ in range(repeats):
+            start = time.perf_counter()
+            runner.infer(windows)
+            times.append(time.perf_counter() - start)
+    return batch / float(np.median(times))

@@ -1,0 +1,175 @@
+"""`bench`: is the predictor real-time, and how does NGC compare with the baselines?
+
+Measures, on this machine, and prints one markdown table (with the CPU, core count,
+library versions and this command line):
+
+  ticks     latency of the inference core (push + step, batch 1), p50/p99/max, for
+            N = 25 and 32 joints, tau = 10 and 50, horizon 10 and 25, on 1 and 2 torch
+            threads (random-init models of those shapes), and the plain path beside
+            the fused one for the default shape;
+  dds       end-to-end latency publisher -> `predictor` process -> subscriber from the
+            header stamps, at 30 and 120 Hz input, with the node's CPU % and RSS at the
+            start and the end;
+  replay    offline replay throughput of a bag (frames/s, x real time);
+  training  Trainer throughput (sequences/s) for the default config on 2 threads;
+  compare   NGC, zero velocity, constant velocity and a residual GRU seq2seq baseline
+            of similar size side by side: batch-1 latency and held-out mean joint
+            error per horizon on the real CMU clips. The GRU is trained on the first
+            run (fixed seed and step count) and cached in --cache-dir.
+
+The full run takes about 8 minutes on 2 cores (the first one a few minutes more while
+the GRU baseline trains); --quick shortens every measurement for a smoke test.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+import torch
+
+from ngc_ros.bench import report
+from ngc_ros.bench.baseline_training import BaselineSettings, cached_seq2seq
+from ngc_ros.bench.comparison import SEQ2SEQ_NAME, compare_predictors
+from ngc_ros.bench.core_ticks import TickShape, tick_grid
+from ngc_ros.bench.dds_latency import measure_dds
+from ngc_ros.bench.machine import machine_rows
+from ngc_ros.bench.replay_throughput import (
+    DEMO_BAG,
+    batched_windows_per_s,
+    measure_replay,
+    synthetic_bag,
+)
+from ngc_ros.bench.training_throughput import measure_training
+from ngc_ros.data.cmu_clips import default_cmu_dir
+from ngc_ros.model.checkpoint import CheckpointError
+from ngc_ros.model.runner import ModelRunner, default_model_path
+from ngc_ros.model.seq2seq_baseline import Seq2SeqPredictor
+from ngc_ros.training.data_sources import cmu_clips_data
+
+SECTIONS = ('ticks', 'dds', 'replay', 'training', 'compare')
+DEFAULT_SHAPE = (25, 10, 10)
+
+
+def full_grid() -> list[TickShape]:
+    """Plain and fused path at the default shape, then the fused path everywhere."""
+    shapes = [TickShape(*DEFAULT_SHAPE, threads, fused) for threads in (1, 2)
+              for fused in (False, True)]
+    shapes += [TickShape(n, tau, h, threads) for n in (25, 32) for tau in (10, 50)
+               for h in (10, 25) for threads in (1, 2) if (n, tau, h) != DEFAULT_SHAPE]
+    return shapes
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Command-line interface of `bench`."""
+    parser = argparse.ArgumentParser(
+        prog='bench', description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog='examples:\n'
+               '  bench --model runs/cmu/model.pt > docs/benchmark_table.md\n'
+               '  bench --sections ticks compare --quick')
+    parser.add_argument('--model', type=Path,
+                        help='trained NGC checkpoint (ntu-25, the CMU clips; default: the '
+                             'embedded default model) for dds, replay and compare')
+    parser.add_argument('--sections', nargs='+', choices=SECTIONS, default=list(SECTIONS),
+                        help='what to measure (default: everything)')
+    parser.add_argument('--quick', action='store_true',
+                        help='seconds instead of minutes: default shape only, 5 s of DDS per '
+                             'rate, a 2-step GRU (numbers are not meaningful)')
+    parser.add_argument('--data-dir', type=Path, default=default_cmu_dir(),
+                        help='the CMU clips (default: %(default)s)')
+    parser.add_argument('--bag', type=Path, default=DEMO_BAG,
+                        help='bag to replay (default: %(default)s; a synthetic bag is '
+                             'written when it is missing)')
+    parser.add_argument('--cache-dir', type=Path, default=Path('runs/bench'),
+                        help='where the trained GRU baseline is kept (default: %(default)s)')
+    parser.add_argument('--ticks', type=int, default=300, help='timed ticks per shape')
+    parser.add_argument('--tick-budget-s', type=float, default=12.0,
+                        help='stop a shape after this long even with fewer ticks')
+    parser.add_argument('--dds-seconds', type=float, default=60.0,
+                        help='measured seconds per input rate (>= 60 for the real figures)')
+    parser.add_argument('--rates', type=float, nargs='+', default=[30.0, 120.0],
+                        help='DDS input rates in Hz')
+    parser.add_argument('--domain-id', type=int, default=201 + os.getpid() % 30,
+                        help='ROS_DOMAIN_ID for the DDS run (default: 201 + pid %% 30)')
+    parser.add_argument('--training-windows', type=int, default=480,
+                        help='training windows per timed epoch')
+    parser.add_argument('--baseline-steps', type=int, default=BaselineSettings.steps,
+                        help='Adam steps of the GRU baseline (default: %(default)s)')
+    parser.add_argument('--latency-samples', type=int, default=200,
+                        help='batch-1 calls per predictor in compare')
+    return parser
+
+
+def _quick(args: argparse.Namespace) -> None:
+    """Shrink every measurement to seconds."""
+    args.ticks, args.tick_budget_s, args.dds_seconds = 20, 2.0, 5.0
+    args.training_windows, args.baseline_steps, args.latency_samples = 32, 2, 5
+
+
+def _progress(text: str) -> None:
+    print(f'bench: {text}', file=sys.stderr, flush=True)
+
+
+def run(args: argparse.Namespace, model: Path, workdir: Path) -> list[report.Row]:
+    """Every requested section's rows, in the order of SECTIONS."""
+    rows: list[report.Row] = []
+    if 'ticks' in args.sections:
+        shapes = full_grid()[:2] if args.quick else full_grid()
+        _progress(f'core ticks for {len(shapes)} shapes')
+        rows += report.tick_rows(tick_grid(workdir, shapes, args.ticks, args.tick_budget_s))
+    if 'dds' in args.sections:
+        _progress(f'DDS end to end at {args.rates} Hz, {args.dds_seconds:g} s each')
+        rows += report.dds_rows(measure_dds(model, workdir, args.rates, args.dds_seconds,
+                                            args.domain_id))
+    if 'replay' in args.sections:
+        bag = args.bag if args.bag.exists() else synthetic_bag(workdir / 'synthetic_bag')
+        _progress(f'offline replay of {bag}')
+        rows += report.replay_rows(measure_replay(bag, model, workdir),
+                                   batched_windows_per_s(model))
+    if 'training' in args.sections:
+        _progress('training throughput')
+        rows += report.training_rows(measure_training(workdir, args.training_windows))
+    if 'compare' in args.sections:
+        rows += _comparison(args, model)
+    return rows
+
+
+def _comparison(args: argparse.Namespace, model: Path) -> list[report.Row]:
+    runner = ModelRunner.from_checkpoint(model)
+    meta = runner.meta
+    data = cmu_clips_data(args.data_dir, meta.tau, meta.horizon, meta.frame_period_s)
+    settings = BaselineSettings(steps=args.baseline_steps)
+    _progress(f'GRU baseline ({settings.steps} steps; cached in {args.cache_dir})')
+    gru, cached = cached_seq2seq(args.cache_dir, data.train, settings, data.description)
+    _progress('held-out comparison')
+    rows = compare_predictors(runner, Seq2SeqPredictor(gru), data, args.latency_samples)
+    trained = gru.meta.training
+    note = (f'{trained["steps"]} Adam steps, batch {trained["batch_size"]}, seed '
+            f'{trained["seed"]}, {"cached" if cached else "trained in this run"}')
+    return report.comparison_rows(rows, meta.frame_period_s, {SEQ2SEQ_NAME: note})
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the benchmark and print its table; 2 when the model cannot be used."""
+    argv = sys.argv[1:] if argv is None else argv
+    args = build_parser().parse_args(argv)
+    if args.quick:
+        _quick(args)
+    torch.set_num_threads(1)
+    header = report.machine_table_rows(machine_rows(argv))
+    try:
+        model = args.model or default_model_path()
+        ModelRunner.from_checkpoint(model)
+    except CheckpointError as error:
+        print(f'bench: {error}', file=sys.stderr)
+        return 2
+    with tempfile.TemporaryDirectory(prefix='ngc_bench_') as workdir:
+        rows = run(args, Path(model), Path(workdir))
+    print(report.markdown_table(header + rows))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,100 @@
+"""The output messages of a prediction and their topics, one set of topics per body.
+
+Shared by the live node (which publishes them) and offline replay (which writes them
+into a bag), so that both emit the same bytes. Nothing here needs a running ROS.
+
+Topic rule for several bodies: body 0 (and every PoseArray input, which is body
+0) publishes on the configured topics; body k != 0 publishes on the same topics
+suffixed ``/body_<k>``, e.g. ``/human/action/body_3``. Headers are unchanged:
+``frame_id`` stays the input's sensor frame. RViz shows each body's markers with
+a display of its own, so a marker array's DELETEALL only clears that body's
+skeletons.
+"""
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, NamedTuple
+
+from std_msgs.msg import Float32MultiArray, String
+from trajectory_msgs.msg import MultiDOFJointTrajectory
+from visualization_msgs.msg import MarkerArray
+
+from msg_adapters.action import label_message, scores_message
+from msg_adapters.markers import SkeletonMarkerStyle, skeleton_markers_cdr
+from msg_adapters.trajectory import trajectory_cdr
+from ngc_ros.core.predictor_core import Prediction
+from ngc_ros.node.parameters import PredictorParameters
+
+
+def body_topic(base: str, body_id: int) -> str:
+    """Return the topic of ``body_id``'s output called ``base`` for body 0."""
+    return base if body_id == 0 else f'{base}/body_{body_id}'
+
+
+@dataclass(frozen=True)
+class OutputTopics:
+    """Base topic names of body 0; ``markers`` is None when markers are off."""
+
+    predicted_motion: str
+    action: str
+    action_scores: str
+    markers: str | None
+
+    @classmethod
+    def from_parameters(cls, params: PredictorParameters) -> 'OutputTopics':
+        """The output topics configured by the node parameters."""
+        return cls(params.predicted_motion_topic, params.action_topic,
+                   params.action_scores_topic,
+                   params.markers_topic if params.publish_markers else None)
+
+    def of_body(self, body_id: int) -> list[tuple[str, type]]:
+        """(topic, message type) of every output of ``body_id``, in publication order."""
+        outputs = [(self.predicted_motion, MultiDOFJointTrajectory), (self.action, String),
+                   (self.action_scores, Float32MultiArray)]
+        if self.markers is not None:
+            outputs.append((self.markers, MarkerArray))
+        return [(body_topic(base, body_id), msg_type) for base, msg_type in outputs]
+
+
+class OutputMessage(NamedTuple):
+    """One message to publish: its topic, type and content.
+
+    ``payload`` is the serialised CDR (the large trajectory and marker arrays,
+    written straight from numpy) or an rclpy message object (the small ones);
+    rclpy's ``Publisher.publish`` and ``BagWriter.write`` take either.
+    """
+
+    topic: str
+    msg_type: type
+    payload: Any
+
+
+@dataclass(frozen=True)
+class PredictionOutputs:
+    """Everything that decides the messages of a prediction: topics, bones, marker look."""
+
+    topics: OutputTopics
+    edges: Sequence[tuple[int, int]]
+    marker_style: SkeletonMarkerStyle
+
+    @classmethod
+    def from_parameters(cls, params: PredictorParameters,
+                        edges: Sequence[tuple[int, int]]) -> 'PredictionOutputs':
+        """The outputs the node parameters configure, drawing the model's ``edges``."""
+        return cls(OutputTopics.from_parameters(params), edges,
+                   SkeletonMarkerStyle(lifetime_s=params.marker_lifetime_s))
+
+    def messages(self, prediction: Prediction) -> list[OutputMessage]:
+        """Trajectory, label, scores and (if enabled) markers of one prediction, in order."""
+        p = prediction
+        payloads = [
+            trajectory_cdr(p.future, p.stamp_ns, p.frame_id, p.joint_names, p.dt_s),
+            label_message(p.label),
+            scores_message(p.scores),
+        ]
+        if self.topics.markers is not None:
+            payloads.append(skeleton_markers_cdr(p.future, p.observed[-1], self.edges,
+                                                 p.stamp_ns, p.frame_id, p.body_id,
+                                                 self.marker_style))
+        return [OutputMessage(topic, msg_type, payload) for (topic, msg_type), payload in
+                zip(self.topics.of_body(p.body_id), payloads, strict=True)]
