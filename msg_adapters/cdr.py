@@ -22,7 +22,6 @@ from msg_adapters.stamps import duration_from_seconds
 
 ENCAPSULATION = b'\x00\x01\x00\x00'  # CDR, little endian, no options
 _UINT32 = struct.Struct('<I')
-_INT32 = struct.Struct('<i')
 _INT32_UINT32 = struct.Struct('<iI')
 
 
@@ -51,10 +50,6 @@ class CdrWriter:
         """A uint32 field, or the length of a sequence whose elements follow."""
         self.put(_UINT32.pack(value), 4)
 
-    def int32(self, value: int) -> None:
-        """An int32 field."""
-        self.put(_INT32.pack(value), 4)
-
     def boolean(self, value: bool) -> None:
         """A bool field (one byte)."""
         self.put(b'\x01' if value else b'\x00', 1)
@@ -77,11 +72,6 @@ class CdrWriter:
         """
         if values.size:
             self.put(np.ascontiguousarray(values, dtype='<f8').tobytes(), 8)
-
-    def float32s(self, values: np.ndarray) -> None:
-        """Consecutive float32 fields, e.g. a ColorRGBA."""
-        if values.size:
-            self.put(np.ascontiguousarray(values, dtype='<f4').tobytes(), 4)
 
     def header(self, stamp: Time, frame_id: str) -> None:
         """A std_msgs/Header (``stamp`` from :func:`msg_adapters.stamps.stamp_from_ns`)."""

@@ -12,11 +12,17 @@ from geometry_msgs.msg import PoseArray
 from rclpy.context import Context
 from rclpy.parameter import Parameter
 from rclpy.qos import ReliabilityPolicy
+from rclpy.serialization import deserialize_message
+from std_msgs.msg import Float32MultiArray, String
 from test_node import HORIZON, PERIOD_NS, TAU, make_checkpoint, skeleton
+from trajectory_msgs.msg import MultiDOFJointTrajectory
 from visualization_msgs.msg import MarkerArray
 
+from msg_adapters.action import label_message, scores_message
 from msg_adapters.body_tracking import MISSING_JOINTS, BodyIssue, body_marker_array
+from msg_adapters.markers import SkeletonMarkerStyle, skeleton_markers
 from msg_adapters.skeleton import pose_array_from_joints
+from msg_adapters.trajectory import trajectory_from_motion
 from ngc_ros.cli.predictor import main as predictor_main
 from ngc_ros.core.predictor_core import Frame
 from ngc_ros.data.layouts import get_layout
@@ -25,8 +31,8 @@ from ngc_ros.node.frame_inbox import FrameInbox
 from ngc_ros.node.input_decoding import DecodedInput, input_decoder
 from ngc_ros.node.latency import LatencyWindow
 from ngc_ros.node.parameters import PredictorParameters, StartupError, declare_parameters
+from ngc_ros.node.prediction_outputs import PredictionOutputs, body_topic
 from ngc_ros.node.prediction_pipeline import PredictionPipeline
-from ngc_ros.node.prediction_outputs import body_topic
 from ngc_ros.node.qos import qos_profile
 
 PARAMS_YAML = Path(__file__).resolve().parents[1] / 'params' / 'predictor.yaml'
@@ -221,6 +227,14 @@ class TestPredictionPipeline:
         assert pipeline.latency.percentile_ms(50) > 0
         assert self.warnings == [] and pipeline.counters.warnings == 0
 
+    def test_without_a_clock_no_latency_is_measured(self, checkpoint):
+        pipeline = PredictionPipeline(build_core(PredictorParameters(model_path=str(checkpoint))),
+                                      clock=None)
+        predictions = [p for k in range(TAU + 2)
+                       for p in pipeline.tick(self.frames(PERIOD_NS * (k + 1)))]
+        assert len(predictions) == 3 and pipeline.core.stats.inferences == 3
+        assert pipeline.latency.percentile_ms(50) is None
+
     def test_bad_input_is_counted_and_warned(self, pipeline):
         issue = BodyIssue(4, MISSING_JOINTS, (5,))
         assert pipeline.tick([DecodedInput([], (issue,)), *self.frames(7, joint_count=24)]) == []
@@ -229,6 +243,47 @@ class TestPredictionPipeline:
         assert pipeline.counters.warnings == 2
         assert self.warnings == ['body-tracking input left out body 4: missing joints (joints [5])',
                                  'rejected a frame of body 0: joint_count']
+
+
+@pytest.fixture(scope='module')
+def prediction(checkpoint):
+    """A prediction of body 3 in frame 'cam'."""
+    core = build_core(PredictorParameters(model_path=str(checkpoint)))
+    for k in range(TAU):
+        stamp = PERIOD_NS * (k + 1)
+        core.push(3, Frame(stamp, skeleton(25, stamp), 'cam'))
+    return core.step(3)
+
+
+class TestPredictionOutputs:
+    """The messages the node publishes and offline replay writes for one prediction."""
+
+    def test_each_output_on_its_body_topic_as_the_adapters_build_it(self, checkpoint,
+                                                                    prediction):
+        params = PredictorParameters(model_path=str(checkpoint), marker_lifetime_s=0.25)
+        edges = get_layout('ntu-25').edges()
+        messages = PredictionOutputs.from_parameters(params, edges).messages(prediction)
+        p = prediction
+        assert [(topic, msg_type) for topic, msg_type, _ in messages] == [
+            ('/human/predicted_motion/body_3', MultiDOFJointTrajectory),
+            ('/human/action/body_3', String),
+            ('/human/action/scores/body_3', Float32MultiArray),
+            ('/human/predicted_motion/markers/body_3', MarkerArray)]
+        motion, label, scores, marker_array = (
+            payload if not isinstance(payload, bytes) else deserialize_message(payload, msg_type)
+            for _, msg_type, payload in messages)
+        assert motion == trajectory_from_motion(p.future, p.stamp_ns, 'cam', p.joint_names,
+                                                p.dt_s)
+        assert label == label_message(p.label) and scores == scores_message(p.scores)
+        assert marker_array == skeleton_markers(p.future, p.observed[-1], edges, p.stamp_ns,
+                                                'cam', 3, SkeletonMarkerStyle(lifetime_s=0.25))
+
+    def test_no_markers_when_switched_off(self, checkpoint, prediction):
+        params = PredictorParameters(model_path=str(checkpoint), publish_markers=False)
+        outputs = PredictionOutputs.from_parameters(params, get_layout('ntu-25').edges())
+        assert [topic for topic, _, _ in outputs.messages(prediction)] == [
+            '/human/predicted_motion/body_3', '/human/action/body_3',
+            '/human/action/scores/body_3']
 
 
 class TestCommandLine:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+from collections import defaultdict
 
 import numpy as np
 import pytest
@@ -16,6 +17,7 @@ from bag_helpers import (
 
 from msg_adapters.diagnostics import array_statuses
 from msg_adapters.skeleton import joints_from_pose_array
+from ngc_ros.bags.message_types import serialize
 from ngc_ros.bags.node_parameters import load_parameters
 from ngc_ros.bags.offline_replay import deterministic_torch, run_offline_replay
 from ngc_ros.bags.output_comparison import predicted_motions
@@ -33,6 +35,7 @@ from ngc_ros.core.predictor_core import Frame
 from ngc_ros.data.cmu_clips import default_cmu_dir
 from ngc_ros.data.layouts import get_layout
 from ngc_ros.node.core_setup import build_core
+from ngc_ros.node.prediction_outputs import PredictionOutputs
 
 WALK = default_cmu_dir() / '131_01.bvh'
 pytestmark = pytest.mark.skipif(not WALK.exists(), reason='CMU clips not present')
@@ -103,21 +106,41 @@ def test_replay_is_byte_identical(files, params, replayed):
         assert (again / name).read_bytes() == (output / name).read_bytes()
 
 
-def test_predictions_are_those_of_the_core(files, params, replayed):
-    """Feeding the bag's frames to a core built from the same parameters gives the same."""
+@pytest.fixture(scope='module')
+def core_predictions(files, params):
+    """The predictions of a core built from the same parameters, fed the bag frame by frame."""
     with deterministic_torch(1):
         core = build_core(params)
-        expected = {}
+        predictions = []
         for message in BagReader(files[1]).messages([SKELETON_TOPIC]):
             joints, stamp, frame_id = joints_from_pose_array(message.decode())
             core.push(0, Frame(stamp, joints, frame_id))
             prediction = core.step(0)
             if prediction is not None:
-                expected[stamp] = prediction.future
+                predictions.append(prediction)
+    return predictions
+
+
+def test_predictions_are_those_of_the_core(core_predictions, replayed):
+    """Feeding the bag's frames to a core built from the same parameters gives the same."""
+    expected = {prediction.stamp_ns: prediction.future for prediction in core_predictions}
     written = predicted_motions(BagReader(replayed[0]))
     assert written.keys() == expected.keys()
     for stamp, future in expected.items():
         np.testing.assert_allclose(written[stamp].future, future, rtol=0, atol=1e-12)
+
+
+def test_messages_are_those_the_node_publishes(core_predictions, params, replayed):
+    """Byte for byte, each output topic holds the node's messages of the core's predictions."""
+    outputs = PredictionOutputs.from_parameters(params, get_layout('ntu-25').edges())
+    expected = defaultdict(list)
+    for prediction in core_predictions:
+        for topic, _, payload in outputs.messages(prediction):
+            expected[topic].append(payload if isinstance(payload, bytes) else serialize(payload))
+    reader = BagReader(replayed[0])
+    assert sorted(expected) == sorted(set(reader.topics) - {DIAGNOSTICS_TOPIC})
+    for topic, payloads in expected.items():
+        assert [message.data for message in reader.messages([topic])] == payloads
 
 
 def test_summary_reports_the_run(replayed, capsys, files, params):
