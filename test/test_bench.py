@@ -102,8 +102,8 @@ def test_bench_cli_prints_one_table(ntu_model, tmp_path, capsys):
     out = capsys.readouterr().out
     assert code == 0
     lines = out.strip().splitlines()
-    assert lines[0] == '| measurement | configuration | result |'
-    assert all(line.startswith('| ') and line.endswith(' |') for line in lines)
+    assert lines[:2] == ['| measurement | configuration | result |', '|---|---|---|']
+    assert all(line.startswith('| ') and line.endswith(' |') for line in lines[2:])
     for needle in ('| machine | CPU |', 'torch', 'rclpy', '--quick',
                    'N 25, τ 10, H 10, 1 thread, plain', 'N 25, τ 10, H 10, 1 thread, fused',
                    'offline replay', 'sequences/s',

@@ -41,6 +41,8 @@ CONFIGS = {
     'unidirectional LSTM': dict(bidirectional=False),
     'without non-local attention': dict(nonlocal_attention=False),
     'displacement scale': dict(displacement_scale=0.05),
+    'literal eq. 14 (no velocity residual)': dict(velocity_residual=False,
+                                                  displacement_scale=0.2),
     'full graph, unscaled attention': dict(adjacency='full', scaled_attention=False),
     'learnable graph, odd sizes': dict(adjacency='learnable', qk_gcn_dims=(5, 2),
                                        value_gcn_dims=(6, 3), tc_channels=7, action_kernel=5),
@@ -86,6 +88,20 @@ def test_fusing_a_model_in_training_mode_is_refused():
         FusedNGC(NGCNet(small_config()).train())
 
 
+class _DriftedNGC(NGCNet):
+    """A model whose forward changed in a way the fused path does not know about."""
+
+    def forward(self, observed, *args, **kwargs):
+        out = super().forward(observed, *args, **kwargs)
+        out.future = out.future + 1e-2
+        return out
+
+
+def test_fusing_a_model_it_does_not_mirror_is_refused():
+    with pytest.raises(ValueError, match='differs from the plain forward in future'):
+        FusedNGC(_DriftedNGC(small_config()).eval())
+
+
 def _torch_crf(crf: LinearChainCRF, emissions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The torch CRF's float32 Viterbi path and its marginals computed in float64."""
     e = torch.from_numpy(emissions)
@@ -125,7 +141,7 @@ def test_crf_decoder_breaks_ties_like_the_torch_crf():
 def test_runner_fast_and_plain_paths_agree(tmp_path):
     torch.manual_seed(3)
     config = small_config(num_joints=7, tau=8, horizon=6, num_classes=4,
-                          edges=chain_edges(7), displacement_scale=0.2)
+                          edges=chain_edges(7), displacement_scale=0.2, velocity_residual=True)
     path = save_checkpoint(tmp_path / 'm.pt', trained_looking(NGCNet(config), seed=4),
                            make_meta(config))
     fast, plain = ModelRunner.from_checkpoint(path), ModelRunner.from_checkpoint(path, fast=False)

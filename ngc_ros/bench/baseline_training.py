@@ -34,9 +34,9 @@ from ngc_ros.training.window_dataset import WindowDataset, displacement_scale, w
 class BaselineSettings:
     """How the baseline is trained (part of the cache key)."""
 
-    steps: int = 600
+    steps: int = 300
     batch_size: int = 32
-    learning_rate: float = 1e-3
+    learning_rate: float = 2e-3
     grad_clip: float = 5.0
     hidden: int = 800
     seed: int = 0

@@ -84,8 +84,8 @@ def build_parser() -> argparse.ArgumentParser:
                              'written when it is missing)')
     parser.add_argument('--cache-dir', type=Path, default=Path('runs/bench'),
                         help='where the trained GRU baseline is kept (default: %(default)s)')
-    parser.add_argument('--ticks', type=int, default=300, help='timed ticks per shape')
-    parser.add_argument('--tick-budget-s', type=float, default=12.0,
+    parser.add_argument('--ticks', type=int, default=200, help='timed ticks per shape')
+    parser.add_argument('--tick-budget-s', type=float, default=8.0,
                         help='stop a shape after this long even with fewer ticks')
     parser.add_argument('--dds-seconds', type=float, default=60.0,
                         help='measured seconds per input rate (>= 60 for the real figures)')

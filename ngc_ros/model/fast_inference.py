@@ -2,26 +2,27 @@
 
 At batch 1 on a CPU the plain forward spends about half its time outside the Bi-LSTM,
 almost all of it in the fixed cost of some 250 small torch calls (graph convolutions,
-batch norms, 1x1 convolutions, the decoder's per-step cat and linear, the CRF's
-per-frame loops). Everything that is affine in eval mode folds, once per model, into
-a few dense matrices:
+batch norms, 1x1 convolutions, the decoder's per-step bookkeeping, the CRF's per-frame
+loops). Everything that is affine in eval mode folds, once per model, into a few dense
+matrices, and the rest runs as fewer, larger calls:
 
 * input embedding and encoder graph convolution: one ``(N3, N3)`` product;
 * each Res-GCN block (graph convolution, then batch norm with its running statistics)
   is one dense matrix (``kron(A^T, W)`` scaled per feature). The first blocks of the
-  query, key and value GCNs read the Bi-LSTM output directly (the direction average
-  H and the per-joint layout of O are row operations), so they share one product; the
-  three second blocks are one block-diagonal product;
+  value, query and key GCNs read the LSTM output directly (the direction average H and
+  the per-joint layout of O are row operations), so they share one product; the second
+  blocks are one block-diagonal product;
 * the query and key temporal convolutions run as one batched product;
 * the action decoder's temporal semantics map does not depend on the input: a constant;
-* the motion decoder feeds back FC(h) as the next displacement, so from the second
-  step on ``W_ih[:, :N3] @ FC`` folds into the recurrent weight and each step is one
-  fused ``lstm_cell`` call; the poses are read out of all hidden states at once.
+  its convolutions run as im2col products;
+* the motion decoder runs one fused ``lstm_cell`` and one product per step and sums the
+  poses from all displacements at once; the teacher-forcing branch is left out.
 
-The CRF (:class:`CRFDecoder`) decodes the Viterbi path and the newest frame's
-marginals in one numpy pass (the same Viterbi arithmetic as the torch CRF, float64
-marginals). The outputs equal the plain path's to float32 rounding (test/test_fast_inference.py).
-The folded matrices are a snapshot: build the fused model after training, not before.
+The ablations (unidirectional LSTM, no non-local attention, no velocity residual) fold
+the same way. The CRF (:class:`CRFDecoder`) decodes the Viterbi path and the newest
+frame's marginals in one numpy pass. The outputs equal the plain path's to float32
+rounding, the Viterbi paths exactly (test/test_fast_inference.py). The folded matrices
+are a snapshot of the weights: build the fused model after training, not before.
 """
 from __future__ import annotations
 
@@ -81,6 +82,11 @@ def _stacked_temporal_convs(convs: tuple[TemporalConv, ...]) -> tuple[torch.Tens
             torch.stack([c.contract.bias[:, None] for c in convs]))
 
 
+#: Largest difference from the plain forward accepted at construction, relative to the
+#: outputs' magnitude (float32 rounding after reassociation is ~1e-6).
+CHECK_TOLERANCE = 1e-4
+
+
 class FusedNGC:
     """Eval-mode NGCNet forward: normalised windows (B, tau, N, 3) -> (future, emissions)."""
 
@@ -115,26 +121,42 @@ class FusedNGC:
         self.second_weight = torch.block_diag(*[w for w, _ in seconds])
         self.second_bias = torch.cat([b for _, b in seconds])
         self.attention_scale = nonlocal_gcn.scale
-        # Motion decoder: step 0 is the plain cell; later steps feed FC(h) back, folded
-        # (the cell reads displacement / s = FC(h)); the poses add s FC(h).
+        # Motion decoder: the cell and its output layer as they are; the poses are summed
+        # from all displacements at once.
         decoder = model.motion_decoder
-        cell, out, scale = decoder.cell, decoder.output, decoder.scale
-        n3 = c.pose_size
+        cell, out = decoder.cell, decoder.output
         self.context = (decoder.context.weight.t(), decoder.context.bias)
         self.decoder_hidden = decoder.hidden
-        self.displacement_scale = scale
-        self.first_cell = (cell.weight_ih, cell.weight_hh, cell.bias_ih, cell.bias_hh)
-        displacement_in = cell.weight_ih[:, :n3]
-        self.feedback_cell = (cell.weight_ih[:, n3:].contiguous(),
-                              cell.weight_hh + displacement_in @ out.weight,
-                              cell.bias_ih + displacement_in @ out.bias, cell.bias_hh)
-        self.readout = (out.weight.t() * scale, out.bias * scale)
+        self.displacement_scale = decoder.scale
+        self.velocity_residual = decoder.velocity_residual
+        self.cell = (cell.weight_ih, cell.weight_hh, cell.bias_ih, cell.bias_hh)
+        self.readout = (out.weight.t(), out.bias)
         # Action decoder: the temporal semantics map is a constant; convolutions as im2col.
         action = model.action_decoder
         self.semantics = action.semantics(1)
         self.action_layers = conv_relu_pool_layers(action.convs)
         self.classifier = action.classifier
         self.crf = CRFDecoder(action.crf)
+        self._check_against(model)
+
+    def _check_against(self, model: NGCNet) -> None:
+        """Compare with the plain forward on a random window; raise ValueError if they differ.
+
+        Guards against a model change that this module does not mirror (cost: one
+        forward pass at construction).
+        """
+        c = self.config
+        observed = torch.randn(2, c.tau, c.num_joints, 3,
+                               generator=torch.Generator().manual_seed(0))
+        with torch.inference_mode():
+            plain = model(observed)
+            fused = self(observed)
+        for name, got, want in zip(('future', 'emissions'), fused,
+                                   (plain.future, plain.emissions), strict=True):
+            error = float((got - want).abs().max())
+            if not error <= CHECK_TOLERANCE * max(1.0, float(want.abs().max())):
+                raise ValueError(f'fused inference differs from the plain forward in {name} '
+                                 f'by {error:.3g}: fast_inference does not mirror this model')
 
     @staticmethod
     def _joint_layout_rows(c: NGCConfig) -> torch.Tensor:
@@ -190,23 +212,27 @@ class FusedNGC:
         return torch.bmm(attention, v)
 
     def _motion(self, p: torch.Tensor, observed: torch.Tensor) -> torch.Tensor:
-        """The decoder roll-out without teacher forcing: (B, H, N, 3)."""
+        """The decoder roll-out without teacher forcing: (B, H, N, 3).
+
+        The loop carries u = displacement / s, the cell's input; each step adds FC(h) to
+        it (the velocity residual) or replaces it, and the poses are summed at the end.
+        """
         b, _, n, _ = observed.shape
         state = torch.tanh(torch.addmm(self.context[1], p.reshape(b, -1), self.context[0]))
         h, c = state.split(self.decoder_hidden, dim=-1)
         c = c.contiguous()
         delta_p = p[:, -1] - p[:, -2]
         last = observed[:, -1].reshape(b, -1)
-        displacement = (last - observed[:, -2].reshape(b, -1)) / self.displacement_scale
-        h, c = torch.lstm_cell(torch.cat((displacement, delta_p), dim=-1), (h, c),
-                               *self.first_cell)
-        hidden = [h]
-        for _ in range(1, self.config.horizon):
-            h, c = torch.lstm_cell(delta_p, (h, c), *self.feedback_cell)
-            hidden.append(h)
-        steps = torch.addmm(self.readout[1], torch.cat(hidden), self.readout[0])
-        poses = torch.cat((last, steps)).view(len(hidden) + 1, b, -1).cumsum(dim=0)[1:]
-        return poses.transpose(0, 1).reshape(b, len(hidden), n, 3)
+        u = (last - observed[:, -2].reshape(b, -1)) / self.displacement_scale
+        steps = []
+        for _ in range(self.config.horizon):
+            h, c = torch.lstm_cell(torch.cat((u, delta_p), dim=-1), (h, c), *self.cell)
+            change = torch.addmm(self.readout[1], h, self.readout[0])
+            u = u + change if self.velocity_residual else change
+            steps.append(u)
+        displacements = torch.cat(steps).mul_(self.displacement_scale)
+        poses = torch.cat((last, displacements)).view(len(steps) + 1, b, -1).cumsum(dim=0)[1:]
+        return poses.transpose(0, 1).reshape(b, len(steps), n, 3)
 
 
 class CRFDecoder:
