@@ -27,7 +27,7 @@ def plot_losses(rows: list[dict[str, float]], path: Path) -> None:
     losses.legend(fontsize=8)
     quality.plot(epochs, [r['val_error'] for r in rows], color='C0', label='val error')
     quality.set_xlabel('epoch')
-    quality.set_ylabel('mean joint error (data units)')
+    quality.set_ylabel('mean joint error (m for positions)')
     accuracy = quality.twinx()
     accuracy.plot(epochs, [r['val_accuracy'] for r in rows], color='C3', label='val accuracy')
     accuracy.set_ylabel('newest-frame accuracy')
