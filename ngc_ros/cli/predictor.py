@@ -68,6 +68,7 @@ def _run() -> int:
     try:
         executor.spin()
     finally:
+        node.stop_callbacks()
         executor.shutdown()
         node.destroy_node()
     return 0

@@ -18,6 +18,7 @@ from rclpy.guard_condition import GuardCondition
 from rclpy.node import Node
 
 from msg_adapters.diagnostics import diagnostic_array
+from ngc_ros.node.callback_gate import CallbackGate
 from ngc_ros.node.core_setup import build_core
 from ngc_ros.node.diagnostics_report import DiagnosticsReporter
 from ngc_ros.node.frame_inbox import FrameInbox
@@ -53,23 +54,30 @@ class PredictorNode(Node):
             f'{self.get_fully_qualified_name()}: human motion prediction', params.input_topic,
             time.monotonic())
 
+        self._gate = CallbackGate()
         worker = MutuallyExclusiveCallbackGroup()
         self._wake: GuardCondition | None = None
+        tick = self._gate.wrap(self._tick)
         if params.tick_mode == 'every_frame':
-            self._wake = self.create_guard_condition(self._tick, worker)
+            self._wake = self.create_guard_condition(tick, worker)
         else:  # 'timer' follows the node clock, i.e. /clock under use_sim_time
-            self.create_timer(1.0 / params.tick_rate_hz, self._tick, worker)
+            self.create_timer(1.0 / params.tick_rate_hz, tick, worker)
         # Rates and latencies are wall-clock quantities: report on the steady clock.
-        self.create_timer(1.0 / params.diagnostics_rate_hz, self._publish_diagnostics, worker,
+        self.create_timer(1.0 / params.diagnostics_rate_hz,
+                          self._gate.wrap(self._publish_diagnostics), worker,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.create_subscription(
-            self._decoder.msg_type, params.input_topic, self._on_input,
+            self._decoder.msg_type, params.input_topic, self._gate.wrap(self._on_input),
             qos_profile(params.input_qos, params.qos_depth),
             callback_group=MutuallyExclusiveCallbackGroup())
         self.get_logger().info(
             f'{meta.layout} model, tau {meta.tau}, horizon {meta.horizon}, '
             f'{len(meta.class_names)} classes; {params.input_type} input on '
             f'{params.input_topic}, tick {params.tick_mode}')
+
+    def stop_callbacks(self, timeout_s: float = 5.0) -> bool:
+        """Skip new callbacks and wait for running ones (call before destroy_node)."""
+        return self._gate.close(timeout_s)
 
     def _on_input(self, msg: object) -> None:
         """Decode one input message and wake the worker: cheap, never blocks on the model."""
