@@ -1,9 +1,7 @@
 """ROS 2 message <-> numpy adapters for ngc_ros.
 
 Each submodule converts one family of messages and nothing else: no torch, no
-model, no node state. The package ``__init__`` deliberately imports nothing, so
-that importing the pure-data module :mod:`msg_adapters.k4abt` does not load any
-ROS message package.
+model, no node state. The package ``__init__`` deliberately imports nothing.
 
 Submodules:
     stamps         builtin_interfaces Time/Duration and rosgraph_msgs Clock
@@ -12,7 +10,7 @@ Submodules:
     action         std_msgs String label and Float32MultiArray class scores
     markers        visualization_msgs/MarkerArray of a predicted skeleton (RViz)
     body_tracking  Azure Kinect body-tracking MarkerArray <-> frames per body
-    k4abt          the 32 Azure Kinect body-tracking joint names (pure data)
     diagnostics    diagnostic_msgs DiagnosticArray / DiagnosticStatus
     xyz            shared shape checks and Point <-> array conversion
+    cdr            zero-padded CDR writer for the large output messages
 """

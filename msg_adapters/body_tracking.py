@@ -22,10 +22,13 @@ from geometry_msgs.msg import Pose, Vector3
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
-from msg_adapters.k4abt import K4ABT_JOINT_COUNT
 from msg_adapters.skeleton import StampedJoints
 from msg_adapters.stamps import duration_from_seconds, header_fields, make_header
 from msg_adapters.xyz import as_xyz_array, points_from_xyz
+
+#: Joints per body in the Azure Kinect driver's markers (the K4ABT skeleton, whose
+#: names are data: ngc_ros.data.k4abt; this package imports nothing of ngc_ros).
+AZURE_KINECT_JOINTS = 32
 
 MARKER_IDS_PER_BODY = 100
 _INT32_MAX = 2**31 - 1
@@ -63,7 +66,7 @@ class BodyFrames:
 
 
 def bodies_from_marker_array(msg: MarkerArray,
-                             joint_count: int = K4ABT_JOINT_COUNT) -> BodyFrames:
+                             joint_count: int = AZURE_KINECT_JOINTS) -> BodyFrames:
     """Return each complete body of a body-tracking array as (joint_count, 3) joints.
 
     Raises ValueError unless 1 <= joint_count <= 100 (the id scheme's room).

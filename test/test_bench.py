@@ -86,7 +86,8 @@ def test_replay_throughput_counts_the_bag(ntu_model, tmp_path):
     result = measure_replay(bag, ntu_model, tmp_path)
     assert result.frames == 600 and 0 < result.ticks <= result.frames
     assert result.bag_s == pytest.approx(20.0, abs=0.05)
-    assert result.frames_per_s > 0 and result.realtime_factor > 0
+    assert 0 < result.loop_s < result.wall_s
+    assert result.loop_frames_per_s > result.frames_per_s > 0 and result.realtime_factor > 0
 
 
 def test_training_throughput_times_the_second_epoch(tmp_path):

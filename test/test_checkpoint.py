@@ -1,4 +1,6 @@
 """Checkpoints: self-describing round trip, hostile files refused, mismatches named."""
+import json
+
 import numpy as np
 import pytest
 import torch
@@ -121,3 +123,21 @@ def test_metadata_json_is_deterministic_and_complete(tiny_checkpoint):
     assert meta.to_json() == CheckpointMeta.from_json(meta.to_json()).to_json()
     for key in ('frame_period_s', 'class_names', 'joint_names', 'norm_mean', 'training'):
         assert f'"{key}"' in meta.to_json()
+
+
+@pytest.mark.parametrize('edit,message', [
+    (lambda m: m.update(norm_mean=[0.0, 0.0], norm_std=[1.0, 1.0]), 'must both have 3'),
+    (lambda m: m.update(norm_mean=[float('nan'), 0.0, 0.0]), 'must be finite'),
+    (lambda m: m['config'].update(tau=6.5), "\\['tau'\\] must be integers"),
+    (lambda m: m.update(config='oops'), 'unreadable'),
+])
+def test_metadata_that_would_break_inference_is_refused_when_read(tmp_path, edit, message):
+    config = small_config()
+    path = save_checkpoint(tmp_path / 'm.pt', NGCNet(config), make_meta(config))
+    blob = torch.load(path, weights_only=True)
+    meta = json.loads(blob['meta'])
+    edit(meta)
+    blob['meta'] = json.dumps(meta)
+    torch.save(blob, path)
+    with pytest.raises(CheckpointError, match=message):
+        read_checkpoint(path)

@@ -6,7 +6,11 @@ from ngc_ros.core.body_frame import body_frame
 from ngc_ros.core.predictor_core import CoreConfig, Frame, PredictorCore
 from ngc_ros.core.resample import window_times
 from ngc_ros.data.interpolation import interpolate_frames
+from ngc_ros.model.checkpoint import save_checkpoint
+from ngc_ros.model.ngc import NGCNet
 from ngc_ros.model.runner import ModelRunner
+
+from conftest import make_meta, small_config
 
 MS = 1_000_000
 
@@ -158,3 +162,24 @@ def test_body_frame_is_z_up_whatever_the_input_gravity_axis(up_axis):
         assert np.allclose(got[:, 2], expected[:, 2])    # height is always z
         if heading:
             assert np.allclose(got, expected)
+
+
+def test_the_core_refuses_angle_checkpoints_and_unknown_axes(tmp_path):
+    config = small_config()
+    expmap = save_checkpoint(tmp_path / 'e.pt', NGCNet(config),
+                             make_meta(config, representation='expmap'))
+    with pytest.raises(ValueError, match="'expmap'"):
+        PredictorCore(ModelRunner.from_checkpoint(expmap))
+    positions = save_checkpoint(tmp_path / 'p.pt', NGCNet(config), make_meta(config))
+    with pytest.raises(ValueError, match="up_axis"):
+        PredictorCore(ModelRunner.from_checkpoint(positions), CoreConfig(up_axis='Z'))
+
+
+def test_bodies_not_seen_for_a_while_are_forgotten(tiny_checkpoint):
+    core = PredictorCore(ModelRunner.from_checkpoint(tiny_checkpoint),
+                         CoreConfig(forget_after_s=1.0))
+    feed(core, 7, 1_000 * MS, 10, 33 * MS)
+    feed(core, 8, 1_500 * MS, 10, 33 * MS)
+    assert core.bodies() == [7, 8]
+    feed(core, 8, 2_500 * MS, 10, 33 * MS)   # body 8 goes on; 7 was last seen at 1.297 s
+    assert core.bodies() == [8] and core.step(7) is None

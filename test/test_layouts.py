@@ -4,10 +4,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from msg_adapters.k4abt import K4ABT_JOINT_NAMES
 from ngc_ros.data.asf_amc import read_asf
 from ngc_ros.data.bvh import read_bvh
 from ngc_ros.data.cmu_clips import default_cmu_dir
+from ngc_ros.data.k4abt import K4ABT_JOINT_NAMES
 from ngc_ros.data.layouts import (
     LAYOUTS,
     Layout,
@@ -157,3 +157,12 @@ def test_topological_order_puts_parents_first():
     position = {joint: i for i, joint in enumerate(order)}
     for child, parent in get_layout('ntu-25').edges():
         assert position[parent] < position[child]
+
+
+def test_an_azure_kinect_tracker_maps_onto_the_ntu_model_layout():
+    source, target = get_layout('k4abt-32'), get_layout('ntu-25')
+    mapping = joint_mapping(source, target)
+    names = {dst: source.joint_names[i] for dst, i in zip(target.joint_names, mapping, strict=True)}
+    assert names['SpineBase'] == 'PELVIS' and names['SpineShoulder'] == 'SPINE_CHEST'
+    assert names['HandTipLeft'] == 'HANDTIP_LEFT' and names['FootRight'] == 'FOOT_RIGHT'
+    assert len(set(mapping.tolist())) == 25

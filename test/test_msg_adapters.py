@@ -21,9 +21,9 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from msg_adapters import action, body_tracking, diagnostics, markers, skeleton, stamps, trajectory
 from msg_adapters.cdr import CdrWriter
-from msg_adapters.k4abt import K4ABT_JOINT_COUNT, K4ABT_JOINT_NAMES
 from msg_adapters.stamps import NS_PER_S
 from ngc_ros.bags.message_types import serialize
+from ngc_ros.data.k4abt import K4ABT_JOINT_COUNT, K4ABT_JOINT_NAMES
 
 STAMP_NS = 1_700_000_123_456_789_012 // 1000  # an ordinary wall-clock stamp in 2023
 FRAME = 'depth_camera_link'
@@ -383,6 +383,7 @@ class TestBodyTracking:
             body_tracking.bodies_from_marker_array(MarkerArray(), joint_count)
 
     def test_k4abt_joint_names(self):
+        assert body_tracking.AZURE_KINECT_JOINTS == K4ABT_JOINT_COUNT
         assert K4ABT_JOINT_COUNT == len(set(K4ABT_JOINT_NAMES)) == 32
         assert K4ABT_JOINT_NAMES[:4] == ('PELVIS', 'SPINE_NAVEL', 'SPINE_CHEST', 'NECK')
         assert K4ABT_JOINT_NAMES.index('HEAD') == 26
@@ -423,10 +424,9 @@ class TestDiagnostics:
 @pytest.mark.parametrize(('modules', 'forbidden'), [
     ('action, body_tracking, diagnostics, markers, skeleton, stamps, trajectory, xyz',
      ('torch', 'ngc_ros')),
-    ('k4abt', ('rclpy', 'std_msgs', 'geometry_msgs', 'numpy')),
 ])
 def test_layering(modules, forbidden):
-    """msg_adapters never loads torch or the model; k4abt loads nothing at all."""
+    """msg_adapters never loads torch or the model."""
     code = (f'import sys; from msg_adapters import {modules}; '
             f'print([m for m in {forbidden!r} if m in sys.modules])')
     result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,

@@ -67,9 +67,10 @@ class TestParameters:
     def test_every_invalid_value_is_named(self):
         problems = PredictorParameters(input_type='kinect', tick_rate_hz=0.0, tau=-1,
                                        joint_aliases=('a-b',), action_topic='/human action',
-                                       markers_topic='').problems()
+                                       markers_topic='', up_axis='Z').problems()
         assert [p.split(' ', 1)[0] for p in problems] == [
-            'input_type', 'tick_rate_hz', 'tau', 'joint_aliases', 'action_topic', 'markers_topic']
+            'input_type', 'tick_rate_hz', 'up_axis', 'tau', 'joint_aliases', 'action_topic',
+            'markers_topic']
         assert "input_type must be one of ('pose_array', 'body_markers') (got 'kinect')" in problems
 
     def test_alias_map(self):

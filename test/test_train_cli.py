@@ -1,4 +1,5 @@
 """The train command line: defaults < YAML < flags, clear errors, the shipped recipe."""
+from dataclasses import fields
 from pathlib import Path
 
 import pytest
@@ -23,9 +24,9 @@ def test_flags_override_the_yaml_file_which_overrides_defaults(tmp_path):
 
 def test_every_config_hyper_parameter_is_a_flag():
     flags = build_parser().format_help()
-    for name in ('learning-rate', 'lr-decay', 'teacher-forcing-decay', 'unit-penalty',
-                 'crf-l2', 'huber-delta', 'bidirectional', 'nonlocal-attention', 'adjacency'):
-        assert f'--{name}' in flags
+    for field in fields(NGCConfig):
+        if field.name not in ('edges', 'num_joints', 'num_classes'):
+            assert f'--{field.name.replace("_", "-")} ' in flags
     settings = settings_for(['--data', 'h36m', '--data-dir', 'd', '--out', 'o',
                              '--qk-gcn-dims', '5,2', '--unit-penalty', 'false'])
     assert settings['qk_gcn_dims'] == (5, 2) and settings['unit_penalty'] is False

@@ -25,9 +25,9 @@ def sine_windows(samples: int, seed: int) -> WindowSet:
     return WindowSet(motion[:, :tau], motion[:, tau:], labels)
 
 
-def make_trainer(out_dir, epochs=4, resume=False, seed=3, lr_step=3):
+def make_trainer(out_dir, epochs=4, resume=False, seed=3, lr_step=3, **changes):
     config = small_config(batch_size=8, epochs=epochs, learning_rate=5e-3, unit_penalty=False,
-                          lr_step_epochs=lr_step)
+                          lr_step_epochs=lr_step, **changes)
     settings = TrainSettings(out_dir=out_dir, seed=seed, device='cpu', resume=resume,
                              progress=False)
     return Trainer(make_meta(config, norm_mean=(0.0, 0.0, 0.0), norm_std=(1.0, 1.0, 1.0)),
@@ -40,7 +40,7 @@ def test_a_short_run_lowers_the_loss_and_writes_every_artefact(tmp_path):
     assert len(rows) == 4
     assert rows[-1]['train_total'] < 0.9 * rows[0]['train_total']
     assert rows[-1]['val_total'] < rows[0]['val_total']
-    # lr decays x0.1 every lr_step_epochs (2 here); teacher forcing 0.995^epoch.
+    # lr decays x0.1 every lr_step_epochs (3 here); teacher forcing 0.995^epoch.
     assert [r['lr'] for r in rows] == pytest.approx([5e-3, 5e-3, 5e-3, 5e-4])
     assert [r['teacher_forcing'] for r in rows] == pytest.approx([0.995 ** e for e in range(4)])
     with open(tmp_path / 'log.csv') as f:
@@ -62,15 +62,38 @@ def test_same_seed_same_weights_and_resume_continues_exactly(tmp_path):
     resumed = make_trainer(tmp_path / 'c', resume=True)
     assert resumed.epoch == 2
     resumed.run()
-    a, b, c = (_weights(tmp_path / d / 'model.pt') for d in 'abc')
-    assert all(torch.equal(a[k], b[k]) for k in a)
-    assert all(torch.equal(a[k], c[k]) for k in a)
-    assert len(resumed.rows) == 4
+    # A finished 2-epoch run extended to 4 by resuming with more epochs.
+    make_trainer(tmp_path / 'd', epochs=2).run()
+    extended = make_trainer(tmp_path / 'd', epochs=4, resume=True)
+    assert extended.epoch == 2
+    extended.run()
+    a, b, c, d = (_weights(tmp_path / name / 'model.pt') for name in 'abcd')
+    for other in (b, c, d):
+        assert all(torch.equal(a[k], other[k]) for k in a)
+    assert len(resumed.rows) == 4 and len(extended.rows) == 4
+    assert [r['lr'] for r in extended.rows] == pytest.approx([5e-3, 5e-3, 5e-3, 5e-4])
+    assert load_model(tmp_path / 'd' / 'model.pt')[1].config.epochs == 4
 
 
 def test_resume_refuses_a_missing_state_or_another_configuration(tmp_path):
     with pytest.raises(CheckpointError, match='no training state'):
         make_trainer(tmp_path / 'none', resume=True)
     make_trainer(tmp_path / 'x', epochs=1).run()
-    with pytest.raises(CheckpointError, match='another configuration'):
-        make_trainer(tmp_path / 'x', epochs=9, resume=True)
+    for change in ({'loss_lambda': 0.5}, {'hidden_per_joint': 4}, {'lr_step': 2}):
+        with pytest.raises(CheckpointError, match='another configuration'):
+            make_trainer(tmp_path / 'x', epochs=9, resume=True, **change)
+
+
+@pytest.mark.parametrize('change,message', [
+    ({'action_kernel': 4}, 'action_kernel must be a positive odd number'),
+    ({'lr_step_epochs': 0}, 'lr_step_epochs must be >= 1'),
+    ({'qk_gcn_dims': (4, 0)}, 'qk_gcn_dims values must all be >= 1'),
+    ({'value_gcn_dims': (0, 3)}, 'value_gcn_dims values must all be >= 1'),
+    ({'action_dims_per_joint': (8, -1)}, 'action_dims_per_joint values must all be >= 1'),
+    ({'teacher_forcing_decay': 0.0}, r'teacher_forcing_decay must lie in \(0, 1\]'),
+    ({'teacher_forcing_decay': 1.01}, r'teacher_forcing_decay must lie in \(0, 1\]'),
+])
+def test_the_config_refuses_values_that_cannot_train(change, message):
+    with pytest.raises(ValueError, match=message):
+        small_config(**change)
+    assert small_config(teacher_forcing_decay=1.0, action_kernel=5).action_kernel == 5

@@ -1,8 +1,9 @@
 """Offline replay throughput: the node's pipeline driven by a bag as fast as it goes.
 
 `run_offline_replay` is timed as a user runs it (decode, core, output messages, output
-bag), on one torch thread. The batched row beside it times the network alone on 64
-windows per call: what a replay that batched its ticks could reach.
+bag), on one torch thread: the whole call, start-up included, and its message loop
+alone (the summary's own clock). The batched figure beside it times the network alone
+on 64 windows per call: what a replay that batched its ticks could reach.
 """
 from __future__ import annotations
 
@@ -37,16 +38,23 @@ class ReplayResult:
     ticks: int
     bag_s: float
     wall_s: float
+    #: The message loop alone (without loading the model and opening the bags).
+    loop_s: float
 
     @property
     def frames_per_s(self) -> float:
-        """Input frames handled per wall-clock second."""
+        """Input frames handled per wall-clock second of the whole call."""
         return self.frames / self.wall_s
 
     @property
     def realtime_factor(self) -> float:
-        """Bag seconds replayed per wall-clock second."""
+        """Bag seconds replayed per wall-clock second of the whole call."""
         return self.bag_s / self.wall_s
+
+    @property
+    def loop_frames_per_s(self) -> float:
+        """Input frames per second of the message loop."""
+        return self.frames / self.loop_s
 
 
 def synthetic_bag(path: Path) -> Path:
@@ -67,7 +75,7 @@ def measure_replay(bag: Path, model: Path, workdir: Path) -> ReplayResult:
                                      progress=False)
     wall_s = time.perf_counter() - start
     return ReplayResult(str(bag), summary.frames, summary.ticks,
-                        (summary.last_ns - summary.first_ns) / 1e9, wall_s)
+                        (summary.last_ns - summary.first_ns) / 1e9, wall_s, summary.wall_s)
 
 
 def batched_windows_per_s(model: Path, batch: int = 64, repeats: int = 5) -> float:

@@ -49,7 +49,9 @@ def replay_rows(result: ReplayResult, batched_windows_per_s: float) -> list[Row]
     bag = result.bag.rstrip('/').rsplit('/', 1)[-1]
     return [('offline replay (run_offline_replay, 1 thread)',
              f'{bag}: {result.frames} frames, {result.bag_s:.1f} s',
-             f'{result.frames_per_s:.0f} frames/s = {result.realtime_factor:.1f}x real time'),
+             f'{result.frames_per_s:.0f} frames/s = {result.realtime_factor:.1f}x real time '
+             f'({result.wall_s:.1f} s); message loop alone {result.loop_frames_per_s:.0f} '
+             f'frames/s = {result.bag_s / result.loop_s:.1f}x real time'),
             ('network alone, 64 windows per call (1 thread)', 'same model',
              f'{batched_windows_per_s:.0f} windows/s = '
              f'{batched_windows_per_s / STREAM_HZ:.0f}x a {STREAM_HZ:g} Hz stream')]

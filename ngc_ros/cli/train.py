@@ -23,7 +23,7 @@ from ngc_ros.model.config import NGCConfig
 from ngc_ros.model.runner import ModelRunner
 from ngc_ros.training.data_sources import TrainingData
 from ngc_ros.training.heldout import compare_on_windows, format_comparison
-from ngc_ros.training.trainer import Trainer, TrainSettings
+from ngc_ros.training.trainer import Trainer, TrainSettings, with_training_record
 from ngc_ros.training.window_dataset import displacement_scale, window_stats
 
 DATASETS = ('cmu-clips', 'h36m', 'cmu-li', 'ntu')
@@ -111,7 +111,7 @@ def load_data(settings: dict) -> TrainingData:
 def make_meta(settings: dict, data: TrainingData, argv: list[str]) -> CheckpointMeta:
     """Checkpoint metadata: config sized to the data, statistics, provenance."""
     hyper = {f.name: settings[f.name] for f in TUNABLE if f.name in settings}
-    stats = window_stats(data.train)
+    stats = window_stats(data.train, per_joint=data.representation == 'expmap')
     if hyper.get('displacement_scale') == 0:   # 0 = measure it on the training data
         hyper['displacement_scale'] = displacement_scale(data.train, stats)
     config = NGCConfig(num_joints=len(data.joint_names), num_classes=len(data.class_names),
@@ -119,7 +119,8 @@ def make_meta(settings: dict, data: TrainingData, argv: list[str]) -> Checkpoint
     return CheckpointMeta(
         config=config, layout=data.layout, joint_names=data.joint_names,
         frame_period_s=data.frame_period_s, class_names=data.class_names,
-        norm_mean=tuple(stats.mean.tolist()), norm_std=tuple(stats.std.tolist()),
+        norm_mean=tuple(stats.mean.ravel().tolist()),
+        norm_std=tuple(stats.std.ravel().tolist()),
         representation=data.representation, root_relative=data.body_relative,
         canonical_heading=data.body_relative, heading_joints=data.heading_joints,
         training={'command': 'train ' + shlex.join(argv), 'data': data.description,
@@ -156,13 +157,12 @@ def run(argv: list[str]) -> int:
                'heldout_error': {k: v.tolist() for k, v in results.items()}}
     (Path(settings['out']) / 'summary.json').write_text(json.dumps(summary, indent=1))
     if settings.get('export'):
-        final = CheckpointMeta.from_json(meta.to_json())
-        record = {**final.training, 'epochs_run': len(rows),
-                  'train_minutes_this_run': round(minutes, 1),
-                  'heldout_mean_joint_error_m': {k: [round(float(e), 5) for e in v]
-                                                 for k, v in results.items()}}
-        final = CheckpointMeta(**{**{f.name: getattr(final, f.name) for f in fields(final)},
-                                  'training': record})
+        unit = 'm' if meta.representation == 'positions' else 'exp-map units'
+        final = with_training_record(
+            meta, epochs_run=len(rows), train_minutes_this_run=round(minutes, 1),
+            heldout_mean_joint_error={k: [round(float(e), 5) for e in v]
+                                      for k, v in results.items()},
+            heldout_error_unit=unit)
         save_checkpoint(settings['export'], model, final, bool(settings['half']))
         print(f'exported {settings["export"]}')
     return 0

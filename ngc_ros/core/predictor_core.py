@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ngc_ros.core.body_frame import body_frame
+from ngc_ros.core.body_frame import body_frame, up_vector
 from ngc_ros.core.frame_buffer import FrameBuffer
 from ngc_ros.core.resample import window_times
 from ngc_ros.data.interpolation import interpolate_frames
@@ -70,6 +70,10 @@ class CoreConfig:
     joint_aliases: dict[str, str] | None = None
     up_axis: str = 'z'
     max_abs_coord_m: float = 20.0
+    #: A body whose newest frame is this much older than the newest frame of
+    #: any body is forgotten (buffer, cached prediction), so trackers that hand
+    #: out a new id per person do not grow the node's memory without bound.
+    forget_after_s: float = 10.0
 
 
 @dataclass
@@ -89,6 +93,12 @@ class PredictorCore:
         self.runner = runner
         self.config = config or CoreConfig()
         meta = runner.meta
+        if meta.representation != 'positions':
+            raise ValueError(f'the core feeds joint positions; this checkpoint was trained on '
+                             f'{meta.representation!r} data ({meta.layout})')
+        up_vector(self.config.up_axis)   # refuse an unknown gravity axis now, not per tick
+        if not self.config.max_gap_s > 0:
+            raise ValueError(f'max_gap_s must be > 0 (got {self.config.max_gap_s})')
         self.tau, self.horizon, self.dt_s = meta.tau, meta.horizon, meta.frame_period_s
         self._window_span_ns = int(round((self.tau - 1) * self.dt_s * 1e9))
         self._mapping = self._input_mapping()
@@ -149,7 +159,14 @@ class PredictorCore:
             self._cache.pop(body_id, None)
         buffer.append(frame.stamp_ns, joints, frame.frame_id)
         self.stats.accepted += 1
+        self._forget_bodies_older_than(frame.stamp_ns - int(self.config.forget_after_s * 1e9))
         return Verdict(True, reset, reset is not None)
+
+    def _forget_bodies_older_than(self, cutoff_ns: int) -> None:
+        stale = [b for b, buffer in self._buffers.items() if buffer.newest_ns < cutoff_ns]
+        for body_id in stale:
+            del self._buffers[body_id]
+            self._cache.pop(body_id, None)
 
     def fill(self, body_id: int) -> float:
         """How much of the observation window is buffered, 0..1."""

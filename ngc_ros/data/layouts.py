@@ -51,7 +51,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from msg_adapters.k4abt import K4ABT_JOINT_NAMES
+from ngc_ros.data.k4abt import K4ABT_JOINT_NAMES
 
 
 class LayoutError(ValueError):
@@ -308,12 +308,27 @@ _ASF_TO_NTU = {
     'FootRight': 'rfoot',
 }
 
+# NTU-25 joint <- Azure Kinect (K4ABT) joint: the Kinect v2 and K4ABT skeletons
+# name the same anatomical points; SpineShoulder <- SPINE_CHEST (K4ABT has no
+# joint at the shoulder line's centre; the chest joint is ~10 cm below it).
+_K4ABT_TO_NTU = {
+    'SpineBase': 'PELVIS', 'SpineMid': 'SPINE_NAVEL', 'SpineShoulder': 'SPINE_CHEST',
+    'Neck': 'NECK', 'Head': 'HEAD',
+    **{f'{part}{side.title()}': f'{joint}_{side.upper()}'
+       for side in ('left', 'right')
+       for part, joint in (('Shoulder', 'SHOULDER'), ('Elbow', 'ELBOW'), ('Wrist', 'WRIST'),
+                           ('Hand', 'HAND'), ('HandTip', 'HANDTIP'), ('Thumb', 'THUMB'),
+                           ('Hip', 'HIP'), ('Knee', 'KNEE'), ('Ankle', 'ANKLE'),
+                           ('Foot', 'FOOT'))},
+}
+
 #: Built-in aliases per (source layout, destination layout): destination joint
 #: name -> source joint name. Names not listed are looked up unchanged.
 JOINT_ALIASES: Mapping[tuple[str, str], Mapping[str, str]] = {
     ('cmu-bvh-31', 'ntu-25'): _BVH_TO_NTU,
     ('cmu-38', 'ntu-25'): _CMU_38_TO_NTU,
     ('asf-cmu-31', 'ntu-25'): _ASF_TO_NTU,
+    ('k4abt-32', 'ntu-25'): _K4ABT_TO_NTU,
 }
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 import math
 import pickle
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
@@ -22,6 +22,8 @@ from ngc_ros.model.config import NGCConfig
 from ngc_ros.model.ngc import NGCNet
 
 FORMAT = 'ngc_ros.checkpoint/1'
+#: Config fields that size tensors: a float there would fail deep inside torch.
+_INT_FIELDS = frozenset(f.name for f in fields(NGCConfig) if f.type == 'int')
 REPRESENTATIONS = ('positions', 'expmap')
 
 
@@ -67,9 +69,12 @@ class CheckpointMeta:
             problems.append(f'frame_period_s must be > 0 (got {self.frame_period_s})')
         if self.representation not in REPRESENTATIONS:
             problems.append(f'representation must be one of {REPRESENTATIONS}')
-        if len(self.norm_mean) != len(self.norm_std) or not all(
+        if len(self.norm_mean) not in (3, c.pose_size) or len(self.norm_std) != len(
+                self.norm_mean):
+            problems.append(f'norm_mean and norm_std must both have 3 or {c.pose_size} values')
+        if not all(math.isfinite(m) for m in self.norm_mean) or not all(
                 math.isfinite(s) and s > 0 for s in self.norm_std):
-            problems.append('norm_std must be finite, positive and as long as norm_mean')
+            problems.append('norm_mean must be finite and norm_std finite and positive')
         if self.up_axis not in ('x', 'y', 'z'):
             problems.append(f"up_axis must be 'x', 'y' or 'z' (got {self.up_axis!r})")
         if len(self.heading_joints) != 3 or not all(
@@ -106,13 +111,17 @@ class CheckpointMeta:
         """Parse and validate metadata written by :meth:`to_json`."""
         try:
             data = json.loads(text)
-            data['config'] = NGCConfig.from_dict(data['config'])
+            config = data['config']
+            ints = [k for k, v in config.items() if k in _INT_FIELDS and type(v) is not int]
+            if ints:
+                raise CheckpointError(f'checkpoint config fields {ints} must be integers')
+            data['config'] = NGCConfig.from_dict(config)
             for key in ('joint_names', 'class_names', 'norm_mean', 'norm_std', 'heading_joints'):
                 data[key] = tuple(data[key])
             return cls(**data)
         except CheckpointError:
             raise
-        except (KeyError, TypeError, ValueError) as exc:
+        except (KeyError, TypeError, ValueError, AttributeError) as exc:
             raise CheckpointError(f'unreadable checkpoint metadata: {exc}') from exc
 
     def check_matches(self, **expected: Any) -> None:

@@ -75,9 +75,20 @@ class NGCConfig:
         problems = []
         for name in ('num_joints', 'tau', 'horizon', 'num_classes', 'lstm_layers',
                      'hidden_per_joint', 'tc_channels', 'decoder_hidden_per_joint',
-                     'semantic_channels', 'batch_size'):
+                     'semantic_channels', 'batch_size', 'lr_step_epochs'):
             if getattr(self, name) < 1:
                 problems.append(f'{name} must be >= 1 (got {getattr(self, name)})')
+        for name in ('qk_gcn_dims', 'value_gcn_dims', 'action_dims_per_joint'):
+            dims = getattr(self, name)
+            if not dims or min(dims) < 1:
+                problems.append(f'{name} values must all be >= 1 (got {getattr(self, name)})')
+        if self.action_kernel < 1 or self.action_kernel % 2 == 0:
+            # An even kernel cannot be padded symmetrically: the output would lose a frame.
+            problems.append(f'action_kernel must be a positive odd number '
+                            f'(got {self.action_kernel})')
+        if not 0.0 < self.teacher_forcing_decay <= 1.0:
+            problems.append(f'teacher_forcing_decay must lie in (0, 1] '
+                            f'(got {self.teacher_forcing_decay})')
         if not self.displacement_scale > 0:
             problems.append(f'displacement_scale must be > 0 (got {self.displacement_scale})')
         if self.tau < 2:

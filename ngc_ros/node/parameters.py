@@ -30,6 +30,9 @@ def _param(default: object, doc: str) -> Any:
     return field(default=default, metadata={'doc': doc})
 
 
+UP_AXES = ('x', 'y', 'z')
+
+
 @dataclass(frozen=True)
 class PredictorParameters:
     """All parameters of the predictor node (see params/predictor.yaml)."""
@@ -70,6 +73,7 @@ class PredictorParameters:
             (self.tick_rate_hz > 0, 'tick_rate_hz', 'must be > 0'),
             (self.diagnostics_rate_hz > 0, 'diagnostics_rate_hz', 'must be > 0'),
             (self.max_gap_s > 0, 'max_gap_s', 'must be > 0'),
+            (self.up_axis in UP_AXES, 'up_axis', f'must be one of {UP_AXES}'),
             (self.max_abs_coord_m > 0, 'max_abs_coord_m', 'must be > 0'),
             (self.marker_lifetime_s >= 0, 'marker_lifetime_s', 'must be >= 0'),
             (self.qos_depth >= 1, 'qos_depth', 'must be >= 1'),

@@ -126,6 +126,9 @@ def ntu_data(data_dir: Path, tau: int, horizon: int, protocol: str = 'CS',
 
     ``protocol`` is 'CS' or 'CV' (the standard splits) or 'random' (half of
     the performers drawn with ``seed``, for the Monte Carlo runs of Table V).
+    Only frames where the first body slot is present are kept (the reader
+    fills absent bodies with zeros, which are not poses); a sample with fewer
+    than ``tau + horizon`` such frames is skipped and counted in the description.
     """
     from ngc_ros.data import ntu
     from ngc_ros.data.kinematics import y_up_to_z_up
@@ -136,12 +139,19 @@ def ntu_data(data_dir: Path, tau: int, horizon: int, protocol: str = 'CS',
         raise FileNotFoundError(f'{data_dir}: no .skeleton files')
     train_paths, test_paths = (random_subject_split(paths, seed) if protocol == 'random'
                                else ntu.split(paths, protocol))
+    skipped = 0
 
     def load(selected):
+        nonlocal skipped
         clips = []
         for path in selected:
             sample = ntu.read_skeleton(path)
-            frames = y_up_to_z_up(sample.joints[:, 0])
+            first = sample.joints[:, 0]
+            present = first[np.any(first != 0, axis=(1, 2))]
+            if len(present) < tau + horizon:
+                skipped += 1
+                continue
+            frames = y_up_to_z_up(present)
             clips.append(LabelledClip(frames, np.full(len(frames), sample.action - 1), 30.0,
                                       path.name))
         return clips
@@ -150,7 +160,9 @@ def ntu_data(data_dir: Path, tau: int, horizon: int, protocol: str = 'CS',
                for p in (train_paths, test_paths)]
     return TrainingData(windows[0], windows[1], layout.name, layout.joint_names,
                         layout.edges(), ntu.NTU60_ACTIONS, 1 / 30.0, 'positions', heading,
-                        True, f'NTU RGB+D {protocol} split (seed {seed}) from {data_dir}')
+                        True, f'NTU RGB+D {protocol} split (seed {seed}) from {data_dir}, '
+                        f'{skipped} of {len(paths)} samples skipped (fewer than '
+                        f'{tau + horizon} frames with a body)')
 
 
 def synthetic_clips(count: int, seed: int, fps: float = 25.0

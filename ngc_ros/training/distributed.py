@@ -8,6 +8,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 
+import numpy as np
 import torch
 import torch.distributed as dist
 
@@ -31,23 +32,34 @@ class ProcessGroup:
         return self.world_size > 1
 
 
+def resolve_device(requested: str) -> str:
+    """'auto' -> 'cuda' when a GPU is visible, else 'cpu'; anything else unchanged."""
+    if requested == 'auto':
+        return 'cuda' if torch.cuda.is_available() else 'cpu'
+    return requested
+
+
 def init_process_group(device: str) -> ProcessGroup:
-    """Join the torchrun job if there is one (NCCL on GPUs, Gloo on CPUs)."""
+    """Join the torchrun job if there is one (NCCL on GPUs, Gloo on CPUs).
+
+    ``device`` may be 'auto': it is resolved first, so that the backend and
+    this process's CUDA device follow the device training will really use.
+    """
     world = int(os.environ.get('WORLD_SIZE', '1'))
     if world <= 1:
         return ProcessGroup()
     group = ProcessGroup(int(os.environ['RANK']), world, int(os.environ.get('LOCAL_RANK', '0')))
+    on_gpu = resolve_device(device).startswith('cuda')
     if not dist.is_initialized():
-        dist.init_process_group('nccl' if device.startswith('cuda') else 'gloo')
-    if device.startswith('cuda'):
+        dist.init_process_group('nccl' if on_gpu else 'gloo')
+    if on_gpu:
         torch.cuda.set_device(group.local_rank)
     return group
 
 
 def pick_device(requested: str, group: ProcessGroup) -> torch.device:
     """'auto' -> this process's GPU when there is one, else the CPU."""
-    if requested == 'auto':
-        requested = 'cuda' if torch.cuda.is_available() else 'cpu'
+    requested = resolve_device(requested)
     if requested == 'cuda':
         return torch.device('cuda', group.local_rank)
     return torch.device(requested)
@@ -55,8 +67,13 @@ def pick_device(requested: str, group: ProcessGroup) -> torch.device:
 
 def average(value: float, group: ProcessGroup, device: torch.device) -> float:
     """Mean of a scalar over all processes."""
+    return float(reduce_sum(np.array([value]), group, device)[0]) / group.world_size
+
+
+def reduce_sum(values: np.ndarray, group: ProcessGroup, device: torch.device) -> np.ndarray:
+    """Element-wise sum of ``values`` over all processes (the values themselves when alone)."""
     if not group.distributed:
-        return value
-    t = torch.tensor([value], dtype=torch.float64, device=device)
+        return values
+    t = torch.tensor(values, dtype=torch.float64, device=device)   # a copy, not a view
     dist.all_reduce(t)
-    return float(t) / group.world_size
+    return t.cpu().numpy()

@@ -23,11 +23,20 @@ from ngc_ros.data.windows import NormStats, WindowSet
 from ngc_ros.model.checkpoint import CheckpointError, CheckpointMeta, save_checkpoint
 from ngc_ros.model.motion_decoder import teacher_forcing_probability
 from ngc_ros.model.ngc import NGCNet
-from ngc_ros.training.distributed import ProcessGroup, average, init_process_group, pick_device
+from ngc_ros.training.distributed import (
+    ProcessGroup,
+    average,
+    init_process_group,
+    pick_device,
+    reduce_sum,
+)
 from ngc_ros.training.loss_plot import plot_losses
 from ngc_ros.training.window_dataset import WindowDataset
 
 STATE_FORMAT = 'ngc_ros.train_state/1'
+#: Config fields a resumed run may change: only the total epoch count (extending a
+#: run). The LR step size is not among them: the restored scheduler state keeps it.
+RESUMABLE_CHANGES = ('epochs',)
 LOG_FIELDS = ('epoch', 'lr', 'teacher_forcing', 'train_total', 'train_pred', 'train_rec',
               'val_total', 'val_pred', 'val_rec', 'val_error', 'val_accuracy', 'seconds')
 
@@ -113,9 +122,9 @@ class Trainer:
         tmp = self._state_path().with_suffix('.tmp')
         torch.save(state, tmp)
         tmp.replace(self._state_path())
-        save_checkpoint(self.out / 'model.pt', self.model.cpu(), self.meta,
+        # save_checkpoint copies each tensor to the CPU: the live model stays where it is.
+        save_checkpoint(self.out / 'model.pt', self.model, self.meta,
                         self.settings.half_precision_export)
-        self.model.to(self.device)
         self._write_log()
 
     def _load_state(self) -> None:
@@ -126,9 +135,11 @@ class Trainer:
         if state.get('format') != STATE_FORMAT:
             raise CheckpointError(f'{path}: not an ngc_ros training state')
         saved = CheckpointMeta.from_json(state['meta'])
-        if saved.config != self.meta.config:
+        current = self.meta.config
+        if saved.config.replace(**{f: getattr(current, f) for f in RESUMABLE_CHANGES}) != current:
             raise CheckpointError(f'{path}: was trained with another configuration; '
-                                  'resume with the same flags or start a new --out folder')
+                                  'resume with the same flags (only --epochs may change) '
+                                  'or start a new --out folder')
         self.model.load_state_dict(state['model'])
         self.optimizer.load_state_dict(state['optimizer'])
         self.scheduler.load_state_dict(state['scheduler'])
@@ -178,22 +189,28 @@ class Trainer:
 
     @torch.no_grad()
     def evaluate(self) -> dict[str, float]:
-        """Validation losses, mean joint error (data units) and newest-frame accuracy."""
+        """Validation losses, mean joint error (data units) and newest-frame accuracy.
+
+        Sums and counts are all-reduced, so under torchrun every rank reports
+        the whole validation set, not its own shard.
+        """
         self.model.eval()
-        sums, error, correct, count = np.zeros(3), 0.0, 0, 0
+        # Per-window sums: total, prediction and recognition loss, joint error, correct; count.
+        totals = np.zeros(6)
         for observed, future, labels in self._loader(self.val_set, train=False):
             observed, future, labels = (t.to(self.device) for t in (observed, future, labels))
             terms = self.model.loss(observed, future, labels)
-            sums += (_value(terms.total), _value(terms.prediction), _value(terms.recognition))
             out = self.model(observed)
-            error += float(((out.future - future) * self.std).norm(dim=-1).mean(dim=(1, 2)).sum())
+            error = ((out.future - future) * self.std).norm(dim=-1).mean(dim=(1, 2)).sum()
             path, _ = self.model.action_decoder.crf.viterbi(out.emissions)
-            correct += int((path[:, -1] == labels[:, -1]).sum())
-            count += len(labels)
-        batches = max(1, -(-len(self.val_set) // self.meta.config.batch_size))
-        means = sums / batches
-        return {'val_total': means[0], 'val_pred': means[1], 'val_rec': means[2],
-                'val_error': error / max(1, count), 'val_accuracy': correct / max(1, count)}
+            n = len(labels)
+            totals += (_value(terms.total) * n, _value(terms.prediction) * n,
+                       _value(terms.recognition) * n, float(error),
+                       int((path[:, -1] == labels[:, -1]).sum()), n)
+        totals = reduce_sum(totals, self.group, self.device)
+        means = totals[:5] / max(1.0, totals[5])
+        return dict(zip(('val_total', 'val_pred', 'val_rec', 'val_error', 'val_accuracy'),
+                        means.tolist(), strict=True))
 
     def run(self, epochs: int | None = None) -> list[dict[str, float]]:
         """Train until ``epochs`` (default: the config's) have been completed in total."""

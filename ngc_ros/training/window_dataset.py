@@ -23,9 +23,15 @@ class WindowDataset(Dataset):
         return self.observed[i], self.future[i], self.labels[i]
 
 
-def window_stats(windows: WindowSet) -> NormStats:
-    """Per-coordinate statistics over every observed and future frame."""
-    return NormStats.fit(np.concatenate((windows.observed, windows.future), axis=1))
+def window_stats(windows: WindowSet, per_joint: bool = False) -> NormStats:
+    """Statistics over every observed and future frame: per coordinate ``(3,)`` or per joint.
+
+    Positions share one scale across joints (x, y, z mean the same thing for
+    every joint); exp-map data need ``per_joint=True`` because triple 0 is the
+    root position in millimetres while the other triples are radians.
+    """
+    return NormStats.fit(np.concatenate((windows.observed, windows.future), axis=1),
+                         per_joint=per_joint)
 
 
 def displacement_scale(windows: WindowSet, stats: NormStats) -> float:

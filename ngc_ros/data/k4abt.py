@@ -1,7 +1,7 @@
 """Joint names of the Azure Kinect Body Tracking SDK (K4ABT) skeleton.
 
-Pure data with no imports, so that non-ROS layers (e.g. the joint-layout
-registry) can import it without loading ROS message packages. The order is the
+Pure data in the data layer (the layout registry builds 'k4abt-32' from it;
+msg_adapters' body-tracking adapter reads the joint count). The order is the
 SDK's ``k4abt_joint_id_t`` order, which the Azure Kinect ROS driver uses as the
 joint index in marker ids (``body_id * 100 + joint index``).
 """
