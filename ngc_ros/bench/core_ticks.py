@@ -52,16 +52,15 @@ def measure_ticks(core: PredictorCore, motion: np.ndarray, ticks: int, warmup: i
                   budget_s: float, rate_hz: float = INPUT_RATE_HZ) -> tuple[Percentiles, float]:
     """(wall percentiles, median CPU ms) of ``ticks`` push + step calls that infer.
 
-    Measuring stops early once ``budget_s`` have passed (a slow shape, e.g. two threads
-    on a busy machine, then gets fewer samples; the count says how many).
+    Measuring stops early once ``budget_s`` have passed after the warm-up (a slow shape,
+    e.g. two threads on a busy machine, then gets fewer samples; the count says how many).
     """
     period_ns = round(1e9 / rate_hz)
     wall: list[float] = []
     cpu: list[float] = []
     frame_index = 0
-    deadline = time.monotonic() + budget_s
-    while len(wall) < warmup + ticks and not (len(wall) > warmup
-                                               and time.monotonic() > deadline):
+    deadline = float('inf')  # set once the warm-up ticks are done
+    while len(wall) < warmup + ticks and time.monotonic() < deadline:
         frame = Frame(START_NS + frame_index * period_ns, motion[frame_index % len(motion)],
                       'world')
         frame_index += 1
@@ -72,6 +71,8 @@ def measure_ticks(core: PredictorCore, motion: np.ndarray, ticks: int, warmup: i
         if prediction is not None:
             wall.append(end - start)
             cpu.append(cpu_end - cpu_start)
+            if len(wall) == warmup:
+                deadline = time.monotonic() + budget_s
     return percentiles(wall[warmup:]), 1e3 * float(np.median(cpu[warmup:]))
 
 

@@ -28,13 +28,18 @@ def _version(package: str) -> str:
         return 'not installed'
 
 
+def load_row(when: str) -> tuple[str, str]:
+    """The system load average now: other processes share the cores the figures need."""
+    return (f'load average at {when} (1, 5, 15 min)',
+            ', '.join(f'{v:.2f}' for v in os.getloadavg()))
+
+
 def machine_rows(argv: list[str]) -> list[tuple[str, str]]:
-    """(field, value) rows describing this run."""
+    """(field, value) rows describing this run, the load at its start included."""
     usable = len(os.sched_getaffinity(0)) if hasattr(os, 'sched_getaffinity') else os.cpu_count()
-    load = ', '.join(f'{v:.2f}' for v in os.getloadavg())
     rows = [('CPU', cpu_model()),
             ('cores', f'{os.cpu_count()} logical, {usable} usable by this process'),
-            ('load average at start (1, 5, 15 min)', load),
+            load_row('start'),
             ('python', platform.python_version())]
     rows += [(name, _version(name)) for name in LIBRARIES]
     rows.append(('command', shlex.join([sys.argv[0], *argv])))

@@ -35,7 +35,7 @@ from ngc_ros.bench.baseline_training import BaselineSettings, cached_seq2seq
 from ngc_ros.bench.comparison import SEQ2SEQ_NAME, compare_predictors
 from ngc_ros.bench.core_ticks import TickShape, tick_grid
 from ngc_ros.bench.dds_latency import measure_dds
-from ngc_ros.bench.machine import machine_rows
+from ngc_ros.bench.machine import load_row, machine_rows
 from ngc_ros.bench.replay_throughput import (
     DEMO_BAG,
     batched_windows_per_s,
@@ -167,7 +167,8 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     with tempfile.TemporaryDirectory(prefix='ngc_bench_') as workdir:
         rows = run(args, Path(model), Path(workdir))
-    print(report.markdown_table(header + rows))
+    footer = report.machine_table_rows([load_row('end')])
+    print(report.markdown_table(header + rows + footer))
     return 0
 
 
