@@ -55,6 +55,8 @@ def measure_ticks(core: PredictorCore, motion: np.ndarray, ticks: int, warmup: i
     Measuring stops early once ``budget_s`` have passed after the warm-up (a slow shape,
     e.g. two threads on a busy machine, then gets fewer samples; the count says how many).
     """
+    if warmup < 1 or ticks < 1:
+        raise ValueError(f'need at least one warm-up and one timed tick (got {warmup}, {ticks})')
     period_ns = round(1e9 / rate_hz)
     wall: list[float] = []
     cpu: list[float] = []

@@ -1,0 +1,105 @@
+"""`train` end to end on tiny H3.6M and NTU RGB+D folders written in the published layouts."""
+import json
+
+import numpy as np
+import torch
+from test_h36m import write_frames
+from test_ntu import body_block
+
+from ngc_ros.cli.train import main
+from ngc_ros.data.ntu import NTU60_ACTIONS
+from ngc_ros.model.checkpoint import read_checkpoint
+from ngc_ros.training.data_sources import ntu_data
+
+TINY_MODEL = ['--epochs', '1', '--lstm-layers', '1', '--hidden-per-joint', '2',
+              '--decoder-hidden-per-joint', '2', '--semantic-channels', '4',
+              '--tc-channels', '4', '--batch-size', '8', '--tau', '4', '--horizon', '2',
+              '--torch-threads', '1', '--device', 'cpu']
+
+
+def h36m_recording(frames: int, seed: int) -> np.ndarray:
+    """99 values a frame: a root walking ~1 m (mm) and 32 small oscillating exp-maps (rad)."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(frames)[:, None] / 50.0
+    values = 0.1 * np.sin(2 * np.pi * rng.uniform(0.5, 2.0, 99) * t + rng.uniform(0, 6, 99))
+    values[:, :3] = 1000.0 * t * rng.uniform(0.5, 1.0, 3) + rng.uniform(-500, 500, 3)
+    return values
+
+
+def write_h36m(root) -> None:
+    """The training subjects, validation S11 and test S5: walking and eating, subactions 1/2."""
+    for seed, subject in enumerate((1, 5, 6, 7, 8, 9, 11)):
+        for action in ('walking', 'eating'):
+            for subaction in (1, 2):
+                write_frames(root / f'S{subject}' / f'{action}_{subaction}.txt',
+                             h36m_recording(40, 10 * seed + subaction))
+
+
+def test_h36m_trains_on_exp_maps_with_per_joint_statistics(tmp_path):
+    write_h36m(tmp_path / 'h36m')
+    out, export = tmp_path / 'run', tmp_path / 'final.pt'
+    code = main(['--data', 'h36m', '--data-dir', str(tmp_path / 'h36m'), '--out', str(out),
+                 '--actions', 'walking,eating', '--export', str(export), *TINY_MODEL])
+    assert code == 0
+    assert (out / 'model.pt').is_file()
+    assert json.loads((out / 'summary.json').read_text())['epochs'] == 1
+    _, meta = read_checkpoint(out / 'model.pt')
+    assert meta.representation == 'expmap' and meta.class_names == ('walking', 'eating')
+    std = np.reshape(meta.norm_std, (-1, 3))
+    assert len(meta.norm_mean) == len(meta.norm_std) == 99
+    assert std[0].min() > 100 * std[1:].max()      # mm root vs radian angles, scaled apart
+    _, final = read_checkpoint(export)
+    assert final.training['heldout_error_unit'] == 'exp-map units'
+    assert len(final.training['heldout_mean_joint_error']['NGC']) == 2
+
+
+NTU_FRAMES = 12
+
+
+def ntu_frame(frame: int) -> np.ndarray:
+    """A body 3 m from the camera walking towards it, hips 0.2 m apart (Kinect, y up)."""
+    joints = np.zeros((25, 3))
+    joints[:, 0] = np.linspace(-0.3, 0.3, 25)
+    joints[:, 1] = np.linspace(-0.8, 0.8, 25)
+    joints[:, 2] = 3.0 - 0.02 * frame + 0.01 * np.sin(np.arange(25) + frame)
+    return joints
+
+
+def write_ntu_sample(path, present: list[bool]) -> None:
+    """One .skeleton file: the body in frames where ``present``, no body (count 0) elsewhere."""
+    lines = [str(len(present))]
+    for frame, here in enumerate(present):
+        lines.append('1' if here else '0')
+        if here:
+            lines.extend(body_block('72057594037931101', ntu_frame(frame)))
+    path.write_text('\n'.join(lines) + '\n')
+
+
+def write_ntu(root) -> None:
+    """CS train performers 1 and 2, test performer 3; one body lost, one never seen."""
+    root.mkdir()
+    full = [True] * NTU_FRAMES
+    write_ntu_sample(root / 'S001C001P001R001A001.skeleton', full)
+    # Seen for 8 frames, then lost for 8: without the filter, 2 windows, one all zeros.
+    write_ntu_sample(root / 'S001C002P001R001A002.skeleton', [True] * 8 + [False] * 8)
+    write_ntu_sample(root / 'S001C001P002R001A003.skeleton', [False] * NTU_FRAMES)
+    write_ntu_sample(root / 'S001C001P003R001A001.skeleton', full)
+    write_ntu_sample(root / 'S001C003P003R001A002.skeleton', full)
+
+
+def test_ntu_trains_on_present_bodies_only(tmp_path):
+    write_ntu(tmp_path / 'ntu')
+    data = ntu_data(tmp_path / 'ntu', tau=4, horizon=2)
+    for windows in (data.train, data.val):
+        frames = np.concatenate((windows.observed, windows.future), axis=1)
+        assert not np.any(np.all(frames == 0, axis=(2, 3)))
+    assert (len(data.train), len(data.val)) == (2, 2)   # one window a sample, one skipped
+    assert '1 of 5 samples skipped' in data.description
+    out = tmp_path / 'run'
+    assert main(['--data', 'ntu', '--data-dir', str(tmp_path / 'ntu'), '--out', str(out),
+                 *TINY_MODEL]) == 0
+    assert (out / 'model.pt').is_file() and (out / 'summary.json').is_file()
+    state, meta = read_checkpoint(out / 'model.pt')
+    assert meta.representation == 'positions' and meta.class_names == NTU60_ACTIONS
+    assert len(meta.norm_mean) == 3 and meta.training['train_windows'] == 2
+    assert all(torch.isfinite(t).all() for t in state.values() if t.is_floating_point())
