@@ -17,8 +17,8 @@ library versions and this command line):
             error per horizon on the real CMU clips. The GRU is trained on the first
             run (fixed seed and step count) and cached in --cache-dir.
 
-The full run takes about 8 minutes on 2 cores (the first one a few minutes more while
-the GRU baseline trains); --quick shortens every measurement for a smoke test.
+The full run takes about 5 minutes on 2 cores (about 8 the first time, while the GRU
+baseline trains); --quick shortens every measurement to a smoke test of seconds.
 """
 from __future__ import annotations
 
@@ -67,7 +67,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog='bench', description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog='examples:\n'
-               '  bench --model runs/cmu/model.pt > docs/benchmark_table.md\n'
+               '  bench | tee benchmark_table.md\n'
                '  bench --sections ticks compare --quick')
     parser.add_argument('--model', type=Path,
                         help='trained NGC checkpoint (ntu-25, the CMU clips; default: the '

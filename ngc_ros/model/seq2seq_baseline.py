@@ -3,10 +3,11 @@
 The classic deep baseline NGC is compared with: an encoder GRU reads the observed
 frames but the last, a decoder GRU cell starts from its state and the last observed
 frame and, at every step, adds a decoded residual to its input pose,
-pose_k = pose_(k-1) + s FC(GRU(pose_(k-1), h)), feeding its own prediction back in. Training
-runs that same loop (the paper's "sampling-based loss"), so there is no teacher forcing.
-Unlike "Res-sup" no action one-hot goes in: at inference the node does not know the
-action, and NGC does not get it either.
+pose_k = pose_(k-1) + s FC(GRU(pose_(k-1), h)), feeding its own prediction back in.
+Training runs that same loop (the paper's "sampling-based loss"), so there is no teacher
+forcing. The residual layer starts at zero (the model starts as zero velocity) and s
+keeps its outputs O(1). Unlike "Res-sup" no action one-hot goes in: at inference the
+node does not know the action, and NGC does not get it either.
 
 Weights travel in a small safe file (tensors and JSON only, read with
 ``weights_only=True``) that also carries the normalisation and how they were trained.
