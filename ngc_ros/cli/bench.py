@@ -22,6 +22,9 @@ baseline trains); --quick shortens every measurement to a smoke test of seconds.
 """
 from __future__ import annotations
 
+import ngc_ros.cli.single_thread  # noqa: F401  (first: before numpy and torch load)
+
+# isort: split
 import argparse
 import os
 import sys

@@ -12,6 +12,9 @@ predictor.log.
 
 from __future__ import annotations
 
+import ngc_ros.cli.single_thread  # noqa: F401  (first: before numpy and torch load)
+
+# isort: split
 import argparse
 import dataclasses
 import sys

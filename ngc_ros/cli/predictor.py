@@ -6,6 +6,9 @@ logged, e.g. a tau that differs from the checkpoint's), 2 for a malformed
 command line.
 """
 
+import ngc_ros.cli.single_thread  # noqa: F401  (first: before numpy and torch load)
+
+# isort: split
 import argparse
 import sys
 from dataclasses import fields

@@ -6,6 +6,9 @@ finalised (index, summary and metadata.yaml written) and keeps everything receiv
 
 from __future__ import annotations
 
+import ngc_ros.cli.single_thread  # noqa: F401  (first: before numpy and torch load)
+
+# isort: split
 import argparse
 import math
 import sys

@@ -14,6 +14,9 @@ outputs meanwhile.
 
 from __future__ import annotations
 
+import ngc_ros.cli.single_thread  # noqa: F401  (first: before numpy and torch load)
+
+# isort: split
 import argparse
 import sys
 

@@ -50,6 +50,11 @@ class ModelRunner:
         shape = (-1, 3) if len(meta.norm_mean) == meta.config.pose_size else (3,)
         self._mean = torch.tensor(meta.norm_mean, dtype=torch.float32).reshape(shape)
         self._std = torch.tensor(meta.norm_std, dtype=torch.float32).reshape(shape)
+        #: CPU threads for inference (0 = torch's default). Applied in whichever
+        #: thread calls infer(): OpenMP keeps the count per thread, and a worker
+        #: thread left at the default of one thread per core fights the node's
+        #: other threads (measured: ~2 s instead of ~10 ms per tick on 2 cores).
+        self.threads = 0
 
     @classmethod
     def from_checkpoint(cls, path: str | Path | None = None, fast: bool = True) -> ModelRunner:
@@ -69,6 +74,8 @@ class ModelRunner:
     @torch.inference_mode()
     def infer(self, observed: np.ndarray, recognise: bool = True) -> Inference:
         """Predict the future and decode the action path for a batch of windows."""
+        if self.threads and torch.get_num_threads() != self.threads:
+            torch.set_num_threads(self.threads)
         x = self._observed_tensor(observed)
         if self.fused is not None:
             future, emissions = self.fused(x, recognise)

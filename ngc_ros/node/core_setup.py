@@ -5,8 +5,6 @@ horizon that differ from the checkpoint's, unknown input layout, unmappable
 joints) becomes one StartupError whose message names the values involved.
 """
 
-import torch
-
 from ngc_ros.core.predictor_core import CoreConfig, PredictorCore
 from ngc_ros.model.runner import ModelRunner
 from ngc_ros.node.parameters import PredictorParameters, StartupError
@@ -14,11 +12,10 @@ from ngc_ros.node.parameters import PredictorParameters, StartupError
 
 def build_core(params: PredictorParameters) -> PredictorCore:
     """Load the checkpoint, check it against the parameters and return the core."""
-    if params.torch_threads:
-        torch.set_num_threads(params.torch_threads)
     model = params.model_path or 'the embedded default model'
     try:
         runner = ModelRunner.from_checkpoint(params.model_path or None)
+        runner.threads = params.torch_threads
         runner.meta.check_matches(tau=params.tau, horizon=params.horizon)
         return PredictorCore(runner, CoreConfig(
             max_gap_s=params.max_gap_s, input_layout=params.input_layout or None,

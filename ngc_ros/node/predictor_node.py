@@ -2,9 +2,11 @@
 
 Threading: the input subscription (its own callback group) only decodes each
 message and hands it to a :class:`FrameInbox`, so it never waits for the model.
-The worker callback group runs, one at a time, the inference tick (woken by a
-guard condition on every frame, or by a timer in ``tick_mode: timer``) and the
-diagnostics, so the core is only ever touched from one thread. A tick is one
+One worker runs, one at a time, the inference tick and the diagnostics, so the
+core is only ever touched from one thread: with ``tick_mode: every_frame`` a
+:class:`TickWorker` thread woken by each frame, with ``tick_mode: timer`` two
+timers in one mutually exclusive callback group (the tick timer follows the
+node clock, i.e. /clock under use_sim_time). A tick is one
 :class:`PredictionPipeline` step over everything the inbox collected (latest
 frame wins). Spin the node with a MultiThreadedExecutor.
 """
@@ -14,7 +16,6 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.clock import Clock, ClockType
-from rclpy.guard_condition import GuardCondition
 from rclpy.node import Node
 
 from msg_adapters.diagnostics import diagnostic_array
@@ -28,6 +29,7 @@ from ngc_ros.node.prediction_outputs import PredictionOutputs
 from ngc_ros.node.prediction_pipeline import PredictionPipeline
 from ngc_ros.node.prediction_publisher import PredictionPublisher
 from ngc_ros.node.qos import qos_profile
+from ngc_ros.node.tick_worker import TickWorker
 
 NODE_NAME = 'predictor'
 WARNING_THROTTLE_S = 2.0
@@ -55,21 +57,23 @@ class PredictorNode(Node):
             time.monotonic())
 
         self._gate = CallbackGate()
-        worker = MutuallyExclusiveCallbackGroup()
-        self._wake: GuardCondition | None = None
         tick = self._gate.wrap(self._tick)
+        diagnostics = self._gate.wrap(self._publish_diagnostics)
+        self._worker: TickWorker | None = None
         if params.tick_mode == 'every_frame':
-            self._wake = self.create_guard_condition(tick, worker)
-        else:  # 'timer' follows the node clock, i.e. /clock under use_sim_time
+            self._worker = TickWorker(tick, diagnostics, 1.0 / params.diagnostics_rate_hz)
+        else:
+            worker = MutuallyExclusiveCallbackGroup()
             self.create_timer(1.0 / params.tick_rate_hz, tick, worker)
-        # Rates and latencies are wall-clock quantities: report on the steady clock.
-        self.create_timer(1.0 / params.diagnostics_rate_hz,
-                          self._gate.wrap(self._publish_diagnostics), worker,
-                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+            # Rates and latencies are wall-clock quantities: report on the steady clock.
+            self.create_timer(1.0 / params.diagnostics_rate_hz, diagnostics, worker,
+                              clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.create_subscription(
             self._decoder.msg_type, params.input_topic, self._gate.wrap(self._on_input),
             qos_profile(params.input_qos, params.qos_depth),
             callback_group=MutuallyExclusiveCallbackGroup())
+        if self._worker is not None:
+            self._worker.start()
         self.get_logger().info(
             f'{meta.layout} model, tau {meta.tau}, horizon {meta.horizon}, '
             f'{len(meta.class_names)} classes; {params.input_type} input on '
@@ -77,13 +81,14 @@ class PredictorNode(Node):
 
     def stop_callbacks(self, timeout_s: float = 5.0) -> bool:
         """Skip new callbacks and wait for running ones (call before destroy_node)."""
-        return self._gate.close(timeout_s)
+        closed = self._gate.close(timeout_s)
+        return (self._worker.stop(timeout_s) if self._worker is not None else True) and closed
 
     def _on_input(self, msg: object) -> None:
         """Decode one input message and wake the worker: cheap, never blocks on the model."""
         self._inbox.put(self._decoder.decode(msg))
-        if self._wake is not None:
-            self._wake.trigger()
+        if self._worker is not None:
+            self._worker.wake()
 
     def _tick(self) -> None:
         """Run the pipeline on everything received since the last tick; publish the results."""
