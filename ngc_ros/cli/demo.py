@@ -98,7 +98,10 @@ def main(argv: list[str] | None = None) -> int:
                                  input_layout=args.input_layout)
     reader.require_topic(params.input_topic)
     live, offline = args.out / 'live', args.out / 'offline'
-    overrides = {'use_sim_time': 'true', 'input_layout': args.input_layout}
+    # A deep input queue: a node that stalls for a moment on a small machine then still
+    # sees every frame, so its predictions can be compared with the offline replay.
+    overrides = {'use_sim_time': 'true', 'input_layout': args.input_layout,
+                 'qos_depth': '1000'}
     if args.model:
         overrides['model_path'] = str(Path(args.model).resolve())
     print(f'starting the predictor node and playing {args.bag} ...', flush=True)
