@@ -1,4 +1,4 @@
-"""Linear interpolation of frames sampled at known times (the one resampler of the package)."""
+"""Linear interpolation of frames sampled at known times (core resampling, clip resampling)."""
 from __future__ import annotations
 
 import numpy as np
