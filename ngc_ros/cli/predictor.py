@@ -14,15 +14,12 @@ import sys
 from dataclasses import fields
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.logging import get_logger
 from rclpy.utilities import remove_ros_args
 
 from ngc_ros.node.parameters import PredictorParameters, StartupError
 from ngc_ros.node.predictor_node import NODE_NAME, PredictorNode
-
-# The input subscription, the worker group and rclpy's own services each get a thread.
-EXECUTOR_THREADS = 3
 
 _DESCRIPTION = (
     'Predicts human motion and recognises the action from a skeleton stream: subscribes '
@@ -66,7 +63,7 @@ def _run() -> int:
     except StartupError as error:
         get_logger(NODE_NAME).fatal(str(error))
         return 1
-    executor = MultiThreadedExecutor(num_threads=EXECUTOR_THREADS)
+    executor = SingleThreadedExecutor()
     executor.add_node(node)
     try:
         executor.spin()

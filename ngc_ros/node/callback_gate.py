@@ -1,10 +1,10 @@
 """Let executor callbacks finish before the node is destroyed.
 
-rclpy's MultiThreadedExecutor.shutdown() returns without waiting for the
-callbacks still running in its thread pool; destroying the node (or exiting
-the interpreter) under a tick that is still inside torch or publishing can
-crash the process. Every node callback runs through a gate that close()
-shuts and drains.
+Destroying the node (or exiting the interpreter) under a callback that is
+still inside torch or publishing can crash the process, and rclpy's
+MultiThreadedExecutor.shutdown() does not even wait for its pool. Every node
+callback, and the tick thread's work, runs through a gate that close() shuts
+and drains.
 """
 from __future__ import annotations
 

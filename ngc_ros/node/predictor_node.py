@@ -1,21 +1,20 @@
 """The predictor node: skeleton frames in, predicted motion and action out.
 
-Threading: the input subscription (its own callback group) only decodes each
-message and hands it to a :class:`FrameInbox`, so it never waits for the model.
-One worker runs, one at a time, the inference tick and the diagnostics, so the
-core is only ever touched from one thread: with ``tick_mode: every_frame`` a
-:class:`TickWorker` thread woken by each frame, with ``tick_mode: timer`` two
-timers in one mutually exclusive callback group (the tick timer follows the
-node clock, i.e. /clock under use_sim_time). A tick is one
-:class:`PredictionPipeline` step over everything the inbox collected (latest
-frame wins). Spin the node with a MultiThreadedExecutor.
+Threading: the input subscription only decodes each message and hands it to a
+:class:`FrameInbox`, so it never waits for the model. A :class:`TickWorker`
+thread runs, one at a time, the inference tick and the diagnostics, so the
+core is only ever touched from one thread; it is woken by each frame
+(``tick_mode: every_frame``) or by a timer on the node clock (``tick_mode:
+timer``; /clock under use_sim_time). A tick is one :class:`PredictionPipeline`
+step over everything the inbox collected (latest frame wins). The executor
+only runs cheap callbacks, so spin the node with a SingleThreadedExecutor: a
+MultiThreadedExecutor's pool beside the worker stalled ticks for 1-3 s on 2
+cores (measured with the demo bag).
 """
 
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
-from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from msg_adapters.diagnostics import diagnostic_array
@@ -59,21 +58,15 @@ class PredictorNode(Node):
         self._gate = CallbackGate()
         tick = self._gate.wrap(self._tick)
         diagnostics = self._gate.wrap(self._publish_diagnostics)
-        self._worker: TickWorker | None = None
-        if params.tick_mode == 'every_frame':
-            self._worker = TickWorker(tick, diagnostics, 1.0 / params.diagnostics_rate_hz)
-        else:
-            worker = MutuallyExclusiveCallbackGroup()
-            self.create_timer(1.0 / params.tick_rate_hz, tick, worker)
-            # Rates and latencies are wall-clock quantities: report on the steady clock.
-            self.create_timer(1.0 / params.diagnostics_rate_hz, diagnostics, worker,
-                              clock=Clock(clock_type=ClockType.STEADY_TIME))
+        # Diagnostics are wall-clock quantities: the worker reports on the steady clock.
+        self._worker = TickWorker(tick, diagnostics, 1.0 / params.diagnostics_rate_hz)
+        self._wake_per_frame = params.tick_mode == 'every_frame'
+        if not self._wake_per_frame:
+            self.create_timer(1.0 / params.tick_rate_hz, self._gate.wrap(self._worker.wake))
         self.create_subscription(
             self._decoder.msg_type, params.input_topic, self._gate.wrap(self._on_input),
-            qos_profile(params.input_qos, params.qos_depth),
-            callback_group=MutuallyExclusiveCallbackGroup())
-        if self._worker is not None:
-            self._worker.start()
+            qos_profile(params.input_qos, params.qos_depth))
+        self._worker.start()
         self.get_logger().info(
             f'{meta.layout} model, tau {meta.tau}, horizon {meta.horizon}, '
             f'{len(meta.class_names)} classes; {params.input_type} input on '
@@ -82,12 +75,12 @@ class PredictorNode(Node):
     def stop_callbacks(self, timeout_s: float = 5.0) -> bool:
         """Skip new callbacks and wait for running ones (call before destroy_node)."""
         closed = self._gate.close(timeout_s)
-        return (self._worker.stop(timeout_s) if self._worker is not None else True) and closed
+        return self._worker.stop(timeout_s) and closed
 
     def _on_input(self, msg: object) -> None:
         """Decode one input message and wake the worker: cheap, never blocks on the model."""
         self._inbox.put(self._decoder.decode(msg))
-        if self._worker is not None:
+        if self._wake_per_frame:
             self._worker.wake()
 
     def _tick(self) -> None:
