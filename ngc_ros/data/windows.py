@@ -15,10 +15,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-_AXES = {'x': 0, 'y': 1, 'z': 2}
-#: Below this horizontal left-right extent (metres) the heading is undefined.
-_MIN_LATERAL = 1e-6
-
 
 class WindowError(ValueError):
     """Window, normalisation or canonical-frame input of the wrong shape or value."""

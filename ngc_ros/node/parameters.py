@@ -14,6 +14,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.validate_topic_name import validate_topic_name
 
+from ngc_ros.core.body_frame import AXES
 from ngc_ros.node.input_decoding import INPUT_TYPES
 from ngc_ros.node.qos import QOS_NAMES
 
@@ -30,7 +31,7 @@ def _param(default: object, doc: str) -> Any:
     return field(default=default, metadata={'doc': doc})
 
 
-UP_AXES = ('x', 'y', 'z')
+UP_AXES = tuple(AXES)
 
 
 @dataclass(frozen=True)
