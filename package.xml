@@ -19,6 +19,7 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-threadpoolctl</exec_depend>
   <!-- Not in rosdep's Debian keys on every distro: install with pip (requirements.txt). -->
   <exec_depend>python3-pytorch-pip</exec_depend>
   <exec_depend>python3-mcap-pip</exec_depend>

@@ -32,7 +32,7 @@ setup(
         *[(f'share/{PACKAGE}/{bag.rstrip("/")}', glob(f'{bag}*'))
           for bag in sorted(glob('bags/*/'))],
     ],
-    install_requires=['setuptools', 'numpy', 'pyyaml', 'tqdm'],
+    install_requires=['setuptools', 'numpy', 'pyyaml', 'tqdm', 'threadpoolctl'],
     extras_require={'test': ['pytest']},
     zip_safe=True,
     maintainer='ngc_ros developers',

@@ -15,8 +15,11 @@ matrices, and the rest runs as fewer, larger calls:
 * the query and key temporal convolutions run as one batched product;
 * the action decoder's temporal semantics map does not depend on the input: a constant;
   its convolutions run as im2col products;
-* the motion decoder runs one fused ``lstm_cell`` and one product per step and sums the
-  poses from all displacements at once; the teacher-forcing branch is left out.
+* the encoder's LSTM and the motion decoder's cell run in numpy
+  (:mod:`ngc_ros.model.numpy_lstm`: both directions per step, one product per step);
+  the decoder's input [u, Delta P] splits into the part that changes per step (u, read
+  together with h as one product) and Delta P's constant contribution, taken once; the
+  poses are summed from all displacements at once; the teacher-forcing branch is left out.
 
 The ablations (unidirectional LSTM, no non-local attention, no velocity residual) fold
 the same way. The CRF (:class:`CRFDecoder`) decodes the Viterbi path and the newest
@@ -35,6 +38,7 @@ from ngc_ros.model.config import NGCConfig
 from ngc_ros.model.crf import LinearChainCRF
 from ngc_ros.model.graph import GCNBlock, GraphConv, ResGCN
 from ngc_ros.model.ngc import NGCNet
+from ngc_ros.model.numpy_lstm import CellBuffers, NumpyLSTM, cell_weights
 from ngc_ros.model.temporal import TemporalConv
 
 
@@ -101,7 +105,7 @@ class FusedNGC:
         gcn_weight, gcn_bias = graph_conv_matrix(encoder.gcn)
         self.embed_weight = encoder.embedding.weight.t() @ gcn_weight
         self.embed_bias = encoder.embedding.bias @ gcn_weight + gcn_bias
-        self.lstm = encoder.lstm
+        self.lstm = NumpyLSTM(encoder.lstm)
         # Non-local GCN: the value (then query and key) first blocks read the LSTM output
         # as it lies; H is the mean of the directions, O's per-joint view a row permutation.
         value = _res_gcn_matrices(nonlocal_gcn.value_gcn)
@@ -121,16 +125,20 @@ class FusedNGC:
         self.second_weight = torch.block_diag(*[w for w, _ in seconds])
         self.second_bias = torch.cat([b for _, b in seconds])
         self.attention_scale = nonlocal_gcn.scale
-        # Motion decoder: the cell and its output layer as they are; the poses are summed
-        # from all displacements at once.
+        # Motion decoder: the cell reads [u, h] as one product, Delta P's share of the
+        # gates is added once per roll-out; the poses are summed at the end.
         decoder = model.motion_decoder
         cell, out = decoder.cell, decoder.output
         self.context = (decoder.context.weight.t(), decoder.context.bias)
         self.decoder_hidden = decoder.hidden
         self.displacement_scale = decoder.scale
         self.velocity_residual = decoder.velocity_residual
-        self.cell = (cell.weight_ih, cell.weight_hh, cell.bias_ih, cell.bias_hh)
-        self.readout = (out.weight.t(), out.bias)
+        input_weight, recurrent, self.cell_bias = cell_weights(
+            cell.weight_ih, cell.weight_hh, cell.bias_ih, cell.bias_hh)
+        n3 = c.pose_size
+        self.step_weight = np.concatenate((input_weight[:n3], recurrent))
+        self.delta_p_weight = np.ascontiguousarray(input_weight[n3:])
+        self.readout = (out.weight.detach().t().numpy().copy(), out.bias.detach().numpy().copy())
         # Action decoder: the temporal semantics map is a constant; convolutions as im2col.
         action = model.action_decoder
         self.semantics = action.semantics(1)
@@ -176,7 +184,8 @@ class FusedNGC:
         b, t = observed.shape[:2]
         g = torch.relu(torch.addmm(self.embed_bias, observed.reshape(b * t, -1),
                                    self.embed_weight))
-        o, _ = self.lstm(g.view(b, t, -1))
+        o = self.lstm(g.numpy().reshape(b, t, -1).transpose(1, 0, 2))
+        o = torch.from_numpy(np.ascontiguousarray(o.transpose(1, 0, 2)))
         p = self._attention_map(o.reshape(b * t, -1), b, t)
         future = self._motion(p, observed)
         if not recognise:
@@ -218,21 +227,36 @@ class FusedNGC:
         it (the velocity residual) or replaces it, and the poses are summed at the end.
         """
         b, _, n, _ = observed.shape
+        n3 = n * 3
         state = torch.tanh(torch.addmm(self.context[1], p.reshape(b, -1), self.context[0]))
-        h, c = state.split(self.decoder_hidden, dim=-1)
-        c = c.contiguous()
-        delta_p = p[:, -1] - p[:, -2]
-        last = observed[:, -1].reshape(b, -1)
-        u = (last - observed[:, -2].reshape(b, -1)) / self.displacement_scale
-        steps = []
-        for _ in range(self.config.horizon):
-            h, c = torch.lstm_cell(torch.cat((u, delta_p), dim=-1), (h, c), *self.cell)
-            change = torch.addmm(self.readout[1], h, self.readout[0])
-            u = u + change if self.velocity_residual else change
-            steps.append(u)
-        displacements = torch.cat(steps).mul_(self.displacement_scale)
-        poses = torch.cat((last, displacements)).view(len(steps) + 1, b, -1).cumsum(dim=0)[1:]
-        return poses.transpose(0, 1).reshape(b, len(steps), n, 3)
+        p, observed, state = p.numpy(), observed.numpy().reshape(b, -1, n3), state.numpy()
+        cell = CellBuffers((b,), self.decoder_hidden)
+        cell.cell[:] = state[:, self.decoder_hidden:]
+        constant = (p[:, -1] - p[:, -2]) @ self.delta_p_weight
+        constant += self.cell_bias
+        last = observed[:, -1]
+        inputs = np.empty((b, n3 + self.decoder_hidden), np.float32)  # [u, h]
+        u, h = inputs[:, :n3], inputs[:, n3:]
+        np.subtract(last, observed[:, -2], out=u)
+        u /= self.displacement_scale
+        h[:] = state[:, :self.decoder_hidden]
+        horizon = self.config.horizon
+        steps = np.empty((horizon + 1, b, n3), np.float32)
+        readout_weight, readout_bias = self.readout
+        for k in range(1, horizon + 1):
+            np.matmul(inputs, self.step_weight, out=cell.gates)
+            np.add(cell.gates, constant, out=cell.gates)
+            cell.update(h)
+            np.matmul(h, readout_weight, out=steps[k])
+            np.add(steps[k], readout_bias, out=steps[k])
+            if self.velocity_residual:
+                np.add(steps[k], u, out=steps[k])
+            u[:] = steps[k]
+        steps[1:] *= self.displacement_scale
+        steps[0] = last
+        poses = np.cumsum(steps, axis=0)[1:]
+        return torch.from_numpy(np.ascontiguousarray(poses.transpose(1, 0, 2))).view(
+            b, horizon, n, 3)
 
 
 class CRFDecoder:

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from threadpoolctl import threadpool_limits
 
 from ngc_ros.model.checkpoint import CheckpointError, CheckpointMeta, load_model
 from ngc_ros.model.fast_inference import FusedNGC
@@ -50,11 +51,13 @@ class ModelRunner:
         shape = (-1, 3) if len(meta.norm_mean) == meta.config.pose_size else (3,)
         self._mean = torch.tensor(meta.norm_mean, dtype=torch.float32).reshape(shape)
         self._std = torch.tensor(meta.norm_std, dtype=torch.float32).reshape(shape)
-        #: CPU threads for inference (0 = torch's default). Applied in whichever
-        #: thread calls infer(): OpenMP keeps the count per thread, and a worker
+        #: CPU threads for inference (0 = the libraries' defaults). Applied in whichever
+        #: thread calls infer(): OpenMP (torch) keeps the count per thread, and a worker
         #: thread left at the default of one thread per core fights the node's
         #: other threads (measured: ~2 s instead of ~10 ms per tick on 2 cores).
+        #: The fused path's products run in numpy's BLAS, limited process-wide.
         self.threads = 0
+        self._blas_threads = 0
 
     @classmethod
     def from_checkpoint(cls, path: str | Path | None = None, fast: bool = True) -> ModelRunner:
@@ -76,6 +79,9 @@ class ModelRunner:
         """Predict the future and decode the action path for a batch of windows."""
         if self.threads and torch.get_num_threads() != self.threads:
             torch.set_num_threads(self.threads)
+        if self.threads and self.fused is not None and self._blas_threads != self.threads:
+            threadpool_limits(self.threads, user_api='blas')
+            self._blas_threads = self.threads
         x = self._observed_tensor(observed)
         if self.fused is not None:
             future, emissions = self.fused(x, recognise)
