@@ -19,7 +19,7 @@ import torch
 from torch import nn
 from torch.utils.data import DataLoader
 
-from ngc_ros.bench.threads import torch_threads
+from ngc_ros.bench.threads import compute_threads
 from ngc_ros.data.windows import WindowSet
 from ngc_ros.model.seq2seq_baseline import (
     ResidualSeq2Seq,
@@ -69,7 +69,7 @@ def train_seq2seq(train: WindowSet, settings: BaselineSettings,
                          generator=torch.Generator().manual_seed(settings.seed))
     optimizer = torch.optim.Adam(model.parameters(), lr=settings.learning_rate)
     step, start, loss = 0, time.perf_counter(), torch.tensor(float('nan'))
-    with torch_threads(settings.threads):
+    with compute_threads(settings.threads):
         while step < settings.steps:
             for observed, future, _ in batches:
                 b = len(observed)

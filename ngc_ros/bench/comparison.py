@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ngc_ros.bench.stats import Percentiles, percentiles
-from ngc_ros.bench.threads import torch_threads
+from ngc_ros.bench.threads import compute_threads
 from ngc_ros.model.runner import ModelRunner
 from ngc_ros.model.seq2seq_baseline import Seq2SeqPredictor
 from ngc_ros.training.data_sources import TrainingData
@@ -60,6 +60,6 @@ def compare_predictors(runner: ModelRunner, seq2seq: Seq2SeqPredictor, data: Tra
     }
     runs.update({name: (baseline_predict(name, horizon), 0)
                  for name in errors if name not in runs})
-    with torch_threads(1):
+    with compute_threads(1):
         return [PredictorRow(name, parameters, batch1_latency(run, val.observed, latency_samples),
                              errors[name]) for name, (run, parameters) in runs.items()]

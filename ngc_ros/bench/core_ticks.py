@@ -15,7 +15,7 @@ import numpy as np
 
 from ngc_ros.bench.shapes import bench_checkpoint, skeleton_motion
 from ngc_ros.bench.stats import Percentiles, percentiles
-from ngc_ros.bench.threads import torch_threads
+from ngc_ros.bench.threads import compute_threads
 from ngc_ros.core.predictor_core import Frame, PredictorCore
 from ngc_ros.model.runner import ModelRunner
 
@@ -88,7 +88,7 @@ def tick_grid(workdir: Path, shapes: list[TickShape], ticks: int, budget_s: floa
             bench_checkpoint(checkpoint, shape.num_joints, shape.tau, shape.horizon)
         core = PredictorCore(ModelRunner.from_checkpoint(checkpoint, fast=shape.fused))
         motion = skeleton_motion(shape.num_joints, INPUT_RATE_HZ)
-        with torch_threads(shape.threads):
+        with compute_threads(shape.threads):
             wall, cpu = measure_ticks(core, motion, ticks, warmup, budget_s)
         results.append(TickResult(shape, wall, cpu))
     return results

@@ -21,7 +21,7 @@ from ngc_ros.bags.node_parameters import load_parameters
 from ngc_ros.bags.offline_replay import run_offline_replay
 from ngc_ros.bags.skeleton_bag import StreamSettings, write_skeleton_bag
 from ngc_ros.bench.shapes import BASE_LAYOUT, skeleton_motion
-from ngc_ros.bench.threads import torch_threads
+from ngc_ros.bench.threads import compute_threads
 from ngc_ros.model.runner import ModelRunner
 
 DEMO_BAG = Path(ngc_ros.__file__).resolve().parents[1] / 'bags' / 'demo_walk'
@@ -83,7 +83,7 @@ def batched_windows_per_s(model: Path, batch: int = 64, repeats: int = 5) -> flo
     runner = ModelRunner.from_checkpoint(model)
     c = runner.meta.config
     windows = np.random.default_rng(0).normal(scale=0.3, size=(batch, c.tau, c.num_joints, 3))
-    with torch_threads(1):
+    with compute_threads(1):
         runner.infer(windows)
         times = []
         for _ in range(repeats):

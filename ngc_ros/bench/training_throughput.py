@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from ngc_ros.bench.shapes import bench_meta, skeleton_motion
-from ngc_ros.bench.threads import torch_threads
+from ngc_ros.bench.threads import compute_threads
 from ngc_ros.data.windows import WindowSet, sliding_windows
 from ngc_ros.training.trainer import Trainer, TrainSettings
 
@@ -51,7 +51,7 @@ def measure_training(workdir: Path, windows: int, threads: int = 2, num_joints: 
                   for part in (slice(0, windows), slice(windows, windows + VALIDATION_WINDOWS)))
     settings = TrainSettings(out_dir=workdir / 'training_throughput', torch_threads=threads,
                              progress=False)
-    with torch_threads(threads):
+    with compute_threads(threads):
         rows = Trainer(meta, train, val, settings).run(epochs=2)
     return TrainingResult(num_joints, tau, horizon, meta.config.batch_size, threads, windows,
                           rows[-1]['seconds'])
