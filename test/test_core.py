@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from ngc_ros.core.body_frame import body_frame
-from ngc_ros.core.predictor_core import CoreConfig, Frame, PredictorCore
+from ngc_ros.core.predictor_core import CoreConfig, Frame, PredictorCore, infer_plans
 from ngc_ros.core.resample import window_times
 from ngc_ros.data.interpolation import interpolate_frames
 from ngc_ros.model.checkpoint import save_checkpoint
@@ -183,3 +183,46 @@ def test_bodies_not_seen_for_a_while_are_forgotten(tiny_checkpoint):
     assert core.bodies() == [7, 8]
     feed(core, 8, 2_500 * MS, 10, 33 * MS)   # body 8 goes on; 7 was last seen at 1.297 s
     assert core.bodies() == [8] and core.step(7) is None
+
+
+def _stepped(core, ticks, period, prepare_all: bool, batch_size=None):
+    """Predictions of body 0 for one frame per tick: stepped at once, or prepared ahead."""
+    plans = []
+    for k in range(ticks):
+        stamp = 1_000 * MS + k * period
+        core.push(0, Frame(stamp, skeleton(stamp * 1e-9), 'cam'))
+        if prepare_all:
+            plans.append(core.prepare([0]))
+        else:
+            plans.append(core.step(0))
+    if not prepare_all:
+        return plans
+    outputs = infer_plans(core.runner, plans, batch_size)
+    return [core.finish(plan, out)[0] for plan, out in zip(plans, outputs, strict=True)]
+
+
+@pytest.mark.parametrize('batch_size', [1, 4, None])
+def test_prepared_ticks_inferred_in_batches_equal_the_ticks_stepped_one_by_one(
+        tiny_checkpoint, batch_size):
+    make = lambda: PredictorCore(ModelRunner.from_checkpoint(tiny_checkpoint))  # noqa: E731
+    one_by_one = _stepped(make(), 20, 33 * MS, prepare_all=False)
+    ahead_core = make()
+    ahead = _stepped(ahead_core, 20, 33 * MS, prepare_all=True, batch_size=batch_size)
+    assert [p is None for p in ahead] == [p is None for p in one_by_one]
+    pairs = [(a, b) for a, b in zip(ahead, one_by_one, strict=True) if b is not None]
+    assert len(pairs) >= 10
+    for got, want in pairs:
+        # Stamped by the frame each step was prepared at, not the newest pushed since.
+        assert got.stamp_ns == want.stamp_ns
+        assert got.future_stamps_ns.tolist() == want.future_stamps_ns.tolist()
+        assert got.label_path.tolist() == want.label_path.tolist()
+        np.testing.assert_array_equal(got.observed, want.observed)
+        if batch_size == 1:
+            np.testing.assert_array_equal(got.future, want.future)
+            np.testing.assert_array_equal(got.scores, want.scores)
+        else:
+            np.testing.assert_allclose(got.future, want.future, atol=1e-5, rtol=0)
+            np.testing.assert_allclose(got.scores, want.scores, atol=1e-5, rtol=0)
+    assert ahead_core.stats.inferences == len(pairs)
+    # Only the newest prediction is cached: a step with no new frame returns it.
+    assert ahead_core.step(0) is ahead[-1]

@@ -4,6 +4,10 @@ The live node and offline replay both drive this object: ``push`` validates
 and buffers a frame (never raises on bad data, it returns a Verdict), ``step``
 resamples the newest tau frames onto the model's period, normalises the pose,
 runs the network and maps the prediction back into the input frame.
+
+``step_many`` is ``prepare`` (the windows, taken from the buffers as they are now),
+one inference, then ``finish``; offline replay prepares many ticks before one
+batched inference (:func:`infer_plans`).
 """
 from __future__ import annotations
 
@@ -12,11 +16,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ngc_ros.core.body_frame import body_frame, up_vector
+from ngc_ros.core.body_frame import BodyFrame, body_frame, up_vector
 from ngc_ros.core.frame_buffer import FrameBuffer
 from ngc_ros.core.resample import window_times
 from ngc_ros.data.interpolation import interpolate_frames
-from ngc_ros.model.runner import ModelRunner
+from ngc_ros.model.runner import Inference, ModelRunner
 
 REJECT_REASONS = ('empty', 'joint_count', 'non_finite', 'absurd', 'stamp_zero')
 RESET_REASONS = ('stamp_backwards', 'stamp_repeat', 'gap', 'frame_id_changed')
@@ -74,6 +78,28 @@ class CoreConfig:
     #: any body is forgotten (buffer, cached prediction), so trackers that hand
     #: out a new id per person do not grow the node's memory without bound.
     forget_after_s: float = 10.0
+
+
+@dataclass(frozen=True)
+class PendingWindow:
+    """One body's window of a prepared step, with what its prediction is stamped with."""
+
+    index: int              # position in the step's results
+    body_id: int
+    stamp_ns: int           # the buffer's newest frame when the step was prepared
+    frame_id: str
+    window: np.ndarray      # (tau, N, 3) in the input frame
+    pose_frame: BodyFrame   # the window's normalising frame
+
+
+@dataclass
+class StepPlan:
+    """A prepared step: cached answers, and the windows still to run through the network."""
+
+    results: list[Prediction | None]
+    todo: list[PendingWindow]
+    #: The network's inputs, one normalised window per ``todo`` entry.
+    windows: list[np.ndarray]
 
 
 @dataclass
@@ -198,45 +224,83 @@ class PredictorCore:
 
     def step_many(self, body_ids: list[int]) -> list[Prediction | None]:
         """``step`` for several bodies with one batched inference."""
-        results: list[Prediction | None] = [None] * len(body_ids)
-        todo, windows, frames = [], [], []
+        plan = self.prepare(body_ids)
+        return self.finish(plan, infer_plans(self.runner, [plan])[0])
+
+    def prepare(self, body_ids: list[int]) -> StepPlan:
+        """The windows ``step_many`` would infer now, and its answers that need no network."""
+        plan = StepPlan([None] * len(body_ids), [], [])
         meta = self.runner.meta
         for i, body_id in enumerate(body_ids):
             buffer = self._buffers.get(body_id)
             cached = self._cache.get(body_id)
             if buffer is not None and cached is not None and cached.stamp_ns == buffer.newest_ns:
-                results[i] = cached
+                plan.results[i] = cached
                 continue
             window = self.window(body_id)
             if window is None:
                 continue
             pose_frame = body_frame(window, meta.heading_joints, self.config.up_axis,
                                     meta.canonical_heading)
-            local = pose_frame.to_body(window) if meta.root_relative else window
-            todo.append((i, body_id, window))
-            windows.append(local)
-            frames.append(pose_frame)
-        if not todo:
-            return results
-        out = self.runner.infer(np.stack(windows))
+            plan.todo.append(PendingWindow(i, body_id, int(buffer.newest_ns), buffer.frame_id,
+                                           window, pose_frame))
+            plan.windows.append(pose_frame.to_body(window) if meta.root_relative else window)
+        return plan
+
+    def finish(self, plan: StepPlan, out: Inference | None) -> list[Prediction | None]:
+        """The predictions of a prepared step from the network's output for its windows.
+
+        Frames pushed after ``prepare`` do not change them; a prediction is cached for
+        the next step only while its frame is still its body's newest.
+        """
+        if not plan.todo:
+            return plan.results
         self.stats.inferences += 1
-        for row, ((i, body_id, window), pose_frame) in enumerate(zip(todo, frames, strict=True)):
+        meta = self.runner.meta
+        for row, pending in enumerate(plan.todo):
             future = out.future[row]
             if meta.root_relative:
-                future = pose_frame.to_world(future)
-            results[i] = self._cache[body_id] = self._prediction(
-                body_id, window, future, out.label_path[row], out.scores[row])
-        return results
+                future = pending.pose_frame.to_world(future)
+            prediction = self._prediction(pending, future, out.label_path[row], out.scores[row])
+            plan.results[pending.index] = prediction
+            buffer = self._buffers.get(pending.body_id)
+            if buffer is not None and buffer.newest_ns == pending.stamp_ns:
+                self._cache[pending.body_id] = prediction
+        return plan.results
 
-    def _prediction(self, body_id: int, window: np.ndarray, future: np.ndarray,
-                    path: np.ndarray, scores: np.ndarray) -> Prediction:
+    def _prediction(self, pending: PendingWindow, future: np.ndarray, path: np.ndarray,
+                    scores: np.ndarray) -> Prediction:
         meta = self.runner.meta
-        buffer = self._buffers[body_id]
-        stamp = int(buffer.newest_ns)
+        stamp = pending.stamp_ns
         steps = np.arange(1, self.horizon + 1, dtype=np.float64)
         return Prediction(
-            body_id=body_id, stamp_ns=stamp, frame_id=buffer.frame_id, dt_s=self.dt_s,
-            joint_names=meta.joint_names, observed=window, future=future,
+            body_id=pending.body_id, stamp_ns=stamp, frame_id=pending.frame_id, dt_s=self.dt_s,
+            joint_names=meta.joint_names, observed=pending.window, future=future,
             future_stamps_ns=stamp + np.rint(steps * self.dt_s * 1e9).astype(np.int64),
             label_path=path, label=meta.class_names[int(path[-1])],
             class_names=meta.class_names, scores=scores)
+
+
+def infer_plans(runner: ModelRunner, plans: list[StepPlan],
+                batch_size: int | None = None) -> list[Inference | None]:
+    """The network's output for the windows of several plans, at most ``batch_size`` per call.
+
+    One plan alone is one call (what the live node does per tick). Batching changes the
+    outputs at float32 rounding only (matrix products group their sums differently).
+    """
+    windows = [w for plan in plans for w in plan.windows]
+    if not windows:
+        return [None] * len(plans)
+    size = batch_size or len(windows)
+    parts = [runner.infer(np.stack(windows[start:start + size]))
+             for start in range(0, len(windows), size)]
+    future, path, scores = (np.concatenate([getattr(p, name) for p in parts])
+                            for name in ('future', 'label_path', 'scores'))
+    outputs: list[Inference | None] = []
+    start = 0
+    for plan in plans:
+        end = start + len(plan.windows)
+        outputs.append(Inference(future[start:end], path[start:end], scores[start:end])
+                       if plan.windows else None)
+        start = end
+    return outputs
