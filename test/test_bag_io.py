@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import shutil
+from pathlib import Path
 
 import pytest
 import yaml
@@ -30,8 +31,9 @@ from rosbags.rosbag2 import Reader as RosbagsReader
 from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer as RosbagsWriter
 from rosbags.typesys import Stores, get_typestore
+from std_msgs.msg import String
 
-from ngc_ros.bags.errors import BagExistsError, BagNotFoundError
+from ngc_ros.bags.errors import BagExistsError, BagFormatError, BagNotFoundError
 from ngc_ros.bags.message_types import serialize
 from ngc_ros.bags.reader import BagMessage, BagReader
 from ngc_ros.bags.writer import BagWriter
@@ -175,6 +177,73 @@ def test_reads_bare_mcap_written_by_mcap_ros2(tmp_path):
     reader = BagReader(path)
     assert reader.require_topic('/chatter', STRING_TYPE).message_count == 4
     assert [m.decode().data for m in reader.messages()] == [f'hello {i}' for i in range(4)]
+
+
+def _split_bag(path: Path, parts: list[list[tuple[str, str, int, object]]]) -> Path:
+    """A rosbag2 directory of one MCAP file per part, as `ros2 bag record` splits one.
+
+    Each part is [(topic, type, log time, message), ...], written in order by BagWriter;
+    metadata.yaml lists the files in order and sums the counts per topic.
+    """
+    infos = []
+    path.mkdir()
+    for index, part in enumerate(parts):
+        part_dir = path.parent / f'{path.name}_part_{index}'
+        with BagWriter(part_dir) as writer:
+            for topic, type_name, stamp, msg in part:
+                writer.add_topic(topic, type_name)
+                writer.write(topic, stamp, msg)
+        (part_dir / f'{part_dir.name}_0.mcap').rename(path / f'{path.name}_{index}.mcap')
+        info = yaml.safe_load((part_dir / 'metadata.yaml').read_text())
+        infos.append(info['rosbag2_bagfile_information'])
+    topics: dict[str, dict] = {}
+    for info in infos:
+        for entry in info['topics_with_message_count']:
+            name = entry['topic_metadata']['name']
+            if name in topics:
+                topics[name]['message_count'] += entry['message_count']
+            else:
+                topics[name] = entry
+    files = [{**info['files'][0], 'path': f'{path.name}_{k}.mcap'} for k, info in enumerate(infos)]
+    start = infos[0]['starting_time']['nanoseconds_since_epoch']
+    end = max(i['starting_time']['nanoseconds_since_epoch'] + i['duration']['nanoseconds']
+              for i in infos)
+    merged = {**infos[0], 'duration': {'nanoseconds': end - start},
+              'message_count': sum(i['message_count'] for i in infos),
+              'topics_with_message_count': list(topics.values()),
+              'relative_file_paths': [f['path'] for f in files], 'files': files}
+    (path / 'metadata.yaml').write_text(
+        yaml.safe_dump({'rosbag2_bagfile_information': merged}, sort_keys=False))
+    return path
+
+
+def _stream_part(stream: list[tuple[str, int, object]]) -> list[tuple[str, str, int, object]]:
+    """A `_split_bag` part holding the skeleton and label messages of `stream`."""
+    types = {SKELETON_TOPIC: SKELETON_TYPE, LABEL_TOPIC: STRING_TYPE}
+    return [(topic, types[topic], stamp, msg) for topic, stamp, msg in stream]
+
+
+def test_topic_in_several_files_counts_the_messages_of_all(tmp_path):
+    path = _split_bag(tmp_path / 'split', [_stream_part(STREAM[:40]), _stream_part(STREAM[40:])])
+    with RosbagsReader(path) as reference:  # the directory is one rosbags reads, too
+        assert {c.topic: c.msgcount for c in reference.connections} == {
+            SKELETON_TOPIC: 60, LABEL_TOPIC: 6}
+    reader = BagReader(path)
+    assert {name: info.message_count for name, info in reader.topics.items()} == {
+        SKELETON_TOPIC: 60, LABEL_TOPIC: 6}
+    assert reader.topics[SKELETON_TOPIC].type_name == SKELETON_TYPE
+    assert [(m.topic, m.log_time_ns, m.data) for m in reader.messages()] == [
+        (topic, stamp, serialize(msg)) for topic, stamp, msg in STREAM]
+
+
+def test_topic_whose_type_changes_between_files_is_refused(tmp_path):
+    path = _split_bag(tmp_path / 'split', [
+        _stream_part(STREAM[:40]),
+        [(SKELETON_TOPIC, STRING_TYPE, START_NS + 10**9, String(data='not a skeleton'))]])
+    with pytest.raises(BagFormatError, match=(
+            f"topic '{SKELETON_TOPIC}' has type {SKELETON_TYPE} in an earlier file but "
+            f'{STRING_TYPE} in split_1.mcap')):
+        BagReader(path).require_topic(SKELETON_TOPIC)
 
 
 def test_refuses_to_overwrite_without_asking(bag, tmp_path):

@@ -43,6 +43,7 @@ from ngc_ros.model.checkpoint import CheckpointMeta, save_checkpoint
 from ngc_ros.model.config import NGCConfig
 from ngc_ros.model.ngc import NGCNet
 from ngc_ros.model.runner import ModelRunner
+from ngc_ros.node.predictor_node import WARNING_THROTTLE_S
 
 PREDICTOR = Path(sys.executable).with_name('predictor')
 DOMAIN_ID = 1 + os.getpid() % 100
@@ -408,6 +409,26 @@ def test_warning_level_on_bad_input(pose_node):
     assert WARN in levels
 
 
+def test_a_flood_of_one_bad_input_hides_no_other_in_the_log(pose_node):
+    """Warnings are throttled per reason: one NaN warning, yet the joint-count one is logged."""
+    player, node = pose_node
+    probe = player.probe
+    player.play_until_output(TAU)
+    before = probe.settled_diagnostics()
+    probe.spin_for(WARNING_THROTTLE_S)  # earlier tests' warnings are out of the throttle period
+    logged = len(node.log())
+    for _ in range(10):
+        BAD_INPUTS['rejected_non_finite'](player)
+    BAD_INPUTS['rejected_joint_count'](player)
+    for _ in range(10):
+        BAD_INPUTS['rejected_non_finite'](player)
+    after = probe.settled_diagnostics()
+    assert int(after['warnings']) - int(before['warnings']) == 21  # every one counted
+    log = node.log()[logged:]
+    assert log.count('rejected a frame of body 0: non_finite') == 1, log
+    assert log.count('rejected a frame of body 0: joint_count') == 1, log
+
+
 def test_latest_frame_wins_and_every_frame_is_accounted(pose_node):
     player, _ = pose_node
     probe = player.probe
@@ -432,7 +453,10 @@ def k4abt_checkpoint(tmp_path_factory) -> Path:
 
 def test_two_bodies_from_body_markers_on_their_own_topics(ros_context, k4abt_checkpoint,
                                                           tmp_path):
-    """Body-tracking markers, default (best-effort) input QoS, tick_mode timer."""
+    """Body-tracking markers, default (best-effort) input QoS, tick_mode timer.
+
+    Once body 3 is gone long enough for the core to forget it, so are its publishers.
+    """
     probe = Probe(ros_context, MarkerArray, input_reliable=False, prefix='/markers_test',
                   body_suffixes=('', '/body_3'))
     node = NodeProcess(tmp_path, {'model_path': str(k4abt_checkpoint),
@@ -474,6 +498,17 @@ def test_two_bodies_from_body_markers_on_their_own_topics(ros_context, k4abt_che
                          'body 0 predicting on the frame where body 3 is incomplete')
         assert stamp not in probe.trajectory_stamps('motion/body_3')
         assert_all_finite(probe)
+
+        # Body 0 alone from now on, in steps short of max_gap_s: once the core forgets
+        # body 3 (forget_after_s, 10 s of stamps) its publishers go, body 0's stay.
+        body_3_publishers = [probe.subscriptions[kind + '/body_3'] for kind in RESULTS]
+        deadline = time.monotonic() + 20.0
+        while any(s.get_publisher_count() for s in body_3_publishers):
+            assert time.monotonic() < deadline, f'body 3 publishers never went:\n{node.log()}'
+            stamp += 10 * PERIOD_NS
+            probe.publish(body_marker_array({0: skeleton(32, stamp)}, stamp, SENSOR_FRAME))
+            probe.spin_for(0.02)
+        assert all(probe.subscriptions[kind].get_publisher_count() == 1 for kind in RESULTS)
     finally:
         probe.close()
         assert node.stop(signal.SIGINT) == 0, node.log()

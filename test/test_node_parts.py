@@ -27,12 +27,14 @@ from ngc_ros.cli.predictor import main as predictor_main
 from ngc_ros.core.predictor_core import Frame
 from ngc_ros.data.layouts import get_layout
 from ngc_ros.node.core_setup import build_core
+from ngc_ros.node.diagnostics_report import DiagnosticsReporter
 from ngc_ros.node.frame_inbox import FrameInbox
 from ngc_ros.node.input_decoding import DecodedInput, input_decoder
 from ngc_ros.node.latency import LatencyWindow
 from ngc_ros.node.parameters import PredictorParameters, StartupError, declare_parameters
-from ngc_ros.node.prediction_outputs import PredictionOutputs, body_topic
+from ngc_ros.node.prediction_outputs import OutputTopics, PredictionOutputs, body_topic
 from ngc_ros.node.prediction_pipeline import PredictionPipeline
+from ngc_ros.node.prediction_publisher import PredictionPublisher
 from ngc_ros.node.qos import qos_profile
 
 PARAMS_YAML = Path(__file__).resolve().parents[1] / 'params' / 'predictor.yaml'
@@ -209,7 +211,7 @@ class TestPredictionPipeline:
     def pipeline(self, checkpoint):
         self.warnings = []
         return PredictionPipeline(build_core(PredictorParameters(model_path=str(checkpoint))),
-                                  self.warnings.append)
+                                  lambda reason, text: self.warnings.append((reason, text)))
 
     @staticmethod
     def frames(*stamps: int, joint_count: int = 25) -> list[DecodedInput]:
@@ -242,8 +244,23 @@ class TestPredictionPipeline:
         assert pipeline.counters.body_issues == {MISSING_JOINTS: 1}
         assert pipeline.core.stats.rejected == {'joint_count': 1}
         assert pipeline.counters.warnings == 2
-        assert self.warnings == ['body-tracking input left out body 4: missing joints (joints [5])',
-                                 'rejected a frame of body 0: joint_count']
+        assert self.warnings == [
+            ('body_issue_missing_joints',
+             'body-tracking input left out body 4: missing joints (joints [5])'),
+            ('rejected_joint_count', 'rejected a frame of body 0: joint_count')]
+
+    def test_warning_reasons_are_the_diagnostics_counters(self, pipeline):
+        """Each warning's reason key names the diagnostics value it counts in."""
+        stamps = [PERIOD_NS * (k + 1) for k in range(TAU)]
+        issue = BodyIssue(4, MISSING_JOINTS, (5,))
+        pipeline.tick([DecodedInput([], (issue,)), *self.frames(*stamps, stamps[-1], 0)])
+        reasons = [reason for reason, _ in self.warnings]
+        assert reasons == ['body_issue_missing_joints', 'resets_stamp_repeat',
+                           'rejected_stamp_zero']
+        status = DiagnosticsReporter('predictor', 'input', 0.0).report(
+            1.0, 1, pipeline.core, pipeline.latency, pipeline.counters)
+        values = {kv.key: kv.value for kv in status.values}
+        assert [values[reason] for reason in reasons] == ['1', '1', '1']
 
 
 @pytest.fixture(scope='module')
@@ -285,6 +302,41 @@ class TestPredictionOutputs:
         assert [topic for topic, _, _ in outputs.messages(prediction)] == [
             '/human/predicted_motion/body_3', '/human/action/body_3',
             '/human/action/scores/body_3']
+
+
+class TestPredictionPublisher:
+    """Per-body publishers on a real rclpy node, counted in its ROS graph."""
+
+    @staticmethod
+    def publisher_counts(node: rclpy.node.Node, topics: OutputTopics, body_id: int) -> list[int]:
+        return [node.count_publishers(topic) for topic, _ in topics.of_body(body_id)]
+
+    def test_publishers_of_a_body_the_core_forgot_are_destroyed(self, context, checkpoint):
+        params = PredictorParameters(model_path=str(checkpoint))
+        core = build_core(params)
+        topics = OutputTopics.from_parameters(params)
+        node = rclpy.create_node('prediction_publisher_test', context=context)
+        try:
+            publisher = PredictionPublisher(
+                node, PredictionOutputs.from_parameters(params, core.runner.meta.edges),
+                qos_profile(params.output_qos, params.qos_depth))
+            assert self.publisher_counts(node, topics, 3) == [0] * 4
+            for stamp in (PERIOD_NS * (k + 1) for k in range(TAU)):
+                for body in (0, 3):
+                    core.push(body, Frame(stamp, skeleton(25, stamp, body), 'cam'))
+            for prediction in core.step_many([0, 3]):
+                publisher.publish(prediction)
+            publisher.retain(core.bodies())
+            assert self.publisher_counts(node, topics, 3) == [1] * 4
+            later = stamp + int(core.config.forget_after_s * 1e9) + PERIOD_NS
+            core.push(0, Frame(later, skeleton(25, later), 'cam'))  # body 3 is now forgotten
+            assert core.bodies() == [0]
+            publisher.retain(core.bodies())
+            assert self.publisher_counts(node, topics, 3) == [0] * 4
+            publisher.retain([])  # body 0's publishers exist from start-up and stay
+            assert self.publisher_counts(node, topics, 0) == [1] * 4
+        finally:
+            node.destroy_node()
 
 
 class TestCommandLine:

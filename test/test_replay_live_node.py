@@ -18,6 +18,7 @@ from ngc_ros.bags.writer import BagWriter
 from ngc_ros.data.cmu_clips import default_cmu_dir
 
 PARAMS_FILE = REPO / 'params' / 'predictor.yaml'
+MIN_MATCHED_SHARE = 0.9  # of the offline predictions' stamps that the live node matches
 
 
 @pytest.mark.slow
@@ -41,10 +42,11 @@ def test_live_node_and_offline_replay_agree(tmp_path, capsys):
     run_offline_replay(bag, tmp_path / 'offline', params, progress=False)
     comparison = compare_predictions(BagReader(live), BagReader(tmp_path / 'offline'))
     offline_ticks = len(predicted_motions(BagReader(tmp_path / 'offline')))
-    # A live node that falls behind skips frames (latest wins; on a loaded 2-core machine
-    # it may stall for a second); whatever it predicted is what the replay predicted for
-    # the same frame, up to float32 rounding of the model.
+    # The node answers (nearly) every tick: it would only skip frames (latest wins) if it
+    # fell behind. Whatever it predicted is what the replay predicted for the same frame,
+    # up to float32 rounding of the model.
     assert comparison.only_first == 0
-    assert 3 <= comparison.matched <= offline_ticks
+    assert MIN_MATCHED_SHARE * offline_ticks <= comparison.matched <= offline_ticks, \
+        comparison.describe()
     assert comparison.max_abs_diff_m < 1e-6
     assert set(result.recorded) == set(NODE_OUTPUT_TOPICS)

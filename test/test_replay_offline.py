@@ -192,6 +192,41 @@ def test_truncated_input_keeps_the_results_so_far(files, capsys):
     assert 0 < len(predicted_motions(BagReader(output))) < len(_input_stamps(files[1]))
 
 
+def _copy_with(source, target, skeleton_index: int, payload: bytes | None):
+    """Copy bag `source` to `target`, one skeleton message's payload replaced by `payload`.
+
+    `payload` None drops that message instead.
+    """
+    skeletons = 0
+    with BagWriter(target) as writer:
+        for message in BagReader(source).messages():
+            data = message.data
+            if message.topic == SKELETON_TOPIC:
+                data = payload if skeletons == skeleton_index else data
+                skeletons += 1
+            if data is not None:
+                writer.add_topic(message.topic, message.type_name)
+                writer.write(message.topic, message.log_time_ns, data)
+    return target
+
+
+def test_undecodable_message_is_counted_and_skipped(files, params, replayed, capsys):
+    """A garbled payload costs that one frame: the replay goes on as if it were not there."""
+    _, bag, root = files
+    garbled = _copy_with(bag, root / 'garbled', 20, b'\xff' * 64)
+    without = _copy_with(bag, root / 'without', 20, None)
+    summary = run_offline_replay(garbled, root / 'from_garbled', params, progress=False)
+    err = capsys.readouterr().err
+    run_offline_replay(without, root / 'from_without', params, progress=False)
+    assert summary.undecodable == 1
+    assert summary.frames == len(_input_stamps(bag)) - 1
+    assert summary.ticks == replayed[1].ticks - 1
+    assert err.count('warning: skipped a message: message on /human/skeleton at ') == 1
+    assert 'is not a valid geometry_msgs/msg/PoseArray' in err
+    assert [(m.topic, m.log_time_ns, m.data) for m in BagReader(root / 'from_garbled').messages()] \
+        == [(m.topic, m.log_time_ns, m.data) for m in BagReader(root / 'from_without').messages()]
+
+
 def _replay_error(files, capsys, bag, *options):
     code = replay([str(bag), '--output', str(files[2] / 'never'), '--no-progress', *options])
     assert not (files[2] / 'never').exists()

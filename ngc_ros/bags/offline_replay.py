@@ -11,10 +11,13 @@ of threads.
 
 One input message is one tick (as the node's `every_frame` mode when it keeps up), so a
 bag replayed here and played to a live node that keeps up give the same predictions.
+A message whose payload does not deserialise (which the live node would never receive)
+is counted in the summary, warned about (throttled on bag time) and skipped.
 """
 
 from __future__ import annotations
 
+import sys
 import time
 from collections import Counter
 from collections.abc import Iterator
@@ -27,7 +30,12 @@ import torch
 from tqdm import tqdm
 
 from msg_adapters.diagnostics import diagnostic_array
-from ngc_ros.bags.errors import BagCorruptError, ConfigurationError
+from ngc_ros.bags.errors import (
+    BagCorruptError,
+    BagFormatError,
+    ConfigurationError,
+    UnknownMessageTypeError,
+)
 from ngc_ros.bags.message_types import type_name_of
 from ngc_ros.bags.prediction_error import PredictionErrors
 from ngc_ros.bags.qos import DEFAULT_OFFERED_QOS, offered_qos_of
@@ -42,8 +50,11 @@ from ngc_ros.node.input_decoding import InputDecoder, input_decoder
 from ngc_ros.node.parameters import PredictorParameters, StartupError
 from ngc_ros.node.prediction_outputs import PredictionOutputs
 from ngc_ros.node.prediction_pipeline import PredictionPipeline
-from ngc_ros.node.predictor_node import NODE_NAME
+from ngc_ros.node.predictor_node import NODE_NAME, WARNING_THROTTLE_S
 from ngc_ros.node.qos import qos_profile
+from ngc_ros.node.warning_throttle import WarningThrottle
+
+UNDECODABLE = 'undecodable'
 
 
 @contextmanager
@@ -85,20 +96,44 @@ class OfflineReplay:
             class_names=meta.class_names, layout=meta.layout)
         self._reporter: DiagnosticsReporter | None = None
         self._next_report_ns = 0
+        self._throttle = WarningThrottle(WARNING_THROTTLE_S)
 
     def feed(self, message: BagMessage) -> None:
-        """One input message: diagnostics due by its time, then one pipeline tick on it."""
+        """One input message: diagnostics due by its time, then one pipeline tick on it.
+
+        An undecodable message is only counted and warned about (see `_decoded`).
+        """
         now = message.log_time_ns
+        decoded = self._decoded(message)
+        if decoded is None:
+            return
         if message.topic == GROUND_TRUTH_TOPIC:
-            self.summary.note_truth(now, message.decode().data)
+            self.summary.note_truth(now, decoded.data)
             return
         self._report_until(now)
         self.summary.note_frame(now)
-        for prediction in self.pipeline.tick([self.decoder.decode(message.decode())]):
+        for prediction in self.pipeline.tick([self.decoder.decode(decoded)]):
             for topic, msg_type, payload in self.outputs.messages(prediction):
                 self._write(topic, type_name_of(msg_type), now, payload, self._offered)
             self.errors.add(prediction)
             self.summary.note_prediction(now, prediction.body_id, prediction.label)
+
+    def _decoded(self, message: BagMessage) -> Any | None:
+        """The rclpy message in `message`; None, counted and warned, if its payload is bad.
+
+        A type this installation does not know is no damage to skip: it still raises.
+        """
+        try:
+            return message.decode()
+        except UnknownMessageTypeError:
+            raise
+        except BagFormatError as err:
+            self.summary.undecodable += 1
+            warning = self._throttle.admit(UNDECODABLE, f'skipped a message: {err}',
+                                           message.log_time_ns / 1e9)
+            if warning is not None:
+                tqdm.write(f'warning: {warning}', file=sys.stderr)
+            return None
 
     def _write(self, topic: str, type_name: str, log_time_ns: int, payload: Any,
                offered: list[dict]) -> None:

@@ -9,6 +9,7 @@ until `BagMessage.decode` turns them into the rclpy message the node would recei
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import struct
 from collections.abc import Collection, Iterator
@@ -88,6 +89,7 @@ class _McapFiles:
         self.incomplete = False
 
     def topics(self) -> dict[str, TopicInfo]:
+        """Every topic of every file; a topic in several files counts all their messages."""
         found: dict[str, TopicInfo] = {}
         for path in self.files:
             with path.open('rb') as stream:
@@ -95,7 +97,8 @@ class _McapFiles:
                 if indexed is None:
                     indexed, damaged = _scanned_topics(stream)
                     self.incomplete |= damaged
-                found.update(indexed)
+            for name, info in indexed.items():
+                found[name] = info if name not in found else _merged(found[name], info, path)
         return found
 
     def messages(self, topics: Collection[str]) -> Iterator[BagMessage]:
@@ -123,6 +126,21 @@ class _McapFiles:
                             continue
                         yield BagMessage(channel.topic, _type_name(channel, schemas),
                                          record.log_time, record.data)
+
+
+def _merged(earlier: TopicInfo, later: TopicInfo, path: Path) -> TopicInfo:
+    """One topic seen in an earlier file and again in `path`: the sum of its messages.
+
+    The count is unknown (None) if either file could not tell; the offered QoS is the
+    first file's. A topic whose type changes from file to file is a `BagFormatError`.
+    """
+    if later.type_name != earlier.type_name:
+        raise BagFormatError(f'{path.parent}: topic {earlier.name!r} has type '
+                             f'{earlier.type_name} in an earlier file but {later.type_name} '
+                             f'in {path.name}')
+    counts = (earlier.message_count, later.message_count)
+    total = None if None in counts else sum(counts)
+    return dataclasses.replace(earlier, message_count=total)
 
 
 def _damage(path: Path, stream: BinaryIO, read: int, err: Exception) -> BagCorruptError:

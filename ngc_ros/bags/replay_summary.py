@@ -1,8 +1,9 @@
 """What an offline replay did, and its printed report.
 
-Counts frames and ticks, rejected frames per reason, buffer resets, the action timeline
-per body (only the changes), the ground-truth timeline and the agreement with it when
-the bag carries one, the prediction error per horizon step, and the throughput.
+Counts frames and ticks, messages skipped because their payload did not deserialise,
+rejected frames per reason, buffer resets, the action timeline per body (only the
+changes), the ground-truth timeline and the agreement with it when the bag carries one,
+the prediction error per horizon step, and the throughput.
 """
 
 from __future__ import annotations
@@ -27,6 +28,8 @@ class ReplaySummary:
     layout: str
     """The model's joint layout, which the predictions are in."""
     frames: int = 0
+    undecodable: int = 0
+    """Messages skipped because their payload did not deserialise (not in `frames`)."""
     accepted: int = 0
     ticks: int = 0
     non_finite: int = 0
@@ -110,6 +113,8 @@ def print_summary(summary: ReplaySummary, output: str | Path) -> None:
           f'{span_s / wall:.1f}x real time')
     print(f'  accepted {summary.accepted}; rejected: {_counts(summary.rejected)}; '
           f'buffer resets: {_counts(summary.resets)}')
+    if summary.undecodable:
+        print(f'  skipped as undecodable: {summary.undecodable} messages')
     if summary.body_issues:
         print(f'  bodies left out: {_counts(summary.body_issues)}')
     print(f'  ticks with predictions written: {summary.ticks}; withheld as non-finite: '

@@ -6,6 +6,11 @@ the core (its buffer needs each one for resampling), then one batched
 inference covers every body that got an accepted frame: latest frame wins, and
 the other new frames of that body are counted as skipped. Predictions with a
 non-finite number are withheld and counted, never returned.
+
+Each warning goes to the warn hook with a reason key, the name of the diagnostics
+counter it adds to (``rejected_<reason>``, ``resets_<reason>``,
+``body_issue_<reason>``, ``non_finite_outputs``), so that the hook can throttle
+each kind of trouble on its own.
 """
 
 import time
@@ -22,9 +27,11 @@ from ngc_ros.node.latency import LatencyWindow
 class PredictionPipeline:
     """The core plus the node's counters, latency window and warnings."""
 
-    def __init__(self, core: PredictorCore, warn: Callable[[str], None] | None = None,
+    def __init__(self, core: PredictorCore, warn: Callable[[str, str], None] | None = None,
                  clock: Callable[[], float] | None = time.perf_counter) -> None:
-        """``warn`` receives each warning's text (e.g. a throttled logger); all are counted.
+        """``warn`` receives each warning's reason key and text (e.g. a throttled logger).
+
+        Every warning is counted in ``counters.warnings``, whatever the hook does with it.
 
         ``clock`` (seconds) times each inference into ``latency``; None leaves it empty,
         for offline replay, whose output must not depend on the wall clock.
@@ -46,14 +53,17 @@ class PredictionPipeline:
         for decoded in inputs:
             for issue in decoded.issues:
                 self.counters.body_issues[issue.reason] += 1
-                self._warn(f'body-tracking input left out {issue.describe()}')
+                self._warn(f'body_issue_{issue.reason}',
+                           f'body-tracking input left out {issue.describe()}')
             for body_id, frame in decoded.frames:
                 verdict = self.core.push(body_id, frame)
                 if not verdict.accepted:
-                    self._warn(f'rejected a frame of body {body_id}: {verdict.reason}')
+                    self._warn(f'rejected_{verdict.reason}',
+                               f'rejected a frame of body {body_id}: {verdict.reason}')
                     continue
                 if verdict.reset:
-                    self._warn(f'reset the buffer of body {body_id}: {verdict.reason}')
+                    self._warn(f'resets_{verdict.reason}',
+                               f'reset the buffer of body {body_id}: {verdict.reason}')
                 new_frames[body_id] = new_frames.get(body_id, 0) + 1
         return new_frames
 
@@ -73,13 +83,15 @@ class PredictionPipeline:
                 publishable.append(prediction)
             else:
                 self.counters.non_finite_outputs += 1
-                self._warn(f'withheld a non-finite prediction of body {body_id}')
+                self._warn('non_finite_outputs',
+                           f'withheld a non-finite prediction of body {body_id}')
         return publishable
 
-    def _warn(self, text: str) -> None:
+    def _warn(self, reason: str, text: str) -> None:
+        """Count a warning and hand it, with its reason key, to the warn hook."""
         self.counters.warnings += 1
         if self._warn_hook is not None:
-            self._warn_hook(text)
+            self._warn_hook(reason, text)
 
 
 def _is_finite(prediction: Prediction) -> bool:

@@ -1,9 +1,12 @@
 """Publishes the output messages of predictions, one set of publishers per body.
 
 What is published on which topic is :mod:`ngc_ros.node.prediction_outputs`, shared
-with offline replay. Body 0's publishers exist from start-up, another body's are
-created when it first yields a prediction.
+with offline replay. Body 0's publishers exist from start-up and stay; another body's
+are created when it first yields a prediction and destroyed by :meth:`retain` once
+the core has forgotten that body (created afresh should it come back).
 """
+
+from collections.abc import Collection
 
 from rclpy.node import Node
 from rclpy.publisher import Publisher
@@ -11,6 +14,8 @@ from rclpy.qos import QoSProfile
 
 from ngc_ros.core.predictor_core import Prediction
 from ngc_ros.node.prediction_outputs import PredictionOutputs
+
+PERMANENT_BODY = 0
 
 
 class PredictionPublisher:
@@ -20,13 +25,25 @@ class PredictionPublisher:
         self._node = node
         self._outputs = outputs
         self._qos = qos
-        self._publishers: dict[str, Publisher] = {
-            topic: node.create_publisher(msg_type, topic, qos)
-            for topic, msg_type in outputs.topics.of_body(0)}
+        self._bodies: dict[int, dict[str, Publisher]] = {
+            PERMANENT_BODY: self._create(outputs.topics.of_body(PERMANENT_BODY))}
+
+    def _create(self, topics: list[tuple[str, type]]) -> dict[str, Publisher]:
+        """One publisher per (topic, message type)."""
+        return {topic: self._node.create_publisher(msg_type, topic, self._qos)
+                for topic, msg_type in topics}
 
     def publish(self, prediction: Prediction) -> None:
         """Publish every output message of one prediction."""
-        for topic, msg_type, payload in self._outputs.messages(prediction):
-            if topic not in self._publishers:
-                self._publishers[topic] = self._node.create_publisher(msg_type, topic, self._qos)
-            self._publishers[topic].publish(payload)
+        body_id = prediction.body_id
+        if body_id not in self._bodies:
+            self._bodies[body_id] = self._create(self._outputs.topics.of_body(body_id))
+        publishers = self._bodies[body_id]
+        for topic, _, payload in self._outputs.messages(prediction):
+            publishers[topic].publish(payload)
+
+    def retain(self, live_bodies: Collection[int]) -> None:
+        """Destroy the publishers of every body but body 0 that is not in ``live_bodies``."""
+        for body_id in [b for b in self._bodies if b != PERMANENT_BODY and b not in live_bodies]:
+            for publisher in self._bodies.pop(body_id).values():
+                self._node.destroy_publisher(publisher)

@@ -10,6 +10,10 @@ step over everything the inbox collected (latest frame wins). The executor
 only runs cheap callbacks, so spin the node with a SingleThreadedExecutor: a
 MultiThreadedExecutor's pool beside the worker stalled ticks for 1-3 s on 2
 cores (measured with the demo bag).
+
+Warnings are throttled per reason (:class:`WarningThrottle`), so a flood of one kind
+of bad input cannot hide another; the diagnostics count every one. After each tick
+the publishers of bodies the core has forgotten are destroyed.
 """
 
 import time
@@ -29,6 +33,7 @@ from ngc_ros.node.prediction_pipeline import PredictionPipeline
 from ngc_ros.node.prediction_publisher import PredictionPublisher
 from ngc_ros.node.qos import qos_profile
 from ngc_ros.node.tick_worker import TickWorker
+from ngc_ros.node.warning_throttle import WarningThrottle
 
 NODE_NAME = 'predictor'
 WARNING_THROTTLE_S = 2.0
@@ -43,6 +48,7 @@ class PredictorNode(Node):
         params = declare_parameters(self)
         core = build_core(params)
         meta = core.runner.meta
+        self._throttle = WarningThrottle(WARNING_THROTTLE_S)
         self._pipeline = PredictionPipeline(core, self._log_warning)
         self._decoder = input_decoder(params.input_type, core.input_joints)
         self._inbox = FrameInbox()
@@ -84,9 +90,14 @@ class PredictorNode(Node):
             self._worker.wake()
 
     def _tick(self) -> None:
-        """Run the pipeline on everything received since the last tick; publish the results."""
+        """Run the pipeline on everything received since the last tick; publish the results.
+
+        Then drop the publishers of bodies the core forgot, so that trackers handing out
+        a new id per person do not leave the node with ever more topics.
+        """
         for prediction in self._pipeline.tick(self._inbox.drain()):
             self._publisher.publish(prediction)
+        self._publisher.retain(self._pipeline.core.bodies())
 
     def _publish_diagnostics(self) -> None:
         status = self._reporter.report(time.monotonic(), self._inbox.messages_received,
@@ -95,6 +106,8 @@ class PredictorNode(Node):
         self._diagnostics_pub.publish(
             diagnostic_array([status], self.get_clock().now().nanoseconds))
 
-    def _log_warning(self, text: str) -> None:
-        """Log a pipeline warning, throttled (the diagnostics counters hold the full story)."""
-        self.get_logger().warning(text, throttle_duration_sec=WARNING_THROTTLE_S)
+    def _log_warning(self, reason: str, text: str) -> None:
+        """Log a pipeline warning, throttled per reason (the diagnostics count them all)."""
+        admitted = self._throttle.admit(reason, text, time.monotonic())
+        if admitted is not None:
+            self.get_logger().warning(admitted)
