@@ -1,4 +1,4 @@
-"""CDR bytes of ROS 2 messages written straight from numpy, every padding byte zero.
+"""CDR bytes of ROS 2 messages written straight from numpy (every padding byte zero), and read.
 
 A prediction's trajectory and marker array hold hundreds of nested messages
 (Transform, Point, ...). Building them as rclpy objects and serialising those
@@ -11,6 +11,11 @@ and a bag stores as it is. Equal inputs give equal bytes.
 
 Alignment follows CDR: a primitive of size s starts at a multiple of s counted
 from the end of the 4-byte encapsulation header.
+
+:class:`CdrReader` is the other direction for the one message read in bulk, an
+input PoseArray in offline replay: numpy views of the bytes instead of one rclpy
+object per joint. It reads little- and big-endian CDR and raises
+:class:`CdrFormatError` on bytes that do not hold the fields asked for.
 """
 
 import struct
@@ -21,6 +26,7 @@ from builtin_interfaces.msg import Time
 from msg_adapters.stamps import duration_from_seconds
 
 ENCAPSULATION = b'\x00\x01\x00\x00'  # CDR, little endian, no options
+_BYTE_ORDERS = {b'\x00\x00': '>', b'\x00\x01': '<'}  # plain CDR, big / little endian
 _UINT32 = struct.Struct('<I')
 _INT32_UINT32 = struct.Struct('<iI')
 
@@ -90,3 +96,62 @@ class CdrWriter:
     def data(self) -> bytes:
         """The serialised message, encapsulation header included."""
         return ENCAPSULATION + self.payload()
+
+
+class CdrFormatError(ValueError):
+    """Serialised bytes that are not the message they were read as."""
+
+
+class CdrReader:
+    """Reads CDR fields in declaration order from one serialised message."""
+
+    def __init__(self, data: bytes) -> None:
+        if len(data) < 4 or bytes(data[:2]) not in _BYTE_ORDERS:
+            raise CdrFormatError(f'not a plain CDR message (header {bytes(data[:4])!r})')
+        self._order = _BYTE_ORDERS[bytes(data[:2])]
+        self._data = memoryview(data)[4:]
+        self._offset = 0
+
+    def _take(self, size: int, alignment: int) -> memoryview:
+        start = self._offset + (-self._offset % alignment)
+        end = start + size
+        if end > len(self._data):
+            raise CdrFormatError(f'message ends at byte {len(self._data)}, '
+                                 f'a field needs bytes {start}..{end}')
+        self._offset = end
+        return self._data[start:end]
+
+    def uint32(self) -> int:
+        """A uint32 field, or the length of a sequence."""
+        return int.from_bytes(self._take(4, 4), 'little' if self._order == '<' else 'big')
+
+    def int32(self) -> int:
+        """An int32 field."""
+        return int.from_bytes(self._take(4, 4), 'little' if self._order == '<' else 'big',
+                              signed=True)
+
+    def string(self) -> str:
+        """A string field (its length counts the terminating NUL)."""
+        length = self.uint32()
+        raw = bytes(self._take(length, 1))
+        if not length or raw[-1] != 0:
+            raise CdrFormatError('string without its terminating NUL')
+        try:
+            return raw[:-1].decode()
+        except UnicodeDecodeError as err:
+            raise CdrFormatError(f'string is not UTF-8: {err}') from None
+
+    def float64s(self, count: int) -> np.ndarray:
+        """``count`` consecutive float64 fields as a native float64 array (a copy)."""
+        if count < 0 or count * 8 > len(self._data):
+            raise CdrFormatError(f'{count} float64 values do not fit the message')
+        if not count:
+            return np.empty(0)
+        view = self._take(8 * count, 8)
+        return np.frombuffer(view, dtype=f'{self._order}f8').astype(np.float64)
+
+    def stamp_ns(self) -> int:
+        """A builtin_interfaces/Time as integer nanoseconds."""
+        sec = self.int32()
+        nanosec = self.uint32()
+        return sec * 1_000_000_000 + nanosec

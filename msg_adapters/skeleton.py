@@ -3,6 +3,8 @@
 Topic contract: ``poses[i].position`` is joint *i* of the configured layout in
 metres, ``header.stamp`` the capture time, ``header.frame_id`` the sensor frame.
 Orientations carry no information and are written as identity.
+:func:`joints_from_pose_array_cdr` reads the same fields straight from the
+serialised bytes (offline replay reads thousands of frames from a bag).
 """
 
 from typing import NamedTuple
@@ -10,6 +12,7 @@ from typing import NamedTuple
 import numpy as np
 from geometry_msgs.msg import Pose, PoseArray
 
+from msg_adapters.cdr import CdrReader
 from msg_adapters.stamps import header_fields, make_header
 from msg_adapters.xyz import as_xyz_array, points_from_xyz, xyz_from_points
 
@@ -35,3 +38,16 @@ def joints_from_pose_array(msg: PoseArray) -> StampedJoints:
     """Return the joints (N, 3), stamp and frame of a PoseArray (N may be 0)."""
     stamp_ns, frame_id = header_fields(msg.header)
     return StampedJoints(xyz_from_points(p.position for p in msg.poses), stamp_ns, frame_id)
+
+
+def joints_from_pose_array_cdr(data: bytes) -> StampedJoints:
+    """:func:`joints_from_pose_array` of a serialised PoseArray, without building the message.
+
+    Raises ``msg_adapters.cdr.CdrFormatError`` on bytes that are no PoseArray.
+    """
+    reader = CdrReader(data)
+    stamp_ns = reader.stamp_ns()
+    frame_id = reader.string()
+    count = reader.uint32()
+    poses = reader.float64s(7 * count).reshape(count, 7)  # position xyz, orientation xyzw
+    return StampedJoints(np.ascontiguousarray(poses[:, :3]), stamp_ns, frame_id)
