@@ -39,7 +39,7 @@ def test_live_node_and_offline_replay_agree(tmp_path, capsys):
     assert not result.not_ready, node.log_tail()
     params = dataclasses.replace(load_parameters(PARAMS_FILE, str(checkpoint)),
                                  input_layout='ntu-25')
-    run_offline_replay(bag, tmp_path / 'offline', params, progress=False)
+    run_offline_replay(bag, tmp_path / 'offline', params, progress=False, batch_size=1)
     comparison = compare_predictions(BagReader(live), BagReader(tmp_path / 'offline'))
     offline_ticks = len(predicted_motions(BagReader(tmp_path / 'offline')))
     # The node answers (nearly) every tick: it would only skip frames (latest wins) if it

@@ -56,10 +56,18 @@ def params(files):
 
 @pytest.fixture(scope='module')
 def replayed(files, params):
-    """(output bag, summary) of one replay of the walk bag."""
+    """(output bag, summary) of one replay of the walk bag, with the default batching."""
     _, bag, root = files
     output = root / 'first' / 'predictions'
     return output, run_offline_replay(bag, output, params, progress=False)
+
+
+@pytest.fixture(scope='module')
+def replayed_one_by_one(files, params):
+    """(output bag, summary) of a replay of the walk bag with one tick per network call."""
+    _, bag, root = files
+    output = root / 'one_by_one' / 'predictions'
+    return output, run_offline_replay(bag, output, params, progress=False, batch_size=1)
 
 
 def _input_stamps(bag):
@@ -121,23 +129,23 @@ def core_predictions(files, params):
     return predictions
 
 
-def test_predictions_are_those_of_the_core(core_predictions, replayed):
+def test_predictions_are_those_of_the_core(core_predictions, replayed_one_by_one):
     """Feeding the bag's frames to a core built from the same parameters gives the same."""
     expected = {prediction.stamp_ns: prediction.future for prediction in core_predictions}
-    written = predicted_motions(BagReader(replayed[0]))
+    written = predicted_motions(BagReader(replayed_one_by_one[0]))
     assert written.keys() == expected.keys()
     for stamp, future in expected.items():
         np.testing.assert_allclose(written[stamp].future, future, rtol=0, atol=1e-12)
 
 
-def test_messages_are_those_the_node_publishes(core_predictions, params, replayed):
+def test_messages_are_those_the_node_publishes(core_predictions, params, replayed_one_by_one):
     """Byte for byte, each output topic holds the node's messages of the core's predictions."""
     outputs = PredictionOutputs.from_parameters(params, get_layout('ntu-25').edges())
     expected = defaultdict(list)
     for prediction in core_predictions:
         for topic, _, payload in outputs.messages(prediction):
             expected[topic].append(payload if isinstance(payload, bytes) else serialize(payload))
-    reader = BagReader(replayed[0])
+    reader = BagReader(replayed_one_by_one[0])
     assert sorted(expected) == sorted(set(reader.topics) - {DIAGNOSTICS_TOPIC})
     for topic, payloads in expected.items():
         assert [message.data for message in reader.messages([topic])] == payloads

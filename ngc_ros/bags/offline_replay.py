@@ -13,6 +13,16 @@ One input message is one tick (as the node's `every_frame` mode when it keeps up
 bag replayed here and played to a live node that keeps up give the same predictions.
 A message whose payload does not deserialise (which the live node would never receive)
 is counted in the summary, warned about (throttled on bag time) and skipped.
+
+Batching: each message's tick is begun at once (frames pushed, window prepared), and
+the windows of up to ``batch_size`` ticks run through the network in one call before
+the ticks are ended and their outputs written, in message order. Pending ticks are
+also completed before each diagnostics report, so every report sees the state a
+one-by-one replay would. ``batch_size`` 1 infers each tick alone and reproduces the
+live node's numbers bit for bit; larger batches change them at float32 rounding only
+(matrix products group their sums differently; test/test_replay_batched.py bounds it).
+Input PoseArrays are read straight from their CDR bytes (the same values as
+deserialising them, which the tests check on the bundled bags).
 """
 
 from __future__ import annotations
@@ -20,16 +30,18 @@ from __future__ import annotations
 import sys
 import time
 from collections import Counter
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 import torch
 from tqdm import tqdm
 
+from msg_adapters.cdr import CdrFormatError
 from msg_adapters.diagnostics import diagnostic_array
+from ngc_ros.bags.batching import DEFAULT_BATCH_SIZE
 from ngc_ros.bags.errors import (
     BagCorruptError,
     BagFormatError,
@@ -43,18 +55,19 @@ from ngc_ros.bags.reader import BagMessage, BagReader
 from ngc_ros.bags.replay_summary import ReplaySummary, print_summary
 from ngc_ros.bags.topics import GROUND_TRUTH_TOPIC
 from ngc_ros.bags.writer import BagWriter
-from ngc_ros.core.predictor_core import PredictorCore
+from ngc_ros.core.predictor_core import PredictorCore, infer_plans
 from ngc_ros.node.core_setup import build_core
 from ngc_ros.node.diagnostics_report import DiagnosticsReporter
-from ngc_ros.node.input_decoding import InputDecoder, input_decoder
+from ngc_ros.node.input_decoding import DecodedInput, InputDecoder, input_decoder
 from ngc_ros.node.parameters import PredictorParameters, StartupError
 from ngc_ros.node.prediction_outputs import PredictionOutputs
-from ngc_ros.node.prediction_pipeline import PredictionPipeline
+from ngc_ros.node.prediction_pipeline import PendingTick, PredictionPipeline
 from ngc_ros.node.predictor_node import NODE_NAME, WARNING_THROTTLE_S
 from ngc_ros.node.qos import qos_profile
 from ngc_ros.node.warning_throttle import WarningThrottle
 
 UNDECODABLE = 'undecodable'
+T = TypeVar('T')
 
 
 @contextmanager
@@ -82,13 +95,16 @@ class OfflineReplay:
     """Feeds bag messages through the node's pipeline and writes its outputs."""
 
     def __init__(self, params: PredictorParameters, core: PredictorCore, decoder: InputDecoder,
-                 writer: BagWriter) -> None:
+                 writer: BagWriter, batch_size: int = DEFAULT_BATCH_SIZE) -> None:
+        if batch_size < 1:
+            raise ConfigurationError(f'batch_size must be >= 1 (got {batch_size})')
         self.params = params
         meta = core.runner.meta
         self.pipeline = PredictionPipeline(core, clock=None)  # bag time: no wall-clock latency
         self.decoder = decoder
         self.outputs = PredictionOutputs.from_parameters(params, meta.edges)
         self.writer = writer
+        self.batch_size = batch_size
         self._offered = [offered_qos_of(qos_profile(params.output_qos, params.qos_depth))]
         self.errors = PredictionErrors(meta.horizon, params.max_gap_s)
         self.summary = ReplaySummary(
@@ -97,6 +113,10 @@ class OfflineReplay:
         self._reporter: DiagnosticsReporter | None = None
         self._next_report_ns = 0
         self._throttle = WarningThrottle(WARNING_THROTTLE_S)
+        #: Messages taken in but not yet completed, in order: (bag time, truth label or
+        #: the begun tick, None for a frame that brought no new step).
+        self._queue: list[tuple[int, str | PendingTick | None]] = []
+        self._queued_windows = 0
 
     def feed(self, message: BagMessage) -> None:
         """One input message: diagnostics due by its time, then one pipeline tick on it.
@@ -104,31 +124,64 @@ class OfflineReplay:
         An undecodable message is only counted and warned about (see `_decoded`).
         """
         now = message.log_time_ns
-        decoded = self._decoded(message)
-        if decoded is None:
-            return
         if message.topic == GROUND_TRUTH_TOPIC:
-            self.summary.note_truth(now, decoded.data)
+            decoded = self._decoded(message, lambda m: m.decode().data)
+            if decoded is not None:
+                self._queue.append((now, decoded))
             return
-        self._report_until(now)
-        self.summary.note_frame(now)
-        for prediction in self.pipeline.tick([self.decoder.decode(decoded)]):
-            for topic, msg_type, payload in self.outputs.messages(prediction):
-                self._write(topic, type_name_of(msg_type), now, payload, self._offered)
-            self.errors.add(prediction)
-            self.summary.note_prediction(now, prediction.body_id, prediction.label)
+        inputs = self._decoded(message, self._input_of)
+        if inputs is None:
+            return
+        if self._reporter is None or self._next_report_ns <= now:
+            self.complete()
+            self._report_until(now)
+        pending = self.pipeline.begin([inputs])
+        self._queue.append((now, pending))
+        if pending is not None:
+            self._queued_windows += len(pending.plan.windows)
+            if self._queued_windows >= self.batch_size:
+                self.complete()
 
-    def _decoded(self, message: BagMessage) -> Any | None:
-        """The rclpy message in `message`; None, counted and warned, if its payload is bad.
+    def complete(self) -> None:
+        """Run the queued ticks' windows through the network and write their outputs."""
+        ticks = [item for _, item in self._queue if isinstance(item, PendingTick)]
+        outputs = iter(infer_plans(self.pipeline.core.runner, [t.plan for t in ticks],
+                                   self.batch_size))
+        for now, item in self._queue:
+            if isinstance(item, str):
+                self.summary.note_truth(now, item)
+                continue
+            self.summary.note_frame(now)
+            if item is None:
+                continue
+            for prediction in self.pipeline.end(item, next(outputs)):
+                for topic, msg_type, payload in self.outputs.messages(prediction):
+                    self._write(topic, type_name_of(msg_type), now, payload, self._offered)
+                self.errors.add(prediction)
+                self.summary.note_prediction(now, prediction.body_id, prediction.label)
+        self._queue.clear()
+        self._queued_windows = 0
+
+    def _input_of(self, message: BagMessage) -> DecodedInput:
+        """The decoded frames of an input message, from its bytes where the decoder can."""
+        if self.decoder.decode_cdr is not None:
+            return self.decoder.decode_cdr(message.data)
+        return self.decoder.decode(message.decode())
+
+    def _decoded(self, message: BagMessage, decode: Callable[[BagMessage], T]) -> T | None:
+        """``decode(message)``; None, counted and warned, if its payload is bad.
 
         A type this installation does not know is no damage to skip: it still raises.
         """
         try:
-            return message.decode()
+            return decode(message)
         except UnknownMessageTypeError:
             raise
-        except BagFormatError as err:
+        except (BagFormatError, CdrFormatError) as err:
             self.summary.undecodable += 1
+            if isinstance(err, CdrFormatError):
+                err = f'message on {message.topic} at {message.log_time_ns} ns is not a ' \
+                      f'valid {message.type_name}: {err}'
             warning = self._throttle.admit(UNDECODABLE, f'skipped a message: {err}',
                                            message.log_time_ns / 1e9)
             if warning is not None:
@@ -158,7 +211,8 @@ class OfflineReplay:
             self._next_report_ns += period_ns
 
     def finish(self) -> ReplaySummary:
-        """The summary, with the core's and the pipeline's counters and the errors filled in."""
+        """Complete the queued ticks; the summary, with the counters and errors filled in."""
+        self.complete()
         stats, counters = self.pipeline.core.stats, self.pipeline.counters
         self.summary.accepted = stats.accepted
         self.summary.rejected = Counter(stats.rejected)
@@ -170,8 +224,11 @@ class OfflineReplay:
 
 
 def run_offline_replay(bag: str | Path, output: str | Path, params: PredictorParameters, *,
-                       overwrite: bool = False, progress: bool = True) -> ReplaySummary:
+                       overwrite: bool = False, progress: bool = True,
+                       batch_size: int = DEFAULT_BATCH_SIZE) -> ReplaySummary:
     """Replay `bag` into `output` with the node parameters `params`; print the summary.
+
+    ``batch_size`` ticks share one network call (1: the live node's numbers bit for bit).
 
     A damaged input bag is replayed up to the damage, the output finalised and the
     summary printed before its `BagCorruptError` is raised.
@@ -188,7 +245,7 @@ def run_offline_replay(bag: str | Path, output: str | Path, params: PredictorPar
         decoder = input_decoder(params.input_type, core.input_joints)
         info = reader.require_topic(params.input_topic, type_name_of(decoder.msg_type))
         with BagWriter(output, overwrite=overwrite, custom_data=custom) as writer:
-            replay = OfflineReplay(params, core, decoder, writer)
+            replay = OfflineReplay(params, core, decoder, writer, batch_size)
             start = time.perf_counter()
             bar = tqdm(total=info.message_count, unit='frame', disable=not progress,
                        desc='replay', leave=False)

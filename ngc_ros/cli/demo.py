@@ -114,7 +114,9 @@ def main(argv: list[str] | None = None) -> int:
         raise ConfigurationError(f'the node produced no output; its log ends with:\n'
                                  f'{node.log_tail()}')
     _print_live(result, live)
-    summary = run_offline_replay(args.bag, offline, params, overwrite=True, progress=False)
+    # One tick per network call, as the live node runs: the comparison is then exact.
+    summary = run_offline_replay(args.bag, offline, params, overwrite=True, progress=False,
+                                 batch_size=1)
     print('live vs offline: ' + compare_predictions(BagReader(live),
                                                      BagReader(offline)).describe())
     png = render_demo_figure(reader, BagReader(live), args.input_layout, summary.layout,

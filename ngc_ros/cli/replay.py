@@ -3,9 +3,11 @@
 Offline (`--output OUT_BAG`): the bag's skeleton messages go through the very decoding,
 inference core and message building the node uses, with bag time as the clock, as fast
 as the CPU allows; every output topic is written to OUT_BAG (byte-identical for the same
-bag, model and parameters) and a summary is printed: frames, ticks, rejected frames per
-reason, the action timeline, the prediction error against the bag's own later frames
-per horizon, and the throughput.
+bag, model, parameters and batch size) and a summary is printed: frames, ticks, rejected
+frames per reason, the action timeline, the prediction error against the bag's own later
+frames per horizon, and the throughput. `--batch-size` ticks share one network call
+(default 32); `--batch-size 1` gives the live node's numbers bit for bit, larger batches
+differ from them at float32 rounding only (below 1e-5 m).
 
 Live (`--live`): the bag is published onto DDS in real time (or `--rate` times faster)
 with /clock for nodes running with use_sim_time; `--record OUT_BAG` records the node's
@@ -20,6 +22,7 @@ import ngc_ros.cli.single_thread  # noqa: F401  (first: before numpy and torch l
 import argparse
 import sys
 
+from ngc_ros.bags.batching import DEFAULT_BATCH_SIZE
 from ngc_ros.bags.errors import exit_on_bag_error
 from ngc_ros.bags.live_playback import PlaybackSettings, play_live
 from ngc_ros.bags.reader import BagReader
@@ -50,6 +53,9 @@ def build_parser() -> argparse.ArgumentParser:
     offline.add_argument('--params-file', metavar='YAML',
                          help='node parameters (params/predictor.yaml format); the same '
                               'values the node would run with')
+    offline.add_argument('--batch-size', type=int, default=DEFAULT_BATCH_SIZE, metavar='N',
+                         help='ticks per network call (default: %(default)s; 1 = bit-identical '
+                              'to the live node)')
     offline.add_argument('--no-progress', action='store_true', help='no progress bar')
 
     live = parser.add_argument_group('live playback')
@@ -107,7 +113,8 @@ def _replay_offline(args: argparse.Namespace) -> int:
     from ngc_ros.bags.node_parameters import load_parameters
     from ngc_ros.bags.offline_replay import run_offline_replay
     run_offline_replay(args.bag, args.output, load_parameters(args.params_file, args.model),
-                       overwrite=args.overwrite, progress=not args.no_progress)
+                       overwrite=args.overwrite, progress=not args.no_progress,
+                       batch_size=args.batch_size)
     return 0
 
 

@@ -14,7 +14,11 @@ from geometry_msgs.msg import PoseArray
 from visualization_msgs.msg import MarkerArray
 
 from msg_adapters.body_tracking import BodyIssue, bodies_from_marker_array
-from msg_adapters.skeleton import StampedJoints, joints_from_pose_array
+from msg_adapters.skeleton import (
+    StampedJoints,
+    joints_from_pose_array,
+    joints_from_pose_array_cdr,
+)
 from ngc_ros.core.predictor_core import Frame
 
 INPUT_TYPES = ('pose_array', 'body_markers')
@@ -32,10 +36,16 @@ class DecodedInput:
 
 
 class InputDecoder(NamedTuple):
-    """A subscribable message type and the function that decodes it."""
+    """A subscribable message type and the function that decodes it.
+
+    ``decode_cdr``, where there is one, decodes the serialised bytes straight to the
+    same result (offline replay reads thousands of messages from a bag); it raises
+    ``msg_adapters.cdr.CdrFormatError`` on bytes that are not the message.
+    """
 
     msg_type: type
     decode: Callable[[Any], DecodedInput]
+    decode_cdr: Callable[[bytes], DecodedInput] | None = None
 
 
 def input_decoder(input_type: str, joint_count: int) -> InputDecoder:
@@ -45,7 +55,7 @@ def input_decoder(input_type: str, joint_count: int) -> InputDecoder:
     layout's size); a PoseArray's joint count is checked by the core instead.
     """
     if input_type == 'pose_array':
-        return InputDecoder(PoseArray, _decode_pose_array)
+        return InputDecoder(PoseArray, _decode_pose_array, _decode_pose_array_cdr)
     if input_type == 'body_markers':
         return InputDecoder(MarkerArray, partial(_decode_body_markers, joint_count=joint_count))
     raise ValueError(f'input_type must be one of {INPUT_TYPES}, got {input_type!r}')
@@ -57,6 +67,10 @@ def _frame(stamped: StampedJoints) -> Frame:
 
 def _decode_pose_array(msg: PoseArray) -> DecodedInput:
     return DecodedInput([(SINGLE_BODY_ID, _frame(joints_from_pose_array(msg)))])
+
+
+def _decode_pose_array_cdr(data: bytes) -> DecodedInput:
+    return DecodedInput([(SINGLE_BODY_ID, _frame(joints_from_pose_array_cdr(data)))])
 
 
 def _decode_body_markers(msg: MarkerArray, joint_count: int) -> DecodedInput:

@@ -7,6 +7,10 @@ inference covers every body that got an accepted frame: latest frame wins, and
 the other new frames of that body are counted as skipped. Predictions with a
 non-finite number are withheld and counted, never returned.
 
+``tick`` is ``begin`` (push and prepare the step), one inference and ``end``; offline
+replay calls ``begin`` for many messages, infers their windows together and ends them
+in order (:func:`ngc_ros.core.predictor_core.infer_plans`).
+
 Each warning goes to the warn hook with a reason key, the name of the diagnostics
 counter it adds to (``rejected_<reason>``, ``resets_<reason>``,
 ``body_issue_<reason>``, ``non_finite_outputs``), so that the hook can throttle
@@ -15,13 +19,23 @@ each kind of trouble on its own.
 
 import time
 from collections.abc import Callable, Iterable
+from dataclasses import dataclass
 
 import numpy as np
 
-from ngc_ros.core.predictor_core import Prediction, PredictorCore
+from ngc_ros.core.predictor_core import Prediction, PredictorCore, StepPlan, infer_plans
+from ngc_ros.model.runner import Inference
 from ngc_ros.node.diagnostics_report import NodeCounters
 from ngc_ros.node.input_decoding import DecodedInput
 from ngc_ros.node.latency import LatencyWindow
+
+
+@dataclass
+class PendingTick:
+    """A tick whose frames are pushed and whose step is prepared, awaiting the network."""
+
+    new_frames: dict[int, int]   # body id -> frames accepted in this tick
+    plan: StepPlan
 
 
 class PredictionPipeline:
@@ -45,7 +59,26 @@ class PredictionPipeline:
     def tick(self, inputs: Iterable[DecodedInput]) -> list[Prediction]:
         """Push every frame of ``inputs`` (oldest first); return the new finite predictions."""
         new_frames = self._push(inputs)
-        return self._infer(new_frames) if new_frames else []
+        if not new_frames:
+            return []
+        start = self._clock() if self._clock is not None else 0.0
+        pending = PendingTick(new_frames, self.core.prepare(sorted(new_frames)))
+        predictions = self.core.finish(pending.plan,
+                                       infer_plans(self.core.runner, [pending.plan])[0])
+        if self._clock is not None and any(p is not None for p in predictions):
+            self.latency.add(self._clock() - start)
+        return self._publishable(pending, predictions)
+
+    def begin(self, inputs: Iterable[DecodedInput]) -> PendingTick | None:
+        """``tick`` up to the network: push the frames, prepare the step (None: no new frame)."""
+        new_frames = self._push(inputs)
+        if not new_frames:
+            return None
+        return PendingTick(new_frames, self.core.prepare(sorted(new_frames)))
+
+    def end(self, pending: PendingTick, out: Inference | None) -> list[Prediction]:
+        """The rest of ``tick`` from the network's output for the pending step's windows."""
+        return self._publishable(pending, self.core.finish(pending.plan, out))
 
     def _push(self, inputs: Iterable[DecodedInput]) -> dict[int, int]:
         """Push all frames; return {body_id: frames accepted}."""
@@ -67,18 +100,14 @@ class PredictionPipeline:
                 new_frames[body_id] = new_frames.get(body_id, 0) + 1
         return new_frames
 
-    def _infer(self, new_frames: dict[int, int]) -> list[Prediction]:
-        """One batched inference over the updated bodies; keep each finite prediction."""
-        bodies = sorted(new_frames)
-        start = self._clock() if self._clock is not None else 0.0
-        predictions = self.core.step_many(bodies)
-        if self._clock is not None and any(p is not None for p in predictions):
-            self.latency.add(self._clock() - start)
+    def _publishable(self, pending: PendingTick,
+                     predictions: list[Prediction | None]) -> list[Prediction]:
+        """Keep each finite prediction; count skipped frames and withheld predictions."""
         publishable = []
-        for body_id, prediction in zip(bodies, predictions, strict=True):
+        for body_id, prediction in zip(sorted(pending.new_frames), predictions, strict=True):
             if prediction is None:  # the buffer is still filling
                 continue
-            self.counters.skipped_frames += new_frames[body_id] - 1
+            self.counters.skipped_frames += pending.new_frames[body_id] - 1
             if _is_finite(prediction):
                 publishable.append(prediction)
             else:
