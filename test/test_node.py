@@ -374,6 +374,8 @@ BAD_INPUTS = {
     'resets_stamp_repeat': _at_stamp(lambda p: p.stamp_ns),
     'resets_gap': _at_stamp(lambda p: p.stamp_ns + NS_PER_S),
     'resets_frame_id_changed': _new_frame_id,
+    # Bytes published as they are: DDS delivers them, the node reads them raw.
+    'undecodable_messages': lambda player: player.probe.publish(b'\x00\x01\x00\x00' + bytes(6)),
 }
 
 
@@ -387,7 +389,8 @@ def test_bad_input_is_counted_and_output_resumes(pose_node, counter):
     BAD_INPUTS[counter](player)
     resumed = player.play_until_output(TAU)
     after = probe.settled_diagnostics()
-    counters = [key for key in before if key.startswith(('rejected_', 'resets'))]
+    counters = [key for key in before
+                if key.startswith(('rejected_', 'resets', 'undecodable_messages'))]
     expected = dict.fromkeys(counters, 0) | {counter: 1}
     if counter.startswith('resets_'):
         expected['resets'] = 1

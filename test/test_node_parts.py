@@ -280,7 +280,7 @@ class TestPredictionOutputs:
                                                                     prediction):
         params = PredictorParameters(model_path=str(checkpoint), marker_lifetime_s=0.25)
         edges = get_layout('ntu-25').edges()
-        messages = PredictionOutputs.from_parameters(params, edges).messages(prediction)
+        messages = list(PredictionOutputs.from_parameters(params, edges).messages(prediction))
         p = prediction
         assert [(topic, msg_type) for topic, msg_type, _ in messages] == [
             ('/human/predicted_motion/body_3', MultiDOFJointTrajectory),

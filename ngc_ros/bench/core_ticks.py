@@ -87,6 +87,9 @@ def tick_grid(workdir: Path, shapes: list[TickShape], ticks: int, budget_s: floa
         if not checkpoint.is_file():
             bench_checkpoint(checkpoint, shape.num_joints, shape.tau, shape.horizon)
         core = PredictorCore(ModelRunner.from_checkpoint(checkpoint, fast=shape.fused))
+        # As the node sets its torch_threads parameter (the runner splits them between
+        # torch and numpy's BLAS); the block restores the counts afterwards.
+        core.runner.threads = shape.threads
         motion = skeleton_motion(shape.num_joints, INPUT_RATE_HZ)
         with compute_threads(shape.threads):
             wall, cpu = measure_ticks(core, motion, ticks, warmup, budget_s)

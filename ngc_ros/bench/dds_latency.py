@@ -5,7 +5,9 @@ This process publishes PoseArray frames at a fixed rate, each stamped with the w
 clock just before it is sent, and receives the predicted trajectories; the node copies
 the stamp of the newest input frame it used into the output header, so receive time
 minus header stamp is the whole path: serialisation, DDS both ways, the node's queue,
-its inference and publication. DDS is confined to this machine and one domain id.
+its inference and publication. The trajectory is taken raw and only its header stamp
+read (a Python subscriber building the message object adds ~2 ms of its own). DDS is
+confined to this machine and one domain id.
 """
 from __future__ import annotations
 
@@ -28,8 +30,8 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
+from msg_adapters.cdr import CdrReader
 from msg_adapters.skeleton import pose_array_from_joints
-from msg_adapters.stamps import header_fields
 from ngc_ros.bench.proc_stats import ProcessSample, cpu_percent, sample_process
 from ngc_ros.bench.shapes import skeleton_motion
 from ngc_ros.bench.stats import Percentiles, percentiles
@@ -102,11 +104,14 @@ class _Client:
         self.publisher = self.node.create_publisher(
             PoseArray, INPUT_TOPIC, qos_profile('sensor_data', 10))
         self.latencies_s: list[float] = []
+        # Raw: the stamp is read from the bytes, so the latency is the node's and the
+        # transport's, not this process's building of 250 Transform objects.
         self.node.create_subscription(MultiDOFJointTrajectory, OUTPUT_TOPIC, self._on_output,
-                                      qos_profile('reliable', 100))
+                                      qos_profile('reliable', 100), raw=True)
 
-    def _on_output(self, msg: MultiDOFJointTrajectory) -> None:
-        self.latencies_s.append((time.time_ns() - header_fields(msg.header)[0]) / 1e9)
+    def _on_output(self, data: bytes) -> None:
+        now_ns = time.time_ns()
+        self.latencies_s.append((now_ns - CdrReader(data).stamp_ns()) / 1e9)
 
     def connected(self) -> bool:
         """Whether the node subscribes to the input and publishes the output."""

@@ -65,6 +65,20 @@ class ModelRunner:
         model, meta = load_model(default_model_path() if path is None else path)
         return cls(model, meta, fast)
 
+    def _apply_threads(self) -> None:
+        """``threads`` for whichever library does the products, one for the other.
+
+        The fused path's products run in numpy's BLAS and torch only runs small
+        operations between them: two thread pools that both spin for work on the same
+        cores slowed a 2-thread replay down 3x (measured), so torch gets one thread.
+        """
+        torch_threads = 1 if self.fused is not None else self.threads
+        if torch.get_num_threads() != torch_threads:
+            torch.set_num_threads(torch_threads)
+        if self.fused is not None and self._blas_threads != self.threads:
+            threadpool_limits(self.threads, user_api='blas')
+            self._blas_threads = self.threads
+
     def _observed_tensor(self, observed: np.ndarray) -> torch.Tensor:
         c = self.meta.config
         x = np.asarray(observed, dtype=np.float32)
@@ -77,11 +91,8 @@ class ModelRunner:
     @torch.inference_mode()
     def infer(self, observed: np.ndarray, recognise: bool = True) -> Inference:
         """Predict the future and decode the action path for a batch of windows."""
-        if self.threads and torch.get_num_threads() != self.threads:
-            torch.set_num_threads(self.threads)
-        if self.threads and self.fused is not None and self._blas_threads != self.threads:
-            threadpool_limits(self.threads, user_api='blas')
-            self._blas_threads = self.threads
+        if self.threads:
+            self._apply_threads()
         x = self._observed_tensor(observed)
         if self.fused is not None:
             future, emissions = self.fused(x, recognise)

@@ -6,11 +6,12 @@ Values (all strings, as diagnostics carry them): ``input_rate_hz``,
 ``rejected_<reason>`` per core reject reason, ``resets_<reason>`` per reset
 reason and ``resets`` in total, ``skipped_frames`` (accepted frames that got no
 inference of their own because a newer one of the same body won),
-``body_issue_<reason>`` per body-tracking issue, ``non_finite_outputs``
+``body_issue_<reason>`` per body-tracking issue, ``undecodable_messages`` (input
+bytes that were no message of the input type), ``non_finite_outputs``
 (predictions withheld because they were not finite), ``warnings`` and
 ``buffer_fill_body_<id>`` (0..1) per body. The level is WARN when any frame was
-rejected, a buffer reset, a body left out or an output withheld since the
-previous report, else OK.
+rejected, a buffer reset, a body or a message left out or an output withheld since
+the previous report, else OK.
 """
 
 from collections import Counter
@@ -30,6 +31,7 @@ class NodeCounters:
 
     skipped_frames: int = 0
     body_issues: Counter = field(default_factory=Counter)
+    undecodable_messages: int = 0
     non_finite_outputs: int = 0
     warnings: int = 0
 
@@ -51,7 +53,8 @@ class DiagnosticsReporter:
         elapsed = max(now_s - self._previous_s, 1e-9)
         rate_hz = (messages_received - self._previous_messages) / elapsed
         troubles = (sum(stats.rejected.values()) + sum(stats.resets.values())
-                    + sum(counters.body_issues.values()) + counters.non_finite_outputs)
+                    + sum(counters.body_issues.values()) + counters.undecodable_messages
+                    + counters.non_finite_outputs)
         new_troubles = troubles - self._previous_troubles
         self._previous_s, self._previous_messages = now_s, messages_received
         self._previous_troubles = troubles
@@ -68,6 +71,7 @@ class DiagnosticsReporter:
             'skipped_frames': counters.skipped_frames,
             **{f'body_issue_{reason}': counters.body_issues[reason]
                for reason in BODY_ISSUE_REASONS},
+            'undecodable_messages': counters.undecodable_messages,
             'non_finite_outputs': counters.non_finite_outputs,
             'warnings': counters.warnings,
             **{f'buffer_fill_body_{body}': f'{core.fill(body):.2f}' for body in core.bodies()},

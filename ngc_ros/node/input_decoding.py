@@ -33,6 +33,8 @@ class DecodedInput:
 
     frames: list[BodyFrame]
     issues: tuple[BodyIssue, ...] = ()
+    #: Why the message could not be read at all (raw bytes that are not the message).
+    undecodable: str | None = None
 
 
 class InputDecoder(NamedTuple):

@@ -11,7 +11,7 @@ a display of its own, so a marker array's DELETEALL only clears that body's
 skeletons.
 """
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
@@ -84,17 +84,19 @@ class PredictionOutputs:
         return cls(OutputTopics.from_parameters(params), edges,
                    SkeletonMarkerStyle(lifetime_s=params.marker_lifetime_s))
 
-    def messages(self, prediction: Prediction) -> list[OutputMessage]:
-        """Trajectory, label, scores and (if enabled) markers of one prediction, in order."""
+    def messages(self, prediction: Prediction) -> Iterator[OutputMessage]:
+        """Trajectory, label, scores and (if enabled) markers of one prediction, in order.
+
+        Each message is built when it is asked for, so a publisher sends the trajectory
+        (what a controller waits for) before the markers are drawn.
+        """
         p = prediction
-        payloads = [
-            trajectory_cdr(p.future, p.stamp_ns, p.frame_id, p.joint_names, p.dt_s),
-            label_message(p.label),
-            scores_message(p.scores),
-        ]
+        topics = self.topics.of_body(p.body_id)
+        yield OutputMessage(*topics[0], trajectory_cdr(p.future, p.stamp_ns, p.frame_id,
+                                                       p.joint_names, p.dt_s))
+        yield OutputMessage(*topics[1], label_message(p.label))
+        yield OutputMessage(*topics[2], scores_message(p.scores))
         if self.topics.markers is not None:
-            payloads.append(skeleton_markers_cdr(p.future, p.observed[-1], self.edges,
-                                                 p.stamp_ns, p.frame_id, p.body_id,
-                                                 self.marker_style))
-        return [OutputMessage(topic, msg_type, payload) for (topic, msg_type), payload in
-                zip(self.topics.of_body(p.body_id), payloads, strict=True)]
+            yield OutputMessage(*topics[3], skeleton_markers_cdr(
+                p.future, p.observed[-1], self.edges, p.stamp_ns, p.frame_id, p.body_id,
+                self.marker_style))

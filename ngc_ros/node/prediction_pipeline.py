@@ -12,9 +12,9 @@ replay calls ``begin`` for many messages, infers their windows together and ends
 in order (:func:`ngc_ros.core.predictor_core.infer_plans`).
 
 Each warning goes to the warn hook with a reason key, the name of the diagnostics
-counter it adds to (``rejected_<reason>``, ``resets_<reason>``,
-``body_issue_<reason>``, ``non_finite_outputs``), so that the hook can throttle
-each kind of trouble on its own.
+counter it adds to (``rejected_<reason>``, ``resets_<reason>``, ``body_issue_<reason>``,
+``undecodable_messages``, ``non_finite_outputs``), so that the hook can throttle each
+kind of trouble on its own.
 """
 
 import time
@@ -84,6 +84,10 @@ class PredictionPipeline:
         """Push all frames; return {body_id: frames accepted}."""
         new_frames: dict[int, int] = {}
         for decoded in inputs:
+            if decoded.undecodable is not None:
+                self.counters.undecodable_messages += 1
+                self._warn('undecodable_messages',
+                           f'left out an input message: {decoded.undecodable}')
             for issue in decoded.issues:
                 self.counters.body_issues[issue.reason] += 1
                 self._warn(f'body_issue_{issue.reason}',

@@ -21,12 +21,13 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 
+from msg_adapters.cdr import CdrFormatError
 from msg_adapters.diagnostics import diagnostic_array
 from ngc_ros.node.callback_gate import CallbackGate
 from ngc_ros.node.core_setup import build_core
 from ngc_ros.node.diagnostics_report import DiagnosticsReporter
 from ngc_ros.node.frame_inbox import FrameInbox
-from ngc_ros.node.input_decoding import input_decoder
+from ngc_ros.node.input_decoding import DecodedInput, input_decoder
 from ngc_ros.node.parameters import declare_parameters
 from ngc_ros.node.prediction_outputs import PredictionOutputs
 from ngc_ros.node.prediction_pipeline import PredictionPipeline
@@ -69,9 +70,11 @@ class PredictorNode(Node):
         self._wake_per_frame = params.tick_mode == 'every_frame'
         if not self._wake_per_frame:
             self.create_timer(1.0 / params.tick_rate_hz, self._gate.wrap(self._worker.wake))
+        # A decoder that reads the serialised bytes gets them raw: no message object.
+        self._raw_input = self._decoder.decode_cdr is not None
         self.create_subscription(
             self._decoder.msg_type, params.input_topic, self._gate.wrap(self._on_input),
-            qos_profile(params.input_qos, params.qos_depth))
+            qos_profile(params.input_qos, params.qos_depth), raw=self._raw_input)
         self._worker.start()
         self.get_logger().info(
             f'{meta.layout} model, tau {meta.tau}, horizon {meta.horizon}, '
@@ -84,8 +87,17 @@ class PredictorNode(Node):
         return self._worker.stop(timeout_s) and closed
 
     def _on_input(self, msg: object) -> None:
-        """Decode one input message and wake the worker: cheap, never blocks on the model."""
-        self._inbox.put(self._decoder.decode(msg))
+        """Decode one input message and wake the worker: cheap, never blocks on the model.
+
+        Raw bytes that are not the message (DDS does not check them) go to the pipeline
+        as an undecodable input, to be counted and warned about there.
+        """
+        try:
+            decoded = (self._decoder.decode_cdr(msg) if self._raw_input
+                       else self._decoder.decode(msg))
+        except CdrFormatError as err:
+            decoded = DecodedInput([], undecodable=str(err))
+        self._inbox.put(decoded)
         if self._wake_per_frame:
             self._worker.wake()
 
