@@ -105,6 +105,7 @@ def test_bench_cli_prints_one_table(ntu_model, tmp_path, capsys):
     lines = out.strip().splitlines()
     assert lines[:2] == ['| measurement | configuration | result |', '|---|---|---|']
     assert all(line.startswith('| ') and line.endswith(' |') for line in lines[2:])
+    assert out.count('| offline replay (') == 4  # one-by-one and batched, 1 and 2 threads
     for needle in ('| machine | CPU |', 'torch', 'rclpy', '--quick',
                    'N 25, τ 10, H 10, 1 thread, plain', 'N 25, τ 10, H 10, 1 thread, fused',
                    'offline replay', 'sequences/s',

@@ -1,12 +1,16 @@
 """Offline replay throughput: the node's pipeline driven by a bag as fast as it goes.
 
 `run_offline_replay` is timed as a user runs it (decode, core, output messages, output
-bag), on one torch thread: the whole call, start-up included, and its message loop
-alone (the summary's own clock). The batched figure beside it times the network alone
-on 64 windows per call: what a replay that batched its ticks could reach.
+bag): the whole call, loading the model included, and its message loop alone (the
+summary's own clock), after one untimed warm-up replay (the first call of a process
+also loads message type support and the like, ~1.5 s here). It runs once with one tick
+per network call (the live node's numbers bit for bit) and once batched (the default),
+each on ``threads`` threads. The network's own throughput at 64 windows per call beside
+them bounds what any replay of this model can reach.
 """
 from __future__ import annotations
 
+import dataclasses
 import io
 import time
 from contextlib import redirect_stdout
@@ -16,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 import ngc_ros
+from ngc_ros.bags.batching import DEFAULT_BATCH_SIZE
 from ngc_ros.bags.dataset_motion import DatasetMotion
 from ngc_ros.bags.node_parameters import load_parameters
 from ngc_ros.bags.offline_replay import run_offline_replay
@@ -34,6 +39,8 @@ class ReplayResult:
     """Frames of a bag replayed, the bag's duration and the wall time it took."""
 
     bag: str
+    batch_size: int
+    threads: int
     frames: int
     ticks: int
     bag_s: float
@@ -66,16 +73,24 @@ def synthetic_bag(path: Path) -> Path:
     return path
 
 
-def measure_replay(bag: Path, model: Path, workdir: Path) -> ReplayResult:
+def measure_replay(bag: Path, model: Path, workdir: Path, batch_size: int = DEFAULT_BATCH_SIZE,
+                   threads: int = 1) -> ReplayResult:
     """Replay ``bag`` through ``model`` into a scratch bag; its printed summary is dropped."""
-    params = load_parameters(None, str(model))
+    params = dataclasses.replace(load_parameters(None, str(model)), torch_threads=threads)
     start = time.perf_counter()
     with redirect_stdout(io.StringIO()):
         summary = run_offline_replay(bag, workdir / 'replay_output', params, overwrite=True,
-                                     progress=False)
+                                     progress=False, batch_size=batch_size)
     wall_s = time.perf_counter() - start
-    return ReplayResult(str(bag), summary.frames, summary.ticks,
+    return ReplayResult(str(bag), batch_size, threads, summary.frames, summary.ticks,
                         (summary.last_ns - summary.first_ns) / 1e9, wall_s, summary.wall_s)
+
+
+def replay_grid(bag: Path, model: Path, workdir: Path) -> list[ReplayResult]:
+    """One-by-one and batched replays on 1 and 2 threads, after an untimed warm-up."""
+    measure_replay(bag, model, workdir)
+    return [measure_replay(bag, model, workdir, batch_size, threads)
+            for threads in (1, 2) for batch_size in (1, DEFAULT_BATCH_SIZE)]
 
 
 def batched_windows_per_s(model: Path, batch: int = 64, repeats: int = 5) -> float:

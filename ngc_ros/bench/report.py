@@ -27,9 +27,8 @@ def tick_rows(results: list[TickResult]) -> list[Row]:
     rows = []
     for r in results:
         s = r.shape
-        threads = f'{s.threads} thread' + ('s' if s.threads > 1 else '')
         rows.append(('core tick (push + step), batch 1',
-                     f'N {s.num_joints}, τ {s.tau}, H {s.horizon}, {threads}, {s.path}',
+                     f'N {s.num_joints}, τ {s.tau}, H {s.horizon}, {_threads(s.threads)}, {s.path}',
                      f'{_latency(r.wall)} · CPU p50 {r.cpu_p50_ms:.2f} ms · '
                      f'{r.wall.count} ticks'))
     return rows
@@ -44,17 +43,26 @@ def dds_rows(results: list[DdsResult]) -> list[Row]:
              f'{r.rss_start_mb:.0f} → {r.rss_end_mb:.0f} MB') for r in results]
 
 
-def replay_rows(result: ReplayResult, batched_windows_per_s: float) -> list[Row]:
+def replay_rows(results: list[ReplayResult], batched_windows_per_s: float) -> list[Row]:
     """Offline replay throughput, and the network's own batched throughput beside it."""
-    bag = result.bag.rstrip('/').rsplit('/', 1)[-1]
-    return [('offline replay (run_offline_replay, 1 thread)',
-             f'{bag}: {result.frames} frames, {result.bag_s:.1f} s',
-             f'{result.frames_per_s:.0f} frames/s = {result.realtime_factor:.1f}x real time '
-             f'({result.wall_s:.1f} s); message loop alone {result.loop_frames_per_s:.0f} '
-             f'frames/s = {result.bag_s / result.loop_s:.1f}x real time'),
-            ('network alone, 64 windows per call (1 thread)', 'same model',
-             f'{batched_windows_per_s:.0f} windows/s = '
-             f'{batched_windows_per_s / STREAM_HZ:.0f}x a {STREAM_HZ:g} Hz stream')]
+    rows = []
+    for r in results:
+        bag = r.bag.rstrip('/').rsplit('/', 1)[-1]
+        batching = ('1 tick per network call (= live node, bit for bit)' if r.batch_size == 1
+                    else f'{r.batch_size} ticks per network call')
+        rows.append((f'offline replay (run_offline_replay, {_threads(r.threads)})',
+                     f'{bag}: {r.frames} frames, {r.bag_s:.1f} s; {batching}',
+                     f'{r.frames_per_s:.0f} frames/s = {r.realtime_factor:.1f}x real time '
+                     f'({r.wall_s:.2f} s); message loop alone {r.loop_frames_per_s:.0f} '
+                     f'frames/s = {r.bag_s / r.loop_s:.1f}x real time'))
+    rows.append(('network alone, 64 windows per call (1 thread)', 'same model',
+                 f'{batched_windows_per_s:.0f} windows/s = '
+                 f'{batched_windows_per_s / STREAM_HZ:.0f}x a {STREAM_HZ:g} Hz stream'))
+    return rows
+
+
+def _threads(count: int) -> str:
+    return f'{count} thread' + ('s' if count > 1 else '')
 
 
 def training_rows(result: TrainingResult) -> list[Row]:

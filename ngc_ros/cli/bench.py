@@ -10,7 +10,8 @@ library versions and this command line):
   dds       end-to-end latency publisher -> `predictor` process -> subscriber from the
             header stamps, at 30 and 120 Hz input, with the node's CPU % and RSS at the
             start and the end;
-  replay    offline replay throughput of a bag (frames/s, x real time);
+  replay    offline replay throughput of a bag (frames/s, x real time), one tick per
+            network call and batched, on 1 and 2 threads;
   training  Trainer throughput (sequences/s) for the default config on 2 threads;
   compare   NGC, zero velocity, constant velocity and a residual GRU seq2seq baseline
             of similar size side by side: batch-1 latency and held-out mean joint
@@ -42,7 +43,7 @@ from ngc_ros.bench.machine import load_row, machine_rows
 from ngc_ros.bench.replay_throughput import (
     DEMO_BAG,
     batched_windows_per_s,
-    measure_replay,
+    replay_grid,
     synthetic_bag,
 )
 from ngc_ros.bench.training_throughput import measure_training
@@ -129,7 +130,7 @@ def run(args: argparse.Namespace, model: Path, workdir: Path) -> list[report.Row
     if 'replay' in args.sections:
         bag = args.bag if args.bag.exists() else synthetic_bag(workdir / 'synthetic_bag')
         _progress(f'offline replay of {bag}')
-        rows += report.replay_rows(measure_replay(bag, model, workdir),
+        rows += report.replay_rows(replay_grid(bag, model, workdir),
                                    batched_windows_per_s(model))
     if 'training' in args.sections:
         _progress('training throughput')
