@@ -19,7 +19,7 @@ from msg_adapters.diagnostics import array_statuses
 from msg_adapters.skeleton import joints_from_pose_array
 from ngc_ros.bags.message_types import serialize
 from ngc_ros.bags.node_parameters import load_parameters
-from ngc_ros.bags.offline_replay import deterministic_torch, run_offline_replay
+from ngc_ros.bags.offline_replay import fixed_torch_threads, run_offline_replay
 from ngc_ros.bags.output_comparison import predicted_motions
 from ngc_ros.bags.reader import BagReader
 from ngc_ros.bags.topics import (
@@ -117,7 +117,7 @@ def test_replay_is_byte_identical(files, params, replayed):
 @pytest.fixture(scope='module')
 def core_predictions(files, params):
     """The predictions of a core built from the same parameters, fed the bag frame by frame."""
-    with deterministic_torch(1):
+    with fixed_torch_threads(1):
         core = build_core(params)
         predictions = []
         for message in BagReader(files[1]).messages([SKELETON_TOPIC]):

@@ -6,8 +6,8 @@ node builds from the same parameters; every prediction becomes the node's output
 messages (`PredictionOutputs`: the same bytes on the same topics per body), logged at
 the input message's bag time. Diagnostics follow the node's periodic report on bag time,
 without the wall-clock latency figures, so that the output bag is a pure function of the
-input bag, the model and the parameters: torch runs deterministically on a fixed number
-of threads.
+input bag, the model and the parameters: the arithmetic runs on a fixed number of
+threads.
 
 One input message is one tick (as the node's `every_frame` mode when it keeps up), so a
 bag replayed here and played to a live node that keeps up give the same predictions.
@@ -71,16 +71,19 @@ T = TypeVar('T')
 
 
 @contextmanager
-def deterministic_torch(threads: int) -> Iterator[None]:
-    """Deterministic algorithms on `threads` CPU threads, restoring the previous settings."""
-    previous = torch.are_deterministic_algorithms_enabled(), torch.get_num_threads()
-    torch.use_deterministic_algorithms(True)
+def fixed_torch_threads(threads: int) -> Iterator[None]:
+    """torch on ``threads`` CPU threads for the block, then the previous count.
+
+    A fixed thread count is what makes the CPU arithmetic repeat exactly (the runner
+    limits numpy's BLAS the same way). ``torch.use_deterministic_algorithms`` is not
+    needed on the CPU and costs ~2 s of start-up (it imports torch._dynamo).
+    """
+    previous = torch.get_num_threads()
     torch.set_num_threads(threads)
     try:
         yield
     finally:
-        torch.use_deterministic_algorithms(previous[0])
-        torch.set_num_threads(previous[1])
+        torch.set_num_threads(previous)
 
 
 def _core(params: PredictorParameters) -> PredictorCore:
@@ -240,7 +243,7 @@ def run_offline_replay(bag: str | Path, output: str | Path, params: PredictorPar
     custom = {'ngc_ros.replay_of': Path(bag).name,
               'ngc_ros.model': Path(params.model_path).name or 'embedded default model'}
     damage: BagCorruptError | None = None
-    with deterministic_torch(params.torch_threads or 1):
+    with fixed_torch_threads(params.torch_threads or 1):
         core = _core(params)
         decoder = input_decoder(params.input_type, core.input_joints)
         info = reader.require_topic(params.input_topic, type_name_of(decoder.msg_type))
