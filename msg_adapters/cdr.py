@@ -12,9 +12,10 @@ and a bag stores as it is. Equal inputs give equal bytes.
 Alignment follows CDR: a primitive of size s starts at a multiple of s counted
 from the end of the 4-byte encapsulation header.
 
-:class:`CdrReader` is the other direction for the one message read in bulk, an
-input PoseArray in offline replay: numpy views of the bytes instead of one rclpy
-object per joint. It reads little- and big-endian CDR and raises
+:class:`CdrReader` is the other direction for the messages read in bulk (input
+PoseArrays in offline replay, predicted trajectories when bags are compared or a
+Python consumer reads them): numpy views of the bytes instead of one rclpy object
+per joint. It reads little- and big-endian CDR and raises
 :class:`CdrFormatError` on bytes that do not hold the fields asked for.
 """
 
@@ -140,6 +141,10 @@ class CdrReader:
             return raw[:-1].decode()
         except UnicodeDecodeError as err:
             raise CdrFormatError(f'string is not UTF-8: {err}') from None
+
+    def strings(self) -> tuple[str, ...]:
+        """A string[] field."""
+        return tuple(self.string() for _ in range(self.uint32()))
 
     def float64s(self, count: int) -> np.ndarray:
         """``count`` consecutive float64 fields as a native float64 array (a copy)."""

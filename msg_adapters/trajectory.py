@@ -4,6 +4,10 @@ Topic contract: ``header`` = stamp and frame of the newest input frame used,
 ``joint_names`` = the layout's joint names, ``points[k].time_from_start`` =
 (k+1)·dt and ``points[k].transforms[i].translation`` = predicted joint *i* at
 step k (rotation identity: joints are points, not frames).
+
+:func:`motion_from_trajectory_cdr` reads the arrays straight from the serialised
+bytes: rclpy builds ~750 objects to deserialise one 10-step, 25-joint trajectory
+(4.3 ms here), the bytes 0.3 ms.
 """
 
 from collections.abc import Sequence
@@ -13,7 +17,7 @@ import numpy as np
 from rclpy.serialization import deserialize_message
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
-from msg_adapters.cdr import CdrWriter
+from msg_adapters.cdr import CdrReader, CdrWriter
 from msg_adapters.stamps import header_fields, seconds_from_duration, stamp_from_ns
 from msg_adapters.xyz import as_xyz_array, xyz_from_points
 
@@ -92,19 +96,47 @@ def motion_from_trajectory(msg: MultiDOFJointTrajectory) -> PredictedMotion:
     differs from the joint-name count, or the points are not evenly spaced at
     (k+1)·dt.
     """
-    if not msg.points:
-        raise ValueError('trajectory has no points')
-    joint_count = len(msg.joint_names)
-    for k, point in enumerate(msg.points):
-        if len(point.transforms) != joint_count:
-            raise ValueError(f'point {k} has {len(point.transforms)} transforms '
-                             f'for {joint_count} joint names')
-    times_s = np.array([seconds_from_duration(p.time_from_start) for p in msg.points])
-    dt_s = float(times_s[-1] / len(times_s))
-    steps = np.arange(1, len(times_s) + 1)
-    if dt_s <= 0 or np.max(np.abs(times_s - steps * dt_s)) > TIME_FROM_START_TOLERANCE_S:
-        raise ValueError(f'time_from_start {times_s.tolist()} s is not (k+1)*dt for one dt > 0')
-    future = np.stack(
-        [xyz_from_points(t.translation for t in p.transforms) for p in msg.points])
+    steps = [(xyz_from_points(t.translation for t in p.transforms),
+              seconds_from_duration(p.time_from_start)) for p in msg.points]
     stamp_ns, frame_id = header_fields(msg.header)
-    return PredictedMotion(future, stamp_ns, frame_id, tuple(msg.joint_names), dt_s)
+    return _checked_motion(steps, stamp_ns, frame_id, tuple(msg.joint_names))
+
+
+def motion_from_trajectory_cdr(data: bytes) -> PredictedMotion:
+    """:func:`motion_from_trajectory` of a serialised trajectory, without building the message.
+
+    Raises ValueError as :func:`motion_from_trajectory` does, and
+    ``msg_adapters.cdr.CdrFormatError`` (a ValueError) on bytes that are no trajectory.
+    """
+    reader = CdrReader(data)
+    stamp_ns = reader.stamp_ns()
+    frame_id = reader.string()
+    joint_names = reader.strings()
+    steps = []
+    for _ in range(reader.uint32()):
+        count = reader.uint32()
+        transforms = reader.float64s(7 * count).reshape(count, 7)  # translation, rotation
+        reader.float64s(6 * reader.uint32())  # velocities (Twist), not part of the contract
+        reader.float64s(6 * reader.uint32())  # accelerations
+        sec = reader.int32()
+        steps.append((np.ascontiguousarray(transforms[:, :3]), sec + reader.uint32() / 1e9))
+    return _checked_motion(steps, stamp_ns, frame_id, joint_names)
+
+
+def _checked_motion(steps: list[tuple[np.ndarray, float]], stamp_ns: int, frame_id: str,
+                    joint_names: tuple[str, ...]) -> PredictedMotion:
+    """The motion of (translations (N, 3), time_from_start s) per point, checked."""
+    if not steps:
+        raise ValueError('trajectory has no points')
+    joint_count = len(joint_names)
+    for k, (translations, _) in enumerate(steps):
+        if len(translations) != joint_count:
+            raise ValueError(f'point {k} has {len(translations)} transforms '
+                             f'for {joint_count} joint names')
+    times_s = np.array([time_s for _, time_s in steps])
+    dt_s = float(times_s[-1] / len(times_s))
+    index = np.arange(1, len(times_s) + 1)
+    if dt_s <= 0 or np.max(np.abs(times_s - index * dt_s)) > TIME_FROM_START_TOLERANCE_S:
+        raise ValueError(f'time_from_start {times_s.tolist()} s is not (k+1)*dt for one dt > 0')
+    future = np.stack([translations for translations, _ in steps])
+    return PredictedMotion(future, stamp_ns, frame_id, joint_names, dt_s)

@@ -13,14 +13,14 @@ import numpy as np
 import pytest
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
-from geometry_msgs.msg import Point, Transform, Vector3
+from geometry_msgs.msg import Point, Transform, Twist, Vector3
 from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import ColorRGBA, Float32MultiArray, MultiArrayDimension
 from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 from visualization_msgs.msg import Marker, MarkerArray
 
 from msg_adapters import action, body_tracking, diagnostics, markers, skeleton, stamps, trajectory
-from msg_adapters.cdr import CdrWriter
+from msg_adapters.cdr import CdrFormatError, CdrWriter
 from msg_adapters.stamps import NS_PER_S
 from ngc_ros.bags.message_types import serialize
 from ngc_ros.data.k4abt import K4ABT_JOINT_COUNT, K4ABT_JOINT_NAMES
@@ -100,13 +100,21 @@ class TestSkeleton:
             skeleton.pose_array_from_joints([['a', 'b', 'c']], STAMP_NS, FRAME)
 
 
+@pytest.fixture(params=['message', 'cdr'])
+def read(request):
+    """Reads a trajectory message as the deserialised object or straight from its bytes."""
+    if request.param == 'message':
+        return trajectory.motion_from_trajectory
+    return lambda msg: trajectory.motion_from_trajectory_cdr(serialize_message(msg))
+
+
 class TestTrajectory:
     NAMES = tuple(f'joint_{i}' for i in range(25))
 
     def make(self, future, dt_s=0.04, names=NAMES):
         return trajectory.trajectory_from_motion(future, STAMP_NS, FRAME, names, dt_s)
 
-    def test_round_trip(self, rng):
+    def test_round_trip(self, read, rng):
         future = rng.normal(size=(10, 25, 3))
         msg = through_wire(self.make(future))
         assert [(p.time_from_start.sec, p.time_from_start.nanosec) for p in msg.points] == [
@@ -114,14 +122,14 @@ class TestTrajectory:
         assert all(t.rotation.w == 1.0 and t.rotation.x == 0.0
                    for p in msg.points for t in p.transforms)
         assert all(len(p.velocities) == 0 and len(p.accelerations) == 0 for p in msg.points)
-        back = trajectory.motion_from_trajectory(msg)
+        back = read(msg)
         np.testing.assert_array_equal(back.future, future)
         assert (back.stamp_ns, back.frame_id, back.joint_names) == (STAMP_NS, FRAME, self.NAMES)
         assert back.dt_s == pytest.approx(0.04, abs=1e-12)
 
-    def test_non_decimal_period_round_trip(self, rng):
+    def test_non_decimal_period_round_trip(self, read, rng):
         msg = through_wire(self.make(rng.normal(size=(25, 25, 3)), dt_s=1 / 30))
-        assert trajectory.motion_from_trajectory(msg).dt_s == pytest.approx(1 / 30, abs=1e-10)
+        assert read(msg).dt_s == pytest.approx(1 / 30, abs=1e-10)
 
     def test_names_count_mismatch_raises(self, rng):
         with pytest.raises(ValueError, match='24 joint names given for 25 joints'):
@@ -137,23 +145,23 @@ class TestTrajectory:
         with pytest.raises(ValueError, match='dt_s'):
             self.make(rng.normal(size=(10, 25, 3)), dt_s=dt_s)
 
-    def test_reading_no_points_raises(self, rng):
+    def test_reading_no_points_raises(self, read, rng):
         msg = self.make(rng.normal(size=(2, 25, 3)))
         msg.points = []
         with pytest.raises(ValueError, match='no points'):
-            trajectory.motion_from_trajectory(msg)
+            read(msg)
 
-    def test_reading_short_point_raises(self, rng):
+    def test_reading_short_point_raises(self, read, rng):
         msg = self.make(rng.normal(size=(3, 25, 3)))
         msg.points[1].transforms = msg.points[1].transforms[:-1]
         with pytest.raises(ValueError, match='point 1 has 24 transforms for 25 joint names'):
-            trajectory.motion_from_trajectory(msg)
+            read(msg)
 
-    def test_reading_uneven_times_raises(self, rng):
+    def test_reading_uneven_times_raises(self, read, rng):
         msg = self.make(rng.normal(size=(3, 25, 3)))
         msg.points[0].time_from_start = stamps.duration_from_seconds(0.05)
         with pytest.raises(ValueError, match=r'not \(k\+1\)\*dt'):
-            trajectory.motion_from_trajectory(msg)
+            read(msg)
 
     def test_transform_default_is_identity(self):
         rotation = Transform().rotation
@@ -432,3 +440,16 @@ def test_layering(modules, forbidden):
     result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                             check=True)
     assert result.stdout.strip() == '[]'
+
+
+def test_trajectory_bytes_with_velocities_and_damage():
+    """The raw reader skips what the contract leaves out and refuses cut bytes."""
+    msg = trajectory.trajectory_from_motion(np.ones((2, 3, 3)), STAMP_NS, FRAME, 'abc', 0.1)
+    msg.points[0].velocities = [Twist(), Twist()]
+    msg.points[1].accelerations = [Twist()]
+    data = serialize_message(msg)
+    back = trajectory.motion_from_trajectory_cdr(data)
+    np.testing.assert_array_equal(back.future, np.ones((2, 3, 3)))
+    assert back.joint_names == ('a', 'b', 'c') and back.dt_s == pytest.approx(0.1)
+    with pytest.raises(CdrFormatError):
+        trajectory.motion_from_trajectory_cdr(data[:-3])

@@ -10,7 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from msg_adapters.trajectory import PredictedMotion, motion_from_trajectory
+from msg_adapters.trajectory import PredictedMotion, motion_from_trajectory_cdr
+from ngc_ros.bags.errors import BagFormatError
 from ngc_ros.bags.reader import BagReader
 from ngc_ros.bags.topics import PREDICTED_MOTION_TOPIC
 
@@ -19,10 +20,20 @@ TRAJECTORY_TYPE = 'trajectory_msgs/msg/MultiDOFJointTrajectory'
 
 def predicted_motions(reader: BagReader, topic: str = PREDICTED_MOTION_TOPIC
                       ) -> dict[int, PredictedMotion]:
-    """Every trajectory of `topic` by header stamp (ns)."""
+    """Every trajectory of `topic` by header stamp (ns), read from the bytes.
+
+    A payload that is no trajectory of the topic contract is a `BagFormatError`.
+    """
     reader.require_topic(topic, TRAJECTORY_TYPE)
-    motions = (motion_from_trajectory(m.decode()) for m in reader.messages([topic]))
-    return {motion.stamp_ns: motion for motion in motions}
+    motions = {}
+    for message in reader.messages([topic]):
+        try:
+            motion = motion_from_trajectory_cdr(message.data)
+        except ValueError as err:
+            raise BagFormatError(f'message on {topic} at {message.log_time_ns} ns is not a '
+                                 f'trajectory of the topic contract: {err}') from None
+        motions[motion.stamp_ns] = motion
+    return motions
 
 
 @dataclass(frozen=True)
