@@ -18,7 +18,7 @@ library versions and this command line):
             error per horizon on the real CMU clips. The GRU is trained on the first
             run (fixed seed and step count) and cached in --cache-dir.
 
-The full run takes about 5 minutes on 2 cores (about 8 the first time, while the GRU
+The full run takes about 6 minutes on 2 cores (about 8 the first time, while the GRU
 baseline trains); --quick shortens every measurement to a smoke test of seconds.
 """
 from __future__ import annotations
