@@ -43,10 +43,10 @@ def test_live_node_and_offline_replay_agree(tmp_path, capsys):
     comparison = compare_predictions(BagReader(live), BagReader(tmp_path / 'offline'))
     offline_ticks = len(predicted_motions(BagReader(tmp_path / 'offline')))
     # The node answers (nearly) every tick: it would only skip frames (latest wins) if it
-    # fell behind. Whatever it predicted is what the replay predicted for the same frame,
-    # up to float32 rounding of the model.
+    # fell behind. Whatever it predicted is what the replay, one tick per network call,
+    # predicted for the same frame, bit for bit (same buffer, same batch-1 arithmetic).
     assert comparison.only_first == 0
     assert MIN_MATCHED_SHARE * offline_ticks <= comparison.matched <= offline_ticks, \
         comparison.describe()
-    assert comparison.max_abs_diff_m < 1e-6
+    assert comparison.max_abs_diff_m == 0.0
     assert set(result.recorded) == set(NODE_OUTPUT_TOPICS)
