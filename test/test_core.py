@@ -226,3 +226,41 @@ def test_prepared_ticks_inferred_in_batches_equal_the_ticks_stepped_one_by_one(
     assert ahead_core.stats.inferences == len(pairs)
     # Only the newest prediction is cached: a step with no new frame returns it.
     assert ahead_core.step(0) is ahead[-1]
+
+
+def test_a_prepared_step_of_an_earlier_filling_is_not_cached(tiny_checkpoint):
+    core = PredictorCore(ModelRunner.from_checkpoint(tiny_checkpoint),
+                         CoreConfig(max_gap_s=0.2))
+    feed(core, 0, 1_000 * MS, 12, 33 * MS)
+    plan = core.prepare([0])
+    stamp = plan.todo[0].stamp_ns
+    # The same stamp again resets the buffer (stamp_repeat) before the step finishes.
+    assert core.push(0, Frame(stamp, skeleton(stamp * 1e-9), 'cam')).reset
+    prediction = core.finish(plan, infer_plans(core.runner, [plan])[0])[0]
+    assert prediction.stamp_ns == stamp
+    assert core.step(0) is None  # refilling: the old prediction is not served again
+
+
+def test_a_plan_is_never_split_across_network_calls(tiny_checkpoint):
+    """Batch size 1 still infers all bodies of a step together, as the live node does."""
+    make = lambda: PredictorCore(ModelRunner.from_checkpoint(tiny_checkpoint))  # noqa: E731
+    together, ahead = make(), make()
+    plans, want = [], []
+    for k in range(15):
+        stamp = 1_000 * MS + k * 33 * MS
+        for core in (together, ahead):
+            for body in (0, 1):
+                core.push(body, Frame(stamp, skeleton(stamp * 1e-9 + body), 'cam'))
+        want.append(together.step_many([0, 1]))
+        plans.append(ahead.prepare([0, 1]))
+    outputs = infer_plans(ahead.runner, plans, batch_size=1)
+    got = [ahead.finish(plan, out) for plan, out in zip(plans, outputs, strict=True)]
+    compared = 0
+    for got_step, want_step in zip(got, want, strict=True):
+        for g, w in zip(got_step, want_step, strict=True):
+            assert (g is None) == (w is None)
+            if w is not None:
+                np.testing.assert_array_equal(g.future, w.future)
+                np.testing.assert_array_equal(g.scores, w.scores)
+                compared += 1
+    assert compared >= 10

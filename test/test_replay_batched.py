@@ -18,11 +18,18 @@ from bag_helpers import REPO, SKELETON_TOPIC
 from msg_adapters.cdr import CdrFormatError
 from ngc_ros.bags.errors import ConfigurationError
 from ngc_ros.bags.node_parameters import load_parameters
-from ngc_ros.bags.offline_replay import run_offline_replay
+from ngc_ros.bags.offline_replay import fixed_torch_threads, run_offline_replay
 from ngc_ros.bags.output_comparison import predicted_motions
 from ngc_ros.bags.reader import BagReader
-from ngc_ros.bags.topics import ACTION_SCORES_TOPIC, ACTION_TOPIC, DIAGNOSTICS_TOPIC
+from ngc_ros.bags.topics import (
+    ACTION_SCORES_TOPIC,
+    ACTION_TOPIC,
+    DIAGNOSTICS_TOPIC,
+    PREDICTED_MOTION_TOPIC,
+)
+from ngc_ros.node.core_setup import build_core
 from ngc_ros.node.input_decoding import input_decoder
+from ngc_ros.node.prediction_pipeline import PredictionPipeline
 
 #: Largest difference accepted between batched and one-by-one predictions, metres
 #: (float32 carries ~7 digits; the outputs are metres of order 1).
@@ -96,3 +103,24 @@ def test_pose_arrays_read_from_bytes_equal_the_deserialised_ones(bag):
         np.testing.assert_array_equal(fast_frame.joints, slow_frame.joints)
     with pytest.raises(CdrFormatError):
         decoder.decode_cdr(messages[0].data[:-1])
+
+
+def test_one_tick_per_call_equals_the_live_pipeline_with_two_bodies(tmp_path):
+    """Batch size 1 is the node's own tick loop, bit for bit, with several bodies per tick."""
+    params = dataclasses.replace(load_parameters(None, None), **BAGS['two_bodies'])
+    bag = REPO / 'bags' / 'two_bodies'
+    run_offline_replay(bag, tmp_path / 'one', params, progress=False, batch_size=1)
+    with fixed_torch_threads(1):
+        pipeline = PredictionPipeline(build_core(params), clock=None)
+        decoder = input_decoder(params.input_type, pipeline.core.input_joints)
+        want = {}
+        for message in BagReader(bag).messages([params.input_topic]):
+            for prediction in pipeline.tick([decoder.decode(message.decode())]):
+                want[(prediction.body_id, prediction.stamp_ns)] = prediction.future
+    reader = BagReader(tmp_path / 'one')
+    got = {(body, stamp): motion.future for body, topic in ((0, PREDICTED_MOTION_TOPIC),
+                                                            (1, f'{PREDICTED_MOTION_TOPIC}/body_1'))
+           for stamp, motion in predicted_motions(reader, topic).items()}
+    assert got.keys() == want.keys() and {body for body, _ in got} == {0, 1}
+    for key, future in want.items():
+        np.testing.assert_array_equal(got[key], future)

@@ -11,6 +11,7 @@ batched inference (:func:`infer_plans`).
 """
 from __future__ import annotations
 
+import itertools
 from collections import Counter
 from dataclasses import dataclass, field
 
@@ -87,6 +88,7 @@ class PendingWindow:
     index: int              # position in the step's results
     body_id: int
     stamp_ns: int           # the buffer's newest frame when the step was prepared
+    generation: int         # which filling of the body's buffer it came from
     frame_id: str
     window: np.ndarray      # (tau, N, 3) in the input frame
     pose_frame: BodyFrame   # the window's normalising frame
@@ -131,6 +133,10 @@ class PredictorCore:
         self.input_joints = (meta.config.num_joints if self._mapping is None
                              else self._source_count)
         self._buffers: dict[int, FrameBuffer] = {}
+        #: Bumped whenever a body's buffer starts afresh (created, reset): a prepared step
+        #: of an older filling must not be cached, whatever its stamp.
+        self._generations: dict[int, int] = {}
+        self._next_generation = itertools.count()
         self._cache: dict[int, Prediction] = {}
         self.stats = CoreStats()
 
@@ -151,6 +157,7 @@ class PredictorCore:
     def _buffer(self, body_id: int) -> FrameBuffer:
         if body_id not in self._buffers:
             self._buffers[body_id] = FrameBuffer((self.tau - 1) * self.dt_s, self.config.max_gap_s)
+            self._generations[body_id] = next(self._next_generation)
         return self._buffers[body_id]
 
     def _reject_reason(self, frame: Frame) -> str | None:
@@ -182,6 +189,7 @@ class PredictorCore:
         if reset is not None:
             self.stats.resets[reset] += 1
             buffer.clear()
+            self._generations[body_id] = next(self._next_generation)
             self._cache.pop(body_id, None)
         buffer.append(frame.stamp_ns, joints, frame.frame_id)
         self.stats.accepted += 1
@@ -192,6 +200,7 @@ class PredictorCore:
         stale = [b for b, buffer in self._buffers.items() if buffer.newest_ns < cutoff_ns]
         for body_id in stale:
             del self._buffers[body_id]
+            del self._generations[body_id]
             self._cache.pop(body_id, None)
 
     def fill(self, body_id: int) -> float:
@@ -242,7 +251,8 @@ class PredictorCore:
                 continue
             pose_frame = body_frame(window, meta.heading_joints, self.config.up_axis,
                                     meta.canonical_heading)
-            plan.todo.append(PendingWindow(i, body_id, int(buffer.newest_ns), buffer.frame_id,
+            plan.todo.append(PendingWindow(i, body_id, int(buffer.newest_ns),
+                                           self._generations[body_id], buffer.frame_id,
                                            window, pose_frame))
             plan.windows.append(pose_frame.to_body(window) if meta.root_relative else window)
         return plan
@@ -251,7 +261,9 @@ class PredictorCore:
         """The predictions of a prepared step from the network's output for its windows.
 
         Frames pushed after ``prepare`` do not change them; a prediction is cached for
-        the next step only while its frame is still its body's newest.
+        the next step only while its frame is still its body's newest in the same filling
+        of the buffer (not after a reset or a forgotten body, even at an equal stamp).
+        ``stats.inferences`` counts the steps that needed the network.
         """
         if not plan.todo:
             return plan.results
@@ -264,7 +276,8 @@ class PredictorCore:
             prediction = self._prediction(pending, future, out.label_path[row], out.scores[row])
             plan.results[pending.index] = prediction
             buffer = self._buffers.get(pending.body_id)
-            if buffer is not None and buffer.newest_ns == pending.stamp_ns:
+            if (buffer is not None and buffer.newest_ns == pending.stamp_ns
+                    and self._generations[pending.body_id] == pending.generation):
                 self._cache[pending.body_id] = prediction
         return plan.results
 
@@ -283,24 +296,36 @@ class PredictorCore:
 
 def infer_plans(runner: ModelRunner, plans: list[StepPlan],
                 batch_size: int | None = None) -> list[Inference | None]:
-    """The network's output for the windows of several plans, at most ``batch_size`` per call.
+    """The network's output for the windows of several plans, whole plans per call.
 
-    One plan alone is one call (what the live node does per tick). Batching changes the
-    outputs at float32 rounding only (matrix products group their sums differently).
+    Consecutive plans share a call while their windows add up to at most ``batch_size``
+    (None: all in one call); a plan is never split, so with ``batch_size`` 1 every plan
+    is one call, exactly what the live node computes per tick (all bodies of a tick
+    together). Batching more changes the outputs at float32 rounding only (matrix
+    products group their sums differently).
     """
-    windows = [w for plan in plans for w in plan.windows]
-    if not windows:
-        return [None] * len(plans)
-    size = batch_size or len(windows)
-    parts = [runner.infer(np.stack(windows[start:start + size]))
-             for start in range(0, len(windows), size)]
-    future, path, scores = (np.concatenate([getattr(p, name) for p in parts])
-                            for name in ('future', 'label_path', 'scores'))
-    outputs: list[Inference | None] = []
-    start = 0
-    for plan in plans:
-        end = start + len(plan.windows)
-        outputs.append(Inference(future[start:end], path[start:end], scores[start:end])
-                       if plan.windows else None)
-        start = end
+    outputs: list[Inference | None] = [None] * len(plans)
+    group: list[int] = []
+    for index, plan in enumerate(plans):
+        if not plan.windows:
+            continue
+        if group and batch_size is not None and \
+                sum(len(plans[i].windows) for i in group) + len(plan.windows) > batch_size:
+            _infer_group(runner, plans, group, outputs)
+            group = []
+        group.append(index)
+    if group:
+        _infer_group(runner, plans, group, outputs)
     return outputs
+
+
+def _infer_group(runner: ModelRunner, plans: list[StepPlan], group: list[int],
+                 outputs: list[Inference | None]) -> None:
+    """One network call for the windows of ``plans[i]``, i in ``group``; split the output."""
+    out = runner.infer(np.stack([w for i in group for w in plans[i].windows]))
+    start = 0
+    for i in group:
+        end = start + len(plans[i].windows)
+        outputs[i] = Inference(out.future[start:end], out.label_path[start:end],
+                               out.scores[start:end])
+        start = end
