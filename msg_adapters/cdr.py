@@ -132,15 +132,13 @@ class CdrReader:
                               signed=True)
 
     def string(self) -> str:
-        """A string field (its length counts the terminating NUL)."""
-        length = self.uint32()
-        raw = bytes(self._take(length, 1))
-        if not length or raw[-1] != 0:
-            raise CdrFormatError('string without its terminating NUL')
-        try:
-            return raw[:-1].decode()
-        except UnicodeDecodeError as err:
-            raise CdrFormatError(f'string is not UTF-8: {err}') from None
+        """A string field (its length counts the terminating NUL).
+
+        Read as rclpy reads it: up to the first NUL, bytes that are not UTF-8 replaced
+        (U+FFFD), a zero length as the empty string.
+        """
+        raw = bytes(self._take(self.uint32(), 1))
+        return raw.split(b'\x00', 1)[0].decode(errors='replace')
 
     def strings(self) -> tuple[str, ...]:
         """A string[] field."""

@@ -4,7 +4,7 @@ import struct
 import numpy as np
 import pytest
 from geometry_msgs.msg import Pose, PoseArray
-from rclpy.serialization import serialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 
 from msg_adapters.cdr import CdrFormatError
 from msg_adapters.skeleton import (
@@ -57,3 +57,20 @@ def test_a_huge_pose_count_is_refused_without_allocating():
     data = serialize_message(msg)
     with pytest.raises(CdrFormatError, match='do not fit'):
         joints_from_pose_array_cdr(data[:-4] + struct.pack('<I', 2**31))
+
+
+@pytest.mark.parametrize('frame_id_bytes', [
+    b'ab\x00',          # plain
+    b'\xffbc\x00',      # not UTF-8
+    b'a\x00c\x00',      # an embedded NUL
+    b'',                # a zero length
+    b'abc',             # no terminating NUL
+])
+def test_strings_are_read_as_rclpy_reads_them(frame_id_bytes):
+    body = struct.pack('<iI', 7, 5) + struct.pack('<I', len(frame_id_bytes)) + frame_id_bytes
+    body += bytes(-len(body) % 4) + struct.pack('<I', 0)  # no poses
+    data = b'\x00\x01\x00\x00' + body
+    want = deserialize_message(data, PoseArray)
+    got = joints_from_pose_array_cdr(data)
+    assert got.frame_id == want.header.frame_id
+    assert got.stamp_ns == 7_000_000_005 and got.joints.shape == (0, 3)

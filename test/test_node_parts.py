@@ -321,6 +321,7 @@ class TestPredictionPublisher:
                 node, PredictionOutputs.from_parameters(params, core.runner.meta.edges),
                 qos_profile(params.output_qos, params.qos_depth))
             assert self.publisher_counts(node, topics, 3) == [0] * 4
+            waitables = len(list(node.waitables))
             for stamp in (PERIOD_NS * (k + 1) for k in range(TAU)):
                 for body in (0, 3):
                     core.push(body, Frame(stamp, skeleton(25, stamp, body), 'cam'))
@@ -328,6 +329,8 @@ class TestPredictionPublisher:
                 publisher.publish(prediction)
             publisher.retain(core.bodies())
             assert self.publisher_counts(node, topics, 3) == [1] * 4
+            # No event handlers: nothing the executor could be waiting on when destroyed.
+            assert len(list(node.waitables)) == waitables
             later = stamp + int(core.config.forget_after_s * 1e9) + PERIOD_NS
             core.push(0, Frame(later, skeleton(25, later), 'cam'))  # body 3 is now forgotten
             assert core.bodies() == [0]

@@ -7,6 +7,7 @@ from threadpoolctl import threadpool_info
 from ngc_ros.model.ngc import NGCNet
 from ngc_ros.model.numpy_lstm import CellBuffers, NumpyLSTM, cell_weights
 from ngc_ros.model.runner import ModelRunner
+from ngc_ros.model.threads import compute_threads
 
 from conftest import make_meta, small_config
 
@@ -54,17 +55,29 @@ def test_one_step_is_the_lstm_cell_equations():
 
 
 def test_numpy_lstm_refuses_what_it_does_not_mirror():
-    with pytest.raises(ValueError, match='batch-first'):
-        NumpyLSTM(torch.nn.LSTM(3, 4, batch_first=False))
+    with pytest.raises(ValueError, match='biases'):
+        NumpyLSTM(torch.nn.LSTM(3, 4, bias=False))
     with pytest.raises(ValueError, match='projection'):
         NumpyLSTM(torch.nn.LSTM(3, 4, batch_first=True, proj_size=2))
 
 
-def test_runner_threads_limit_the_blas_of_the_fused_path():
+def _blas_threads() -> list[int]:
+    return [pool['num_threads'] for pool in threadpool_info() if pool['user_api'] == 'blas']
+
+
+def test_compute_threads_sets_both_pools_and_restores_them():
+    before_torch, before_blas = torch.get_num_threads(), _blas_threads()
+    target = 2 if before_torch == 1 else 1
+    with compute_threads(target):
+        assert torch.get_num_threads() == target and set(_blas_threads()) == {target}
+    assert torch.get_num_threads() == before_torch and _blas_threads() == before_blas
+
+
+@pytest.mark.parametrize('fast, expected', [(True, 1), (False, 2)])
+def test_runner_threads_keep_torch_on_one_thread_on_the_fused_path(fast, expected):
     config = small_config()
-    runner = ModelRunner(NGCNet(config), make_meta(config), fast=True)
-    for threads in (2, 1):  # each differs from the setting before it
-        runner.threads = threads
+    runner = ModelRunner(NGCNet(config), make_meta(config), fast=fast)
+    runner.threads = 2
+    with compute_threads(1):  # restores the session's counts afterwards
         runner.infer(np.zeros((config.tau, config.num_joints, 3)))
-        blas = [pool['num_threads'] for pool in threadpool_info() if pool['user_api'] == 'blas']
-        assert blas and all(n == threads for n in blas)
+        assert torch.get_num_threads() == expected

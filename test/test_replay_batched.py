@@ -18,7 +18,7 @@ from bag_helpers import REPO, SKELETON_TOPIC
 from msg_adapters.cdr import CdrFormatError
 from ngc_ros.bags.errors import ConfigurationError
 from ngc_ros.bags.node_parameters import load_parameters
-from ngc_ros.bags.offline_replay import fixed_torch_threads, run_offline_replay
+from ngc_ros.bags.offline_replay import run_offline_replay
 from ngc_ros.bags.output_comparison import predicted_motions
 from ngc_ros.bags.reader import BagReader
 from ngc_ros.bags.topics import (
@@ -27,6 +27,7 @@ from ngc_ros.bags.topics import (
     DIAGNOSTICS_TOPIC,
     PREDICTED_MOTION_TOPIC,
 )
+from ngc_ros.model.threads import compute_threads
 from ngc_ros.node.core_setup import build_core
 from ngc_ros.node.input_decoding import input_decoder
 from ngc_ros.node.prediction_pipeline import PredictionPipeline
@@ -63,6 +64,11 @@ def test_batched_replay_equals_one_by_one(tmp_path, bag, capsys):
         reader, summary = replays[size]
         assert summary.ticks == exact_summary.ticks
         assert summary.timeline == exact_summary.timeline
+        for field in ('frames', 'truth', 'accepted', 'rejected', 'resets'):
+            assert getattr(summary, field) == getattr(exact_summary, field), field
+        np.testing.assert_array_equal(summary.error_counts, exact_summary.error_counts)
+        assert summary.agreement() == exact_summary.agreement()
+        np.testing.assert_allclose(summary.error_m, exact_summary.error_m, atol=TOLERANCE_M)
         assert reader.topics.keys() == exact.topics.keys()
         for topic in reader.topics:
             got = list(reader.messages([topic]))
@@ -110,7 +116,7 @@ def test_one_tick_per_call_equals_the_live_pipeline_with_two_bodies(tmp_path):
     params = dataclasses.replace(load_parameters(None, None), **BAGS['two_bodies'])
     bag = REPO / 'bags' / 'two_bodies'
     run_offline_replay(bag, tmp_path / 'one', params, progress=False, batch_size=1)
-    with fixed_torch_threads(1):
+    with compute_threads(1):
         pipeline = PredictionPipeline(build_core(params), clock=None)
         decoder = input_decoder(params.input_type, pipeline.core.input_joints)
         want = {}

@@ -19,7 +19,7 @@ from msg_adapters.diagnostics import array_statuses
 from msg_adapters.skeleton import joints_from_pose_array
 from ngc_ros.bags.message_types import serialize
 from ngc_ros.bags.node_parameters import load_parameters
-from ngc_ros.bags.offline_replay import fixed_torch_threads, run_offline_replay
+from ngc_ros.bags.offline_replay import run_offline_replay
 from ngc_ros.bags.output_comparison import predicted_motions
 from ngc_ros.bags.reader import BagReader
 from ngc_ros.bags.topics import (
@@ -34,6 +34,7 @@ from ngc_ros.cli.replay import main as replay
 from ngc_ros.core.predictor_core import Frame
 from ngc_ros.data.cmu_clips import default_cmu_dir
 from ngc_ros.data.layouts import get_layout
+from ngc_ros.model.threads import compute_threads
 from ngc_ros.node.core_setup import build_core
 from ngc_ros.node.prediction_outputs import PredictionOutputs
 
@@ -117,7 +118,7 @@ def test_replay_is_byte_identical(files, params, replayed):
 @pytest.fixture(scope='module')
 def core_predictions(files, params):
     """The predictions of a core built from the same parameters, fed the bag frame by frame."""
-    with fixed_torch_threads(1):
+    with compute_threads(1):
         core = build_core(params)
         predictions = []
         for message in BagReader(files[1]).messages([SKELETON_TOPIC]):
@@ -219,7 +220,7 @@ def _copy_with(source, target, skeleton_index: int, payload: bytes | None):
 
 
 def test_undecodable_message_is_counted_and_skipped(files, params, replayed, capsys):
-    """A garbled payload costs that one frame: the replay goes on as if it were not there."""
+    """A garbled payload costs that one frame, counted as the node counts it."""
     _, bag, root = files
     garbled = _copy_with(bag, root / 'garbled', 20, b'\xff' * 64)
     without = _copy_with(bag, root / 'without', 20, None)
@@ -227,12 +228,25 @@ def test_undecodable_message_is_counted_and_skipped(files, params, replayed, cap
     err = capsys.readouterr().err
     run_offline_replay(without, root / 'from_without', params, progress=False)
     assert summary.undecodable == 1
-    assert summary.frames == len(_input_stamps(bag)) - 1
+    assert summary.frames == len(_input_stamps(bag))  # received, as the node counts it
     assert summary.ticks == replayed[1].ticks - 1
     assert err.count('warning: skipped a message: message on /human/skeleton at ') == 1
     assert 'is not a valid geometry_msgs/msg/PoseArray' in err
-    assert [(m.topic, m.log_time_ns, m.data) for m in BagReader(root / 'from_garbled').messages()] \
-        == [(m.topic, m.log_time_ns, m.data) for m in BagReader(root / 'from_without').messages()]
+
+    def outputs(name):
+        reader = BagReader(root / name)
+        return [(m.topic, m.log_time_ns, m.data) for m in reader.messages()
+                if m.topic != DIAGNOSTICS_TOPIC]
+    assert outputs('from_garbled') == outputs('from_without')
+
+    def last_report(name):
+        reports = BagReader(root / name).messages([DIAGNOSTICS_TOPIC])
+        return [array_statuses(m.decode())[1][0].values for m in reports][-1]
+    garbled_report, without_report = last_report('from_garbled'), last_report('from_without')
+    assert (int(garbled_report['undecodable_messages']),
+            int(without_report['undecodable_messages'])) == (1, 0)
+    assert int(garbled_report['messages_received']) == \
+        int(without_report['messages_received']) + 1
 
 
 def _replay_error(files, capsys, bag, *options):

@@ -7,12 +7,13 @@ messages (`PredictionOutputs`: the same bytes on the same topics per body), logg
 the input message's bag time. Diagnostics follow the node's periodic report on bag time,
 without the wall-clock latency figures, so that the output bag is a pure function of the
 input bag, the model and the parameters: the arithmetic runs on a fixed number of
-threads.
+threads (`torch_threads`, or 1 for 0; the counts are restored afterwards).
 
 One input message is one tick (as the node's `every_frame` mode when it keeps up), so a
 bag replayed here and played to a live node that keeps up give the same predictions.
-A message whose payload does not deserialise (which the live node would never receive)
-is counted in the summary, warned about (throttled on bag time) and skipped.
+A message whose payload does not deserialise is counted in the summary, warned about
+(throttled on bag time) and skipped; on the input topic it also counts, as in the node,
+as a received message and in the diagnostics' ``undecodable_messages``.
 
 Batching: each message's tick is begun at once (frames pushed, window prepared), and
 the windows of up to ``batch_size`` ticks run through the network in one call before
@@ -30,13 +31,11 @@ from __future__ import annotations
 import sys
 import time
 from collections import Counter
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TypeVar
 
 import numpy as np
-import torch
 from tqdm import tqdm
 
 from msg_adapters.cdr import CdrFormatError
@@ -56,6 +55,7 @@ from ngc_ros.bags.replay_summary import ReplaySummary, print_summary
 from ngc_ros.bags.topics import GROUND_TRUTH_TOPIC
 from ngc_ros.bags.writer import BagWriter
 from ngc_ros.core.predictor_core import PredictorCore, infer_plans
+from ngc_ros.model.threads import compute_threads
 from ngc_ros.node.core_setup import build_core
 from ngc_ros.node.diagnostics_report import DiagnosticsReporter
 from ngc_ros.node.input_decoding import DecodedInput, InputDecoder, input_decoder
@@ -66,24 +66,8 @@ from ngc_ros.node.predictor_node import NODE_NAME, WARNING_THROTTLE_S
 from ngc_ros.node.qos import qos_profile
 from ngc_ros.node.warning_throttle import WarningThrottle
 
-UNDECODABLE = 'undecodable'
+UNDECODABLE = 'undecodable_messages'  # throttle key: the diagnostics counter's name
 T = TypeVar('T')
-
-
-@contextmanager
-def fixed_torch_threads(threads: int) -> Iterator[None]:
-    """torch on ``threads`` CPU threads for the block, then the previous count.
-
-    A fixed thread count is what makes the CPU arithmetic repeat exactly (the runner
-    limits numpy's BLAS the same way). ``torch.use_deterministic_algorithms`` is not
-    needed on the CPU and costs ~2 s of start-up (it imports torch._dynamo).
-    """
-    previous = torch.get_num_threads()
-    torch.set_num_threads(threads)
-    try:
-        yield
-    finally:
-        torch.set_num_threads(previous)
 
 
 def _core(params: PredictorParameters) -> PredictorCore:
@@ -124,17 +108,19 @@ class OfflineReplay:
     def feed(self, message: BagMessage) -> None:
         """One input message: diagnostics due by its time, then one pipeline tick on it.
 
-        An undecodable message is only counted and warned about (see `_decoded`).
+        An undecodable input message goes through the pipeline as the node's does (it
+        counts in ``undecodable_messages``); an undecodable ground-truth label is only
+        counted in the summary. Both are warned about (see `_decoded`).
         """
         now = message.log_time_ns
         if message.topic == GROUND_TRUTH_TOPIC:
-            decoded = self._decoded(message, lambda m: m.decode().data)
-            if decoded is not None:
-                self._queue.append((now, decoded))
+            label, problem = self._decoded(message, lambda m: m.decode().data)
+            if problem is None:
+                self._queue.append((now, label))
             return
-        inputs = self._decoded(message, self._input_of)
-        if inputs is None:
-            return
+        inputs, problem = self._decoded(message, self._input_of)
+        if problem is not None:
+            inputs = DecodedInput([], undecodable=problem)
         if self._reporter is None or self._next_report_ns <= now:
             self.complete()
             self._report_until(now)
@@ -171,13 +157,14 @@ class OfflineReplay:
             return self.decoder.decode_cdr(message.data)
         return self.decoder.decode(message.decode())
 
-    def _decoded(self, message: BagMessage, decode: Callable[[BagMessage], T]) -> T | None:
-        """``decode(message)``; None, counted and warned, if its payload is bad.
+    def _decoded(self, message: BagMessage, decode: Callable[[BagMessage], T]
+                 ) -> tuple[T | None, str | None]:
+        """(``decode(message)``, None), or (None, why) counted and warned if the payload is bad.
 
         A type this installation does not know is no damage to skip: it still raises.
         """
         try:
-            return decode(message)
+            return decode(message), None
         except UnknownMessageTypeError:
             raise
         except (BagFormatError, CdrFormatError) as err:
@@ -189,7 +176,7 @@ class OfflineReplay:
                                            message.log_time_ns / 1e9)
             if warning is not None:
                 tqdm.write(f'warning: {warning}', file=sys.stderr)
-            return None
+            return None, str(err)
 
     def _write(self, topic: str, type_name: str, log_time_ns: int, payload: Any,
                offered: list[dict]) -> None:
@@ -243,7 +230,7 @@ def run_offline_replay(bag: str | Path, output: str | Path, params: PredictorPar
     custom = {'ngc_ros.replay_of': Path(bag).name,
               'ngc_ros.model': Path(params.model_path).name or 'embedded default model'}
     damage: BagCorruptError | None = None
-    with fixed_torch_threads(params.torch_threads or 1):
+    with compute_threads(params.torch_threads or 1):
         core = _core(params)
         decoder = input_decoder(params.input_type, core.input_joints)
         info = reader.require_topic(params.input_topic, type_name_of(decoder.msg_type))

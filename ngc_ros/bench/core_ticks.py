@@ -15,9 +15,9 @@ import numpy as np
 
 from ngc_ros.bench.shapes import bench_checkpoint, skeleton_motion
 from ngc_ros.bench.stats import Percentiles, percentiles
-from ngc_ros.bench.threads import compute_threads
 from ngc_ros.core.predictor_core import Frame, PredictorCore
 from ngc_ros.model.runner import ModelRunner
+from ngc_ros.model.threads import compute_threads
 
 START_NS = 1_000_000_000_000
 INPUT_RATE_HZ = 30.0

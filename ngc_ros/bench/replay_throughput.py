@@ -26,8 +26,8 @@ from ngc_ros.bags.node_parameters import load_parameters
 from ngc_ros.bags.offline_replay import run_offline_replay
 from ngc_ros.bags.skeleton_bag import StreamSettings, write_skeleton_bag
 from ngc_ros.bench.shapes import BASE_LAYOUT, skeleton_motion
-from ngc_ros.bench.threads import compute_threads
 from ngc_ros.model.runner import ModelRunner
+from ngc_ros.model.threads import compute_threads
 
 DEMO_BAG = Path(ngc_ros.__file__).resolve().parents[1] / 'bags' / 'demo_walk'
 SYNTHETIC_BAG_S = 20.0

@@ -72,11 +72,15 @@ class CellBuffers:
 
 
 class NumpyLSTM:
-    """A multi-layer, optionally bidirectional ``nn.LSTM`` (zero initial state) in numpy."""
+    """A multi-layer, optionally bidirectional ``nn.LSTM`` (zero initial state) in numpy.
+
+    It always takes time-major input, whatever the module's ``batch_first`` (which
+    changes only the module's interface, not its weights).
+    """
 
     def __init__(self, lstm: nn.LSTM) -> None:
-        if lstm.proj_size or not lstm.bias or lstm.batch_first is not True:
-            raise ValueError('NumpyLSTM mirrors batch-first LSTMs with biases and no projection')
+        if lstm.proj_size or not lstm.bias:
+            raise ValueError('NumpyLSTM mirrors LSTMs with biases and no projection')
         self.hidden = lstm.hidden_size
         self.directions = 2 if lstm.bidirectional else 1
         suffixes = ('', '_reverse')[:self.directions]

@@ -12,7 +12,6 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from threadpoolctl import threadpool_limits
 
 from ngc_ros.model.checkpoint import CheckpointError, CheckpointMeta, load_model
 from ngc_ros.model.fast_inference import FusedNGC
@@ -51,13 +50,13 @@ class ModelRunner:
         shape = (-1, 3) if len(meta.norm_mean) == meta.config.pose_size else (3,)
         self._mean = torch.tensor(meta.norm_mean, dtype=torch.float32).reshape(shape)
         self._std = torch.tensor(meta.norm_std, dtype=torch.float32).reshape(shape)
-        #: CPU threads for inference (0 = the libraries' defaults). Applied in whichever
-        #: thread calls infer(): OpenMP (torch) keeps the count per thread, and a worker
-        #: thread left at the default of one thread per core fights the node's
-        #: other threads (measured: ~2 s instead of ~10 ms per tick on 2 cores).
-        #: The fused path's products run in numpy's BLAS, limited process-wide.
+        #: torch CPU threads for inference (0 = torch's default). Applied in whichever
+        #: thread calls infer(): OpenMP keeps the count per thread, and a worker thread
+        #: left at the default of one thread per core fights the node's other threads
+        #: (measured: ~2 s instead of ~10 ms per tick on 2 cores). The fused path keeps
+        #: torch on one thread and leaves the threads to numpy's BLAS, which is limited
+        #: process-wide by the process's owner (see :mod:`ngc_ros.model.threads`).
         self.threads = 0
-        self._blas_threads = 0
 
     @classmethod
     def from_checkpoint(cls, path: str | Path | None = None, fast: bool = True) -> ModelRunner:
@@ -66,18 +65,10 @@ class ModelRunner:
         return cls(model, meta, fast)
 
     def _apply_threads(self) -> None:
-        """``threads`` for whichever library does the products, one for the other.
-
-        The fused path's products run in numpy's BLAS and torch only runs small
-        operations between them: two thread pools that both spin for work on the same
-        cores slowed a 2-thread replay down 3x (measured), so torch gets one thread.
-        """
+        """torch's thread count in this thread: ``threads``, or one on the fused path."""
         torch_threads = 1 if self.fused is not None else self.threads
         if torch.get_num_threads() != torch_threads:
             torch.set_num_threads(torch_threads)
-        if self.fused is not None and self._blas_threads != self.threads:
-            threadpool_limits(self.threads, user_api='blas')
-            self._blas_threads = self.threads
 
     def _observed_tensor(self, observed: np.ndarray) -> torch.Tensor:
         c = self.meta.config

@@ -23,6 +23,7 @@ from rclpy.node import Node
 
 from msg_adapters.cdr import CdrFormatError
 from msg_adapters.diagnostics import diagnostic_array
+from ngc_ros.model.threads import limit_blas_threads
 from ngc_ros.node.callback_gate import CallbackGate
 from ngc_ros.node.core_setup import build_core
 from ngc_ros.node.diagnostics_report import DiagnosticsReporter
@@ -47,6 +48,7 @@ class PredictorNode(Node):
     def __init__(self) -> None:
         super().__init__(NODE_NAME)
         params = declare_parameters(self)
+        limit_blas_threads(params.torch_threads)  # the node owns its process
         core = build_core(params)
         meta = core.runner.meta
         self._throttle = WarningThrottle(WARNING_THROTTLE_S)
