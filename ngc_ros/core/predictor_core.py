@@ -306,14 +306,15 @@ def infer_plans(runner: ModelRunner, plans: list[StepPlan],
     """
     outputs: list[Inference | None] = [None] * len(plans)
     group: list[int] = []
+    windows = 0  # in the group so far
     for index, plan in enumerate(plans):
         if not plan.windows:
             continue
-        if group and batch_size is not None and \
-                sum(len(plans[i].windows) for i in group) + len(plan.windows) > batch_size:
+        if group and batch_size is not None and windows + len(plan.windows) > batch_size:
             _infer_group(runner, plans, group, outputs)
-            group = []
+            group, windows = [], 0
         group.append(index)
+        windows += len(plan.windows)
     if group:
         _infer_group(runner, plans, group, outputs)
     return outputs
