@@ -85,3 +85,43 @@ def test_root_quarter_turn_about_y_turns_the_whole_body():
     rest, turned = forward_kinematics(CMU_LI_SKELETON, frames)
     # Row vectors: (x, y, z) @ Ry(90 deg) = (-z, y, x).
     np.testing.assert_allclose(turned, rest[:, [2, 1, 0]] * [-1, 1, 1], atol=1e-9)
+
+
+def write_partial_release(root: Path) -> None:
+    """Like the public copy: an action missing from each split. Root x = 10 * file + action id."""
+    for action, numbers in (('jumping', (1, 2, 3)), ('walking', (1, 2)), ('soccer', (1,))):
+        for n in numbers:
+            frames = numbered_frames(80)
+            frames[:, 0] = 10 * n + cmu_li.ACTIONS.index(action)
+            write_frames(root / 'train' / action / f'{action}_{n}.txt', frames)
+    for action in ('walking', 'washwindow'):
+        write_frames(root / 'test' / action / f'{action}_1.txt', numbered_frames(80))
+
+
+def test_available_actions_name_what_each_split_lacks(tmp_path):
+    write_partial_release(tmp_path)
+    present, absent = cmu_li.available_actions(tmp_path, 'train')
+    assert present == ('jumping', 'soccer', 'walking')
+    assert 'washwindow' in absent and 'basketball' in absent
+    assert cmu_li.available_actions(tmp_path, 'test', ['walking', 'washwindow', 'running']) == (
+        ('walking', 'washwindow'), ('running',))
+
+
+def test_training_data_never_reads_the_test_split_and_holds_out_a_training_file(tmp_path):
+    from ngc_ros.training.data_sources import cmu_li_data
+    write_partial_release(tmp_path)
+    data = cmu_li_data(tmp_path, tau=4, horizon=3, stride=2)
+    assert data.class_names == ('jumping', 'soccer', 'walking')
+    assert 'skipped (no training files)' in data.description
+    assert 'washwindow' in data.description and 'jumping_3, walking_2' in data.description
+    ids = {name: cmu_li.ACTIONS.index(name) for name in data.class_names}
+    root_x = lambda windows: set(np.unique(windows.observed[:, :, 0, 0]).astype(int))  # noqa: E731
+    # Validation: the highest-numbered file of every action with two or more files.
+    assert root_x(data.val) == {30 + ids['jumping'], 20 + ids['walking']}
+    assert root_x(data.train) == {10 + ids['jumping'], 20 + ids['jumping'],
+                                  10 + ids['walking'], 10 + ids['soccer']}
+    # 40 frames a file after the 2x downsampling: (40 - 7) // 2 + 1 windows at stride 2.
+    assert len(data.train) == 4 * 17 and len(data.val) == 2 * 34
+    labels = dict(zip(data.train.observed[:, 0, 0, 0].astype(int), data.train.labels[:, 0],
+                      strict=True))
+    assert labels[10 + ids['soccer']] == data.class_names.index('soccer')

@@ -50,7 +50,7 @@ def test_log_partition_viterbi_and_marginal_match_enumeration(num_classes, lengt
         assert float(marginals[c]) == pytest.approx(brute, abs=1e-10)
 
 
-def test_negative_log_likelihood_is_log_z_minus_path_score_per_sequence():
+def test_negative_log_likelihood_is_log_z_minus_path_score_per_frame():
     crf = random_crf(3, 7)
     emissions = torch.randn(2, 4, 3, dtype=torch.float64)
     labels = torch.tensor([[0, 1, 1, 2], [2, 2, 0, 1]])
@@ -59,8 +59,23 @@ def test_negative_log_likelihood_is_log_z_minus_path_score_per_sequence():
         scores = all_path_scores(crf, emissions[b:b + 1])
         log_z = torch.logsumexp(torch.tensor(list(scores.values()), dtype=torch.float64), 0)
         expected.append(float(log_z) - scores[tuple(labels[b].tolist())])
+    # Eq. 17 averages over frames: the sequence NLL divided by its 4 frames.
     assert float(crf.negative_log_likelihood(emissions, labels)) == pytest.approx(
-        sum(expected) / 2, abs=1e-10)
+        sum(expected) / 2 / 4, abs=1e-10)
+
+
+def test_recognition_loss_scale_does_not_grow_with_the_window_length():
+    """A CRF that knows nothing (zero emissions and weights) costs log C per frame at any tau.
+
+    With the old per-sequence sum the loss was tau log C, so lambda = 0.4 of
+    eq. 18 weighed recognition ~tau times more than Table IV means.
+    """
+    crf = LinearChainCRF(5)
+    for frames in (2, 10, 50):
+        emissions = torch.zeros(3, frames, 5, dtype=torch.float64)
+        labels = torch.zeros(3, frames, dtype=torch.long)
+        assert float(crf.negative_log_likelihood(emissions, labels)) == pytest.approx(
+            math.log(5), rel=1e-12)
 
 
 def test_batched_viterbi_equals_per_sequence_viterbi():

@@ -352,3 +352,87 @@ def test_checkpoint_classifier_sees_windows_in_the_body_frame(tmp_path):
     labels = classifier.classify(windows)
     assert len(np.unique(labels)) > 1  # the random model does tell windows apart
     np.testing.assert_array_equal(classifier.classify(shifted), labels)
+
+
+def cmu_expmap_model(path: Path, classes: int = 3) -> Path:
+    """A random-init CMU exp-map checkpoint whose classes are the first actions of ACTIONS."""
+    from ngc_ros.data import cmu_li
+    return save_tiny_model(
+        path, config=dict(num_joints=39, tau=10, horizon=25, edges=(), num_classes=classes),
+        representation='expmap', root_relative=False, canonical_heading=False,
+        heading_joints=(0, 0, 0), class_names=cmu_li.ACTIONS[:classes],
+        norm_mean=(0.0, 0.0, 0.0), norm_std=(1.0, 1.0, 1.0))
+
+
+def test_cli_scores_models_side_by_side_with_the_published_rows(cmu_dir, tmp_path, capsys):
+    # Only walking has test files: the other actions are skipped and named.
+    model = cmu_expmap_model(tmp_path / 'ngc.pt')
+    markdown, out = tmp_path / 'table.md', tmp_path / 'all.json'
+    assert main(['--dataset', 'cmu', '--data-dir', str(cmu_dir), '--model', str(model),
+                 'zero-velocity', '--markdown', str(markdown), '--json', str(out)]) == 0
+    captured = capsys.readouterr()
+    assert 'skipped (no test files' in captured.err and 'basketball' in captured.err
+    runs = json.loads(out.read_text())['runs']
+    assert [r['model'] for r in runs] == ['ngc', 'zero-velocity']
+    zero = evaluate_cmu(ZeroVelocity(), cmu_dir, ['walking'], 25).table('euler')['walking']
+    assert runs[1]['results']['walking'] == {str(ms): v for ms, v in zero.items()}
+    text = markdown.read_text()
+    assert '### walking' in text and '| zero-velocity |' in text
+    # Table III has no walking column: no published row may appear under it.
+    assert '(paper)' not in text
+
+
+def test_markdown_puts_the_published_rows_under_their_action():
+    from ngc_ros.evaluation.motion import MotionResults
+    from ngc_ros.evaluation.published import published_rows
+    from ngc_ros.evaluation.report import format_markdown_comparison
+    horizons = (80, 160, 320, 400, 560, 1000)
+    ours = MotionResults('cmu', 'ours', horizons, {'euler': {
+        'jumping': dict(zip(horizons, (0.1, 0.5, 0.7, 0.9, 1.2, 1.5), strict=True))}})
+    text = format_markdown_comparison([ours], 'euler', {'jumping': published_rows('jumping')})
+    assert '| ours | **0.10** | 0.50 |' in text
+    assert '| NGC-Seq2Seq (paper) | 0.16 | **0.45** | **0.61** | **0.82** | – | **1.46** |' in text
+    assert '| Res-sup (paper) | 0.32 | 0.67 | 0.98 | 1.06 | – | 2.40 |' in text
+
+
+def test_cmu_recognition_scores_every_window_and_whole_files(tmp_path):
+    from ngc_ros.data import cmu_li
+    from ngc_ros.evaluation.cmu_recognition import (
+        evaluate_cmu_recognition,
+        file_windows,
+        plot_confusion,
+    )
+    rng = np.random.default_rng(3)
+    lengths = {'basketball': 60, 'basketball_signal': 44, 'washwindow': 30}
+    for action, raw in lengths.items():
+        write_frames(tmp_path / 'test' / action / f'{action}_1.txt',
+                     rng.normal(scale=0.3, size=(raw, 117)))
+    runner = ModelRunner.from_checkpoint(cmu_expmap_model(tmp_path / 'ngc.pt', classes=2))
+    results = evaluate_cmu_recognition(runner, tmp_path)
+    assert results.unscored_actions == ('washwindow',)
+    # Every window of every scored file, stride 1: 30 - 10 + 1 and 22 - 10 + 1 at 25 fps.
+    assert results.confusion.sum() == 21 + 13
+    recordings = cmu_li.load_cmu_li(tmp_path, 'test', ['basketball', 'basketball_signal'])
+    correct = 0
+    for (action, _), frames in recordings.items():
+        inference = runner.infer(file_windows(frames, 10))
+        truth = cmu_li.ACTIONS.index(action)
+        np.testing.assert_array_equal(
+            results.confusion[truth], np.bincount(inference.label_path[:, -1], minlength=2))
+        evidence = np.log(inference.scores).sum(axis=0)
+        assert results.sequences[f'{action}_1'] == cmu_li.ACTIONS[int(np.argmax(evidence))]
+        correct += int(np.argmax(evidence)) == truth
+    assert results.sequence_accuracy == correct / 2
+    assert results.frame_accuracy == np.trace(results.confusion) / 34
+    plot_confusion(results, tmp_path / 'confusion.png', 'tiny')
+    assert (tmp_path / 'confusion.png').read_bytes()[:4] == b'\x89PNG'
+
+
+def test_file_windows_are_consecutive_frames_as_triples():
+    from ngc_ros.evaluation.cmu_recognition import file_windows
+    frames = np.arange(5 * 117, dtype=float).reshape(5, 117)
+    windows = file_windows(frames, 3)
+    assert windows.shape == (3, 3, 39, 3)
+    np.testing.assert_array_equal(windows[2, 0].ravel(), frames[2])
+    np.testing.assert_array_equal(windows[0, 2].ravel(), frames[2])
+

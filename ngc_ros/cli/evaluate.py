@@ -16,12 +16,15 @@ from typing import Any
 
 from ngc_ros.data import cmu_li, h36m
 from ngc_ros.evaluation.checkpoint import CheckpointClassifier, CheckpointPredictor, load_runner
+from ngc_ros.evaluation.cmu_recognition import evaluate_cmu_recognition, plot_confusion
 from ngc_ros.evaluation.motion import METRICS, evaluate_cmu, evaluate_h36m
 from ngc_ros.evaluation.predictors import BASELINES, MotionPredictor
+from ngc_ros.evaluation.published import published_rows
 from ngc_ros.evaluation.recognition import evaluate_ntu
 from ngc_ros.evaluation.report import (
     accuracy_record,
     format_accuracy_table,
+    format_markdown_comparison,
     format_motion_table,
     motion_record,
 )
@@ -56,8 +59,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--dataset', required=True, choices=('h36m', 'cmu', 'ntu'))
     parser.add_argument('--data-dir', required=True, type=Path, metavar='DIR',
                         help='dataset root (see "data layouts" below)')
-    parser.add_argument('--model', required=True, metavar='MODEL',
-                        help='checkpoint path, or zero-velocity / constant-velocity')
+    parser.add_argument('--model', required=True, metavar='MODEL', nargs='+',
+                        help='checkpoint path(s), or zero-velocity / constant-velocity; '
+                             'several models are scored side by side (motion only)')
     parser.add_argument('--actions', metavar='A,B',
                         help='comma-separated actions to evaluate (default: all; motion only)')
     parser.add_argument('--horizon', choices=tuple(TARGET_LENGTHS),
@@ -67,6 +71,13 @@ def build_parser() -> argparse.ArgumentParser:
                         help='error written to the table and JSON (default: euler, the '
                              "paper's MAE)")
     parser.add_argument('--json', type=Path, metavar='OUT', help='also write the results here')
+    parser.add_argument('--markdown', type=Path, metavar='OUT',
+                        help="motion: also write markdown tables here, with the paper's "
+                             'published rows beside the measured ones (cmu: Table III)')
+    parser.add_argument('--confusion', type=Path, metavar='PNG',
+                        help='cmu: also score action recognition of the first checkpoint on '
+                             'the test files (per frame, per sequence) and plot its '
+                             'confusion matrix here')
     return parser
 
 
@@ -86,27 +97,78 @@ def _checkpoint_path(model: str) -> Path:
     return path
 
 
+def _motion_actions(args: argparse.Namespace) -> tuple[str, ...]:
+    """The requested actions, or every one the test split has (skipped ones are reported)."""
+    known = _MOTION_DATASETS[args.dataset][0]
+    if args.actions is not None:
+        return tuple(a.strip() for a in args.actions.split(',') if a.strip())
+    if args.dataset != 'cmu':
+        return known
+    present, absent = cmu_li.available_actions(args.data_dir, 'test', known)
+    if absent:
+        print(f'evaluate: skipped (no test files in {args.data_dir}): {", ".join(absent)}',
+              file=sys.stderr)
+    if not present:
+        raise ValueError(f'{args.data_dir}: no CMU test files (expected '
+                         'test/{action}/{action}_N.txt)')
+    return present
+
+
 def _run_motion(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
     """Evaluate a motion dataset; return the printed table and the JSON record."""
-    known, default_horizon, evaluate = _MOTION_DATASETS[args.dataset]
-    actions = known if args.actions is None else tuple(
-        a.strip() for a in args.actions.split(',') if a.strip())
+    _, default_horizon, evaluate = _MOTION_DATASETS[args.dataset]
+    predictors = [_motion_predictor(model) for model in args.model]
+    actions = _motion_actions(args)
     target_length = TARGET_LENGTHS[args.horizon or default_horizon]
-    results = evaluate(_motion_predictor(args.model), args.data_dir, actions, target_length)
+    results = [evaluate(predictor, args.data_dir, actions, target_length)
+               for predictor in predictors]
     title = f'{args.dataset}: {METRICS[args.metric]}'
-    table = format_motion_table([(results.model, results.table(args.metric))],
-                                results.horizons_ms)
-    return f'{title}\n\n{table}', motion_record(results, args.metric)
+    table = format_motion_table([(r.model, r.table(args.metric)) for r in results],
+                                results[0].horizons_ms)
+    if args.markdown is not None:
+        published = ({a: published_rows(a) for a in actions}
+                     if args.dataset == 'cmu' and args.metric == 'euler' else {})
+        args.markdown.write_text(format_markdown_comparison(results, args.metric, published))
+    records = [motion_record(r, args.metric) for r in results]
+    record = records[0] if len(records) == 1 else {'runs': records}
+    text = f'{title}\n\n{table}'
+    if args.confusion is not None:
+        recognition, summary = _run_cmu_recognition(args)
+        record['recognition'] = recognition
+        text += '\n\n' + summary
+    return text, record
+
+
+def _run_cmu_recognition(args: argparse.Namespace) -> tuple[dict[str, Any], str]:
+    """Recognition of the first checkpoint on the CMU test files, with the confusion PNG."""
+    if args.dataset != 'cmu':
+        raise ValueError('--confusion applies to --dataset cmu')
+    checkpoints = [m for m in args.model if m not in BASELINES]
+    if not checkpoints:
+        raise ValueError('--confusion needs a checkpoint among --model')
+    name = Path(checkpoints[0]).stem
+    results = evaluate_cmu_recognition(load_runner(_checkpoint_path(checkpoints[0])),
+                                       args.data_dir)
+    plot_confusion(results, args.confusion, f'{name} on the CMU test files')
+    files = ', '.join(f'{f} -> {c}' for f, c in results.sequences.items())
+    unscored = (f'; not scored (no such class): {", ".join(results.unscored_actions)}'
+                if results.unscored_actions else '')
+    summary = (f'recognition of {name}: per frame {results.frame_accuracy:.3f}, per sequence '
+               f'{results.sequence_accuracy:.3f} ({files}){unscored}; confusion matrix '
+               f'{args.confusion}')
+    return results.record(), summary
 
 
 def _run_ntu(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
     """Evaluate NTU recognition; return the printed table and the JSON record."""
-    if args.actions is not None or args.horizon is not None:
-        raise ValueError('--actions and --horizon apply to h36m and cmu only')
-    if args.model in BASELINES:
-        raise ValueError(f'{args.model} predicts motion only; NTU recognition needs a checkpoint')
-    classifier = CheckpointClassifier(load_runner(_checkpoint_path(args.model)),
-                                      Path(args.model).stem)
+    if args.actions is not None or args.horizon is not None or args.markdown is not None:
+        raise ValueError('--actions, --horizon and --markdown apply to h36m and cmu only')
+    if len(args.model) != 1:
+        raise ValueError('ntu: give one checkpoint')
+    (model,) = args.model
+    if model in BASELINES:
+        raise ValueError(f'{model} predicts motion only; NTU recognition needs a checkpoint')
+    classifier = CheckpointClassifier(load_runner(_checkpoint_path(model)), Path(model).stem)
     accuracies = evaluate_ntu(classifier, args.data_dir, classifier.tau)
     table = format_accuracy_table([(classifier.name, accuracies)])
     return f'ntu: top-1 accuracy\n\n{table}', accuracy_record(classifier.name, accuracies)

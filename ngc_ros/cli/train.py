@@ -24,7 +24,7 @@ from ngc_ros.model.runner import ModelRunner
 from ngc_ros.training.data_sources import TrainingData
 from ngc_ros.training.heldout import compare_on_windows, format_comparison
 from ngc_ros.training.trainer import Trainer, TrainSettings, with_training_record
-from ngc_ros.training.window_dataset import displacement_scale, window_stats
+from ngc_ros.training.window_dataset import displacement_scale, expmap_stats, window_stats
 
 DATASETS = ('cmu-clips', 'h36m', 'cmu-li', 'ntu')
 TUNABLE = [f for f in fields(NGCConfig)
@@ -58,6 +58,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--actions', help='comma-separated subset of actions (h36m, cmu-li)')
     parser.add_argument('--protocol', choices=('CS', 'CV', 'random'),
                         help='NTU split (default CS; random = half the performers by --seed)')
+    parser.add_argument('--window-stride', type=int,
+                        help='frames between training window starts (default: 1 for cmu-li, '
+                             '5 for h36m, 10 for ntu; cmu-clips always 1)')
     parser.add_argument('--synthetic', type=int,
                         help='cmu-clips: synthetic labelled sequences added to training')
     parser.add_argument('--export', type=Path, help='also write the final model here')
@@ -97,13 +100,14 @@ def load_data(settings: dict) -> TrainingData:
     tau, horizon = settings.get('tau', defaults.tau), settings.get('horizon', defaults.horizon)
     data_dir = Path(settings['data_dir'])
     actions = tuple(settings['actions'].split(',')) if settings.get('actions') else None
+    stride = {'stride': settings['window_stride']} if settings.get('window_stride') else {}
     if settings['data'] == 'h36m':
-        return sources.h36m_data(data_dir, tau, horizon, actions)
+        return sources.h36m_data(data_dir, tau, horizon, actions, **stride)
     if settings['data'] == 'cmu-li':
-        return sources.cmu_li_data(data_dir, tau, horizon, actions)
+        return sources.cmu_li_data(data_dir, tau, horizon, actions, **stride)
     if settings['data'] == 'ntu':
         return sources.ntu_data(data_dir, tau, horizon, settings['protocol'],
-                                seed=settings['seed'])
+                                seed=settings['seed'], **stride)
     return sources.cmu_clips_data(data_dir, tau, horizon,
                                   synthetic_count=settings['synthetic'], seed=settings['seed'])
 
@@ -111,7 +115,8 @@ def load_data(settings: dict) -> TrainingData:
 def make_meta(settings: dict, data: TrainingData, argv: list[str]) -> CheckpointMeta:
     """Checkpoint metadata: config sized to the data, statistics, provenance."""
     hyper = {f.name: settings[f.name] for f in TUNABLE if f.name in settings}
-    stats = window_stats(data.train, per_joint=data.representation == 'expmap')
+    stats = (expmap_stats(data.train) if data.representation == 'expmap'
+             else window_stats(data.train))
     if hyper.get('displacement_scale') == 0:   # 0 = measure it on the training data
         hyper['displacement_scale'] = displacement_scale(data.train, stats)
     config = NGCConfig(num_joints=len(data.joint_names), num_classes=len(data.class_names),

@@ -51,6 +51,25 @@ def recording_paths(data_dir: Path | str, split: str, action: str) -> list[tuple
     return found
 
 
+def available_actions(data_dir: Path | str, split: str,
+                      actions: Iterable[str] = ACTIONS) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """``(present, absent)``: which of ``actions`` have at least one file in ``split``.
+
+    The public copies of the release lack some folders (no ``train/washwindow``,
+    no ``test/basketball_signal``); training and evaluation use what is there
+    and report the rest instead of stopping.
+    """
+    actions = check_names(actions, ACTIONS, 'CMU action')
+    present, absent = [], []
+    for action in actions:
+        try:
+            recording_paths(data_dir, split, action)
+            present.append(action)
+        except MissingMotionFileError:
+            absent.append(action)
+    return tuple(present), tuple(absent)
+
+
 def read_recording(path: Path | str) -> np.ndarray:
     """Read one recording at its stored rate as ``(frames, 117)`` float64."""
     return read_motion_text(path, VALUES_PER_FRAME)

@@ -75,3 +75,44 @@ def accuracy_record(model: str, accuracies: Mapping[str, float]) -> dict[str, An
     """JSON-ready record of an NTU run: top-1 accuracy (fraction) per protocol."""
     return {'dataset': 'ntu', 'model': model, 'metric': 'top1_accuracy',
             'results': dict(accuracies)}
+
+
+def _markdown_row(name: str, row: Mapping[int, float], horizons_ms: Sequence[int],
+                  best: Mapping[int, float]) -> str:
+    """One markdown table row; the best measured value of each column in bold."""
+    cells = []
+    for ms in horizons_ms:
+        if ms not in row:
+            cells.append('–')
+        elif best.get(ms) == row[ms]:
+            cells.append(f'**{row[ms]:.2f}**')
+        else:
+            cells.append(f'{row[ms]:.2f}')
+    return f'| {name} | ' + ' | '.join(cells) + ' |'
+
+
+def format_markdown_comparison(results: Sequence[MotionResults], metric: str,
+                               published: Mapping[str, Mapping[str, Mapping[int, float]]]
+                               ) -> str:
+    """Markdown: one table per action (measured rows, then published rows), then the averages.
+
+    ``published`` maps an action to ``{row name: {ms: value}}`` (rows a paper
+    reports); bold marks the best of all rows in each column.
+    """
+    horizons = results[0].horizons_ms
+    header = '| model | ' + ' | '.join(f'{ms} ms' for ms in horizons) + ' |'
+    rule = '|---|' + '---:|' * len(horizons)
+    sections = []
+    for action in results[0].table(metric):
+        rows = [(r.model, r.table(metric)[action]) for r in results]
+        rows += list(published.get(action, {}).items())
+        best = {ms: min(row[ms] for _, row in rows if ms in row) for ms in horizons}
+        lines = [f'### {action}', '', header, rule]
+        lines += [_markdown_row(name, row, horizons, best) for name, row in rows]
+        sections.append('\n'.join(lines))
+    average = [(r.model, r.average(metric)) for r in results]
+    best = {ms: min(row[ms] for _, row in average) for ms in horizons}
+    lines = ['### average over these actions', '', header, rule]
+    lines += [_markdown_row(name, row, horizons, best) for name, row in average]
+    sections.append('\n'.join(lines))
+    return '\n\n'.join(sections) + '\n'

@@ -46,10 +46,11 @@ class NGCConfig:
     #: displacements divided by it and scales its output by it, so that
     #: velocities of a few millimetres per frame are O(1) inside the LSTM.
     displacement_scale: float = 1.0
-    #: The "LSTM layer with residual connections" of section I: the decoded
-    #: displacement is the previous one plus the LSTM/FC output, so a zero
-    #: output continues at constant velocity; False = eq. 14 read literally.
-    velocity_residual: bool = True
+    #: False (default) = eq. 14: the decoded displacement is the FC output, added
+    #: to the previous pose. True = the displacement is the previous one plus the
+    #: FC output (a silent decoder continues at constant velocity); it diverges
+    #: when the decoder feeds back its own predictions on real angle data.
+    velocity_residual: bool = False
     # Action decoder: Res-CNN tau -> 64 -> tau; temporal convs N*8 -> N*16.
     semantic_channels: int = 64
     action_dims_per_joint: tuple[int, int] = (8, 16)
@@ -58,7 +59,10 @@ class NGCConfig:
     # Losses (eqs. 15-18).
     loss_lambda: float = 0.4        # L = lambda L_pred + (1 - lambda) L_rec
     huber_delta: float = 1.0        # beta of eq. 15
-    unit_penalty: bool = True       # gamma_p (x^2+y^2+z^2-1)^2; off for metres
+    #: gamma_p (x^2+y^2+z^2-1)^2 of eq. 15. Off by default: it assumes unit-norm
+    #: coordinates, which neither z-scored exp-maps nor positions in metres are;
+    #: on such data it pulls even a perfect prediction away from the truth.
+    unit_penalty: bool = False
     unit_penalty_weight: float = 0.1
     crf_l2: float = 1e-4            # alpha of eq. 16
 
@@ -68,7 +72,10 @@ class NGCConfig:
     lr_step_epochs: int = 10
     batch_size: int = 16
     epochs: int = 100
-    teacher_forcing_decay: float = 0.995   # p = beta^epoch, p0 = 1
+    teacher_forcing_decay: float = 0.995   # p = p0 beta^epoch
+    #: p0 of the schedule: 1 = the paper's (all teacher forcing at first); 0 =
+    #: the decoder always feeds back its own predictions, as at inference.
+    teacher_forcing_start: float = 1.0
 
     def __post_init__(self) -> None:
         """Reject configurations that cannot build a network."""
@@ -89,6 +96,9 @@ class NGCConfig:
         if not 0.0 < self.teacher_forcing_decay <= 1.0:
             problems.append(f'teacher_forcing_decay must lie in (0, 1] '
                             f'(got {self.teacher_forcing_decay})')
+        if not 0.0 <= self.teacher_forcing_start <= 1.0:
+            problems.append(f'teacher_forcing_start must lie in [0, 1] '
+                            f'(got {self.teacher_forcing_start})')
         if not self.displacement_scale > 0:
             problems.append(f'displacement_scale must be > 0 (got {self.displacement_scale})')
         if self.tau < 2:

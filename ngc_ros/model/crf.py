@@ -49,8 +49,13 @@ class LinearChainCRF(nn.Module):
 
     def negative_log_likelihood(self, emissions: torch.Tensor,
                                 labels: torch.Tensor) -> torch.Tensor:
-        """Mean over the batch of log Z - score(y)."""
-        return (self.log_partition(emissions) - self.path_score(emissions, labels)).mean()
+        """Mean over the batch of (log Z - score(y)) / T: per frame, as eq. 17 averages.
+
+        The sum over a window's T frames would grow with tau and make lambda of
+        eq. 18 mean something else for every window length.
+        """
+        sequence_nll = self.log_partition(emissions) - self.path_score(emissions, labels)
+        return sequence_nll.mean() / emissions.shape[1]
 
     def last_frame_marginals(self, emissions: torch.Tensor) -> torch.Tensor:
         """p(y_T = c | x), (B, C): the newest frame's class probabilities."""

@@ -89,24 +89,40 @@ def h36m_data(data_dir: Path, tau: int, horizon: int, actions: tuple[str, ...] |
 
 
 def cmu_li_data(data_dir: Path, tau: int, horizon: int, actions: tuple[str, ...] | None = None,
-                stride: int = 5) -> TrainingData:
-    """CMU (Li et al.) exp-maps: train split for training, test split for validation."""
+                stride: int = 1) -> TrainingData:
+    """CMU (Li et al.) exp-maps from the train split only; the test split is never read.
+
+    Validation (the choice of epochs and settings) uses the highest-numbered
+    training file of every action that has two or more, so the test files that
+    Table III reports stay unseen. Actions without training files are skipped
+    and named in the description; the classes are the actions that train.
+    """
     from ngc_ros.data import cmu_li
     from ngc_ros.data.expmap_skeletons import CMU_LI_SKELETON
-    actions = tuple(actions or cmu_li.ACTIONS)
+    requested = tuple(actions or cmu_li.ACTIONS)
+    present, absent = cmu_li.available_actions(data_dir, 'train', requested)
+    if not present:
+        raise FileNotFoundError(f'{data_dir}: none of the actions {", ".join(requested)} has '
+                                'training files (expected train/{action}/{action}_N.txt)')
     # The literature scores CMU horizons at 40 ms per frame after the 2x downsampling.
     fps = 25.0
-
-    def load(split):
-        recordings = cmu_li.load_cmu_li(data_dir, split, actions)
-        return _expmap_clips(recordings, actions, fps, lambda key: key[0])
-
+    recordings = cmu_li.load_cmu_li(data_dir, 'train', present)
+    held_out = {action: max(n for a, n in recordings if a == action) for action in present
+                if sum(a == action for a, _ in recordings) > 1}
+    parts: tuple[dict, dict] = ({}, {})
+    for key, frames in recordings.items():
+        parts[held_out.get(key[0]) == key[1]][key] = frames
     names = ('root_position',) + CMU_LI_SKELETON.joint_names
-    windows = [windows_for(load(split), tau, horizon, 1 / fps, (0, 0, 0), False, 1, stride)
-               for split in ('train', 'test')]
+    windows = [windows_for(_expmap_clips(part, present, fps, lambda key: key[0]), tau,
+                           horizon, 1 / fps, (0, 0, 0), False, 1, step)
+               for part, step in zip(parts, (stride, 1), strict=True)]
+    skipped = f'; skipped (no training files): {", ".join(absent)}' if absent else ''
+    validation = ', '.join(f'{a}_{n}' for a, n in held_out.items())
     return TrainingData(windows[0], windows[1], 'cmu-li-expmap-39', names,
-                        expmap_edges(CMU_LI_SKELETON.parents), actions, 1 / fps, 'expmap',
-                        (0, 0, 0), False, f'CMU (Li et al.) exp-maps from {data_dir}')
+                        expmap_edges(CMU_LI_SKELETON.parents), present, 1 / fps, 'expmap',
+                        (0, 0, 0), False, f'CMU (Li et al.) exp-maps from {data_dir}, train '
+                        f'split, window stride {stride}, validation files {validation}'
+                        f'{skipped}')
 
 
 def random_subject_split(paths: list[Path], seed: int) -> tuple[list[Path], list[Path]]:

@@ -53,6 +53,10 @@ class TrainSettings:
     torch_threads: int = 0          # 0 = torch default
     half_precision_export: bool = False
     progress: bool = True
+    #: Start the motion decoder's output layer at zero, so that the untrained model
+    #: predicts zero velocity (eq. 14: x_k = x_(k-1) + FC(h)) and training can only
+    #: move it away from that baseline where the data pay for it.
+    zero_velocity_start: bool = True
 
 
 class _LossModule(nn.Module):
@@ -87,9 +91,15 @@ class Trainer:
         shape = (-1, 3) if len(meta.norm_mean) == config.pose_size else (3,)
         stats = NormStats(np.reshape(meta.norm_mean, shape), np.reshape(meta.norm_std, shape))
         self.std = torch.as_tensor(stats.std, dtype=torch.float32, device=self.device)
+        #: Triples val_error averages: exp-map benchmarks zero the root position and
+        #: rotation (triples 0 and 1) before scoring, so validation leaves them out too.
+        self.scored = slice(2, None) if meta.representation == 'expmap' else slice(None)
         self.train_set = WindowDataset(train, stats)
         self.val_set = WindowDataset(val, stats)
         self.model = NGCNet(config).to(self.device)
+        if settings.zero_velocity_start:
+            nn.init.zeros_(self.model.motion_decoder.output.weight)
+            nn.init.zeros_(self.model.motion_decoder.output.bias)
         self.optimizer = torch.optim.Adam(self.model.parameters(), lr=config.learning_rate)
         self.scheduler = torch.optim.lr_scheduler.StepLR(
             self.optimizer, step_size=config.lr_step_epochs, gamma=config.lr_decay)
@@ -191,6 +201,8 @@ class Trainer:
     def evaluate(self) -> dict[str, float]:
         """Validation losses, mean joint error (data units) and newest-frame accuracy.
 
+        For exp-map data the error leaves out the global triples, as the benchmarks do.
+
         Sums and counts are all-reduced, so under torchrun every rank reports
         the whole validation set, not its own shard.
         """
@@ -201,7 +213,8 @@ class Trainer:
             observed, future, labels = (t.to(self.device) for t in (observed, future, labels))
             terms = self.model.loss(observed, future, labels)
             out = self.model(observed)
-            error = ((out.future - future) * self.std).norm(dim=-1).mean(dim=(1, 2)).sum()
+            error = ((out.future - future) * self.std)[:, :, self.scored]
+            error = error.norm(dim=-1).mean(dim=(1, 2)).sum()
             path, _ = self.model.action_decoder.crf.viterbi(out.emissions)
             n = len(labels)
             totals += (_value(terms.total) * n, _value(terms.prediction) * n,
@@ -217,7 +230,9 @@ class Trainer:
         target = self.meta.config.epochs if epochs is None else epochs
         while self.epoch < target:
             start = time.perf_counter()
-            tf = teacher_forcing_probability(self.epoch, self.meta.config.teacher_forcing_decay)
+            config = self.meta.config
+            tf = teacher_forcing_probability(self.epoch, config.teacher_forcing_decay,
+                                             config.teacher_forcing_start)
             row = {'epoch': self.epoch + 1, 'lr': self.optimizer.param_groups[0]['lr'],
                    'teacher_forcing': tf}
             row.update(self._train_epoch(tf))

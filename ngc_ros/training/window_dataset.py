@@ -34,6 +34,23 @@ def window_stats(windows: WindowSet, per_joint: bool = False) -> NormStats:
                          per_joint=per_joint)
 
 
+def expmap_stats(windows: WindowSet) -> NormStats:
+    """Exp-map statistics: a mean per value, one shared scale for all angles.
+
+    Triple 0 (the root position, in the skeleton's length unit) keeps a scale
+    per coordinate; every exp-map value (radians) is divided by the same pooled
+    standard deviation, so the loss in normalised units stays proportional to
+    the angle error the benchmarks score. A scale per angle value would blow
+    up near-constant angles and spend the loss on them.
+    """
+    per_value = window_stats(windows, per_joint=True)
+    frames = np.concatenate((windows.observed, windows.future), axis=1)
+    angles = frames[..., 1:, :] - per_value.mean[1:]
+    std = per_value.std.copy()
+    std[1:] = max(float(np.sqrt(np.mean(angles ** 2))), 1e-6)
+    return NormStats(per_value.mean, std)
+
+
 def displacement_scale(windows: WindowSet, stats: NormStats) -> float:
     """RMS frame-to-frame displacement of the normalised future frames (for NGCConfig)."""
     frames = stats.apply(np.concatenate((windows.observed[:, -1:], windows.future), axis=1))
