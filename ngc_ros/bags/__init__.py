@@ -17,5 +17,5 @@ Through the node's pipeline:
     offline_replay  bag -> node core -> output bag, on bag time
     prediction_error, replay_summary, output_comparison, demo_figure
 Datasets:
-    dataset_motion, tracker_stream, skeleton_bag, bundled (the bags in bags/)
+    dataset_motion, skeleton_bag, bundled (the bags in bags/)
 """

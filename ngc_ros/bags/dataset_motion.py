@@ -16,20 +16,15 @@ import numpy as np
 
 from ngc_ros.bags.errors import BagNotFoundError, DatasetFormatError
 from ngc_ros.data import cmu_li, h36m, ntu
-from ngc_ros.data.bvh import CGSPEED_METRES_PER_UNIT
 from ngc_ros.data.cmu_clips import CLIP_LABELS, load_clip
-from ngc_ros.data.expmap_skeletons import CMU_LI_SKELETON, H36M_SKELETON, forward_kinematics
+from ngc_ros.data.expmap_skeletons import H36M_SKELETON, forward_kinematics
 from ngc_ros.data.kinematics import y_up_to_z_up
 from ngc_ros.data.layouts import get_layout, joint_mapping, remap
 
-# The exp-map files' frame rates: H3.6M is recorded at 50 Hz; Li et al.'s CMU files are
-# used at every second frame as 40 ms, i.e. they are stored at 50 Hz too.
+# The recordings' true frame rates (Li et al.'s CMU files: see ngc_ros.data.cmu_li).
 H36M_FPS = 50.0
-CMU_LI_FPS = 50.0
 NTU_FPS = 30.0
 NTU_MAX_BODIES = 2
-# Li et al.'s CMU bone offsets are ASF length units times 70; root positions are raw units.
-_CMU_LI_OFFSET_SCALE = 70.0
 
 
 @dataclass(frozen=True)
@@ -64,14 +59,10 @@ def _h36m(path: Path) -> DatasetMotion:
 
 
 def _cmu_li(path: Path) -> DatasetMotion:
-    """A CMU recording of Li et al.: bones and root move in their own units, both to metres."""
-    frames = cmu_li.read_recording(path)
-    root = frames[:, :3] * CGSPEED_METRES_PER_UNIT
-    frames[:, :3] = 0.0
-    body = forward_kinematics(CMU_LI_SKELETON, frames) * (
-        CGSPEED_METRES_PER_UNIT / _CMU_LI_OFFSET_SCALE)
+    """A CMU recording of Li et al. through forward kinematics, in metres at 120 Hz."""
+    positions = cmu_li.recording_positions(cmu_li.read_recording(path))
     action = path.stem.rsplit('_', 1)[0]
-    return DatasetMotion(y_up_to_z_up(body + root[:, None])[:, None], CMU_LI_FPS, 'cmu-38',
+    return DatasetMotion(positions[:, None], cmu_li.RECORDED_RATE_HZ, 'cmu-38',
                          action if action in cmu_li.ACTIONS else None, path)
 
 

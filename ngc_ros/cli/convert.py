@@ -22,8 +22,8 @@ from ngc_ros.bags.skeleton_bag import (
     StreamSettings,
     write_skeleton_bag,
 )
-from ngc_ros.bags.tracker_stream import TrackerImperfections
 from ngc_ros.data.layouts import LAYOUTS
+from ngc_ros.data.tracker_stream import TrackerImperfections
 
 
 def _gap(text: str) -> tuple[float, float]:

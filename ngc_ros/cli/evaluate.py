@@ -56,7 +56,12 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog='evaluate', description=__doc__.split('\n\n')[0].replace('``', ''),
         epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument('--dataset', required=True, choices=('h36m', 'cmu', 'ntu'))
+    parser.add_argument('--dataset', required=True, choices=('h36m', 'cmu', 'ntu', 'cmu-tracker'),
+                        help='cmu-tracker: a position model (the node\'s kind, e.g. the '
+                             'embedded default) on the CMU test files and --clips-dir, clean, '
+                             'through a noisy tracker, slowed and still')
+    parser.add_argument('--clips-dir', type=Path, metavar='DIR',
+                        help='cmu-tracker: also score the real CMU clips (.bvh, .asf/.amc) here')
     parser.add_argument('--data-dir', required=True, type=Path, metavar='DIR',
                         help='dataset root (see "data layouts" below)')
     parser.add_argument('--model', required=True, metavar='MODEL', nargs='+',
@@ -174,10 +179,45 @@ def _run_ntu(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
     return f'ntu: top-1 accuracy\n\n{table}', accuracy_record(classifier.name, accuracies)
 
 
+def _run_tracker(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
+    """A position model under tracker conditions, beside the baselines; recognition too."""
+    from ngc_ros.evaluation.tracker_benchmark import (
+        evaluate_conditions,
+        format_conditions,
+        recognition_on_test_files,
+        test_sources,
+    )
+    if len(args.model) != 1 or args.model[0] in BASELINES:
+        raise ValueError('cmu-tracker: give one position checkpoint, or "default" for the '
+                         'embedded model (the baselines are scored beside it)')
+    (model,) = args.model
+    runner = load_runner(None if model == 'default' else _checkpoint_path(model))
+    if runner.meta.representation != 'positions':
+        raise ValueError(f'{model}: cmu-tracker scores position models; this one uses '
+                         f'{runner.meta.representation!r} (use --dataset cmu)')
+    sources = test_sources(args.data_dir, args.clips_dir, tuple(runner.meta.class_names))
+    results = evaluate_conditions(runner, sources)
+    table = format_conditions(results, runner.meta.frame_period_s)
+    record: dict[str, Any] = {'dataset': 'cmu-tracker', 'model': model, 'unit': 'm', 'results': [
+        {'source': r.source, 'condition': r.condition, 'windows': r.windows,
+         'errors': {k: v.tolist() for k, v in r.errors.items()}} for r in results]}
+    text = f'cmu-tracker: mean per-joint position error (mm), body frame\n\n{table}'
+    if args.confusion is not None:
+        recognition = recognition_on_test_files(runner, args.data_dir)
+        plot_confusion(recognition, args.confusion, f'{model} on the CMU test files')
+        record['recognition'] = recognition.record()
+        text += (f'\nrecognition: per frame {recognition.frame_accuracy:.3f}, per sequence '
+                 f'{recognition.sequence_accuracy:.3f} ({recognition.sequences}); '
+                 f'confusion matrix {args.confusion}')
+    if args.markdown is not None:
+        args.markdown.write_text(table)
+    return text, record
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run one evaluation; 0 on success, 2 (message on stderr) for bad input."""
     args = build_parser().parse_args(argv)
-    run = _run_ntu if args.dataset == 'ntu' else _run_motion
+    run = {'ntu': _run_ntu, 'cmu-tracker': _run_tracker}.get(args.dataset, _run_motion)
     try:
         table, record = run(args)
         if args.json is not None:

@@ -26,7 +26,7 @@ from ngc_ros.training.heldout import compare_on_windows, format_comparison
 from ngc_ros.training.trainer import Trainer, TrainSettings, with_training_record
 from ngc_ros.training.window_dataset import displacement_scale, expmap_stats, window_stats
 
-DATASETS = ('cmu-clips', 'h36m', 'cmu-li', 'ntu')
+DATASETS = ('cmu-clips', 'h36m', 'cmu-li', 'cmu-li-positions', 'ntu')
 TUNABLE = [f for f in fields(NGCConfig)
            if f.name not in ('edges', 'num_joints', 'num_classes')]
 
@@ -105,6 +105,9 @@ def load_data(settings: dict) -> TrainingData:
         return sources.h36m_data(data_dir, tau, horizon, actions, **stride)
     if settings['data'] == 'cmu-li':
         return sources.cmu_li_data(data_dir, tau, horizon, actions, **stride)
+    if settings['data'] == 'cmu-li-positions':
+        from ngc_ros.training.cmu_positions import cmu_li_positions_data
+        return cmu_li_positions_data(data_dir, tau, horizon, seed=settings['seed'], **stride)
     if settings['data'] == 'ntu':
         return sources.ntu_data(data_dir, tau, horizon, settings['protocol'],
                                 seed=settings['seed'], **stride)

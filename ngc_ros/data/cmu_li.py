@@ -6,6 +6,14 @@ root rotation exp-map, then the exp-maps of the other 37 joints of
 :data:`~ngc_ros.data.expmap_skeletons.CMU_LI_SKELETON` (39 triples). Li et al.
 and Mao et al. 2019 use every second frame and treat it as 40 ms.
 
+The files are stored at the CMU capture rate of 120 Hz, not at 50 Hz: the
+stride period of the hip angle is 129-146 stored frames in ``walking_1/2`` and
+88 in ``running_1`` (1.1-1.2 s and 0.73 s at 120 Hz, as in the 120 Hz CMU
+BVH walks 131_01/02: 113-131 frames). The motion-prediction literature's
+"40 ms" per downsampled frame is a convention of its protocol, kept by the
+benchmarks here; position data for the live node use the true rate
+(:data:`RECORDED_RATE_HZ`, :func:`recording_positions`).
+
 Files are enumerated by their number ``n`` in increasing order; other files in
 an action directory, and directories that are not one of the eight actions
 (Li et al.'s release also ships ``walking_extra/``), are ignored.
@@ -18,7 +26,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ngc_ros.data.expmap_skeletons import CMU_LI_SKELETON
+from ngc_ros.data.bvh import CGSPEED_METRES_PER_UNIT
+from ngc_ros.data.expmap_skeletons import CMU_LI_SKELETON, forward_kinematics
+from ngc_ros.data.kinematics import y_up_to_z_up
 from ngc_ros.data.motion_text import (
     MissingMotionFileError,
     check_names,
@@ -31,6 +41,10 @@ ACTIONS = ('basketball', 'basketball_signal', 'directing_traffic', 'jumping', 'r
 SPLITS = ('train', 'test')
 VALUES_PER_FRAME = CMU_LI_SKELETON.values_per_frame
 DOWNSAMPLE = 2
+#: The true rate of the stored frames (see the module docstring).
+RECORDED_RATE_HZ = 120.0
+#: Li et al.'s bone offsets are ASF length units times this; root positions are raw units.
+OFFSET_SCALE = 70.0
 
 #: A recording: (action, file number n).
 RecordingKey = tuple[str, int]
@@ -83,3 +97,16 @@ def load_cmu_li(data_dir: Path | str, split: str, actions: Iterable[str] = ACTIO
         (action, n): downsample_frames(read_recording(path), downsample)
         for action in actions for n, path in recording_paths(data_dir, split, action)
     }
+
+
+def recording_positions(frames: np.ndarray) -> np.ndarray:
+    """Joint positions ``(T, 38, 3)`` in metres, z up, of exp-map frames ``(T, 117)``.
+
+    Root position and bone offsets are in different units in Li et al.'s files
+    (raw ASF units and ASF units x 70): both are brought to metres.
+    """
+    frames = np.array(frames, dtype=np.float64)
+    root = frames[:, :3] * CGSPEED_METRES_PER_UNIT
+    frames[:, :3] = 0.0
+    body = forward_kinematics(CMU_LI_SKELETON, frames) * (CGSPEED_METRES_PER_UNIT / OFFSET_SCALE)
+    return y_up_to_z_up(body + root[:, None])

@@ -18,11 +18,12 @@ class CheckpointMismatchError(ValueError):
     """A checkpoint cannot run the requested protocol (representation, tau, horizon)."""
 
 
-def load_runner(path: Path | str) -> Any:
-    """``ModelRunner.from_checkpoint(path)``; torch is imported only here."""
+def load_runner(path: Path | str | None) -> Any:
+    """``ModelRunner.from_checkpoint(path)`` (None = the embedded default model); torch is
+    imported only here."""
     from ngc_ros.model.runner import ModelRunner
 
-    return ModelRunner.from_checkpoint(Path(path))
+    return ModelRunner.from_checkpoint(None if path is None else Path(path))
 
 
 class CheckpointPredictor:

@@ -50,8 +50,29 @@ def file_windows(frames: np.ndarray, tau: int) -> np.ndarray:
     return frames[index].reshape(count, tau, -1, 3)
 
 
+def score_recognition(runner: Any, files: dict[str, tuple[np.ndarray, int]],
+                      class_names: tuple[str, ...],
+                      unscored: tuple[str, ...] = ()) -> RecognitionResults:
+    """Per-frame and per-sequence scores of ``files``: name -> (its windows, true class)."""
+    confusion = np.zeros((len(class_names), len(class_names)), dtype=np.int64)
+    sequences, correct_sequences = {}, 0
+    for name, (windows, truth) in files.items():
+        labels, log_evidence = [], np.zeros(len(class_names))
+        for start in range(0, len(windows), BATCH):
+            result = runner.infer(windows[start:start + BATCH])
+            labels.append(result.label_path[:, -1])
+            log_evidence += np.log(np.maximum(result.scores, 1e-30)).sum(axis=0)
+        np.add.at(confusion[truth], np.concatenate(labels), 1)
+        predicted = int(np.argmax(log_evidence))
+        sequences[name] = class_names[predicted]
+        correct_sequences += predicted == truth
+    return RecognitionResults(class_names, float(np.trace(confusion) / confusion.sum()),
+                              correct_sequences / len(files), confusion, sequences, unscored)
+
+
 def evaluate_cmu_recognition(runner: Any, data_dir: Path | str) -> RecognitionResults:
-    """Score ``runner`` (a :class:`~ngc_ros.model.runner.ModelRunner`) on every test file."""
+    """Score an exp-map ``runner`` (a :class:`~ngc_ros.model.runner.ModelRunner`) on every
+    test file whose action it has a class for."""
     meta = runner.meta
     if meta.representation != 'expmap' or meta.config.num_joints * 3 != cmu_li.VALUES_PER_FRAME:
         raise ValueError(f'recognition on CMU needs a model trained on its exp-maps; this one '
@@ -62,24 +83,10 @@ def evaluate_cmu_recognition(runner: Any, data_dir: Path | str) -> RecognitionRe
     if not scored:
         raise ValueError(f'{data_dir}: no test files of the classes {", ".join(classes)}')
     recordings = cmu_li.load_cmu_li(data_dir, 'test', scored)
-    confusion = np.zeros((len(classes), len(classes)), dtype=np.int64)
-    sequences, correct_sequences = {}, 0
-    for (action, number), frames in recordings.items():
-        windows = file_windows(frames, meta.tau)
-        labels, log_evidence = [], np.zeros(len(classes))
-        for start in range(0, len(windows), BATCH):
-            result = runner.infer(windows[start:start + BATCH])
-            labels.append(result.label_path[:, -1])
-            log_evidence += np.log(np.maximum(result.scores, 1e-30)).sum(axis=0)
-        truth = classes.index(action)
-        np.add.at(confusion[truth], np.concatenate(labels), 1)
-        predicted = int(np.argmax(log_evidence))
-        sequences[f'{action}_{number}'] = classes[predicted]
-        correct_sequences += predicted == truth
-    return RecognitionResults(
-        classes, float(np.trace(confusion) / confusion.sum()),
-        correct_sequences / len(recordings), confusion, sequences,
-        tuple(a for a in present if a not in classes))
+    files = {f'{action}_{number}': (file_windows(frames, meta.tau), classes.index(action))
+             for (action, number), frames in recordings.items()}
+    return score_recognition(runner, files, classes,
+                             tuple(a for a in present if a not in classes))
 
 
 def plot_confusion(results: RecognitionResults, path: Path | str, title: str) -> None:

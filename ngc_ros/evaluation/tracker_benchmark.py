@@ -1,0 +1,115 @@
+"""A position model (the node's kind) against the baselines on unseen real motion.
+
+Sources: the CMU test files of Li et al. (forward kinematics, 120 Hz, NTU-25)
+and the real CMU clips beside the repository (BVH, ASF/AMC), none of which a
+default-model run trains on. Each source is scored as the node would see it
+under every condition of :data:`~ngc_ros.training.cmu_positions.CONDITIONS`:
+clean, through a 30 Hz tracker with noise, slowed down, both, and a person
+standing still. The error is the mean per-joint position error in the body
+frame (mm) at every predicted frame, for the model and the zero- and
+constant-velocity baselines on the same windows. Recognition (per frame and
+per test file, with a confusion matrix) is scored on the clean test files.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ngc_ros.data import cmu_li
+from ngc_ros.evaluation.cmu_recognition import RecognitionResults, score_recognition
+from ngc_ros.training.clip_windows import LabelledClip
+from ngc_ros.training.cmu_positions import (
+    CONDITIONS,
+    STILL,
+    TrackerConditions,
+    condition_clips,
+    recorded_clips,
+    windows_of,
+)
+from ngc_ros.training.heldout import compare_on_windows
+
+SEED = 2024
+
+
+@dataclass(frozen=True)
+class ConditionResult:
+    """Per-horizon mean joint errors (metres) of each predictor on one source and condition."""
+
+    source: str
+    condition: str
+    windows: int
+    errors: dict[str, np.ndarray]
+
+
+def test_sources(data_dir: Path | str, clips_dir: Path | str | None,
+                 class_names: tuple[str, ...]) -> dict[str, list[LabelledClip]]:
+    """The unseen recordings: every CMU test file, and the real clips if ``clips_dir`` is given.
+
+    Labels index ``class_names`` followed by the test actions it lacks (motion scoring
+    does not read them).
+    """
+    present, _ = cmu_li.available_actions(data_dir, 'test')
+    names = tuple(dict.fromkeys((*class_names, *present)))
+    sources = {'CMU test files': recorded_clips(data_dir, 'test', present, names)}
+    if clips_dir is not None:
+        from ngc_ros.data.cmu_clips import load_clips
+        sources['real CMU clips'] = [
+            LabelledClip(c.positions, np.zeros(len(c.positions), np.int64), c.fps,
+                         c.source.name) for c in load_clips(clips_dir, target_layout='ntu-25')]
+    return sources
+
+
+def evaluate_conditions(runner: Any, sources: dict[str, list[LabelledClip]],
+                        conditions: TrackerConditions = TrackerConditions(),
+                        stride: int = 2) -> list[ConditionResult]:
+    """Model and baselines on every source under every condition."""
+    meta = runner.meta
+    still = meta.class_names.index(STILL) if STILL in meta.class_names else 0
+    results = []
+    for source, clips in sources.items():
+        for condition in CONDITIONS:
+            views = condition_clips(clips, condition, meta.frame_period_s, conditions, still,
+                                    SEED)
+            windows = windows_of(views, meta.tau, meta.horizon, meta.frame_period_s, stride)
+            results.append(ConditionResult(source, condition, len(windows),
+                                           compare_on_windows('NGC', runner.predict, windows)))
+    return results
+
+
+def recognition_on_test_files(runner: Any, data_dir: Path | str) -> RecognitionResults:
+    """Per-frame and per-file recognition on the clean test files of the model's classes."""
+    meta = runner.meta
+    classes = tuple(meta.class_names)
+    present, _ = cmu_li.available_actions(data_dir, 'test')
+    scored = tuple(a for a in present if a in classes)
+    if not scored:
+        raise ValueError(f'{data_dir}: no test files of the classes {", ".join(classes)}')
+    files = {}
+    for clip in recorded_clips(data_dir, 'test', scored, classes):
+        windows = windows_of([clip], meta.tau, 0, meta.frame_period_s, 1)
+        files[clip.name.split('/')[1]] = (windows.observed, int(clip.labels[0]))
+    return score_recognition(runner, files, classes,
+                             tuple(a for a in present if a not in classes))
+
+
+def format_conditions(results: list[ConditionResult], period_s: float) -> str:
+    """Markdown: one table per source, rows = condition x predictor, columns = horizons (mm)."""
+    horizon = len(results[0].errors['NGC'])
+    ms = [int(round((k + 1) * period_s * 1000)) for k in range(horizon)]
+    header = '| condition | predictor | ' + ' | '.join(f'{m} ms' for m in ms) + ' |'
+    rule = '|---|---|' + '---:|' * horizon
+    sections = []
+    for source in dict.fromkeys(r.source for r in results):
+        lines = [f'### {source}', '', header, rule]
+        for result in (r for r in results if r.source == source):
+            best = np.min(np.stack(list(result.errors.values())), axis=0)
+            for name, errors in result.errors.items():
+                cells = [f'**{1000 * e:.1f}**' if e == b else f'{1000 * e:.1f}'
+                         for e, b in zip(errors, best, strict=True)]
+                lines.append(f'| {result.condition} ({result.windows} windows) | {name} | '
+                             + ' | '.join(cells) + ' |')
+        sections.append('\n'.join(lines))
+    return '\n\n'.join(sections) + '\n'
