@@ -1,22 +1,24 @@
 # Recipe of the embedded default model (ngc_ros/resources/default_model.pt):
-#   train --config params/train_default.yaml --data-dir ../shared/data/cmu
-# Real CMU clips (last 25% of each held out) + synthetic labelled motion,
-# NTU/Kinect-v2 25-joint layout, metres, body frame, 25 fps, tau 10 (400 ms),
-# horizon 10 (400 ms). Architecture and loss weights are the paper's; the
-# schedule is shortened to fit 2 CPU cores in under 20 minutes.
-data: cmu-clips
+#   train --config params/train_default.yaml --data-dir ../shared/data/cmu_li
+# Real CMU motion capture (the train split of Li et al.'s CMU benchmark, 7 actions)
+# at its true 120 Hz through forward kinematics onto the NTU/Kinect-v2 25-joint
+# layout, metres, body frame, 25 fps, plus the same motion as a 30 Hz tracker with
+# noise would deliver it, slowed down, and held still ('still' class). Held out:
+# one training file per action (validation), the test split and the real clips
+# of ../shared/data/cmu (scored by `evaluate --dataset cmu-tracker`).
+# Architecture and loss weight are the paper's; the schedule is cut for 2 CPU cores.
+data: cmu-li-positions
 out: runs/default
 export: ngc_ros/resources/default_model.pt
 half: true              # float16 weights: the file stays under 16 MB
 seed: 0
-synthetic: 8            # synthetic sequences topping up the few real labels
-torch_threads: 1        # 1 thread is faster than 2 for batch-16 LSTMs here
-tau: 10
-horizon: 10
+torch_threads: 1
+tau: 10                 # 400 ms observed
+horizon: 10             # 400 ms predicted (1000 ms: 2.5x the decoder steps, see README)
+window_stride: 2
 loss_lambda: 0.4        # eq. 18, the paper's value
-unit_penalty: false     # eq. 15's (x^2+y^2+z^2-1)^2 is for unit-scale angles, not metres
-huber_delta: 0.05       # in normalised units (~1.5 cm): L1-like on typical errors
+huber_delta: 0.01       # in normalised units (~3 mm): L1-like, robust to tracker noise
 displacement_scale: 0   # 0 = measure the RMS frame displacement on the training data
-epochs: 12
-lr_step_epochs: 5       # x0.1 every 5 epochs (paper: every 10 of 100)
-teacher_forcing_decay: 0.6   # paper: 0.995 per epoch over 100 epochs; 12 epochs need faster
+teacher_forcing_start: 0.0   # free-running decoder in training, as at inference
+epochs: 15
+lr_step_epochs: 10      # the paper's x0.1 every 10 epochs

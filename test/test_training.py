@@ -50,6 +50,28 @@ def test_a_short_run_lowers_the_loss_and_writes_every_artefact(tmp_path):
     assert meta.tau == 6 and model.config.epochs == 4
 
 
+def test_best_checkpoint_is_the_epoch_with_the_lowest_validation_error(tmp_path):
+    trainer = make_trainer(tmp_path, epochs=5)
+    rows = trainer.run()
+    errors = [r['val_error'] for r in rows]
+    best = int(np.argmin(errors))
+    model, _ = load_model(tmp_path / 'best.pt')
+    # best.pt gives exactly the validation error logged for that epoch.
+    trainer.model.load_state_dict(model.state_dict())
+    assert trainer.evaluate()['val_error'] == pytest.approx(errors[best], rel=1e-6)
+    if best != len(rows) - 1:
+        assert not torch.equal(_weights(tmp_path / 'best.pt')['motion_decoder.output.weight'],
+                               _weights(tmp_path / 'model.pt')['motion_decoder.output.weight'])
+
+
+def test_the_untrained_decoder_predicts_zero_velocity(tmp_path):
+    trainer = make_trainer(tmp_path)
+    observed = torch.randn(3, 6, 5, 3)
+    with torch.no_grad():
+        future = trainer.model.eval()(observed).future
+    torch.testing.assert_close(future, observed[:, -1:].expand(-1, 4, -1, -1), rtol=0, atol=0)
+
+
 def _weights(path):
     model, _ = load_model(path)
     return model.state_dict()

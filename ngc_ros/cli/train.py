@@ -23,7 +23,12 @@ from ngc_ros.model.config import NGCConfig
 from ngc_ros.model.runner import ModelRunner
 from ngc_ros.training.data_sources import TrainingData
 from ngc_ros.training.heldout import compare_on_windows, format_comparison
-from ngc_ros.training.trainer import Trainer, TrainSettings, with_training_record
+from ngc_ros.training.trainer import (
+    BEST_CHECKPOINT,
+    Trainer,
+    TrainSettings,
+    with_training_record,
+)
 from ngc_ros.training.window_dataset import displacement_scale, expmap_stats, window_stats
 
 DATASETS = ('cmu-clips', 'h36m', 'cmu-li', 'cmu-li-positions', 'ntu')
@@ -151,15 +156,22 @@ def run(argv: list[str]) -> int:
     if not trainer.group.is_main:
         return 0
     minutes = (time.perf_counter() - start) / 60
-    model, meta = load_model(Path(settings['out']) / 'model.pt')
+    out = Path(settings['out'])
+    best_epoch = 1 + int(np.argmin([row['val_error'] for row in rows]))
+    # Early stopping: the epoch with the lowest validation error (a run resumed from a
+    # state written before best.pt existed falls back to its latest epoch).
+    chosen = out / BEST_CHECKPOINT if (out / BEST_CHECKPOINT).is_file() else out / 'model.pt'
+    model, meta = load_model(chosen)
     runner = ModelRunner(model, meta)
     results = compare_on_windows('NGC', runner.predict, data.val)
     table = format_comparison(results, meta.frame_period_s,
                               *((1000.0, 'mm') if meta.representation == 'positions'
                                 else (1.0, 'data units')))
-    print(f'\nheld-out validation windows ({len(data.val)}), after {len(rows)} epochs:')
+    print(f'\nheld-out validation windows ({len(data.val)}), {chosen.name} of {len(rows)} '
+          f'epochs (lowest validation error: epoch {best_epoch}):')
     print(table)
-    summary = {'epochs': len(rows), 'val_accuracy': rows[-1]['val_accuracy'],
+    summary = {'epochs': len(rows), 'checkpoint': chosen.name, 'best_epoch': best_epoch,
+               'val_accuracy': rows[best_epoch - 1]['val_accuracy'],
                'horizons_ms': [round((k + 1) * meta.frame_period_s * 1000)
                                for k in range(meta.horizon)],
                'heldout_error': {k: v.tolist() for k, v in results.items()}}
@@ -167,7 +179,8 @@ def run(argv: list[str]) -> int:
     if settings.get('export'):
         unit = 'm' if meta.representation == 'positions' else 'exp-map units'
         final = with_training_record(
-            meta, epochs_run=len(rows), train_minutes_this_run=round(minutes, 1),
+            meta, epochs_run=len(rows), exported=chosen.name, lowest_val_error_epoch=best_epoch,
+            train_minutes_this_run=round(minutes, 1),
             heldout_mean_joint_error={k: [round(float(e), 5) for e in v]
                                       for k, v in results.items()},
             heldout_error_unit=unit)

@@ -1,6 +1,8 @@
 """The epoch loop: Adam, step decay, scheduled sampling, logs, checkpoints, resume.
 
-Every epoch writes ``model.pt`` (the self-describing inference checkpoint),
+Every epoch writes ``model.pt`` (the self-describing inference checkpoint of the
+latest epoch), ``best.pt`` (the same for the epoch with the lowest validation
+error so far: early stopping chosen on the validation split only),
 ``state.pt`` (optimiser, scheduler, RNG states: everything ``--resume`` needs
 to continue exactly), ``log.csv`` and ``loss.png`` into the output folder.
 """
@@ -34,6 +36,8 @@ from ngc_ros.training.loss_plot import plot_losses
 from ngc_ros.training.window_dataset import WindowDataset
 
 STATE_FORMAT = 'ngc_ros.train_state/1'
+#: The checkpoint of the epoch with the lowest validation error.
+BEST_CHECKPOINT = 'best.pt'
 #: Config fields a resumed run may change: only the total epoch count (extending a
 #: run). The LR step size is not among them: the restored scheduler state keeps it.
 RESUMABLE_CHANGES = ('epochs',)
@@ -135,6 +139,10 @@ class Trainer:
         # save_checkpoint copies each tensor to the CPU: the live model stays where it is.
         save_checkpoint(self.out / 'model.pt', self.model, self.meta,
                         self.settings.half_precision_export)
+        errors = [row['val_error'] for row in self.rows]
+        if errors and errors[-1] <= min(errors):
+            save_checkpoint(self.out / BEST_CHECKPOINT, self.model, self.meta,
+                            self.settings.half_precision_export)
         self._write_log()
 
     def _load_state(self) -> None:

@@ -1,0 +1,88 @@
+"""The tracker noise model and the default model's views of real motion."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ngc_ros.data import cmu_li
+from ngc_ros.data.tracker_stream import (
+    JointNoise,
+    TrackerImperfections,
+    add_joint_noise,
+    tracker_view,
+)
+from ngc_ros.training.clip_windows import LabelledClip
+from ngc_ros.training.cmu_positions import (
+    STILL,
+    TrackerConditions,
+    cmu_li_positions_data,
+    condition_clips,
+    ntu_positions,
+    slow_clip,
+)
+
+CMU_LI = Path(__file__).resolve().parents[2] / 'shared' / 'data' / 'cmu_li'
+
+
+def test_joint_noise_has_the_stated_spread_and_freezes_joints():
+    frames = np.zeros((4000, 25, 3))
+    noisy = add_joint_noise(frames, JointNoise(jitter_m=0.01, hold_prob=0.0))
+    assert noisy.std() == pytest.approx(0.01, rel=0.02)
+    moving = np.arange(200, dtype=float)[:, None, None] * np.ones((1, 25, 3))
+    held = add_joint_noise(moving, JointNoise(jitter_m=0.0, hold_prob=0.05, hold_frames=(3, 3)))
+    repeated = np.all(np.diff(held, axis=0) == 0.0, axis=-1)     # (199, 25)
+    assert 0.05 < repeated.mean() < 0.2        # ~5 % starts x 3 frames, overlaps merge
+    assert np.array_equal(add_joint_noise(moving, JointNoise(seed=3)),
+                          add_joint_noise(moving, JointNoise(seed=3)))
+
+
+def test_a_perfect_tracker_view_is_the_motion_on_the_model_grid():
+    """Linear motion survives capture and linear resampling exactly."""
+    fps, period = 120.0, 0.04
+    t = np.arange(361) / fps
+    motion = t[:, None, None] * np.array([1.0, -2.0, 0.5]) + np.zeros((1, 4, 3))
+    view = tracker_view(motion, fps, period, 30.0, TrackerImperfections(jitter_ms=3.0, seed=1),
+                        JointNoise(jitter_m=0.0, hold_prob=0.0))
+    start = view[0, 0, 0]                    # the first captured instant
+    expected = (start + np.arange(len(view)) * period)[:, None, None] * np.array(
+        [1.0, -2.0, 0.5]) + np.zeros((1, 4, 3))
+    np.testing.assert_allclose(view, expected, atol=1e-12)
+    assert 3.0 - period < start + (len(view) - 1) * period <= 3.0
+
+
+def test_conditions_slow_the_motion_and_hold_real_poses():
+    positions = np.cumsum(np.ones((240, 25, 3)) * 0.01, axis=0)
+    clip = LabelledClip(positions, np.zeros(240, np.int64), 120.0, 'line')
+    slow = slow_clip(clip, 0.5)
+    assert slow.fps == 60.0 and slow.positions is clip.positions
+    conditions = TrackerConditions(stills_per_clip=3, still_seconds=2.0)
+    stills = condition_clips([clip], 'still', 0.04, conditions, still_label=5, seed=0)
+    assert len(stills) == 3
+    for still in stills:
+        assert still.positions.shape == (50, 25, 3) and set(still.labels) == {5}
+        pose = np.median(still.positions, axis=0)
+        # Held at one of the clip's real poses, up to the tracker noise.
+        assert np.min(np.abs(positions - pose).max(axis=(1, 2))) < 0.01
+    with pytest.raises(ValueError, match='unknown condition'):
+        condition_clips([clip], 'upside-down', 0.04, conditions, 0, 0)
+
+
+@pytest.mark.skipif(not CMU_LI.is_dir(), reason='needs ../shared/data/cmu_li')
+def test_real_cmu_walk_is_a_person_walking_at_120_hz():
+    frames = cmu_li.read_recording(CMU_LI / 'train' / 'walking' / 'walking_1.txt')
+    joints = ntu_positions(frames)
+    height = joints[:, 3, 2] - np.minimum(joints[:, 15, 2], joints[:, 19, 2])  # head - feet
+    assert 1.3 < np.median(height) < 2.0
+    speed = np.linalg.norm(np.diff(joints[:, 0, :2], axis=0), axis=1) * cmu_li.RECORDED_RATE_HZ
+    assert 0.5 < np.median(speed) < 2.0       # m/s: a walk only at the true 120 Hz
+
+
+@pytest.mark.skipif(not CMU_LI.is_dir(), reason='needs ../shared/data/cmu_li')
+def test_default_model_data_hold_out_training_files_and_add_a_still_class():
+    data = cmu_li_positions_data(CMU_LI, tau=10, horizon=10, stride=8)
+    assert data.class_names[-1] == STILL and 'washwindow' not in data.class_names
+    assert 'washwindow' in data.description and 'walking_5' in data.description
+    assert data.layout == 'ntu-25' and data.representation == 'positions'
+    assert set(np.unique(data.train.labels)) == set(range(len(data.class_names)))
+    # Body frame: the newest observed root sits at the origin.
+    np.testing.assert_allclose(data.train.observed[:, -1, 0], 0.0, atol=1e-9)
