@@ -1,20 +1,35 @@
-"""The embedded default model: small, self-describing, and better than the baselines."""
+"""The embedded default model: small, self-describing, better than standing still.
+
+It is scored on motion none of its training saw: the CMU test files of Li et al.
+and the real CMU clips beside the repository, clean and as a noisy 30 Hz tracker
+delivers them, slowed down, and a person standing still.
+"""
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from ngc_ros.data.cmu_clips import default_cmu_dir
 from ngc_ros.data.layouts import get_layout
+from ngc_ros.evaluation.tracker_benchmark import evaluate_conditions, test_sources
 from ngc_ros.model.checkpoint import read_checkpoint
 from ngc_ros.model.runner import ModelRunner, default_model_path
-from ngc_ros.training.data_sources import cmu_clips_data
-from ngc_ros.training.heldout import compare_on_windows
+
+CMU_LI = Path(__file__).resolve().parents[2] / 'shared' / 'data' / 'cmu_li'
+ACTIONS = ('basketball', 'basketball_signal', 'directing_traffic', 'jumping', 'running',
+           'soccer', 'walking')
 
 
 @pytest.fixture(scope='module')
 def runner():
     return ModelRunner.from_checkpoint(None)
+
+
+@pytest.fixture(scope='module')
+def results(runner):
+    sources = test_sources(CMU_LI, default_cmu_dir(), tuple(runner.meta.class_names))
+    return evaluate_conditions(runner, sources)
 
 
 def test_the_shipped_file_is_under_16_mb_and_describes_itself(runner):
@@ -23,17 +38,26 @@ def test_the_shipped_file_is_under_16_mb_and_describes_itself(runner):
     assert meta.layout == 'ntu-25' and meta.joint_names == get_layout('ntu-25').joint_names
     assert (meta.tau, meta.horizon, meta.frame_period_s) == (10, 10, 0.04)
     assert meta.representation == 'positions' and meta.root_relative
-    assert {'walk', 'jump', 'kick', 'hop'} <= set(meta.class_names)
+    assert meta.class_names == (*ACTIONS, 'still')
     assert meta.training['command'].startswith('train ')
-    assert 'CMU clips' in meta.training['data']
+    assert 'CMU (Li et al.) train split' in meta.training['data']
     _, same = read_checkpoint(default_model_path())
     assert json.loads(same.to_json()) == json.loads(meta.to_json())
 
 
-def test_it_beats_zero_and_constant_velocity_at_every_horizon_on_held_out_real_frames(runner):
-    data = cmu_clips_data(default_cmu_dir(), runner.meta.tau, runner.meta.horizon)
-    results = compare_on_windows('NGC', runner.predict, data.val)
-    ngc = results['NGC']
-    assert len(ngc) == 10 and np.isfinite(ngc).all()
-    assert np.all(ngc < results['zero-velocity']), results
-    assert np.all(ngc < results['constant-velocity']), results
+@pytest.mark.skipif(not CMU_LI.is_dir(), reason='needs ../shared/data/cmu_li')
+def test_it_beats_both_baselines_on_unseen_clean_motion(results):
+    clean = [r for r in results if r.condition == 'clean']
+    assert {r.source for r in clean} == {'CMU test files', 'real CMU clips'}
+    for result in clean:
+        ngc = result.errors['NGC']
+        assert len(ngc) == 10 and np.isfinite(ngc).all()
+        assert np.all(ngc < result.errors['zero-velocity']), result
+        assert np.all(ngc < result.errors['constant-velocity']), result
+
+
+@pytest.mark.skipif(not CMU_LI.is_dir(), reason='needs ../shared/data/cmu_li')
+@pytest.mark.parametrize('condition', ['tracker', 'slow', 'slow+tracker', 'still'])
+def test_it_is_never_worse_than_standing_still_on_tracker_motion(results, condition):
+    for result in (r for r in results if r.condition == condition):
+        assert np.all(result.errors['NGC'] <= result.errors['zero-velocity']), result

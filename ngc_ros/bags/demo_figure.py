@@ -1,10 +1,12 @@
 """The demo's picture: observed, predicted and true future skeletons, and the actions.
 
-The top row shows a few instants of the run in side view (forward x against up z): the
-newest observed skeleton, the predicted skeletons at a few horizon steps (fading with
-distance) and the true skeleton the bag shows at the last predicted step. The bottom
-row is the action timeline: the node's label over time, and the ground truth if the
-bag has one.
+The top two rows show a few instants of the run, each from the front (y against up z)
+and from the side (x against z): the newest observed skeleton, the predicted skeletons
+at a few horizon steps (fading with distance) and the true skeleton the bag shows at
+the last predicted step. Every skeleton panel has equal axis scales and the same span
+in metres, so figures are neither squashed nor zoomed differently. The bottom row is
+the action timeline: the node's label over time, and the ground truth if the bag has
+one.
 """
 
 from __future__ import annotations
@@ -23,6 +25,8 @@ from ngc_ros.data.layouts import get_layout, joint_mapping, remap
 
 OBSERVED, PREDICTED, TRUE = 'tab:blue', 'tab:orange', 'tab:green'
 SHOWN_STEPS = 3
+#: (title, horizontal axis index, its label): front and side views, z up in both.
+VIEWS = (('front', 1, 'y (m)'), ('side', 0, 'x (m)'))
 
 
 def _input_frames(reader: BagReader, layout: str, model_layout: str
@@ -46,11 +50,23 @@ def _labels(reader: BagReader, topic: str) -> list[tuple[int, str]]:
     return [(m.log_time_ns, m.decode().data) for m in reader.messages([topic])]
 
 
-def _draw(axis: Axes, joints: np.ndarray, edges: list[tuple[int, int]], color: str,
-          alpha: float = 1.0, label: str | None = None) -> None:
+def _draw(axis: Axes, joints: np.ndarray, edges: list[tuple[int, int]], horizontal: int,
+          color: str, alpha: float = 1.0, label: str | None = None) -> None:
     for index, (child, parent) in enumerate(edges):
-        axis.plot(joints[[child, parent], 0], joints[[child, parent], 2], color=color,
+        axis.plot(joints[[child, parent], horizontal], joints[[child, parent], 2], color=color,
                   alpha=alpha, linewidth=1.5, label=label if index == 0 else None)
+
+
+def _frame_axes(axes: list[tuple[Axes, np.ndarray, int]]) -> None:
+    """Equal scales and one common span (metres) on every panel, each centred on its data."""
+    span = max(max(np.ptp(points[:, horizontal]), np.ptp(points[:, 2]))
+               for _, points, horizontal in axes) * 1.1
+    for axis, points, horizontal in axes:
+        for limits, values in ((axis.set_xlim, points[:, horizontal]),
+                               (axis.set_ylim, points[:, 2])):
+            centre = 0.5 * (values.min() + values.max())
+            limits(centre - span / 2, centre + span / 2)
+        axis.set_aspect('equal', adjustable='box')
 
 
 def _timeline(axis: Axes, labels: list[tuple[int, str]], origin_ns: int, names: list[str],
@@ -68,31 +84,40 @@ def render_demo_figure(input_bag: BagReader, outputs: BagReader, input_layout: s
     edges = list(get_layout(model_layout).edges())
     origin = int(stamps[0])
     # A bare Figure renders with Agg into a file: no pyplot state, no display.
-    figure = Figure(figsize=(4 * instants, 7.5), layout='constrained')
-    grid = figure.add_gridspec(2, instants, height_ratios=(3, 1))
+    figure = Figure(figsize=(3.2 * instants, 9.5), layout='constrained')
+    grid = figure.add_gridspec(3, instants, height_ratios=(3, 3, 1.3))
     chosen = sorted(motions)[len(motions) // (2 * instants)::max(1, len(motions) // instants)]
+    panels = []
     for column, stamp in enumerate(chosen[:instants]):
         motion = motions[stamp]
-        axis = figure.add_subplot(grid[0, column])
-        _draw(axis, truth[np.searchsorted(stamps, stamp)], edges, OBSERVED, label='observed')
+        observed = truth[np.searchsorted(stamps, stamp)]
         steps = np.linspace(0, len(motion.future) - 1, SHOWN_STEPS).round().astype(int)
-        for rank, step in enumerate(steps):
-            _draw(axis, motion.future[step], edges, PREDICTED, alpha=0.35 + 0.65 * rank / (
-                SHOWN_STEPS - 1), label='predicted' if rank == SHOWN_STEPS - 1 else None)
         horizon_ns = int(round(len(motion.future) * motion.dt_s * 1e9))
+        future = None
         if stamp + horizon_ns <= stamps[-1]:
             future = np.stack([np.interp(stamp + horizon_ns, stamps, truth[:, j, c])
-                               for j in range(truth.shape[1]) for c in range(3)])
-            _draw(axis, future.reshape(-1, 3), edges, TRUE, label='true future')
-        axis.set_title(f't = {(stamp - origin) / 1e9:.1f} s, up to '
-                       f'+{horizon_ns / 1e6:.0f} ms')
-        axis.set_xlabel('x (m)')
-        axis.set_ylabel('z (m)')
-        axis.set_aspect('equal', adjustable='datalim')
-        axis.legend(loc='upper left', fontsize='small')
+                               for j in range(truth.shape[1]) for c in range(3)]).reshape(-1, 3)
+        shown = [observed, *motion.future[steps], *([] if future is None else [future])]
+        for row, (view, horizontal, axis_label) in enumerate(VIEWS):
+            axis = figure.add_subplot(grid[row, column])
+            _draw(axis, observed, edges, horizontal, OBSERVED, label='observed')
+            for rank, step in enumerate(steps):
+                _draw(axis, motion.future[step], edges, horizontal, PREDICTED,
+                      alpha=0.35 + 0.65 * rank / (SHOWN_STEPS - 1),
+                      label='predicted' if rank == SHOWN_STEPS - 1 else None)
+            if future is not None:
+                _draw(axis, future, edges, horizontal, TRUE, label='true future')
+            axis.set_title(f'{view}, t = {(stamp - origin) / 1e9:.1f} s, up to '
+                           f'+{horizon_ns / 1e6:.0f} ms', fontsize='medium')
+            axis.set_xlabel(axis_label)
+            axis.set_ylabel('z (m)')
+            if column == 0 and row == 0:
+                axis.legend(loc='upper left', fontsize='small')
+            panels.append((axis, np.concatenate(shown), horizontal))
+    _frame_axes(panels)
     predicted, actual = _labels(outputs, ACTION_TOPIC), _labels(input_bag, GROUND_TRUTH_TOPIC)
     names = sorted({label for _, label in predicted + actual})
-    timeline = figure.add_subplot(grid[1, :])
+    timeline = figure.add_subplot(grid[2, :])
     _timeline(timeline, predicted, origin, names, {'color': PREDICTED, 'label': 'predicted'})
     _timeline(timeline, actual, origin, names, {'color': TRUE, 'linestyle': '--',
                                                 'label': 'ground truth'})
