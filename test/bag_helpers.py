@@ -100,8 +100,8 @@ def write_short_walk(path: Path, seconds: float = 3.0) -> Path:
 
     from ngc_ros.bags.dataset_motion import load_motion
     from ngc_ros.bags.skeleton_bag import StreamSettings, write_skeleton_bag
-    from ngc_ros.data.tracker_stream import TrackerImperfections
     from ngc_ros.data.cmu_clips import default_cmu_dir
+    from ngc_ros.data.tracker_stream import TrackerImperfections
 
     motion = load_motion(default_cmu_dir() / '131_01.bvh', 'bvh', 'ntu-25')
     motion = dataclasses.replace(motion, positions=motion.positions[:int(seconds * motion.fps)])

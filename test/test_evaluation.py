@@ -28,7 +28,12 @@ from ngc_ros.evaluation.metrics import (
 )
 from ngc_ros.evaluation.motion import evaluate_cmu, evaluate_h36m
 from ngc_ros.evaluation.predictors import ConstantVelocity, ZeroVelocity
-from ngc_ros.evaluation.recognition import evaluate_ntu, observed_window, top1_accuracy
+from ngc_ros.evaluation.recognition import (
+    body_windows,
+    classify_sample,
+    evaluate_ntu,
+    top1_accuracy,
+)
 from ngc_ros.evaluation.sequences import (
     SequenceTooShortError,
     cmu_start_indices,
@@ -203,33 +208,58 @@ class Sample:
 
 
 class MeanXClassifier:
-    """Predicts the class written into joint 0's camera x of body slot 0 (y once turned z-up)."""
+    """Votes for the class written into joint 0's camera x (y once turned z-up) of a window:
+    log probability 0 for it, -1 for the others, over 3 classes."""
 
     name = 'mean-x'
 
-    def classify(self, observed: np.ndarray) -> np.ndarray:
-        return np.rint(observed[:, :, 0, 1].mean(axis=1)).astype(int)
+    def log_scores(self, observed: np.ndarray) -> np.ndarray:
+        votes = np.rint(observed[:, :, 0, 1].mean(axis=1)).astype(int)
+        scores = np.full((len(observed), 3), -1.0)
+        scores[np.arange(len(observed)), votes] = 0.0
+        return scores
 
 
-def test_ntu_window_is_centred_on_the_first_body_and_padded():
+def test_ntu_windows_cover_every_present_frame_of_both_bodies():
     joints = np.zeros((10, 2, 25, 3))
-    joints[:, 0, 0, 0] = np.arange(10)
+    joints[:, 0, 0, 0] = np.arange(10) + 1
     joints[:, 0, 0, 1] = 2.0   # camera y is up: z once turned to the z-up convention
-    joints[:, 1] = -1.0
-    np.testing.assert_array_equal(observed_window(joints, 4)[:, 0, 1], [3, 4, 5, 6])
-    np.testing.assert_array_equal(observed_window(joints, 4)[:, 0, 2], [2, 2, 2, 2])
-    np.testing.assert_array_equal(observed_window(joints[:2], 4)[:, 0, 1], [0, 1, 1, 1])
+    joints[3:5, 1] = -1.0      # the second person is seen in frames 3 and 4 only
+    windows = body_windows(joints, 4)
+    assert windows.shape == (7 + 1, 4, 25, 3)
+    np.testing.assert_array_equal(windows[0, :, 0, 1], [1, 2, 3, 4])
+    np.testing.assert_array_equal(windows[6, :, 0, 1], [7, 8, 9, 10])
+    np.testing.assert_array_equal(windows[0, :, 0, 2], [2, 2, 2, 2])
+    np.testing.assert_array_equal(windows[7, :, 0, 1], [-1, -1, -1, -1])   # padded body 2
+    gapped = joints.copy()
+    gapped[2:6, 0] = 0.0       # body 0 not tracked in frames 2-5: those frames are dropped
+    np.testing.assert_array_equal(body_windows(gapped[:, :1], 4, 2)[:, :, 0, 1],
+                                  [[1, 2, 7, 8], [7, 8, 9, 10]])
     with pytest.raises(ValueError, match=r'\(frames >= 1, bodies, 25, 3\)'):
-        observed_window(np.zeros((5, 1, 20, 3)), 4)
+        body_windows(np.zeros((5, 1, 20, 3)), 4)
+    with pytest.raises(ValueError, match='no frame with a body'):
+        body_windows(np.zeros((5, 2, 25, 3)), 4)
 
 
-def test_top1_accuracy_counts_zero_based_classes_across_batches():
+def test_a_sample_is_classified_from_the_evidence_of_all_its_windows():
+    joints = np.zeros((12, 2, 25, 3))
+    joints[:, 0, 0, 0] = 2.0                 # 9 windows vote for class 2...
+    joints[:, 1, 0, 0] = 1.0
+    joints[:6, 1, 0, 0] = 0.0                # ...6 frames of body 2 (3 windows) for class 1
+    joints[:6, 1, 0, 1] = 0.0
+    assert classify_sample(MeanXClassifier(), joints, tau=4, batch_size=5) == 2
+    joints[:, 1, 0, 0] = 1.0                 # now 9 windows each: the tie goes to class 1
+    assert classify_sample(MeanXClassifier(), joints, tau=4) == 1
+
+
+def test_top1_accuracy_counts_zero_based_classes():
     samples = []
     for i in range(10):
         joints = np.zeros((6, 1, 25, 3))
         joints[:, 0, 0, 0] = i % 3  # the classifier will answer i % 3
+        joints[:, 0, 1, 0] = 1.0    # a tracked body even where joint 0 is at 0
         samples.append(Sample(joints, action=i % 3 + 1 if i < 7 else 1 + (i % 3 + 1) % 3))
-    assert top1_accuracy(MeanXClassifier(), samples, tau=4, batch_size=3) == pytest.approx(0.7)
+    assert top1_accuracy(MeanXClassifier(), samples, tau=4) == pytest.approx(0.7)
 
 
 def test_cli_writes_json_and_prints_the_table(h36m_dir, tmp_path, capsys):
@@ -340,7 +370,8 @@ def test_ntu_accuracy_uses_each_protocols_test_split(tmp_path):
     for protocol in ('CS', 'CV'):
         test = split(paths, protocol)[1]
         assert len(test) == 2
-        assert accuracies[protocol] == top1_accuracy(classifier, map(read_skeleton, test), 6)
+        assert accuracies[protocol] == top1_accuracy(classifier, map(read_skeleton, test), 6,
+                                                     stride=3)
 
 
 def test_checkpoint_classifier_sees_windows_in_the_body_frame(tmp_path):

@@ -158,3 +158,19 @@ def test_the_ablations_remove_what_table_v_removes():
     with torch.no_grad():
         out = plain(torch.randn(2, 6, 5, 3))
     assert torch.equal(out.attention, torch.eye(6).expand(2, 6, 6))
+
+
+@pytest.mark.parametrize('adjacency, trained', [('skeleton', False), ('full', True),
+                                                ('learnable', True)])
+def test_the_full_graph_is_a_dense_trainable_matrix(adjacency, trained):
+    torch.manual_seed(0)
+    model = NGCNet(small_config(adjacency=adjacency)).train()
+    graphs = [m.adjacency for m in model.modules() if hasattr(m, 'adjacency')]
+    assert graphs and all(isinstance(a, torch.nn.Parameter) == trained for a in graphs)
+    if adjacency == 'full':
+        assert torch.allclose(graphs[0], torch.full((5, 5), 0.2))   # starts as the mean
+    terms = model.loss(torch.randn(4, 6, 5, 3), torch.randn(4, 4, 5, 3),
+                       torch.randint(0, 3, (4, 6)))
+    terms.total.backward()
+    if trained:
+        assert all(a.grad is not None and float(a.grad.abs().sum()) > 0 for a in graphs)

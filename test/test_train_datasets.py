@@ -103,3 +103,19 @@ def test_ntu_trains_on_present_bodies_only(tmp_path):
     assert meta.representation == 'positions' and meta.class_names == NTU60_ACTIONS
     assert len(meta.norm_mean) == 3 and meta.training['train_windows'] == 2
     assert all(torch.isfinite(t).all() for t in state.values() if t.is_floating_point())
+
+
+def test_ntu_two_person_samples_train_on_both_bodies(tmp_path):
+    root = tmp_path / 'ntu'
+    root.mkdir()
+    lines = [str(NTU_FRAMES)]
+    for frame in range(NTU_FRAMES):
+        lines.append('2')
+        lines.extend(body_block('72057594037931101', ntu_frame(frame)))
+        lines.extend(body_block('72057594037931102', ntu_frame(frame) + [1.0, 0.0, 0.0]))
+    (root / 'S001C001P001R001A050.skeleton').write_text('\n'.join(lines) + '\n')
+    (root / 'S001C001P003R001A050.skeleton').write_text('\n'.join(lines) + '\n')
+    data = ntu_data(root, tau=4, horizon=2)
+    # One window per body (12 frames, stride 10): both persons of the two-person action.
+    assert len(data.train) == 2 and len(data.val) == 2
+    assert set(data.train.labels.ravel()) == {49}

@@ -74,14 +74,21 @@ class CheckpointClassifier:
         """Frames per observed window the model expects."""
         return int(self.runner.meta.tau)
 
-    def classify(self, observed: np.ndarray) -> np.ndarray:
-        """0-based class indices ``(B,)`` for windows ``(B, tau, 25, 3)``."""
+    def _body_frame(self, observed: np.ndarray) -> np.ndarray:
         from ngc_ros.core.body_frame import body_frame
 
         meta = self.runner.meta
-        if meta.root_relative:
-            observed = np.stack([
-                body_frame(window, meta.heading_joints, meta.up_axis,
-                           meta.canonical_heading).to_body(window)
-                for window in observed])
-        return np.asarray(self.runner.classify(observed))
+        if not meta.root_relative:
+            return observed
+        return np.stack([body_frame(window, meta.heading_joints, meta.up_axis,
+                                    meta.canonical_heading).to_body(window)
+                         for window in observed])
+
+    def classify(self, observed: np.ndarray) -> np.ndarray:
+        """0-based class indices ``(B,)`` (newest Viterbi label) for windows ``(B, tau, 25, 3)``."""
+        return np.asarray(self.runner.classify(self._body_frame(observed)))
+
+    def log_scores(self, observed: np.ndarray) -> np.ndarray:
+        """Log newest-frame class probabilities ``(B, C)`` (CRF marginals) of windows."""
+        scores = self.runner.infer(self._body_frame(observed)).scores
+        return np.log(np.maximum(scores, 1e-30))

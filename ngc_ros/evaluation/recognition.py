@@ -1,19 +1,18 @@
 """NTU RGB+D top-1 action-recognition accuracy on the cross-subject / cross-view splits.
 
-A classifier sees one observed window per sample, ``(B, tau, 25, 3)`` metres,
-and returns 0-based class indices ``(B,)``; sample ``s`` counts as correct when
-the index equals ``s.action - 1`` (NTU numbers actions A001.. from 1).
-
-The paper does not say which frames of a variable-length sample the network
-observes. Here it is body slot 0 (the NTU reader puts the most moving body
-there; training uses the same slot), ``tau`` consecutive frames centred in the
-recording; a recording shorter than ``tau`` is padded by repeating its last
-frame. Training slides windows over whole samples, so the centred window is one
-of the kinds of window the model was trained on.
+The literature (and Table I) classifies a whole sequence. Here every body of a
+sample (up to two slots; the reader puts the most moving body first) is cut
+into ``tau``-frame windows (stride ``stride``) over the frames where that body
+is present, exactly as training cuts them (frames without the body are
+dropped, not fed as zeros); the classifier returns per-window log class
+probabilities, and the sample's class is the argmax of their sum over all
+windows of all its bodies. A body seen for fewer than ``tau`` frames gives one
+window padded by repeating its last frame. Sample ``s`` counts as correct when
+the class equals ``s.action - 1`` (NTU numbers actions A001.. from 1).
 """
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Protocol
 
@@ -27,12 +26,12 @@ PROTOCOLS = ('CS', 'CV')
 
 
 class ActionClassifier(Protocol):
-    """Anything that labels observed skeleton windows; ``name`` labels its table row."""
+    """Anything that scores observed skeleton windows; ``name`` labels its table row."""
 
     name: str
 
-    def classify(self, observed: np.ndarray) -> np.ndarray:
-        """0-based class indices ``(B,)`` for windows ``(B, tau, 25, 3)``."""
+    def log_scores(self, observed: np.ndarray) -> np.ndarray:
+        """Log class probabilities ``(B, C)`` for windows ``(B, tau, 25, 3)``."""
         ...
 
 
@@ -43,54 +42,67 @@ class LabelledSkeleton(Protocol):
     action: int  # 1-based NTU action number
 
 
-def observed_window(joints: np.ndarray, tau: int) -> np.ndarray:
-    """The centred ``(tau, 25, 3)`` window of body slot 0, turned from the Kinect's y-up
-    camera frame to the package's z-up convention (as training does)."""
+def body_windows(joints: np.ndarray, tau: int, stride: int = 1) -> np.ndarray:
+    """Every ``tau``-frame window of every present body, z up: ``(W, tau, 25, 3)``.
+
+    ``joints`` is ``(frames, bodies, 25, 3)`` in the Kinect's y-up camera frame,
+    all zeros where a body is absent.
+    """
     joints = np.asarray(joints, dtype=np.float64)
     if joints.ndim != 4 or joints.shape[2:] != (NTU_JOINTS, 3) or joints.shape[0] == 0:
         raise ValueError(f'NTU joints must be (frames >= 1, bodies, {NTU_JOINTS}, 3), '
                          f'got {joints.shape}')
-    body = y_up_to_z_up(joints[:, 0])
-    if len(body) < tau:
-        body = np.concatenate([body, np.repeat(body[-1:], tau - len(body), axis=0)])
-    start = (len(body) - tau) // 2
-    return body[start:start + tau]
+    windows = []
+    for slot in range(joints.shape[1]):
+        body = joints[:, slot]
+        body = y_up_to_z_up(body[np.any(body != 0, axis=(1, 2))])
+        if len(body) == 0:
+            continue
+        if len(body) < tau:
+            body = np.concatenate([body, np.repeat(body[-1:], tau - len(body), axis=0)])
+        starts = np.arange(0, len(body) - tau + 1, stride)
+        windows.append(body[starts[:, None] + np.arange(tau)[None, :]])
+    if not windows:
+        raise ValueError('the sample has no frame with a body')
+    return np.concatenate(windows)
 
 
-def _batches(samples: Iterable[LabelledSkeleton], tau: int,
-             batch_size: int) -> Iterator[tuple[np.ndarray, np.ndarray]]:
-    """``(windows (b, tau, 25, 3), 0-based labels (b,))`` in batches of ``batch_size``."""
-    windows: list[np.ndarray] = []
-    labels: list[int] = []
-    for sample in samples:
-        windows.append(observed_window(sample.joints, tau))
-        labels.append(sample.action - 1)
-        if len(windows) == batch_size:
-            yield np.stack(windows), np.array(labels)
-            windows, labels = [], []
-    if windows:
-        yield np.stack(windows), np.array(labels)
+def classify_sample(classifier: ActionClassifier, joints: np.ndarray, tau: int,
+                    stride: int = 1, batch_size: int = 256) -> int:
+    """0-based class of one sample: argmax of the log scores summed over all its windows."""
+    windows = body_windows(joints, tau, stride)
+    total = None
+    for start in range(0, len(windows), batch_size):
+        scores = np.asarray(classifier.log_scores(windows[start:start + batch_size]))
+        if scores.ndim != 2 or len(scores) != len(windows[start:start + batch_size]):
+            raise ValueError(f'{classifier.name} returned log scores of shape {scores.shape} '
+                             f'for {len(windows[start:start + batch_size])} windows')
+        part = scores.sum(axis=0)
+        total = part if total is None else total + part
+    return int(np.argmax(total))
 
 
 def top1_accuracy(classifier: ActionClassifier, samples: Iterable[LabelledSkeleton], tau: int,
-                  batch_size: int = 64) -> float:
-    """Fraction of ``samples`` whose predicted class is ``action - 1``."""
+                  stride: int = 1) -> float:
+    """Fraction of ``samples`` whose sequence-level class is ``action - 1``."""
     correct = total = 0
-    for windows, labels in _batches(samples, tau, batch_size):
-        predicted = np.asarray(classifier.classify(windows))
-        if predicted.shape != labels.shape:
-            raise ValueError(f'{classifier.name} returned shape {predicted.shape} for '
-                             f'{len(labels)} windows; expected {labels.shape}')
-        correct += int((predicted == labels).sum())
-        total += len(labels)
+    for sample in samples:
+        correct += classify_sample(classifier, sample.joints, tau, stride) == sample.action - 1
+        total += 1
     if total == 0:
         raise ValueError('no NTU samples to evaluate')
     return correct / total
 
 
 def evaluate_ntu(classifier: ActionClassifier, data_dir: Path | str, tau: int,
-                 protocols: Sequence[str] = PROTOCOLS) -> dict[str, float]:
-    """Top-1 accuracy on the test half of each protocol for the ``*.skeleton`` files in a dir."""
+                 protocols: Sequence[str] = PROTOCOLS, stride: int | None = None
+                 ) -> dict[str, float]:
+    """Top-1 accuracy on the test half of each protocol for the ``*.skeleton`` files in a dir.
+
+    ``stride`` between windows defaults to half of ``tau`` (windows overlap by half:
+    every frame is seen twice, at a sixth of the cost of stride 1 on a CPU).
+    """
+    stride = stride or max(1, tau // 2)
     from ngc_ros.data.ntu import read_skeleton, split  # another layer's reader: import on use
 
     protocols = check_names(protocols, PROTOCOLS, 'NTU protocol')
@@ -98,5 +110,6 @@ def evaluate_ntu(classifier: ActionClassifier, data_dir: Path | str, tau: int,
     paths = sorted(data_dir.glob('*.skeleton')) if data_dir.is_dir() else []
     if not paths:
         raise MissingMotionFileError(f'{data_dir}: no NTU *.skeleton files found')
-    return {protocol: top1_accuracy(classifier, map(read_skeleton, split(paths, protocol)[1]), tau)
+    return {protocol: top1_accuracy(classifier, map(read_skeleton, split(paths, protocol)[1]),
+                                    tau, stride)
             for protocol in protocols}

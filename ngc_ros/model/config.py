@@ -23,8 +23,10 @@ class NGCConfig:
     num_classes: int = 5
     #: Skeleton edges as (child, parent) joint index pairs; empty = no bones.
     edges: tuple[tuple[int, int], ...] = ()
-    #: 'skeleton' (fixed normalised bone graph), 'full' (fully connected graph,
-    #: the paper's NGC wording) or 'learnable' (bone graph as a trainable init).
+    #: 'skeleton' (fixed normalised bone graph), 'full' (the paper's fully connected
+    #: graph of the NGC as a dense trainable N x N matrix, as in Res-GCN; a fixed
+    #: normalised full graph would be the mean over joints) or 'learnable' (the
+    #: bone graph as a trainable init).
     adjacency: str = 'skeleton'
 
     # GCN-LSTM encoder (eqs. 1-3): Bi-LSTM hidden size is N x hidden_per_joint.
@@ -113,6 +115,11 @@ class NGCConfig:
                 break
         if problems:
             raise ValueError('invalid NGCConfig: ' + '; '.join(problems))
+
+    @property
+    def learnable_adjacency(self) -> bool:
+        """Whether the GCN layers train their adjacency ('full' and 'learnable')."""
+        return self.adjacency in ('full', 'learnable')
 
     @property
     def encoder_hidden(self) -> int:

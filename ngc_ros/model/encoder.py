@@ -23,7 +23,7 @@ class GCNLSTMEncoder(nn.Module):
         self.config = config
         n3 = config.pose_size
         self.embedding = nn.Linear(n3, n3)
-        self.gcn = GraphConv(3, 3, adjacency, learnable=config.adjacency == 'learnable')
+        self.gcn = GraphConv(3, 3, adjacency, learnable=config.learnable_adjacency)
         self.lstm = nn.LSTM(n3, config.encoder_hidden, num_layers=config.lstm_layers,
                             batch_first=True, bidirectional=config.bidirectional)
 

@@ -21,7 +21,7 @@ class NonLocalGCN(nn.Module):
     def __init__(self, config: NGCConfig, adjacency: torch.Tensor) -> None:
         super().__init__()
         n, d_h = config.num_joints, config.hidden_per_joint
-        learnable = config.adjacency == 'learnable'
+        learnable = config.learnable_adjacency
         self.value_gcn = ResGCN(config.directions * d_h, config.value_gcn_dims, n, adjacency,
                                 learnable)
         self.attend = config.nonlocal_attention

@@ -138,13 +138,15 @@ def random_subject_split(paths: list[Path], seed: int) -> tuple[list[Path], list
 
 def ntu_data(data_dir: Path, tau: int, horizon: int, protocol: str = 'CS',
              stride: int = 10, seed: int = 0) -> TrainingData:
-    """NTU RGB+D positions (first body, 30 fps, turned z-up).
+    """NTU RGB+D positions (every body of a sample, 30 fps, turned z-up).
 
     ``protocol`` is 'CS' or 'CV' (the standard splits) or 'random' (half of
     the performers drawn with ``seed``, for the Monte Carlo runs of Table V).
-    Only frames where the first body slot is present are kept (the reader
-    fills absent bodies with zeros, which are not poses); a sample with fewer
-    than ``tau + horizon`` such frames is skipped and counted in the description.
+    Each body slot (up to two: two-person actions have both) is a clip of the
+    frames where that body is present (the reader fills absent bodies with
+    zeros, which are not poses); a body with fewer than ``tau + horizon`` such
+    frames is left out, and a sample with no such body is counted in the
+    description as skipped.
     """
     from ngc_ros.data import ntu
     from ngc_ros.data.kinematics import y_up_to_z_up
@@ -162,14 +164,13 @@ def ntu_data(data_dir: Path, tau: int, horizon: int, protocol: str = 'CS',
         clips = []
         for path in selected:
             sample = ntu.read_skeleton(path)
-            first = sample.joints[:, 0]
-            present = first[np.any(first != 0, axis=(1, 2))]
-            if len(present) < tau + horizon:
-                skipped += 1
-                continue
-            frames = y_up_to_z_up(present)
-            clips.append(LabelledClip(frames, np.full(len(frames), sample.action - 1), 30.0,
-                                      path.name))
+            bodies = [sample.joints[:, slot] for slot in range(sample.joints.shape[1])]
+            present = [body[np.any(body != 0, axis=(1, 2))] for body in bodies]
+            long_enough = [frames for frames in present if len(frames) >= tau + horizon]
+            skipped += not long_enough
+            clips += [LabelledClip(y_up_to_z_up(frames), np.full(len(frames), sample.action - 1),
+                                   30.0, f'{path.name} body {slot}')
+                      for slot, frames in enumerate(long_enough)]
         return clips
 
     windows = [windows_for(load(p), tau, horizon, 1 / 30.0, heading, True, 1, stride)
