@@ -259,7 +259,10 @@ def test_top1_accuracy_counts_zero_based_classes():
         joints[:, 0, 0, 0] = i % 3  # the classifier will answer i % 3
         joints[:, 0, 1, 0] = 1.0    # a tracked body even where joint 0 is at 0
         samples.append(Sample(joints, action=i % 3 + 1 if i < 7 else 1 + (i % 3 + 1) % 3))
-    assert top1_accuracy(MeanXClassifier(), samples, tau=4) == pytest.approx(0.7)
+    samples.append(Sample(np.zeros((6, 2, 25, 3)), action=1))   # nobody in any frame
+    result = top1_accuracy(MeanXClassifier(), samples, tau=4)
+    assert result.accuracy == pytest.approx(0.7)
+    assert (result.scored, result.without_body) == (10, 1)
 
 
 def test_cli_writes_json_and_prints_the_table(h36m_dir, tmp_path, capsys):
@@ -372,6 +375,7 @@ def test_ntu_accuracy_uses_each_protocols_test_split(tmp_path):
         assert len(test) == 2
         assert accuracies[protocol] == top1_accuracy(classifier, map(read_skeleton, test), 6,
                                                      stride=3)
+        assert accuracies[protocol].scored == 2 and accuracies[protocol].without_body == 0
 
 
 def test_checkpoint_classifier_sees_windows_in_the_body_frame(tmp_path):

@@ -1,7 +1,9 @@
 """`train` end to end on tiny H3.6M and NTU RGB+D folders written in the published layouts."""
 import json
+from pathlib import Path
 
 import numpy as np
+import pytest
 import torch
 from test_h36m import write_frames
 from test_ntu import body_block
@@ -119,3 +121,35 @@ def test_ntu_two_person_samples_train_on_both_bodies(tmp_path):
     # One window per body (12 frames, stride 10): both persons of the two-person action.
     assert len(data.train) == 2 and len(data.val) == 2
     assert set(data.train.labels.ravel()) == {49}
+
+
+PARAMS = Path(__file__).resolve().parents[1] / 'params'
+
+
+@pytest.mark.parametrize('recipe, writer, extra', [
+    ('train_h36m_table2.yaml', write_h36m, ['--actions', 'walking,eating']),
+    ('train_ntu_table1.yaml', write_ntu, [])])
+def test_the_readme_recipes_train_on_the_published_layouts(tmp_path, recipe, writer, extra):
+    """The Table I / II commands of the README, shrunk by flags (flags win over the YAML)."""
+    data = tmp_path / 'data'
+    writer(data)
+    out = tmp_path / 'run'
+    assert main(['--config', str(PARAMS / recipe), '--data-dir', str(data), '--out', str(out),
+                 '--window-stride', '1', *extra, *TINY_MODEL]) == 0
+    _, meta = read_checkpoint(out / 'best.pt')
+    assert meta.config.teacher_forcing_start == 0.0 and not meta.config.unit_penalty
+    assert meta.config.huber_delta == 0.01 and meta.config.loss_lambda == 0.4
+
+
+def test_the_table_i_evaluation_runs_on_the_trained_checkpoint(tmp_path, capsys):
+    from ngc_ros.cli.evaluate import main as evaluate
+    write_ntu(tmp_path / 'ntu')
+    out = tmp_path / 'run'
+    assert main(['--config', str(PARAMS / 'train_ntu_table1.yaml'), '--data-dir',
+                 str(tmp_path / 'ntu'), '--out', str(out), *TINY_MODEL]) == 0
+    assert evaluate(['--dataset', 'ntu', '--data-dir', str(tmp_path / 'ntu'), '--model',
+                     str(out / 'best.pt')]) == 0
+    captured = capsys.readouterr()
+    # P002's sample never shows a body: it is reported, not scored (CS tests P003 only).
+    assert 'CS' in captured.out and 'CV' in captured.out
+    assert 'without a body' in captured.err

@@ -174,7 +174,12 @@ def _run_ntu(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
     if model in BASELINES:
         raise ValueError(f'{model} predicts motion only; NTU recognition needs a checkpoint')
     classifier = CheckpointClassifier(load_runner(_checkpoint_path(model)), Path(model).stem)
-    accuracies = evaluate_ntu(classifier, args.data_dir, classifier.tau)
+    results = evaluate_ntu(classifier, args.data_dir, classifier.tau)
+    for protocol, result in results.items():
+        if result.without_body:
+            print(f'evaluate: {protocol}: {result.without_body} test samples without a body '
+                  f'in any frame are not scored ({result.scored} are)', file=sys.stderr)
+    accuracies = {protocol: result.accuracy for protocol, result in results.items()}
     table = format_accuracy_table([(classifier.name, accuracies)])
     return f'ntu: top-1 accuracy\n\n{table}', accuracy_record(classifier.name, accuracies)
 

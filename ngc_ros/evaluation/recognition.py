@@ -13,6 +13,7 @@ the class equals ``s.action - 1`` (NTU numbers actions A001.. from 1).
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Protocol
 
@@ -82,21 +83,37 @@ def classify_sample(classifier: ActionClassifier, joints: np.ndarray, tau: int,
     return int(np.argmax(total))
 
 
+@dataclass(frozen=True)
+class Accuracy:
+    """Top-1 accuracy over the samples that show a body; the others are counted apart."""
+
+    accuracy: float
+    scored: int
+    without_body: int
+
+
 def top1_accuracy(classifier: ActionClassifier, samples: Iterable[LabelledSkeleton], tau: int,
-                  stride: int = 1) -> float:
-    """Fraction of ``samples`` whose sequence-level class is ``action - 1``."""
-    correct = total = 0
+                  stride: int = 1) -> Accuracy:
+    """Share of ``samples`` whose sequence-level class is ``action - 1``.
+
+    A sample in which no frame shows a body (NTU ships a few) cannot be classified:
+    it is counted in ``without_body`` and left out of the accuracy.
+    """
+    correct = total = empty = 0
     for sample in samples:
+        if not np.any(sample.joints):
+            empty += 1
+            continue
         correct += classify_sample(classifier, sample.joints, tau, stride) == sample.action - 1
         total += 1
     if total == 0:
-        raise ValueError('no NTU samples to evaluate')
-    return correct / total
+        raise ValueError('no NTU samples with a body to evaluate')
+    return Accuracy(correct / total, total, empty)
 
 
 def evaluate_ntu(classifier: ActionClassifier, data_dir: Path | str, tau: int,
                  protocols: Sequence[str] = PROTOCOLS, stride: int | None = None
-                 ) -> dict[str, float]:
+                 ) -> dict[str, Accuracy]:
     """Top-1 accuracy on the test half of each protocol for the ``*.skeleton`` files in a dir.
 
     ``stride`` between windows defaults to half of ``tau`` (windows overlap by half:
