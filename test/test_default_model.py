@@ -12,7 +12,7 @@ import pytest
 
 from ngc_ros.data.cmu_clips import default_cmu_dir
 from ngc_ros.data.layouts import get_layout
-from ngc_ros.evaluation.tracker_benchmark import evaluate_conditions, test_sources
+from ngc_ros.evaluation.tracker_benchmark import evaluate_conditions, unseen_sources
 from ngc_ros.model.checkpoint import read_checkpoint
 from ngc_ros.model.runner import ModelRunner, default_model_path
 
@@ -28,7 +28,7 @@ def runner():
 
 @pytest.fixture(scope='module')
 def results(runner):
-    sources = test_sources(CMU_LI, default_cmu_dir(), tuple(runner.meta.class_names))
+    sources = unseen_sources(CMU_LI, default_cmu_dir(), tuple(runner.meta.class_names))
     return evaluate_conditions(runner, sources)
 
 

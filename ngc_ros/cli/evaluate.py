@@ -190,7 +190,7 @@ def _run_tracker(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
         evaluate_conditions,
         format_conditions,
         recognition_on_test_files,
-        test_sources,
+        unseen_sources,
     )
     if len(args.model) != 1 or args.model[0] in BASELINES:
         raise ValueError('cmu-tracker: give one position checkpoint, or "default" for the '
@@ -200,7 +200,7 @@ def _run_tracker(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
     if runner.meta.representation != 'positions':
         raise ValueError(f'{model}: cmu-tracker scores position models; this one uses '
                          f'{runner.meta.representation!r} (use --dataset cmu)')
-    sources = test_sources(args.data_dir, args.clips_dir, tuple(runner.meta.class_names))
+    sources = unseen_sources(args.data_dir, args.clips_dir, tuple(runner.meta.class_names))
     results = evaluate_conditions(runner, sources)
     table = format_conditions(results, runner.meta.frame_period_s)
     record: dict[str, Any] = {'dataset': 'cmu-tracker', 'model': model, 'unit': 'm', 'results': [

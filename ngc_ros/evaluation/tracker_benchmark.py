@@ -44,7 +44,7 @@ class ConditionResult:
     errors: dict[str, np.ndarray]
 
 
-def test_sources(data_dir: Path | str, clips_dir: Path | str | None,
+def unseen_sources(data_dir: Path | str, clips_dir: Path | str | None,
                  class_names: tuple[str, ...]) -> dict[str, list[LabelledClip]]:
     """The unseen recordings: every CMU test file, and the real clips if ``clips_dir`` is given.
 

@@ -125,13 +125,18 @@ def windows_of(clips: list[LabelledClip], tau: int, horizon: int, period_s: floa
 
 
 #: Training: (condition, stride multiplier, resampling phases).
-TRAIN_VIEWS = (('clean', 1, 2), ('tracker', 1, 1), ('slow+tracker', 2, 1), ('still', 1, 1))
+TRAIN_VIEWS = (('clean', 1, 2), ('slow', 2, 1), ('tracker', 1, 1), ('slow+tracker', 2, 1),
+               ('still', 1, 1))
 VALIDATION_VIEWS = ('clean', 'tracker', 'still')
+#: Training holds more still poses per clip than a test draws: a person standing still
+#: is common in a work cell, and a model trained on too few drifts where nothing moves
+#: (measured with 2 per clip: 2-8 mm worse than zero velocity on still test segments).
+TRAINING_CONDITIONS = TrackerConditions(stills_per_clip=6)
 
 
 def cmu_li_positions_data(data_dir: Path, tau: int, horizon: int, stride: int = 2,
                           seed: int = 0, period_s: float = 0.04,
-                          conditions: TrackerConditions = TrackerConditions()) -> TrainingData:
+                          conditions: TrackerConditions = TRAINING_CONDITIONS) -> TrainingData:
     """Training windows of the default model from the train split of Li et al.'s CMU files.
 
     Validation holds out the highest-numbered training file of every action

@@ -46,7 +46,8 @@ def format_comparison(results: dict[str, np.ndarray], period_s: float, scale: fl
     horizon = len(next(iter(results.values())))
     ms = [int(round((k + 1) * period_s * 1000)) for k in range(horizon)]
     width = max(len(n) for n in results) + 2
+    decimals = 1 if scale >= 100 else 3       # mm, or exp-map units of a few hundredths
     lines = [f'{"mean joint error (" + unit + ")":<{width}}' + ''.join(f'{m:>8}' for m in ms)]
     for name, errors in results.items():
-        lines.append(f'{name:<{width}}' + ''.join(f'{e * scale:8.1f}' for e in errors))
+        lines.append(f'{name:<{width}}' + ''.join(f'{e * scale:8.{decimals}f}' for e in errors))
     return '\n'.join(lines)
