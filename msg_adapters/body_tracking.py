@@ -23,7 +23,12 @@ from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
 from msg_adapters.skeleton import StampedJoints
-from msg_adapters.stamps import duration_from_seconds, header_fields, make_header
+from msg_adapters.stamps import (
+    duration_from_seconds,
+    header_fields,
+    make_header,
+    nanosec_is_valid,
+)
 from msg_adapters.xyz import as_xyz_array, points_from_xyz
 
 #: Joints per body in the Azure Kinect driver's markers (the K4ABT skeleton, whose
@@ -92,7 +97,9 @@ def bodies_from_marker_array(msg: MarkerArray,
         for marker in markers:
             position = marker.pose.position
             joints[marker.id % MARKER_IDS_PER_BODY] = (position.x, position.y, position.z)
-        bodies[body_id] = StampedJoints(joints, *header_fields(markers[0].header))
+        header = markers[0].header
+        bodies[body_id] = StampedJoints(joints, *header_fields(header),
+                                        nanosec_is_valid(header.stamp.nanosec))
     return BodyFrames(bodies, tuple(issues))
 
 

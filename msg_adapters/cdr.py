@@ -153,8 +153,11 @@ class CdrReader:
         view = self._take(8 * count, 8)
         return np.frombuffer(view, dtype=f'{self._order}f8').astype(np.float64)
 
+    def time(self) -> tuple[int, int]:
+        """A builtin_interfaces/Time as its (sec, nanosec) fields."""
+        return self.int32(), self.uint32()
+
     def stamp_ns(self) -> int:
         """A builtin_interfaces/Time as integer nanoseconds."""
-        sec = self.int32()
-        nanosec = self.uint32()
+        sec, nanosec = self.time()
         return sec * 1_000_000_000 + nanosec

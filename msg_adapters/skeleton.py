@@ -13,7 +13,7 @@ import numpy as np
 from geometry_msgs.msg import Pose, PoseArray
 
 from msg_adapters.cdr import CdrReader
-from msg_adapters.stamps import header_fields, make_header
+from msg_adapters.stamps import NS_PER_S, header_fields, make_header, nanosec_is_valid
 from msg_adapters.xyz import as_xyz_array, points_from_xyz, xyz_from_points
 
 
@@ -23,6 +23,8 @@ class StampedJoints(NamedTuple):
     joints: np.ndarray  # (N, 3) float64, metres
     stamp_ns: int
     frame_id: str
+    #: False when the stamp's nanoseconds are out of range (>= 1e9): no valid time.
+    stamp_valid: bool = True
 
 
 def pose_array_from_joints(joints: np.ndarray, stamp_ns: int, frame_id: str) -> PoseArray:
@@ -37,7 +39,8 @@ def pose_array_from_joints(joints: np.ndarray, stamp_ns: int, frame_id: str) -> 
 def joints_from_pose_array(msg: PoseArray) -> StampedJoints:
     """Return the joints (N, 3), stamp and frame of a PoseArray (N may be 0)."""
     stamp_ns, frame_id = header_fields(msg.header)
-    return StampedJoints(xyz_from_points(p.position for p in msg.poses), stamp_ns, frame_id)
+    return StampedJoints(xyz_from_points(p.position for p in msg.poses), stamp_ns, frame_id,
+                         nanosec_is_valid(msg.header.stamp.nanosec))
 
 
 def joints_from_pose_array_cdr(data: bytes) -> StampedJoints:
@@ -46,8 +49,9 @@ def joints_from_pose_array_cdr(data: bytes) -> StampedJoints:
     Raises ``msg_adapters.cdr.CdrFormatError`` on bytes that are no PoseArray.
     """
     reader = CdrReader(data)
-    stamp_ns = reader.stamp_ns()
+    sec, nanosec = reader.time()
     frame_id = reader.string()
     count = reader.uint32()
     poses = reader.float64s(7 * count).reshape(count, 7)  # position xyz, orientation xyzw
-    return StampedJoints(np.ascontiguousarray(poses[:, :3]), stamp_ns, frame_id)
+    return StampedJoints(np.ascontiguousarray(poses[:, :3]), sec * NS_PER_S + nanosec, frame_id,
+                         nanosec_is_valid(nanosec))

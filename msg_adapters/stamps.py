@@ -12,6 +12,14 @@ from std_msgs.msg import Header
 NS_PER_S = 1_000_000_000
 _INT32_MAX = 2**31 - 1
 _INT32_MIN = -(2**31)
+#: The latest time a Time message can carry (int32 seconds, in 2038).
+MAX_STAMP_NS = _INT32_MAX * NS_PER_S + NS_PER_S - 1
+
+
+def nanosec_is_valid(nanosec: int) -> bool:
+    """Whether a Time's ``nanosec`` field is in range: a uint32 field can hold up to
+    4.29e9, but a time's nanoseconds must stay below one second."""
+    return 0 <= nanosec < NS_PER_S
 
 
 def stamp_from_ns(stamp_ns: int) -> Time:

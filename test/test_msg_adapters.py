@@ -453,3 +453,18 @@ def test_trajectory_bytes_with_velocities_and_damage():
     assert back.joint_names == ('a', 'b', 'c') and back.dt_s == pytest.approx(0.1)
     with pytest.raises(CdrFormatError):
         trajectory.motion_from_trajectory_cdr(data[:-3])
+
+
+@pytest.mark.parametrize('nanosec,valid', [(999_999_999, True), (NS_PER_S, False),
+                                           (4_000_000_000, False)])
+def test_a_stamp_with_nanoseconds_past_a_second_is_marked_invalid(nanosec, valid):
+    msg = skeleton.pose_array_from_joints(np.ones((3, 3)), NS_PER_S, 'cam')
+    msg.header.stamp = Time(sec=2**31 - 1, nanosec=nanosec)
+    read = skeleton.joints_from_pose_array(msg)
+    assert read.stamp_valid is valid
+    from_cdr = skeleton.joints_from_pose_array_cdr(serialize_message(msg))
+    assert (from_cdr.stamp_ns, from_cdr.stamp_valid) == (read.stamp_ns, valid)
+    markers_msg = body_tracking.body_marker_array({0: np.ones((3, 3))}, NS_PER_S, 'cam')
+    for marker in markers_msg.markers:
+        marker.header.stamp = Time(sec=5, nanosec=nanosec)
+    assert body_tracking.bodies_from_marker_array(markers_msg, 3).bodies[0].stamp_valid is valid

@@ -11,6 +11,7 @@ import re
 import signal
 import subprocess
 import sys
+import threading
 import time
 from collections import defaultdict
 from collections.abc import Callable
@@ -21,10 +22,11 @@ import pytest
 import rclpy
 import torch
 import yaml
+from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray
 from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float32MultiArray, String
@@ -33,7 +35,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from msg_adapters.action import scores_from_message
 from msg_adapters.body_tracking import body_marker_array
-from msg_adapters.diagnostics import WARN, array_statuses
+from msg_adapters.diagnostics import ERROR, WARN, array_statuses
 from msg_adapters.skeleton import pose_array_from_joints
 from msg_adapters.stamps import NS_PER_S, clock_from_ns, header_fields, seconds_from_duration
 from msg_adapters.trajectory import motion_from_trajectory
@@ -364,12 +366,21 @@ def _with_nan(joints: np.ndarray) -> np.ndarray:
     return joints
 
 
+def _overflowing_stamp(player: PosePlayer, nanosec: int = 1_500_000_000) -> None:
+    """A good skeleton stamped sec = INT32_MAX, nanosec >= 1e9: no time a Time can be."""
+    msg = pose_array_from_joints(skeleton(25, player.stamp_ns), player.stamp_ns, SENSOR_FRAME)
+    msg.header.stamp = Time(sec=2**31 - 1, nanosec=nanosec)
+    player.probe.publish(msg)
+
+
 BAD_INPUTS = {
     'rejected_joint_count': _bad(lambda j: j[:-1]),
     'rejected_non_finite': _bad(_with_nan),
     'rejected_empty': _bad(lambda j: j[:0]),
     'rejected_absurd': _bad(lambda j: j + 1000.0),
     'rejected_stamp_zero': lambda player: player.send(skeleton(25, 0), 0),
+    'rejected_untracked': _bad(np.zeros_like),
+    'rejected_stamp_invalid': _overflowing_stamp,
     'resets_stamp_backwards': _at_stamp(lambda p: p.stamp_ns - 10 * PERIOD_NS),
     'resets_stamp_repeat': _at_stamp(lambda p: p.stamp_ns),
     'resets_gap': _at_stamp(lambda p: p.stamp_ns + NS_PER_S),
@@ -390,7 +401,8 @@ def test_bad_input_is_counted_and_output_resumes(pose_node, counter):
     resumed = player.play_until_output(TAU)
     after = probe.settled_diagnostics()
     counters = [key for key in before
-                if key.startswith(('rejected_', 'resets', 'undecodable_messages'))]
+                if key.startswith(('rejected_', 'resets', 'undecodable_messages',
+                                   'internal_errors'))]
     expected = dict.fromkeys(counters, 0) | {counter: 1}
     if counter.startswith('resets_'):
         expected['resets'] = 1
@@ -399,6 +411,26 @@ def test_bad_input_is_counted_and_output_resumes(pose_node, counter):
     assert node.process.poll() is None, node.log()
     assert resumed in probe.trajectory_stamps()[first:]
     assert_all_finite(probe)
+
+
+def test_a_dozen_overflowing_stamps_are_rejected_and_the_node_goes_on(pose_node):
+    """The stamps that once killed the tick thread for good, 33 ms apart as a tracker sends."""
+    player, node = pose_node
+    probe = player.probe
+    player.play_until_output(TAU)
+    before = probe.settled_diagnostics()
+    for k in range(12):
+        _overflowing_stamp(player, 1_000_000_000 + k * 33_000_000)
+        probe.spin_for(0.033)
+    resumed = player.play_until_output(TAU)
+    after = probe.settled_diagnostics()
+    assert int(after['rejected_stamp_invalid']) - int(before['rejected_stamp_invalid']) == 12
+    assert after['internal_errors'] == before['internal_errors'] == '0'
+    assert resumed in probe.trajectory_stamps()
+    reports = len(probe.messages['diagnostics'])
+    probe.spin_until(lambda: len(probe.messages['diagnostics']) >= reports + 2,
+                     'diagnostics still coming')
+    assert 'Traceback' not in node.log()
 
 
 def test_warning_level_on_bad_input(pose_node):
@@ -552,3 +584,88 @@ def test_use_sim_time_stamps_diagnostics_and_sigterm_exits_0(ros_context, ntu_ch
         probe.close()
     assert node.stop(signal.SIGTERM) == 0, node.log()
     assert 'Traceback' not in node.log()
+
+
+@pytest.fixture
+def node_in_this_process(ntu_checkpoint, tmp_path):
+    """A PredictorNode spun in a thread of the test process, on topics of its own.
+
+    In-process so that a test can make the real model fail for a while; the probe talks
+    to it over DDS like to any node.
+    """
+    prefix = '/fault_test'
+    topics = {param: prefix + topic for param, topic in
+              [('input_topic', INPUT_TOPIC), ('diagnostics_topic', DIAGNOSTICS_TOPIC),
+               *((param, topic) for param, topic, _ in RESULTS.values())]}
+    params_file = tmp_path / 'predictor.yaml'
+    params_file.write_text(yaml.safe_dump({'predictor': {'ros__parameters': {
+        **pose_parameters(ntu_checkpoint), **topics}}}))
+    context = Context()
+    rclpy.init(args=['--ros-args', '--params-file', str(params_file)], context=context,
+               domain_id=DOMAIN_ID)
+    from ngc_ros.node.predictor_node import PredictorNode
+    node = PredictorNode(context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    thread = threading.Thread(target=_spin_quietly, args=(executor,), daemon=True)
+    thread.start()
+    try:
+        yield node, prefix
+    finally:
+        node.stop_callbacks()
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.shutdown(context=context)
+        thread.join(5)
+
+
+def _spin_quietly(executor: SingleThreadedExecutor) -> None:
+    """Spin until the context shuts down (which rclpy reports by raising)."""
+    try:
+        executor.spin()
+    except ExternalShutdownException:
+        pass
+
+
+def test_an_exception_inside_ticks_is_counted_and_the_node_keeps_publishing(
+        ros_context, node_in_this_process, monkeypatch, capfd):
+    node, prefix = node_in_this_process
+    probe = Probe(ros_context, PoseArray, input_reliable=True, prefix=prefix)
+    failures = {'left': 6}
+    real_infer = ModelRunner.infer
+
+    def failing_infer(runner, windows):
+        if failures['left'] > 0:
+            failures['left'] -= 1
+            raise RuntimeError('injected inference failure')
+        return real_infer(runner, windows)
+
+    monkeypatch.setattr(ModelRunner, 'infer', failing_infer)
+    try:
+        probe.spin_until(lambda: probe.input.get_subscription_count() >= 1 and all(
+            s.get_publisher_count() >= 1 for s in probe.subscriptions.values()),
+            'the in-process node to connect')
+        player = PosePlayer(probe, 25)
+        deadline = time.monotonic() + 4 * TIMEOUT_S
+        while failures['left'] > 0:     # each failure starts the buffer afresh: refill it
+            assert time.monotonic() < deadline, 'fewer than six failed ticks'
+            player.good()
+            probe.spin_for(0.05)
+        reports = len(probe.messages['diagnostics'])
+        probe.spin_until(lambda: len(probe.messages['diagnostics']) >= reports + 2,
+                         'diagnostics after the failures')
+        levels = [status.level for msg in probe.messages['diagnostics']
+                  for status in array_statuses(msg)[1]]
+        assert ERROR in levels
+        assert probe.messages['motion'] == []
+        resumed = player.play_until_output(TAU)   # the failed ticks' buffer started afresh
+        assert resumed in probe.trajectory_stamps()
+        values = probe.settled_diagnostics()
+        assert values['internal_errors'] == '6'
+        assert probe.statuses()[-1]['internal_errors'] == '6'
+        assert_all_finite(probe)
+    finally:
+        probe.close()
+    log = capfd.readouterr().err
+    assert log.count('injected inference failure') >= 2, log    # logged, ...
+    assert log.count('Traceback') == 1, log                      # ... the traceback once

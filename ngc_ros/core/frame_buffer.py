@@ -1,8 +1,13 @@
-"""A time-bounded ring buffer of stamped frames for one tracked body.
+"""A ring buffer of stamped frames for one tracked body, bounded by time and by count.
 
 It validates each frame's stamp and frame id against what it holds: stamps
 that go backwards or repeat, a gap longer than ``max_gap_s``, or a changed
 frame id reset the buffer (the new frame starts it again).
+
+Trimming by time alone does not bound memory: stamps that creep forward (1 µs per
+frame, say) never age out of the span. So the buffer also holds at most
+``max_frames`` frames, dropping the oldest; the caller sizes it for the highest
+plausible input rate, so a real stream never reaches it.
 """
 from __future__ import annotations
 
@@ -12,11 +17,14 @@ import numpy as np
 
 
 class FrameBuffer:
-    """Frames of one body, oldest first, trimmed to the span inference needs."""
+    """Frames of one body, oldest first, trimmed to the span inference needs and to a count."""
 
-    def __init__(self, span_s: float, max_gap_s: float) -> None:
+    def __init__(self, span_s: float, max_gap_s: float, max_frames: int) -> None:
+        if max_frames < 2:
+            raise ValueError(f'max_frames must be >= 2 (got {max_frames})')
         self.span_ns = int(round(span_s * 1e9))
         self.max_gap_ns = int(round(max_gap_s * 1e9))
+        self.max_frames = max_frames
         self._stamps: deque[int] = deque()
         self._frames: deque[np.ndarray] = deque()
         self.frame_id = ''
@@ -54,19 +62,29 @@ class FrameBuffer:
         self._stamps.clear()
         self._frames.clear()
 
-    def append(self, stamp_ns: int, joints: np.ndarray, frame_id: str) -> None:
-        """Add a validated frame and drop frames no window can reach any more.
+    def append(self, stamp_ns: int, joints: np.ndarray, frame_id: str) -> int:
+        """Add a validated frame, drop frames no window can reach any more; return overflow.
 
         One frame older than the span is kept so interpolation at the window's
-        oldest sample time always has a left neighbour.
+        oldest sample time always has a left neighbour. Beyond that, frames still
+        within the span are dropped, oldest first, while more than ``max_frames``
+        are held: their number (0 or 1) is returned, for the caller to count.
         """
         self._stamps.append(stamp_ns)
         self._frames.append(joints)
         self.frame_id = frame_id
         cutoff = stamp_ns - self.span_ns
         while len(self._stamps) > 2 and self._stamps[1] <= cutoff:
-            self._stamps.popleft()
-            self._frames.popleft()
+            self._drop_oldest()
+        overflow = 0
+        while len(self._stamps) > self.max_frames:
+            self._drop_oldest()
+            overflow += 1
+        return overflow
+
+    def _drop_oldest(self) -> None:
+        self._stamps.popleft()
+        self._frames.popleft()
 
     def arrays(self) -> tuple[np.ndarray, np.ndarray]:
         """(stamps (M,) int64, frames (M, N, 3))."""

@@ -12,6 +12,7 @@ batched inference (:func:`infer_plans`).
 from __future__ import annotations
 
 import itertools
+import math
 from collections import Counter
 from dataclasses import dataclass, field
 
@@ -20,29 +21,46 @@ import numpy as np
 from ngc_ros.core.body_frame import BodyFrame, body_frame, up_vector
 from ngc_ros.core.frame_buffer import FrameBuffer
 from ngc_ros.core.resample import window_times
+from ngc_ros.core.untracked import is_untracked
 from ngc_ros.data.interpolation import interpolate_frames
 from ngc_ros.model.runner import Inference, ModelRunner
 
-REJECT_REASONS = ('empty', 'joint_count', 'non_finite', 'absurd', 'stamp_zero')
+REJECT_REASONS = ('empty', 'joint_count', 'non_finite', 'absurd', 'untracked', 'stamp_zero',
+                  'stamp_invalid')
 RESET_REASONS = ('stamp_backwards', 'stamp_repeat', 'gap', 'frame_id_changed')
+#: A body's buffer holds at most this many observation windows' worth of frames at
+#: ``CoreConfig.max_input_rate_hz``.
+BUFFER_WINDOWS = 3
 
 
 @dataclass(frozen=True)
 class Frame:
-    """One skeleton observation: joints (M, 3) in metres, capture stamp, sensor frame."""
+    """One skeleton observation: joints (M, 3) in metres, capture stamp, sensor frame.
+
+    ``stamp_valid`` is False when the message's stamp was no valid time (nanoseconds
+    >= 1e9): ``stamp_ns`` then means nothing and the frame is rejected.
+    """
 
     stamp_ns: int
     joints: np.ndarray
     frame_id: str
+    stamp_valid: bool = True
 
 
 @dataclass(frozen=True)
 class Verdict:
-    """What ``push`` did with a frame. A reset frame is accepted as the first of a new buffer."""
+    """What ``push`` did with a frame. A reset frame is accepted as the first of a new buffer.
+
+    ``overflow``: the body's buffer was full, so its oldest frame was dropped (stamps
+    denser than ``max_input_rate_hz``). ``evicted``: the id of the body forgotten to make
+    room for this frame's new body (``max_bodies`` reached), else None.
+    """
 
     accepted: bool
     reason: str | None = None
     reset: bool = False
+    overflow: bool = False
+    evicted: int | None = None
 
 
 @dataclass(frozen=True)
@@ -79,6 +97,19 @@ class CoreConfig:
     #: any body is forgotten (buffer, cached prediction), so trackers that hand
     #: out a new id per person do not grow the node's memory without bound.
     forget_after_s: float = 10.0
+    #: A frame with at least this fraction of its joints at the origin is untracked.
+    untracked_origin_fraction: float = 0.5
+    #: A frame whose joints all fit in a box with a shorter diagonal is untracked.
+    min_extent_m: float = 0.05
+    #: The latest stamp the outputs can carry (None: no limit); a frame is rejected when
+    #: its stamp, or that of its prediction's last step, would be later.
+    max_stamp_ns: int | None = None
+    #: The highest plausible input rate: it sizes each body's buffer (BUFFER_WINDOWS
+    #: windows of frames at this rate), so memory stays bounded whatever the stamps do.
+    max_input_rate_hz: float = 500.0
+    #: At most this many bodies are tracked; a new one makes the node forget the body
+    #: seen longest ago, so a tracker handing out many ids at once bounds memory too.
+    max_bodies: int = 32
 
 
 @dataclass(frozen=True)
@@ -112,6 +143,10 @@ class CoreStats:
     rejected: Counter = field(default_factory=Counter)
     resets: Counter = field(default_factory=Counter)
     inferences: int = 0
+    #: Frames dropped from a full buffer (stamps denser than max_input_rate_hz).
+    overflow_frames: int = 0
+    #: Bodies forgotten to make room for a new one (max_bodies reached).
+    evicted_bodies: int = 0
 
 
 class PredictorCore:
@@ -129,6 +164,13 @@ class PredictorCore:
             raise ValueError(f'max_gap_s must be > 0 (got {self.config.max_gap_s})')
         self.tau, self.horizon, self.dt_s = meta.tau, meta.horizon, meta.frame_period_s
         self._window_span_ns = int(round((self.tau - 1) * self.dt_s * 1e9))
+        self._horizon_span_ns = int(round(self.horizon * self.dt_s * 1e9))
+        span_s = max(self.tau - 1, 1) * self.dt_s
+        # (rounded first: 3 * 0.2 s * 500 Hz is 300.00000000000006 in floats)
+        self.buffer_capacity = math.ceil(
+            round(BUFFER_WINDOWS * span_s * self.config.max_input_rate_hz, 6)) + 2
+        if self.config.max_bodies < 1:
+            raise ValueError(f'max_bodies must be >= 1 (got {self.config.max_bodies})')
         self._mapping = self._input_mapping()
         self.input_joints = (meta.config.num_joints if self._mapping is None
                              else self._source_count)
@@ -154,54 +196,72 @@ class PredictorCore:
                         (self.config.joint_aliases or {}).items()})
         return joint_mapping(source, target, aliases)
 
-    def _buffer(self, body_id: int) -> FrameBuffer:
+    def _buffer(self, body_id: int) -> tuple[FrameBuffer, int | None]:
+        """The body's buffer, created if new; and the body evicted to make room, if one was."""
+        evicted = None
         if body_id not in self._buffers:
-            self._buffers[body_id] = FrameBuffer((self.tau - 1) * self.dt_s, self.config.max_gap_s)
+            if len(self._buffers) >= self.config.max_bodies:
+                evicted = min(self._buffers, key=lambda b: self._buffers[b].newest_ns)
+                self.forget(evicted)
+                self.stats.evicted_bodies += 1
+            self._buffers[body_id] = FrameBuffer((self.tau - 1) * self.dt_s,
+                                                 self.config.max_gap_s, self.buffer_capacity)
             self._generations[body_id] = next(self._next_generation)
-        return self._buffers[body_id]
+        return self._buffers[body_id], evicted
 
     def _reject_reason(self, frame: Frame) -> str | None:
-        joints = frame.joints
+        joints, config = frame.joints, self.config
         if joints.size == 0:
             return 'empty'
         if joints.shape != (self.input_joints, 3):
             return 'joint_count'
         if not np.isfinite(joints).all():
             return 'non_finite'
-        if np.abs(joints).max() > self.config.max_abs_coord_m:
+        if np.abs(joints).max() > config.max_abs_coord_m:
             return 'absurd'
+        if is_untracked(joints, config.untracked_origin_fraction, config.min_extent_m):
+            return 'untracked'
+        if not frame.stamp_valid:
+            return 'stamp_invalid'
         if frame.stamp_ns <= 0:
             return 'stamp_zero'
+        if (config.max_stamp_ns is not None
+                and frame.stamp_ns + self._horizon_span_ns > config.max_stamp_ns):
+            return 'stamp_invalid'
         return None
 
     def push(self, body_id: int, frame: Frame) -> Verdict:
         """Validate and buffer a frame; bad frames are counted, never raised."""
         joints = np.asarray(frame.joints, dtype=np.float64)
-        frame = Frame(int(frame.stamp_ns), joints, frame.frame_id)
+        frame = Frame(int(frame.stamp_ns), joints, frame.frame_id, frame.stamp_valid)
         reason = self._reject_reason(frame)
         if reason is not None:
             self.stats.rejected[reason] += 1
             return Verdict(False, reason)
         if self._mapping is not None:
             joints = joints[self._mapping]
-        buffer = self._buffer(body_id)
+        buffer, evicted = self._buffer(body_id)
         reset = buffer.reset_reason(frame.stamp_ns, frame.frame_id)
         if reset is not None:
             self.stats.resets[reset] += 1
-            buffer.clear()
-            self._generations[body_id] = next(self._next_generation)
-            self._cache.pop(body_id, None)
-        buffer.append(frame.stamp_ns, joints, frame.frame_id)
+            self.forget(body_id)
+            buffer, _ = self._buffer(body_id)
+        overflow = buffer.append(frame.stamp_ns, joints, frame.frame_id)
+        self.stats.overflow_frames += overflow
         self.stats.accepted += 1
         self._forget_bodies_older_than(frame.stamp_ns - int(self.config.forget_after_s * 1e9))
-        return Verdict(True, reset, reset is not None)
+        return Verdict(True, reset, reset is not None, overflow > 0, evicted)
+
+    def forget(self, body_id: int) -> None:
+        """Drop everything kept about a body (buffer, cached prediction); its next frame
+        starts afresh. The node calls it for a body whose tick failed."""
+        self._buffers.pop(body_id, None)
+        self._generations.pop(body_id, None)
+        self._cache.pop(body_id, None)
 
     def _forget_bodies_older_than(self, cutoff_ns: int) -> None:
-        stale = [b for b, buffer in self._buffers.items() if buffer.newest_ns < cutoff_ns]
-        for body_id in stale:
-            del self._buffers[body_id]
-            del self._generations[body_id]
-            self._cache.pop(body_id, None)
+        for body_id in [b for b, buffer in self._buffers.items() if buffer.newest_ns < cutoff_ns]:
+            self.forget(body_id)
 
     def fill(self, body_id: int) -> float:
         """How much of the observation window is buffered, 0..1."""
@@ -213,6 +273,11 @@ class PredictorCore:
     def bodies(self) -> list[int]:
         """Body ids seen so far."""
         return sorted(self._buffers)
+
+    def buffered_frames(self, body_id: int) -> int:
+        """Frames held for a body (0 for an unknown one); at most ``buffer_capacity``."""
+        buffer = self._buffers.get(body_id)
+        return 0 if buffer is None else len(buffer)
 
     def window(self, body_id: int) -> np.ndarray | None:
         """The resampled observed window (tau, N, 3), or None while filling."""

@@ -5,6 +5,7 @@ horizon that differ from the checkpoint's, unknown input layout, unmappable
 joints) becomes one StartupError whose message names the values involved.
 """
 
+from msg_adapters.stamps import MAX_STAMP_NS
 from ngc_ros.core.predictor_core import CoreConfig, PredictorCore
 from ngc_ros.model.runner import ModelRunner
 from ngc_ros.node.parameters import PredictorParameters, StartupError
@@ -20,6 +21,6 @@ def build_core(params: PredictorParameters) -> PredictorCore:
         return PredictorCore(runner, CoreConfig(
             max_gap_s=params.max_gap_s, input_layout=params.input_layout or None,
             joint_aliases=params.alias_map() or None, up_axis=params.up_axis,
-            max_abs_coord_m=params.max_abs_coord_m))
+            max_abs_coord_m=params.max_abs_coord_m, max_stamp_ns=MAX_STAMP_NS))
     except ValueError as error:  # CheckpointError, CheckpointMismatch, LayoutError
         raise StartupError(f'cannot use {model}: {error}') from error

@@ -8,10 +8,13 @@ reason and ``resets`` in total, ``skipped_frames`` (accepted frames that got no
 inference of their own because a newer one of the same body won),
 ``body_issue_<reason>`` per body-tracking issue, ``undecodable_messages`` (input
 bytes that were no message of the input type), ``non_finite_outputs``
-(predictions withheld because they were not finite), ``warnings`` and
-``buffer_fill_body_<id>`` (0..1) per body. The level is WARN when any frame was
-rejected, a buffer reset, a body or a message left out or an output withheld since
-the previous report, else OK.
+(predictions withheld because they were not finite), ``buffer_overflow_frames``
+(frames dropped from a full buffer: stamps denser than the highest plausible input
+rate), ``bodies_evicted`` (bodies forgotten to make room for a new one),
+``internal_errors`` (ticks that failed with an unexpected exception), ``warnings`` and
+``buffer_fill_body_<id>`` (0..1) per body. The level is ERROR when a tick failed since
+the previous report, WARN when any frame was rejected, a buffer reset or overflowed,
+a body or a message left out or an output withheld, else OK.
 """
 
 from collections import Counter
@@ -20,7 +23,7 @@ from dataclasses import dataclass, field
 from diagnostic_msgs.msg import DiagnosticStatus
 
 from msg_adapters.body_tracking import BODY_ISSUE_REASONS
-from msg_adapters.diagnostics import OK, WARN, diagnostic_status
+from msg_adapters.diagnostics import ERROR, OK, WARN, diagnostic_status
 from ngc_ros.core.predictor_core import REJECT_REASONS, RESET_REASONS, PredictorCore
 from ngc_ros.node.latency import LatencyWindow
 
@@ -33,6 +36,8 @@ class NodeCounters:
     body_issues: Counter = field(default_factory=Counter)
     undecodable_messages: int = 0
     non_finite_outputs: int = 0
+    #: Ticks that raised an unexpected exception (caught; the tick's bodies were reset).
+    internal_errors: int = 0
     warnings: int = 0
 
 
@@ -45,6 +50,7 @@ class DiagnosticsReporter:
         self._previous_s = start_s
         self._previous_messages = 0
         self._previous_troubles = 0
+        self._previous_errors = 0
 
     def report(self, now_s: float, messages_received: int, core: PredictorCore,
                latency: LatencyWindow, counters: NodeCounters) -> DiagnosticStatus:
@@ -54,10 +60,12 @@ class DiagnosticsReporter:
         rate_hz = (messages_received - self._previous_messages) / elapsed
         troubles = (sum(stats.rejected.values()) + sum(stats.resets.values())
                     + sum(counters.body_issues.values()) + counters.undecodable_messages
-                    + counters.non_finite_outputs)
+                    + counters.non_finite_outputs + stats.overflow_frames
+                    + stats.evicted_bodies)
         new_troubles = troubles - self._previous_troubles
+        new_errors = counters.internal_errors - self._previous_errors
         self._previous_s, self._previous_messages = now_s, messages_received
-        self._previous_troubles = troubles
+        self._previous_troubles, self._previous_errors = troubles, counters.internal_errors
         values = {
             'input_rate_hz': f'{rate_hz:.2f}',
             'messages_received': messages_received,
@@ -73,10 +81,16 @@ class DiagnosticsReporter:
                for reason in BODY_ISSUE_REASONS},
             'undecodable_messages': counters.undecodable_messages,
             'non_finite_outputs': counters.non_finite_outputs,
+            'buffer_overflow_frames': stats.overflow_frames,
+            'bodies_evicted': stats.evicted_bodies,
+            'internal_errors': counters.internal_errors,
             'warnings': counters.warnings,
             **{f'buffer_fill_body_{body}': f'{core.fill(body):.2f}' for body in core.bodies()},
         }
-        if new_troubles:
+        if new_errors:
+            level, message = ERROR, (f'{new_errors} ticks failed since the last report '
+                                     '(internal error, see the log)')
+        elif new_troubles:
             level, message = WARN, f'{new_troubles} input problems since the last report'
         elif messages_received == 0:
             level, message = OK, 'waiting for input'

@@ -64,7 +64,8 @@ def input_decoder(input_type: str, joint_count: int) -> InputDecoder:
 
 
 def _frame(stamped: StampedJoints) -> Frame:
-    return Frame(stamp_ns=stamped.stamp_ns, joints=stamped.joints, frame_id=stamped.frame_id)
+    return Frame(stamp_ns=stamped.stamp_ns, joints=stamped.joints, frame_id=stamped.frame_id,
+                 stamp_valid=stamped.stamp_valid)
 
 
 def _decode_pose_array(msg: PoseArray) -> DecodedInput:

@@ -13,8 +13,8 @@ in order (:func:`ngc_ros.core.predictor_core.infer_plans`).
 
 Each warning goes to the warn hook with a reason key, the name of the diagnostics
 counter it adds to (``rejected_<reason>``, ``resets_<reason>``, ``body_issue_<reason>``,
-``undecodable_messages``, ``non_finite_outputs``), so that the hook can throttle each
-kind of trouble on its own.
+``undecodable_messages``, ``non_finite_outputs``, ``buffer_overflow_frames``,
+``bodies_evicted``), so that the hook can throttle each kind of trouble on its own.
 """
 
 import time
@@ -101,6 +101,15 @@ class PredictionPipeline:
                 if verdict.reset:
                     self._warn(f'resets_{verdict.reason}',
                                f'reset the buffer of body {body_id}: {verdict.reason}')
+                if verdict.overflow:
+                    self._warn('buffer_overflow_frames',
+                               f'dropped the oldest frame of body {body_id}: its buffer is '
+                               f'full (stamps closer together than '
+                               f'{self.core.config.max_input_rate_hz:g} Hz allows)')
+                if verdict.evicted is not None:
+                    self._warn('bodies_evicted',
+                               f'forgot body {verdict.evicted} to make room for body {body_id} '
+                               f'(max_bodies {self.core.config.max_bodies} reached)')
                 new_frames[body_id] = new_frames.get(body_id, 0) + 1
         return new_frames
 

@@ -14,11 +14,17 @@ cores (measured with the demo bag).
 Warnings are throttled per reason (:class:`WarningThrottle`), so a flood of one kind
 of bad input cannot hide another; the diagnostics count every one. After each tick
 the publishers of bodies the core has forgotten are destroyed.
+
+A tick or a report that raises does not stop the worker: the exception is counted,
+logged (:class:`InternalErrorLog`) and the bodies of the failed tick are forgotten;
+the next frames tick again and /diagnostics keeps coming, at ERROR while ticks fail.
 """
 
 import time
+from collections.abc import Iterable
 
 from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.context import Context
 from rclpy.node import Node
 
 from msg_adapters.cdr import CdrFormatError
@@ -29,6 +35,7 @@ from ngc_ros.node.core_setup import build_core
 from ngc_ros.node.diagnostics_report import DiagnosticsReporter
 from ngc_ros.node.frame_inbox import FrameInbox
 from ngc_ros.node.input_decoding import DecodedInput, input_decoder
+from ngc_ros.node.internal_errors import InternalErrorLog
 from ngc_ros.node.parameters import declare_parameters
 from ngc_ros.node.prediction_outputs import PredictionOutputs
 from ngc_ros.node.prediction_pipeline import PredictionPipeline
@@ -45,13 +52,17 @@ DIAGNOSTICS_DEPTH = 10
 class PredictorNode(Node):
     """ROS shell around one PredictionPipeline; raises StartupError for a bad configuration."""
 
-    def __init__(self) -> None:
-        super().__init__(NODE_NAME)
+    def __init__(self, context: Context | None = None) -> None:
+        """Start up in ``context`` (default: rclpy's global one), parameters from its args."""
+        super().__init__(NODE_NAME, context=context)
         params = declare_parameters(self)
         limit_blas_threads(params.torch_threads)  # the node owns its process
         core = build_core(params)
         meta = core.runner.meta
         self._throttle = WarningThrottle(WARNING_THROTTLE_S)
+        self._errors = InternalErrorLog(self._throttle, self.get_logger().error)
+        #: Bodies of the tick in progress: the ones to forget should it fail.
+        self._tick_bodies: set[int] = set()
         self._pipeline = PredictionPipeline(core, self._log_warning)
         self._decoder = input_decoder(params.input_type, core.input_joints)
         self._inbox = FrameInbox()
@@ -68,7 +79,8 @@ class PredictorNode(Node):
         tick = self._gate.wrap(self._tick)
         diagnostics = self._gate.wrap(self._publish_diagnostics)
         # Diagnostics are wall-clock quantities: the worker reports on the steady clock.
-        self._worker = TickWorker(tick, diagnostics, 1.0 / params.diagnostics_rate_hz)
+        self._worker = TickWorker(tick, diagnostics, 1.0 / params.diagnostics_rate_hz,
+                                  self._on_internal_error)
         self._wake_per_frame = params.tick_mode == 'every_frame'
         if not self._wake_per_frame:
             self.create_timer(1.0 / params.tick_rate_hz, self._gate.wrap(self._worker.wake))
@@ -109,9 +121,20 @@ class PredictorNode(Node):
         Then drop the publishers of bodies the core forgot, so that trackers handing out
         a new id per person do not leave the node with ever more topics.
         """
-        for prediction in self._pipeline.tick(self._inbox.drain()):
+        inputs = self._inbox.drain()
+        self._tick_bodies = _bodies_of(inputs)
+        for prediction in self._pipeline.tick(inputs):
             self._publisher.publish(prediction)
+        self._tick_bodies = set()
         self._publisher.retain(self._pipeline.core.bodies())
+
+    def _on_internal_error(self, error: Exception) -> None:
+        """A tick or report raised: count it, forget the tick's bodies, log it (throttled)."""
+        bodies, self._tick_bodies = self._tick_bodies, set()
+        self._pipeline.counters.internal_errors += 1
+        for body_id in bodies:
+            self._pipeline.core.forget(body_id)
+        self._errors.report(error, bodies, time.monotonic())
 
     def _publish_diagnostics(self) -> None:
         status = self._reporter.report(time.monotonic(), self._inbox.messages_received,
@@ -125,3 +148,8 @@ class PredictorNode(Node):
         admitted = self._throttle.admit(reason, text, time.monotonic())
         if admitted is not None:
             self.get_logger().warning(admitted)
+
+
+def _bodies_of(inputs: Iterable[DecodedInput]) -> set[int]:
+    """Ids of the bodies that have a frame in ``inputs``."""
+    return {body_id for decoded in inputs for body_id, _ in decoded.frames}
