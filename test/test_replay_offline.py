@@ -122,8 +122,8 @@ def core_predictions(files, params):
         core = build_core(params)
         predictions = []
         for message in BagReader(files[1]).messages([SKELETON_TOPIC]):
-            joints, stamp, frame_id = joints_from_pose_array(message.decode())
-            core.push(0, Frame(stamp, joints, frame_id))
+            read = joints_from_pose_array(message.decode())
+            core.push(0, Frame(read.stamp_ns, read.joints, read.frame_id))
             prediction = core.step(0)
             if prediction is not None:
                 predictions.append(prediction)

@@ -105,7 +105,8 @@ def make_bad_input(cmu_dir: Path, output: Path) -> int:
         writer.add_topic(SKELETON_TOPIC, 'geometry_msgs/msg/PoseArray')
         previous_stamp = 0
         for index, (log_ns, message) in enumerate(messages):
-            joints, stamp, frame = joints_from_pose_array(message)
+            read = joints_from_pose_array(message)
+            joints, stamp, frame = read.joints, read.stamp_ns, read.frame_id
             if index in BAD_INPUT_FAULTS:
                 joints, stamp, frame = BAD_INPUT_FAULTS[index][1](joints, stamp, frame,
                                                                   previous_stamp)

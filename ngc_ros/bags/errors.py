@@ -12,6 +12,8 @@ exit code   meaning
 5           the bag lacks the topic the tool needs, or the topic has the wrong type
 6           the model or the node parameters cannot be used (bad params file, a
             checkpoint that does not fit them)
+7           a file cannot be read or written: no permission, no space left, a
+            path under a regular file, a directory where a file belongs
 ==========  =====================================================================
 """
 
@@ -67,7 +69,8 @@ class BagCorruptError(BagFormatError):
         what = 'truncated' if truncated else 'corrupt'
         super().__init__(
             f'{path}: {what} at byte {offset} ({reason}); '
-            f'{messages_read} messages were read before that point and kept')
+            f'{messages_read} messages were read before that point and kept '
+            '(replay --salvage also reads the intact chunks after it)')
 
 
 class TopicError(BagError):
@@ -93,6 +96,19 @@ class TopicTypeError(TopicError):
         super().__init__(f'{path}: topic {topic!r} has type {actual}, expected {expected}')
 
 
+class FileAccessError(BagError):
+    """The operating system refused to read or write a file; the message names it."""
+
+    exit_code = 7
+
+    @classmethod
+    def of(cls, error: OSError, path: Path | str | None = None, doing: str = 'access'
+           ) -> FileAccessError:
+        """The error for ``error`` met while trying to ``doing`` ``path`` (or its own file)."""
+        where = path if path is not None else (error.filename or 'a file')
+        return cls(f'{where}: cannot {doing} it ({error.strerror or error})')
+
+
 class ConfigurationError(BagError):
     """The parameters or the model cannot be used as given; the message says which and why."""
 
@@ -102,7 +118,9 @@ class ConfigurationError(BagError):
 def exit_on_bag_error(prog: str) -> Callable[[Callable[..., int]], Callable[..., int]]:
     """Decorate the `main` of CLI `prog`: a `BagError` prints one line and sets the exit code.
 
-    Interrupting with Ctrl-C exits with 130, the shell convention, also without a traceback.
+    An `OSError` that no layer below turned into a `BagError` (a file the system refuses
+    to read or write) is printed the same way, as a `FileAccessError`. Interrupting with
+    Ctrl-C exits with 130, the shell convention, also without a traceback.
     """
 
     def decorate(main: Callable[..., int]) -> Callable[..., int]:
@@ -113,6 +131,10 @@ def exit_on_bag_error(prog: str) -> Callable[[Callable[..., int]], Callable[...,
             except BagError as err:
                 print(f'{prog}: error: {err}', file=sys.stderr)
                 return err.exit_code
+            except OSError as err:
+                failure = FileAccessError.of(err)
+                print(f'{prog}: error: {failure}', file=sys.stderr)
+                return failure.exit_code
             except KeyboardInterrupt:
                 print(f'{prog}: interrupted', file=sys.stderr)
                 return 130

@@ -52,6 +52,7 @@ from ngc_ros.bags.prediction_error import PredictionErrors
 from ngc_ros.bags.qos import DEFAULT_OFFERED_QOS, offered_qos_of
 from ngc_ros.bags.reader import BagMessage, BagReader
 from ngc_ros.bags.replay_summary import ReplaySummary, print_summary
+from ngc_ros.bags.salvage import SalvagingReader
 from ngc_ros.bags.topics import GROUND_TRUTH_TOPIC
 from ngc_ros.bags.writer import BagWriter
 from ngc_ros.core.predictor_core import PredictorCore, infer_plans
@@ -215,15 +216,18 @@ class OfflineReplay:
 
 def run_offline_replay(bag: str | Path, output: str | Path, params: PredictorParameters, *,
                        overwrite: bool = False, progress: bool = True,
-                       batch_size: int = DEFAULT_BATCH_SIZE) -> ReplaySummary:
+                       batch_size: int = DEFAULT_BATCH_SIZE,
+                       salvage: bool = False) -> ReplaySummary:
     """Replay `bag` into `output` with the node parameters `params`; print the summary.
 
     ``batch_size`` ticks share one network call (1: the live node's numbers bit for bit).
 
     A damaged input bag is replayed up to the damage, the output finalised and the
-    summary printed before its `BagCorruptError` is raised.
+    summary printed before its `BagCorruptError` is raised. With ``salvage`` every
+    message the damaged files still hold is replayed instead (`SalvagingReader`), and
+    what was recovered and lost is printed as a warning.
     """
-    reader = BagReader(bag)
+    reader = SalvagingReader(bag) if salvage else BagReader(bag)
     replay_topics = [params.input_topic]
     if GROUND_TRUTH_TOPIC in reader.topics:
         replay_topics.append(GROUND_TRUTH_TOPIC)
@@ -250,6 +254,10 @@ def run_offline_replay(bag: str | Path, output: str | Path, params: PredictorPar
             summary = replay.finish()
             summary.wall_s = time.perf_counter() - start
     print_summary(summary, output)
+    if isinstance(reader, SalvagingReader):
+        for report in reader.reports:
+            if report.damaged_chunks or report.skipped_bytes or report.lost:
+                print(f'warning: {report.describe()}', file=sys.stderr)
     if damage is not None:
         raise damage
     return summary

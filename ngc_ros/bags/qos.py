@@ -28,6 +28,10 @@ _INFINITE_FROM_S = 2**31 - 1
 
 OfferedQos = dict[str, Any]
 
+
+class QosFormatError(ValueError):
+    """Offered QoS metadata that is no list of profiles (a damaged or foreign bag)."""
+
 DEFAULT_OFFERED_QOS: OfferedQos = {
     'history': 'keep_last',
     'depth': 10,
@@ -69,15 +73,23 @@ def _policy(enum: type, value: str | int) -> Any:
 
 
 def parse_offered_qos(value: str | Iterable[Mapping[str, Any]] | None) -> list[OfferedQos]:
-    """Normalise a v8 (YAML string, integer enums) or v9 (list, names) entry to v9 mappings."""
-    items = yaml.safe_load(value) if isinstance(value, str) else value
-    normalised = []
-    for item in items or ():
-        entry = dict(item)
-        for key, enum in (('history', HistoryPolicy), ('reliability', ReliabilityPolicy),
-                          ('durability', DurabilityPolicy), ('liveliness', LivelinessPolicy)):
-            entry[key] = _policy(enum, entry[key]).short_key
-        normalised.append(entry)
+    """Normalise a v8 (YAML string, integer enums) or v9 (list, names) entry to v9 mappings.
+
+    Raises `QosFormatError`, saying what is wrong, for anything else.
+    """
+    try:
+        items = yaml.safe_load(value) if isinstance(value, str) else value
+        normalised = []
+        for item in items or ():
+            entry = dict(item)
+            for key, enum in (('history', HistoryPolicy), ('reliability', ReliabilityPolicy),
+                              ('durability', DurabilityPolicy), ('liveliness', LivelinessPolicy)):
+                entry[key] = _policy(enum, entry[key]).short_key
+            normalised.append(entry)
+    except KeyError as err:
+        raise QosFormatError(f'offered QoS profiles lack the policy {err}') from None
+    except (yaml.YAMLError, TypeError, ValueError, AttributeError) as err:
+        raise QosFormatError(f'offered QoS profiles unreadable ({err})') from None
     return normalised
 
 

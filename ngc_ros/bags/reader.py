@@ -11,7 +11,9 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import io
 import struct
+import zlib
 from collections.abc import Collection, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -35,7 +37,7 @@ from ngc_ros.bags.errors import (
     TopicTypeError,
 )
 from ngc_ros.bags.message_types import MESSAGE_ENCODING, deserialize
-from ngc_ros.bags.qos import OfferedQos, parse_offered_qos
+from ngc_ros.bags.qos import OfferedQos, QosFormatError, parse_offered_qos
 
 METADATA_FILE = 'metadata.yaml'
 
@@ -81,7 +83,7 @@ class _Storage(Protocol):
     def messages(self, topics: Collection[str]) -> Iterator[BagMessage]: ...
 
 
-class _McapFiles:
+class McapFiles:
     """The messages of one or more MCAP files, read in file order."""
 
     def __init__(self, files: list[Path]) -> None:
@@ -93,10 +95,13 @@ class _McapFiles:
         found: dict[str, TopicInfo] = {}
         for path in self.files:
             with path.open('rb') as stream:
-                indexed = _indexed_topics(stream)
-                if indexed is None:
-                    indexed, damaged = _scanned_topics(stream)
-                    self.incomplete |= damaged
+                try:
+                    indexed = _indexed_topics(stream, path)
+                    if indexed is None:
+                        indexed, damaged = _scanned_topics(stream)
+                        self.incomplete |= damaged
+                except QosFormatError as err:
+                    raise BagFormatError(f'{path}: {err}') from None
             for name, info in indexed.items():
                 found[name] = info if name not in found else _merged(found[name], info, path)
         return found
@@ -124,7 +129,7 @@ class _McapFiles:
                         channel = channels.get(record.channel_id)
                         if channel is None or channel.topic not in topics:
                             continue
-                        yield BagMessage(channel.topic, _type_name(channel, schemas),
+                        yield BagMessage(channel.topic, channel_type_name(channel, schemas),
                                          record.log_time, record.data)
 
 
@@ -155,7 +160,7 @@ def _damage(path: Path, stream: BinaryIO, read: int, err: Exception) -> BagCorru
                            reason=reason)
 
 
-def _type_name(channel: Channel, schemas: dict[int, Schema]) -> str:
+def channel_type_name(channel: Channel, schemas: dict[int, Schema]) -> str:
     """The ROS type of a channel; non-CDR channels get a name no ROS type can match."""
     schema = schemas.get(channel.schema_id)
     name = schema.name if schema is not None else '(no schema)'
@@ -165,18 +170,51 @@ def _type_name(channel: Channel, schemas: dict[int, Schema]) -> str:
 
 
 def _topic_info(channel: Channel, schemas: dict[int, Schema], count: int | None) -> TopicInfo:
-    qos = parse_offered_qos(channel.metadata.get('offered_qos_profiles'))
-    return TopicInfo(channel.topic, _type_name(channel, schemas), count, tuple(qos))
+    """A channel's topic; QoS metadata that is no QoS list is a `QosFormatError`."""
+    try:
+        qos = parse_offered_qos(channel.metadata.get('offered_qos_profiles'))
+    except QosFormatError as err:
+        raise QosFormatError(f'topic {channel.topic!r}: {err}') from None
+    return TopicInfo(channel.topic, channel_type_name(channel, schemas), count, tuple(qos))
 
 
-def _indexed_topics(stream: BinaryIO) -> dict[str, TopicInfo] | None:
-    """Topics from the summary section, or None if the file has none (or lost it)."""
+# The footer: opcode, length, summary_start, summary_offset_start, summary_crc; then magic.
+_FOOTER = struct.Struct('<BQQQI')
+_FOOTER_FROM_END = _FOOTER.size + 8
+
+
+def summary_is_intact(stream: BinaryIO) -> bool:
+    """Whether the summary section matches the CRC its footer records (True if none is).
+
+    The `mcap` reader does not check it, so a damaged summary would be believed.
+    """
+    stream.seek(0, io.SEEK_END)
+    size = stream.tell()
+    if size < _FOOTER_FROM_END:
+        return True
+    stream.seek(size - _FOOTER_FROM_END)
+    _, _, summary_start, _, summary_crc = _FOOTER.unpack(stream.read(_FOOTER.size))
+    if summary_start == 0 or summary_crc == 0 or summary_start > size - _FOOTER_FROM_END:
+        return True
+    stream.seek(summary_start)
+    covered = stream.read(size - 12 - summary_start)  # up to the CRC field itself
+    return zlib.crc32(covered) == summary_crc
+
+
+def _indexed_topics(stream: BinaryIO, path: Path) -> dict[str, TopicInfo] | None:
+    """Topics from the summary section, or None if the file has none (or lost it).
+
+    A summary that fails its CRC is a `BagFormatError`: nothing in it can be trusted.
+    """
     try:
         summary = make_reader(stream).get_summary()
     except (*_DAMAGE_ERRORS, OSError):
         return None
     if summary is None or summary.statistics is None:
         return None
+    if not summary_is_intact(stream):
+        raise BagFormatError(f'{path}: corrupt summary section (CRC mismatch); '
+                             'replay --salvage reads the messages without it')
     counts = summary.statistics.channel_message_counts
     return {ch.topic: _topic_info(ch, summary.schemas, counts.get(ch.id, 0))
             for ch in summary.channels.values()}
@@ -242,7 +280,7 @@ def _open_storage(path: Path) -> _Storage:
         raise BagNotFoundError(f'{path}: no such file or directory')
     if path.is_file():
         if path.suffix == '.mcap':
-            return _McapFiles([path])
+            return McapFiles([path])
         if path.suffix == '.db3':
             return _RosbagsBag(path)
         raise BagFormatError(f'{path}: not a bag (expected a rosbag2 directory, an .mcap '
@@ -252,7 +290,7 @@ def _open_storage(path: Path) -> _Storage:
         files = sorted(path.glob('*.mcap'))
         if not files:
             raise BagNotFoundError(f'{path}: a directory without {METADATA_FILE} or .mcap files')
-        return _McapFiles(files)
+        return McapFiles(files)
     try:
         info = yaml.safe_load(metadata_path.read_text())['rosbag2_bagfile_information']
         storage, compression = info['storage_identifier'], info.get('compression_mode', '')
@@ -264,7 +302,7 @@ def _open_storage(path: Path) -> _Storage:
     for file in files:
         if not file.exists():
             raise BagNotFoundError(f'{path}: {METADATA_FILE} lists {file.name}, which is missing')
-    return _McapFiles(files)
+    return McapFiles(files)
 
 
 class BagReader:

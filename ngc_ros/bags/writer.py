@@ -6,21 +6,25 @@ writes it) and one chunked, zstd-compressed, indexed MCAP file with the `ros2` p
 `.mcap` gives that file alone. Writing is deterministic: nothing depends on the wall
 clock or the host, so the same messages give byte-identical bags.
 
-The file is flushed after every message, so whatever is in completed chunks survives a
-crash; `close()` (also run on leaving a `with` block by an exception) writes the index
-and the metadata that make the bag complete.
+Chunks are small: one holds the messages of about `chunk_duration_s` (1 s) of log time
+(or `chunk_bytes`, whichever comes first), so that a damaged chunk costs that much and
+no more (`ngc_ros.bags.salvage` reads the rest), and a crash loses at most the chunk in
+progress: the file is flushed after every message, and `close()` (also run on leaving a
+`with` block by an exception) writes the index and the metadata that make the bag
+complete. A file the system refuses to create or write (no permission, no space) is a
+`FileAccessError` naming it.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import yaml
 from mcap.writer import CompressionType, Writer
 
-from ngc_ros.bags.errors import BagExistsError
+from ngc_ros.bags.errors import BagExistsError, FileAccessError
 from ngc_ros.bags.message_types import (
     MESSAGE_ENCODING,
     SCHEMA_ENCODING,
@@ -34,6 +38,7 @@ LIBRARY = 'ngc_ros'
 ROSBAG2_VERSION = 9
 ROS_DISTRO = 'jazzy'
 DEFAULT_CHUNK_BYTES = 1 << 20
+DEFAULT_CHUNK_S = 1.0
 
 
 class _PlainDumper(yaml.SafeDumper):
@@ -74,6 +79,14 @@ class _Topic:
 
 def _prepare_output(path: Path, overwrite: bool) -> None:
     """Make room for a new bag at `path`, deleting an old bag only when asked to."""
+    try:
+        _make_room(path, overwrite)
+    except OSError as err:
+        raise FileAccessError.of(err, path, 'create') from None
+
+
+def _make_room(path: Path, overwrite: bool) -> None:
+    """`_prepare_output` without turning the system's refusals into `FileAccessError`."""
     if path.exists():
         if not overwrite:
             raise BagExistsError(f'{path} already exists (pass --overwrite to replace it)')
@@ -95,24 +108,29 @@ class BagWriter:
 
     def __init__(self, path: str | Path, *, overwrite: bool = False,
                  chunk_bytes: int = DEFAULT_CHUNK_BYTES,
+                 chunk_duration_s: float = DEFAULT_CHUNK_S,
                  custom_data: Mapping[str, str] | None = None) -> None:
         self.path = Path(path)
         _prepare_output(self.path, overwrite)
-        if self.path.suffix == '.mcap':
-            self._mcap_path = self.path
-        else:
-            self.path.mkdir()
-            self._mcap_path = self.path / f'{self.path.name}_0.mcap'
+        self._mcap_path = (self.path if self.path.suffix == '.mcap'
+                           else self.path / f'{self.path.name}_0.mcap')
         self._custom_data = dict(custom_data or {})
-        self._stream = self._mcap_path.open('wb')
+        try:
+            if self._mcap_path != self.path:
+                self.path.mkdir()
+            self._stream = self._mcap_path.open('wb')
+        except OSError as err:
+            raise FileAccessError.of(err, self.path, 'create') from None
         self._mcap = Writer(self._stream, chunk_size=chunk_bytes,
                             compression=CompressionType.ZSTD, enable_data_crcs=True)
-        self._mcap.start(profile='ros2', library=LIBRARY)
+        self._chunk_ns = int(chunk_duration_s * 1e9)
+        self._chunk_start_ns: int | None = None  # log time of the open chunk's first message
+        self._closed = False
+        self._guarded(lambda: self._mcap.start(profile='ros2', library=LIBRARY))
         self._schemas: dict[str, int] = {}
         self._topics: dict[str, _Topic] = {}
         self._first_ns: int | None = None
         self._last_ns = 0
-        self._closed = False
 
     def __enter__(self) -> BagWriter:
         return self
@@ -144,9 +162,15 @@ class BagWriter:
         """Append `message` (an rclpy message, or its CDR bytes) logged at `log_time_ns`."""
         entry = self._topics[topic]
         data = message if isinstance(message, bytes) else serialize(message)
-        self._mcap.add_message(entry.channel_id, log_time=log_time_ns, data=data,
-                               publish_time=log_time_ns)
-        self._stream.flush()
+        if (self._chunk_start_ns is not None
+                and log_time_ns - self._chunk_start_ns >= self._chunk_ns):
+            self._guarded(self._mcap.flush)  # ends the open chunk
+            self._chunk_start_ns = None
+        self._guarded(lambda: self._mcap.add_message(
+            entry.channel_id, log_time=log_time_ns, data=data, publish_time=log_time_ns))
+        self._guarded(self._stream.flush)
+        if self._chunk_start_ns is None:
+            self._chunk_start_ns = log_time_ns
         entry.count += 1
         self._first_ns = log_time_ns if self._first_ns is None else min(self._first_ns,
                                                                          log_time_ns)
@@ -181,8 +205,12 @@ class BagWriter:
         """Write the MCAP summary and `metadata.yaml`; safe to call more than once."""
         if self._closed:
             return
-        self._closed = True
         metadata = self._metadata()
+        self._guarded(lambda: self._finish(metadata))
+        self._closed = True
+
+    def _finish(self, metadata: dict[str, Any]) -> None:
+        """Write the summary, close the file, write `metadata.yaml`."""
         self._mcap.add_metadata('rosbag2', {
             'serialized_metadata': _dump_yaml(metadata)})
         self._mcap.finish()
@@ -190,3 +218,19 @@ class BagWriter:
         if self._mcap_path != self.path:
             (self.path / METADATA_FILE).write_text(
                 _dump_yaml({'rosbag2_bagfile_information': metadata}))
+
+    def _guarded(self, step: Callable[[], object]) -> None:
+        """Run a step that writes; the system refusing it ends the bag as a `FileAccessError`.
+
+        What reached the file stays there (readable up to the last whole chunk); the
+        bag is closed without its summary, and `close()` does nothing more.
+        """
+        try:
+            step()
+        except OSError as err:
+            self._closed = True
+            try:
+                self._stream.close()
+            except OSError:
+                pass  # the same refusal again, flushing what could not be written
+            raise FileAccessError.of(err, self._mcap_path, 'write') from None

@@ -57,6 +57,9 @@ def build_parser() -> argparse.ArgumentParser:
                          help='ticks per network call (default: %(default)s; 1 = bit-identical '
                               'to the live node)')
     offline.add_argument('--no-progress', action='store_true', help='no progress bar')
+    offline.add_argument('--salvage', action='store_true',
+                         help='read a damaged bag chunk by chunk: replay every message it '
+                              'still holds and report how many were recovered and lost')
 
     live = parser.add_argument_group('live playback')
     live.add_argument('--rate', type=float, default=1.0,
@@ -114,7 +117,7 @@ def _replay_offline(args: argparse.Namespace) -> int:
     from ngc_ros.bags.offline_replay import run_offline_replay
     run_offline_replay(args.bag, args.output, load_parameters(args.params_file, args.model),
                        overwrite=args.overwrite, progress=not args.no_progress,
-                       batch_size=args.batch_size)
+                       batch_size=args.batch_size, salvage=args.salvage)
     return 0
 
 

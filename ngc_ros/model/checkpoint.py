@@ -19,6 +19,7 @@ from typing import Any
 import torch
 
 from ngc_ros.model.config import NGCConfig
+from ngc_ros.model.load_refusal import unpickling_failure
 from ngc_ros.model.ngc import NGCNet
 
 FORMAT = 'ngc_ros.checkpoint/1'
@@ -166,18 +167,21 @@ def save_checkpoint(path: str | Path, model: NGCNet, meta: CheckpointMeta,
 def read_checkpoint(path: str | Path) -> tuple[dict[str, torch.Tensor], CheckpointMeta]:
     """Read a checkpoint safely: (state dict, metadata). Never runs pickled code."""
     path = Path(path)
+    if path.is_dir():
+        raise CheckpointError(f'{path}: a directory, not a checkpoint file')
     if not path.is_file():
         raise CheckpointError(f'checkpoint not found: {path}')
+    if path.stat().st_size == 0:
+        raise CheckpointError(f'{path}: an empty file, not a checkpoint')
     try:
         blob = torch.load(path, map_location='cpu', weights_only=True)
     except pickle.UnpicklingError as exc:
-        culprit = [line.strip() for line in str(exc).splitlines() if 'Unsupported global' in line]
-        if culprit:
-            raise CheckpointError(f'{path}: refused to load, it holds objects other than '
-                                  f'tensors and plain data ({culprit[0]})') from exc
-        raise CheckpointError(f'{path}: not a readable torch checkpoint ({exc})') from exc
-    except (RuntimeError, EOFError, OSError, ValueError) as exc:
-        raise CheckpointError(f'{path}: not a readable torch checkpoint ({exc})') from exc
+        raise CheckpointError(f'{path}: {unpickling_failure(exc)}') from None
+    except OSError as exc:
+        raise CheckpointError(f'{path}: cannot read it ({exc.strerror or exc})') from None
+    except Exception as exc:  # noqa: BLE001 - torch's parser raises anything on foreign bytes
+        raise CheckpointError(f'{path}: not a readable torch checkpoint (it does not parse: '
+                              f'{type(exc).__name__} {exc})') from None
     if not isinstance(blob, dict) or blob.get('format') != FORMAT:
         raise CheckpointError(f'{path}: not an ngc_ros checkpoint (expected format {FORMAT!r})')
     state = blob.get('state_dict')
