@@ -71,9 +71,11 @@ def test_a_pickle_that_would_run_code_is_refused_and_does_not_run(tmp_path):
     path = tmp_path / 'evil.pt'
     torch.save({'format': 'ngc_ros.checkpoint/1', 'meta': '{}', 'state_dict': {},
                 'payload': _Exploit(str(marker))}, path)
-    with pytest.raises(CheckpointError, match='refused.*io.open'):
+    with pytest.raises(CheckpointError, match='refused as unsafe.*global io.open') as refused:
         read_checkpoint(path)
     assert not marker.exists()
+    for advice in ('weights_only', 'safe_globals', 'trust'):   # no way to load it anyway
+        assert advice not in str(refused.value)
 
 
 @pytest.mark.parametrize('content,message', [

@@ -206,15 +206,15 @@ def _indexed_topics(stream: BinaryIO, path: Path) -> dict[str, TopicInfo] | None
 
     A summary that fails its CRC is a `BagFormatError`: nothing in it can be trusted.
     """
+    if not summary_is_intact(stream):
+        raise BagFormatError(f'{path}: corrupt summary section (CRC mismatch); '
+                             'replay --salvage reads the messages without it')
     try:
         summary = make_reader(stream).get_summary()
     except (*_DAMAGE_ERRORS, OSError):
         return None
     if summary is None or summary.statistics is None:
         return None
-    if not summary_is_intact(stream):
-        raise BagFormatError(f'{path}: corrupt summary section (CRC mismatch); '
-                             'replay --salvage reads the messages without it')
     counts = summary.statistics.channel_message_counts
     return {ch.topic: _topic_info(ch, summary.schemas, counts.get(ch.id, 0))
             for ch in summary.channels.values()}

@@ -12,7 +12,8 @@ from __future__ import annotations
 import pickle
 import re
 
-_GLOBAL = re.compile(r'Unsupported global: GLOBAL (\S+)')
+# 'Unsupported global: GLOBAL io.open ...' or 'Trying to load unsupported GLOBAL posix.system ...'
+_GLOBAL = re.compile(r'unsupported (?:global: )?GLOBAL (\S+)', re.IGNORECASE)
 _DETAIL = re.compile(r'WeightsUnpickler error:\s*(.*?)\s*(?:\. Please|Check the documentation|$)',
                      re.DOTALL)
 
