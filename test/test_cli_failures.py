@@ -8,14 +8,13 @@ from __future__ import annotations
 
 import os
 import resource
-import shutil
 import struct
 import subprocess
 from pathlib import Path
 
 import pytest
 import torch
-from bag_helpers import REPO, cli_command, cli_env, run_cli, write_ntu_checkpoint
+from bag_helpers import REPO, cli_command, cli_env, run_cli
 
 DEMO = REPO / 'bags' / 'demo_walk'
 
@@ -45,14 +44,14 @@ def refusing_file(tmp_path: Path, name: str) -> Path:
     return link
 
 
-def refusing_dir() -> Path:
-    """A directory in which the system refuses to create anything."""
-    return Path('/sys/ngc_ros_test') if os.geteuid() == 0 else Path('/proc/ngc_ros_test')
-
-
-@pytest.fixture(scope='module')
-def checkpoint(tmp_path_factory) -> Path:
-    return write_ntu_checkpoint(tmp_path_factory.mktemp('model') / 'ntu.pt')
+def refusing_dir(tmp_path: Path) -> Path:
+    """A directory in which the system refuses to create anything (Permission denied)."""
+    if os.geteuid() == 0:
+        return Path('/sys')       # root may write anywhere but where sysfs says no
+    locked = tmp_path / 'read_only'
+    locked.mkdir()
+    locked.chmod(0o500)
+    return locked
 
 
 # --- replay --model and the node's model_path: not a checkpoint, hostile, unreadable ---
@@ -67,6 +66,14 @@ def test_replay_model_that_is_no_checkpoint(tmp_path, content, needle):
     model.write_bytes(content)
     result = run_cli('replay', DEMO, '--output', tmp_path / 'out', '--model', model)
     assert_one_line_error(result, 6, str(model), needle)
+
+
+def test_bench_model_that_is_no_checkpoint(tmp_path):
+    model = tmp_path / 'hello.pt'
+    model.write_bytes(b'hello')
+    result = run_cli('bench', '--quick', '--model', model)
+    assert result.returncode == 2 and 'Traceback' not in result.stderr, result.stderr
+    assert f'{model}: not a readable torch checkpoint' in result.stderr
 
 
 def test_replay_model_that_is_a_directory_or_unreadable(tmp_path):
@@ -136,7 +143,7 @@ def test_replay_output_under_a_regular_file_or_where_writing_is_refused(tmp_path
     blocker.write_text('not a directory')
     result = run_cli('replay', DEMO, '--output', blocker / 'out')
     assert_one_line_error(result, 7, str(blocker / 'out'), 'cannot create')
-    refused = refusing_dir() / 'out'
+    refused = refusing_dir(tmp_path) / 'ngc_ros_out'
     result = run_cli('replay', DEMO, '--output', refused)
     assert_one_line_error(result, 7, str(refused), 'cannot create')
 
@@ -163,7 +170,7 @@ def test_record_and_convert_outputs_that_cannot_be_created(tmp_path):
     bvh = next((REPO.parent / 'shared' / 'data' / 'cmu').glob('*.bvh'), None)
     if bvh is None:
         pytest.skip('no CMU clip here to convert')
-    result = run_cli('convert', bvh, '--format', 'bvh', '--output', refusing_dir() / 'hop',
+    result = run_cli('convert', bvh, '--format', 'bvh', '--output', refusing_dir(tmp_path) / 'hop',
                      '--layout', 'ntu-25')
     assert_one_line_error(result, 7, 'cannot create')
 
@@ -189,4 +196,3 @@ def test_params_file_that_is_empty_or_unreadable(tmp_path):
     locked = refusing_file(tmp_path, 'locked.yaml')
     result = run_cli('replay', DEMO, '--output', tmp_path / 'o2', '--params-file', locked)
     assert_one_line_error(result, 7, 'Permission denied')
-    shutil.rmtree(tmp_path / 'o1', ignore_errors=True)

@@ -187,7 +187,16 @@ def summary_is_intact(stream: BinaryIO) -> bool:
     """Whether the summary section matches the CRC its footer records (True if none is).
 
     The `mcap` reader does not check it, so a damaged summary would be believed.
+    Leaves the stream at its start.
     """
+    try:
+        return _summary_crc_matches(stream)
+    finally:
+        stream.seek(0)
+
+
+def _summary_crc_matches(stream: BinaryIO) -> bool:
+    """`summary_is_intact`, leaving the stream anywhere."""
     stream.seek(0, io.SEEK_END)
     size = stream.tell()
     if size < _FOOTER_FROM_END:
