@@ -22,7 +22,7 @@ import functools
 import io
 import struct
 import zlib
-from collections.abc import Collection, Iterator
+from collections.abc import Collection, Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -150,6 +150,7 @@ class _Salvager:
         report.recorded = index.recorded
 
     def messages(self) -> Iterator[BagMessage]:
+        """The file's messages of the selected topics, record by record, in file order."""
         data = self.data
         pos = len(MAGIC) if data.startswith(MAGIC) else 0
         while pos + _HEAD.size <= len(data):
@@ -200,7 +201,7 @@ class _Salvager:
             pos += 1
         return len(data)
 
-    def _from_records(self, records: Iterator[tuple[int, bytes]] | list[tuple[int, bytes]],
+    def _from_records(self, records: Iterable[tuple[int, bytes]],
                       verified: bool) -> Iterator[BagMessage]:
         """Messages of the selected topics among ``records``; schemas and channels noted."""
         for opcode, body in records:
@@ -223,12 +224,6 @@ class _Salvager:
                                          log_time, body[_MESSAGE.size:])
             except Exception:  # noqa: BLE001 - a damaged record: the rest is no better
                 return
-
-
-def salvaged_messages(path: Path, topics: Collection[str],
-                      report: SalvageReport) -> Iterator[BagMessage]:
-    """Every message of ``topics`` that ``path`` still holds, in file order; fills ``report``."""
-    return _Salvager(path, topics, report).messages()
 
 
 class SalvagingReader(BagReader):

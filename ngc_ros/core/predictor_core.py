@@ -253,8 +253,11 @@ class PredictorCore:
         return Verdict(True, reset, reset is not None, overflow > 0, evicted)
 
     def forget(self, body_id: int) -> None:
-        """Drop everything kept about a body (buffer, cached prediction); its next frame
-        starts afresh. The node calls it for a body whose tick failed."""
+        """Drop everything kept about a body: buffer, filling generation, cached prediction.
+
+        Its next frame starts afresh. Used for resets, stale and evicted bodies, and by
+        the node for the bodies of a tick that failed.
+        """
         self._buffers.pop(body_id, None)
         self._generations.pop(body_id, None)
         self._cache.pop(body_id, None)
