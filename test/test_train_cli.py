@@ -56,3 +56,14 @@ def test_unknown_yaml_keys_are_refused(tmp_path, capsys):
     config.write_text('data: cmu-clips\nlearnig_rate: 0.1\n')
     assert main(['--config', str(config)]) == 2
     assert "unknown settings ['learnig_rate']" in capsys.readouterr().err
+
+
+def test_an_output_folder_under_a_regular_file_is_one_line_not_a_traceback(tmp_path, capsys):
+    from test_train_datasets import TINY_MODEL, write_ntu
+    write_ntu(tmp_path / 'ntu')
+    (tmp_path / 'file').write_text('not a folder')
+    code = main(['--data', 'ntu', '--data-dir', str(tmp_path / 'ntu'),
+                 '--out', str(tmp_path / 'file' / 'run'), *TINY_MODEL])
+    err = capsys.readouterr().err
+    assert code == 7 and 'train: error:' in err and 'Traceback' not in err
+    assert str(tmp_path / 'file') in err

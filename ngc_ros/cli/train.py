@@ -199,6 +199,9 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, FileNotFoundError, CheckpointError, yaml.YAMLError) as exc:
         print(f'train: error: {exc}', file=sys.stderr)
         return 2
+    except OSError as exc:    # --out not writable, no space, a file where a folder goes
+        print(f'train: error: {exc.filename or ""}: {exc.strerror or exc}', file=sys.stderr)
+        return 7
 
 
 if __name__ == '__main__':
