@@ -74,8 +74,9 @@ def test_recognition_loss_scale_does_not_grow_with_the_window_length():
     for frames in (2, 10, 50):
         emissions = torch.zeros(3, frames, 5, dtype=torch.float64)
         labels = torch.zeros(3, frames, dtype=torch.long)
-        assert float(crf.negative_log_likelihood(emissions, labels)) == pytest.approx(
-            math.log(5), rel=1e-12)
+        with torch.no_grad():
+            loss = float(crf.negative_log_likelihood(emissions, labels))
+        assert loss == pytest.approx(math.log(5), rel=1e-12)
 
 
 def test_batched_viterbi_equals_per_sequence_viterbi():
