@@ -1,0 +1,24 @@
+"""The committed Table III checkpoint re-scores to the numbers docs/paper_tables.md reports."""
+import json
+from pathlib import Path
+
+import pytest
+
+from ngc_ros.evaluation.checkpoint import CheckpointPredictor, load_runner
+from ngc_ros.evaluation.motion import evaluate_cmu
+
+ROOT = Path(__file__).resolve().parents[1]
+CMU_LI = ROOT.parent / 'shared' / 'data' / 'cmu_li'
+CHECKPOINT = ROOT / 'models' / 'cmu_table3_ngc.pt'
+
+
+@pytest.mark.skipif(not CMU_LI.is_dir(), reason='needs ../shared/data/cmu_li')
+def test_the_reported_rows_come_from_the_committed_checkpoint():
+    reported = json.loads((ROOT / 'docs' / 'runs' / 'table3.json').read_text())['runs'][0]
+    assert reported['model'] == CHECKPOINT.stem
+    predictor = CheckpointPredictor(load_runner(CHECKPOINT), CHECKPOINT.stem)
+    results = evaluate_cmu(predictor, CMU_LI, ('basketball', 'jumping'), 25)
+    for action in ('basketball', 'jumping'):
+        measured = results.table('euler')[action]
+        for ms, value in reported['results'][action].items():
+            assert measured[int(ms)] == pytest.approx(value, rel=1e-4), (action, ms)
