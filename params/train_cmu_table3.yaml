@@ -15,7 +15,7 @@ displacement_scale: 0     # 0 = measured on the training data: decoder velocitie
 huber_delta: 0.01         # eq. 15's beta in normalised units: L1-like, as the paper's angle loss
 teacher_forcing_start: 0.0   # the decoder feeds back its own predictions in training, as at
                              # test time (measured better than p0 = 1; docs/paper_tables.md)
-epochs: 20                # 2 CPU cores: 20 of the paper's 100 (epochs 21-100 run at lr <= 1e-5);
-                          # the rest: the same command with --resume --epochs 100
+epochs: 15                # 2 CPU cores: 15 of the paper's 100 (~1 h a run here; epochs 21-100
+                          # run at lr <= 1e-5); the rest: the same command, --resume --epochs 100
 lr_step_epochs: 10
 half: true                # float16 export: the file stays far under 16 MB

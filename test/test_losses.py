@@ -48,7 +48,8 @@ def test_lambda_weighs_two_losses_of_comparable_scale():
     model = NGCNet(config).train()
     observed, future = torch.randn(8, 10, 5, 3), torch.randn(8, 4, 5, 3)
     labels = torch.randint(0, 4, (8, 10))
-    terms = model.loss(observed, future, labels)
+    with torch.no_grad():
+        terms = model.loss(observed, future, labels)
     assert 0.3 * math.log(4) < float(terms.recognition) < 3 * math.log(4)
     assert float(terms.total) == pytest.approx(
         0.4 * float(terms.prediction) + 0.6 * float(terms.recognition), rel=1e-6)
