@@ -62,6 +62,7 @@ def test_recognition_loss_adds_the_l2_term_once():
         crf.start.fill_(2.0)
     emissions = torch.zeros(2, 5, 3)
     labels = torch.zeros(2, 5, dtype=torch.long)
-    plain = float(crf.negative_log_likelihood(emissions, labels))
-    assert float(recognition_loss(crf, emissions, labels, 0.5)) == pytest.approx(
-        plain + 0.25 * (9 * 1.0 + 3 * 4.0))
+    with torch.no_grad():
+        plain = float(crf.negative_log_likelihood(emissions, labels))
+        total = float(recognition_loss(crf, emissions, labels, 0.5))
+    assert total == pytest.approx(plain + 0.25 * (9 * 1.0 + 3 * 4.0))
