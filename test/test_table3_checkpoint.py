@@ -1,4 +1,8 @@
-"""The committed Table III checkpoint re-scores to the numbers docs/paper_tables.md reports."""
+"""A Table III checkpoint re-scores to the numbers docs/paper_tables.md reports.
+
+The checkpoint (20.6 MB) is not in git: the recipe in docs/paper_tables.md writes it to
+``models/``; this test checks it wherever it has been regenerated or copied.
+"""
 import json
 from pathlib import Path
 
@@ -13,7 +17,9 @@ CHECKPOINT = ROOT / 'models' / 'cmu_table3_ngc.pt'
 
 
 @pytest.mark.skipif(not CMU_LI.is_dir(), reason='needs ../shared/data/cmu_li')
-def test_the_reported_rows_come_from_the_committed_checkpoint():
+@pytest.mark.skipif(not CHECKPOINT.is_file(),
+                    reason='models/cmu_table3_ngc.pt not regenerated (docs/paper_tables.md)')
+def test_the_reported_rows_come_from_the_table_iii_checkpoint():
     reported = json.loads((ROOT / 'docs' / 'runs' / 'table3.json').read_text())['runs'][0]
     assert reported['model'] == CHECKPOINT.stem
     predictor = CheckpointPredictor(load_runner(CHECKPOINT), CHECKPOINT.stem)
