@@ -84,6 +84,15 @@ def available_actions(data_dir: Path | str, split: str,
     return tuple(present), tuple(absent)
 
 
+def validation_numbers(keys: Iterable[RecordingKey]) -> dict[str, int]:
+    """Per action with two or more recordings, the highest file number: the training
+    file held out for validation, so that epochs are never chosen on the test split."""
+    numbers: dict[str, list[int]] = {}
+    for action, number in keys:
+        numbers.setdefault(action, []).append(number)
+    return {action: max(found) for action, found in numbers.items() if len(found) > 1}
+
+
 def read_recording(path: Path | str) -> np.ndarray:
     """Read one recording at its stored rate as ``(frames, 117)`` float64."""
     return read_motion_text(path, VALUES_PER_FRAME)

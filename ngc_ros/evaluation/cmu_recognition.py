@@ -50,6 +50,17 @@ def file_windows(frames: np.ndarray, tau: int) -> np.ndarray:
     return frames[index].reshape(count, tau, -1, 3)
 
 
+def scored_test_actions(data_dir: Path | str, class_names: tuple[str, ...]
+                        ) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """``(scored, unscored)``: the test actions present that the model has a class for,
+    and those it has none for; an error when there is nothing to score."""
+    present, _ = cmu_li.available_actions(data_dir, 'test')
+    scored = tuple(a for a in present if a in class_names)
+    if not scored:
+        raise ValueError(f'{data_dir}: no test files of the classes {", ".join(class_names)}')
+    return scored, tuple(a for a in present if a not in class_names)
+
+
 def score_recognition(runner: Any, files: dict[str, tuple[np.ndarray, int]],
                       class_names: tuple[str, ...],
                       unscored: tuple[str, ...] = ()) -> RecognitionResults:
@@ -78,15 +89,11 @@ def evaluate_cmu_recognition(runner: Any, data_dir: Path | str) -> RecognitionRe
         raise ValueError(f'recognition on CMU needs a model trained on its exp-maps; this one '
                          f'is {meta.layout} ({meta.representation})')
     classes = tuple(meta.class_names)
-    present, _ = cmu_li.available_actions(data_dir, 'test')
-    scored = tuple(a for a in present if a in classes)
-    if not scored:
-        raise ValueError(f'{data_dir}: no test files of the classes {", ".join(classes)}')
+    scored, unscored = scored_test_actions(data_dir, classes)
     recordings = cmu_li.load_cmu_li(data_dir, 'test', scored)
     files = {f'{action}_{number}': (file_windows(frames, meta.tau), classes.index(action))
              for (action, number), frames in recordings.items()}
-    return score_recognition(runner, files, classes,
-                             tuple(a for a in present if a not in classes))
+    return score_recognition(runner, files, classes, unscored)
 
 
 def plot_confusion(results: RecognitionResults, path: Path | str, title: str) -> None:

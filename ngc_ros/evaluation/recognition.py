@@ -72,14 +72,14 @@ def classify_sample(classifier: ActionClassifier, joints: np.ndarray, tau: int,
                     stride: int = 1, batch_size: int = 256) -> int:
     """0-based class of one sample: argmax of the log scores summed over all its windows."""
     windows = body_windows(joints, tau, stride)
-    total = None
+    total = 0.0
     for start in range(0, len(windows), batch_size):
-        scores = np.asarray(classifier.log_scores(windows[start:start + batch_size]))
-        if scores.ndim != 2 or len(scores) != len(windows[start:start + batch_size]):
+        batch = windows[start:start + batch_size]
+        scores = np.asarray(classifier.log_scores(batch))
+        if scores.ndim != 2 or len(scores) != len(batch):
             raise ValueError(f'{classifier.name} returned log scores of shape {scores.shape} '
-                             f'for {len(windows[start:start + batch_size])} windows')
-        part = scores.sum(axis=0)
-        total = part if total is None else total + part
+                             f'for {len(batch)} windows')
+        total = total + scores.sum(axis=0)
     return int(np.argmax(total))
 
 

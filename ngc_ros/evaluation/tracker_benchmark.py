@@ -19,7 +19,11 @@ from typing import Any
 import numpy as np
 
 from ngc_ros.data import cmu_li
-from ngc_ros.evaluation.cmu_recognition import RecognitionResults, score_recognition
+from ngc_ros.evaluation.cmu_recognition import (
+    RecognitionResults,
+    score_recognition,
+    scored_test_actions,
+)
 from ngc_ros.training.clip_windows import LabelledClip
 from ngc_ros.training.cmu_positions import (
     CONDITIONS,
@@ -53,7 +57,7 @@ def unseen_sources(data_dir: Path | str, clips_dir: Path | str | None,
     """
     present, _ = cmu_li.available_actions(data_dir, 'test')
     names = tuple(dict.fromkeys((*class_names, *present)))
-    sources = {'CMU test files': recorded_clips(data_dir, 'test', present, names)}
+    sources = {'CMU test files': list(recorded_clips(data_dir, 'test', present, names).values())}
     if clips_dir is not None:
         from ngc_ros.data.cmu_clips import load_clips
         sources['real CMU clips'] = [
@@ -83,16 +87,12 @@ def recognition_on_test_files(runner: Any, data_dir: Path | str) -> RecognitionR
     """Per-frame and per-file recognition on the clean test files of the model's classes."""
     meta = runner.meta
     classes = tuple(meta.class_names)
-    present, _ = cmu_li.available_actions(data_dir, 'test')
-    scored = tuple(a for a in present if a in classes)
-    if not scored:
-        raise ValueError(f'{data_dir}: no test files of the classes {", ".join(classes)}')
-    files = {}
-    for clip in recorded_clips(data_dir, 'test', scored, classes):
-        windows = windows_of([clip], meta.tau, 0, meta.frame_period_s, 1)
-        files[clip.name.split('/')[1]] = (windows.observed, int(clip.labels[0]))
-    return score_recognition(runner, files, classes,
-                             tuple(a for a in present if a not in classes))
+    scored, unscored = scored_test_actions(data_dir, classes)
+    files = {f'{action}_{number}': (windows_of([clip], meta.tau, 0, meta.frame_period_s,
+                                               1).observed, classes.index(action))
+             for (action, number), clip in recorded_clips(data_dir, 'test', scored,
+                                                          classes).items()}
+    return score_recognition(runner, files, classes, unscored)
 
 
 def format_conditions(results: list[ConditionResult], period_s: float) -> str:

@@ -11,7 +11,7 @@ by the core's rule; the motion slowed down; and a person standing still
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -52,23 +52,21 @@ def ntu_positions(frames: np.ndarray) -> np.ndarray:
 
 
 def recorded_clips(data_dir: Path | str, split: str, actions: tuple[str, ...],
-                   class_names: tuple[str, ...]) -> list[LabelledClip]:
+                   class_names: tuple[str, ...]) -> dict[cmu_li.RecordingKey, LabelledClip]:
     """Every recording of ``actions`` in ``split`` as a 120 Hz NTU-25 clip, by (action, n)."""
     recordings = cmu_li.load_cmu_li(data_dir, split, actions, downsample=1)
-    return [LabelledClip(ntu_positions(frames), np.full(len(frames), class_names.index(a)),
-                         cmu_li.RECORDED_RATE_HZ, f'{split}/{a}_{n}')
-            for (a, n), frames in recordings.items()]
+    return {(a, n): LabelledClip(ntu_positions(frames),
+                                 np.full(len(frames), class_names.index(a)),
+                                 cmu_li.RECORDED_RATE_HZ, f'{split}/{a}_{n}')
+            for (a, n), frames in recordings.items()}
 
 
 def tracker_clip(clip: LabelledClip, period_s: float, conditions: TrackerConditions,
                  seed: int) -> LabelledClip:
     """``clip`` as the core sees a tracker's stream of it, on the model's frame grid."""
-    imperfections = TrackerImperfections(conditions.imperfections.jitter_ms,
-                                         conditions.imperfections.drop_prob, seed=seed)
-    noise = JointNoise(conditions.noise.jitter_m, conditions.noise.hold_prob,
-                       conditions.noise.hold_frames, seed=seed + 1)
     positions = tracker_view(clip.positions, clip.fps, period_s, conditions.rate_hz,
-                             imperfections, noise)
+                             replace(conditions.imperfections, seed=seed),
+                             replace(conditions.noise, seed=seed + 1))
     labels = clip.labels[np.minimum(np.rint(np.arange(len(positions)) * period_s * clip.fps)
                                     .astype(int), len(clip.labels) - 1)]
     return LabelledClip(positions, labels, 1.0 / period_s, f'{clip.name} (tracker)')
@@ -88,8 +86,7 @@ def still_clips(clip: LabelledClip, label: int, period_s: float,
     clips = []
     for k, index in enumerate(rng.integers(0, len(clip.positions), conditions.stills_per_clip)):
         held = np.repeat(clip.positions[index:index + 1], frames, axis=0)
-        noise = JointNoise(conditions.noise.jitter_m, conditions.noise.hold_prob,
-                           conditions.noise.hold_frames, seed=seed + 7 * k)
+        noise = replace(conditions.noise, seed=seed + 7 * k)
         clips.append(LabelledClip(add_joint_noise(held, noise), np.full(frames, label),
                                   1.0 / period_s, f'{clip.name} (still {k})'))
     return clips
@@ -149,12 +146,9 @@ def cmu_li_positions_data(data_dir: Path, tau: int, horizon: int, stride: int = 
                                 '(expected train/{action}/{action}_N.txt)')
     class_names = (*present, STILL)
     clips = recorded_clips(data_dir, 'train', present, class_names)
-    numbers = [(c.name.split('/')[1].rsplit('_', 1)) for c in clips]
-    counts = {a: sum(x == a for x, _ in numbers) for a in present}
-    last = {a: max(int(n) for x, n in numbers if x == a) for a in present if counts[a] > 1}
-    is_val = [last.get(a) == int(n) for a, n in numbers]
-    train = [c for c, v in zip(clips, is_val, strict=True) if not v]
-    val = [c for c, v in zip(clips, is_val, strict=True) if v]
+    held_out = cmu_li.validation_numbers(clips)
+    train = [c for (a, n), c in clips.items() if held_out.get(a) != n]
+    val = [c for (a, n), c in clips.items() if held_out.get(a) == n]
     still = class_names.index(STILL)
     train_sets = [windows_of(condition_clips(train, name, period_s, conditions, still, seed),
                              tau, horizon, period_s, stride * step, phases)

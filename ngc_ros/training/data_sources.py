@@ -107,8 +107,7 @@ def cmu_li_data(data_dir: Path, tau: int, horizon: int, actions: tuple[str, ...]
     # The literature scores CMU horizons at 40 ms per frame after the 2x downsampling.
     fps = 25.0
     recordings = cmu_li.load_cmu_li(data_dir, 'train', present)
-    held_out = {action: max(n for a, n in recordings if a == action) for action in present
-                if sum(a == action for a, _ in recordings) > 1}
+    held_out = cmu_li.validation_numbers(recordings)
     parts: tuple[dict, dict] = ({}, {})
     for key, frames in recordings.items():
         parts[held_out.get(key[0]) == key[1]][key] = frames

@@ -43,8 +43,8 @@ def expmap_stats(windows: WindowSet) -> NormStats:
     the angle error the benchmarks score. A scale per angle value would blow
     up near-constant angles and spend the loss on them.
     """
-    per_value = window_stats(windows, per_joint=True)
     frames = np.concatenate((windows.observed, windows.future), axis=1)
+    per_value = NormStats.fit(frames, per_joint=True)
     angles = frames[..., 1:, :] - per_value.mean[1:]
     std = per_value.std.copy()
     std[1:] = max(float(np.sqrt(np.mean(angles ** 2))), 1e-6)
