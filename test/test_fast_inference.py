@@ -29,6 +29,9 @@ def trained_looking(model: NGCNet, seed: int) -> NGCNet:
         crf = model.action_decoder.crf
         crf.transitions.copy_(torch.randn(crf.transitions.shape, generator=generator))
         crf.start.copy_(torch.randn(crf.start.shape, generator=generator))
+        skip = model.motion_decoder.skip
+        if skip is not None:
+            skip.copy_(0.3 * torch.randn(skip.shape, generator=generator))
     return model.eval()
 
 
@@ -43,6 +46,7 @@ CONFIGS = {
     'displacement scale': dict(displacement_scale=0.05),
     'literal eq. 14 (no velocity residual)': dict(velocity_residual=False,
                                                   displacement_scale=0.2),
+    'linear skip of the window': dict(linear_skip=True, displacement_scale=0.2),
     'full graph, unscaled attention': dict(adjacency='full', scaled_attention=False),
     'learnable graph, odd sizes': dict(adjacency='learnable', qk_gcn_dims=(5, 2),
                                        value_gcn_dims=(6, 3), tc_channels=7, action_kernel=5),

@@ -139,6 +139,32 @@ def test_a_silent_decoder_continues_the_last_motion_or_holds_the_last_pose(veloc
     assert torch.allclose(future, expected, atol=1e-5)
 
 
+def test_the_linear_skip_adds_its_filter_of_the_window_and_starts_at_zero():
+    """x_k = decoder_k + sum_t W[k, t] (x_t - x_tau), checked against a loop over k, t."""
+    torch.manual_seed(6)
+    model = NGCNet(small_config(linear_skip=True)).eval()
+    observed = torch.randn(2, 6, 5, 3)
+    skip = model.motion_decoder.skip
+    with torch.no_grad():
+        assert skip.shape == (4, 6) and not skip.any()   # untrained: the plain decoder
+        model.motion_decoder.output.weight.zero_()
+        model.motion_decoder.output.bias.zero_()
+        skip.copy_(torch.randn(4, 6))
+        future = model(observed).future
+    last = observed[:, -1]
+    for k in range(4):
+        expected = last + sum(skip[k, t] * (observed[:, t] - last) for t in range(6))
+        assert torch.allclose(future[:, k], expected, atol=1e-5)
+    # Constant velocity is one setting of W: W[k, tau-2] = -(k+1).
+    with torch.no_grad():
+        skip.zero_()
+        skip[:, -2] = -torch.arange(1.0, 5.0)
+        future = model(observed).future
+    velocity = observed[:, -1] - observed[:, -2]
+    steps = torch.arange(1, 5, dtype=torch.float32).reshape(1, 4, 1, 1)
+    assert torch.allclose(future, last[:, None] + steps * velocity[:, None], atol=1e-5)
+
+
 def test_bad_input_shape_and_bad_config_are_refused():
     model = NGCNet(small_config())
     with pytest.raises(ValueError, match=r'\(B, 6, 5, 3\)'):

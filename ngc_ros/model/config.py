@@ -53,6 +53,12 @@ class NGCConfig:
     #: FC output (a silent decoder continues at constant velocity); it diverges
     #: when the decoder feeds back its own predictions on real angle data.
     velocity_residual: bool = False
+    #: True = add a linear filter of the observed window to every predicted frame,
+    #: x_k += sum_t W[k, t] (x_t - x_tau), W (horizon x tau) shared by all joints
+    #: and coordinates, starting at zero (not in the paper; the default model's
+    #: choice: it holds constant velocity, W[k, tau-1] = -k, and the window mean,
+    #: W = 1/tau, within reach, which a tracker's clean and noisy streams need).
+    linear_skip: bool = False
     # Action decoder: Res-CNN tau -> 64 -> tau; temporal convs N*8 -> N*16.
     semantic_channels: int = 64
     action_dims_per_joint: tuple[int, int] = (8, 16)

@@ -133,6 +133,7 @@ class FusedNGC:
         self.decoder_hidden = decoder.hidden
         self.displacement_scale = decoder.scale
         self.velocity_residual = decoder.velocity_residual
+        self.skip = None if decoder.skip is None else decoder.skip.detach().numpy().copy()
         input_weight, recurrent, self.cell_bias = cell_weights(
             cell.weight_ih, cell.weight_hh, cell.bias_ih, cell.bias_hh)
         n3 = c.pose_size
@@ -255,6 +256,8 @@ class FusedNGC:
         steps[1:] *= self.displacement_scale
         steps[0] = last
         poses = np.cumsum(steps, axis=0)[1:]
+        if self.skip is not None:
+            poses += np.einsum('kt,btf->kbf', self.skip, observed - last[:, None])
         return torch.from_numpy(np.ascontiguousarray(poses.transpose(1, 0, 2))).view(
             b, horizon, n, 3)
 

@@ -10,6 +10,9 @@ plain equations) and the dx_(k-1) term the LSTM layer's residual connection
 literally).
 The residual is taken on poses rather than on P because P is a non-negative
 attention feature (ReLU outputs), not a pose.
+With ``linear_skip`` each decoded frame also gets a learned linear filter of the
+observed window, x_(k) += sum_t W[k, t] (x_t - x_tau) (:func:`linear_skip`): the
+decoder then models what such a filter misses.
 """
 from __future__ import annotations
 
@@ -39,6 +42,8 @@ class MotionDecoder(nn.Module):
         self.context = nn.Linear(config.tau * n3, 2 * hidden)
         self.cell = nn.LSTMCell(2 * n3, hidden)
         self.output = nn.Linear(hidden, n3)
+        self.skip = (nn.Parameter(torch.zeros(config.horizon, config.tau))
+                     if config.linear_skip else None)
 
     def forward(self, p: torch.Tensor, observed: torch.Tensor, horizon: int,
                 future: torch.Tensor | None = None,
@@ -73,4 +78,12 @@ class MotionDecoder(nn.Module):
             displacement = displacement + change if self.velocity_residual else change
             pose = pose + displacement
             outputs.append(pose)
-        return torch.stack(outputs, dim=1).reshape(b, horizon, n, 3)
+        future = torch.stack(outputs, dim=1).reshape(b, horizon, n, 3)
+        if self.skip is None:
+            return future
+        return future + linear_skip(self.skip, observed)
+
+
+def linear_skip(weights: torch.Tensor, observed: torch.Tensor) -> torch.Tensor:
+    """sum_t W[k, t] (x_t - x_tau): (H, tau) weights, (B, tau, N, 3) -> (B, H, N, 3)."""
+    return torch.einsum('kt,btnc->bknc', weights, observed - observed[:, -1:])
