@@ -18,4 +18,4 @@ teacher_forcing_start: 0.0   # the decoder feeds back its own predictions in tra
 epochs: 15                # 2 CPU cores: 15 of the paper's 100 (~1 h a run here; epochs 21-100
                           # run at lr <= 1e-5); the rest: the same command, --resume --epochs 100
 lr_step_epochs: 10
-half: true                # float16 export: the file stays far under 16 MB
+storage: int8             # int8 matrices (per-row scales), float16 rest: 10.3 M parameters in under 16 MB

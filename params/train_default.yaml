@@ -10,7 +10,7 @@
 data: cmu-li-positions
 out: runs/default
 export: ngc_ros/resources/default_model.pt
-half: true              # float16 weights: the file stays under 16 MB
+storage: float16        # float16 weights: the file stays under 16 MB
 seed: 0
 torch_threads: 1
 tau: 10                 # 400 ms observed

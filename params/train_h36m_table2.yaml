@@ -15,4 +15,4 @@ huber_delta: 0.01
 teacher_forcing_start: 0.0
 epochs: 30                # the paper's 100 at x0.1 every 10 epochs: 31-100 run at lr <= 1e-6
 lr_step_epochs: 10
-half: true
+storage: float16

@@ -15,4 +15,4 @@ huber_delta: 0.01
 teacher_forcing_start: 0.0
 epochs: 30
 lr_step_epochs: 10
-half: true
+storage: float16

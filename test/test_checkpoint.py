@@ -16,7 +16,7 @@ from ngc_ros.model.checkpoint import (
 from ngc_ros.model.ngc import NGCNet
 from ngc_ros.model.runner import ModelRunner
 
-from conftest import make_meta, small_config
+from conftest import chain_edges, make_meta, small_config
 
 
 def test_round_trip_restores_weights_metadata_and_outputs(tmp_path, tiny_checkpoint):
@@ -33,7 +33,7 @@ def test_half_precision_storage_halves_the_file_and_stays_close(tmp_path):
     config = small_config()
     model = NGCNet(config).eval()
     full = save_checkpoint(tmp_path / 'full.pt', model, make_meta(config))
-    half = save_checkpoint(tmp_path / 'half.pt', model, make_meta(config), half_precision=True)
+    half = save_checkpoint(tmp_path / 'half.pt', model, make_meta(config), storage='float16')
     assert half.stat().st_size < 0.7 * full.stat().st_size
     state, _ = read_checkpoint(half)
     assert state['encoder.embedding.weight'].dtype == torch.float16
@@ -41,6 +41,53 @@ def test_half_precision_storage_halves_the_file_and_stays_close(tmp_path):
     x = torch.randn(1, 6, 5, 3)
     with torch.no_grad():
         assert torch.allclose(model(x).future, loaded(x).future, atol=5e-2)
+
+
+def test_int8_storage_quarters_the_matrices_within_half_a_step_of_each_weight(tmp_path):
+    torch.manual_seed(0)
+    config = small_config(num_joints=25, hidden_per_joint=8, edges=chain_edges(25))
+    model = NGCNet(config).eval()
+    meta = make_meta(config)
+    full = save_checkpoint(tmp_path / 'full.pt', model, meta)
+    small = save_checkpoint(tmp_path / 'int8.pt', model, meta, storage='int8')
+    assert small.stat().st_size < 0.4 * full.stat().st_size
+    blob = torch.load(small, weights_only=True)
+    assert blob['format'] == 'ngc_ros.checkpoint/2'
+    assert blob['state_dict']['encoder.lstm.weight_hh_l0'].dtype == torch.int8
+    assert blob['state_dict']['encoder.lstm.bias_hh_l0'].dtype == torch.float16
+    state, again = read_checkpoint(small)
+    assert again == meta
+    for name, weight in model.state_dict().items():
+        if name in blob['scales']:
+            # Per row: |w - q s| <= s / 2 with s = max|row| / 127.
+            rows = weight.reshape(len(weight), -1)
+            step = rows.abs().amax(dim=1) / 127
+            error = (state[name].reshape(len(weight), -1) - rows).abs()
+            assert state[name].dtype == torch.float32
+            assert torch.all(error <= step[:, None] / 2 + 1e-7), name
+    loaded, _ = load_model(small)
+    x = torch.randn(2, 6, 25, 3)
+    with torch.no_grad():
+        assert torch.allclose(model(x).future, loaded(x).future, atol=2e-2)
+
+
+def test_an_int8_file_with_missing_or_misfit_scales_is_refused(tmp_path):
+    config = small_config(num_joints=25, edges=chain_edges(25))
+    model = NGCNet(config).eval()
+    path = save_checkpoint(tmp_path / 'int8.pt', model, make_meta(config), storage='int8')
+    blob = torch.load(path, weights_only=True)
+    name = next(iter(blob['scales']))
+    for damage, message in (
+            (lambda b: b.pop('scales'), 'without its scales'),
+            (lambda b: b['scales'].pop(name), 'do not pair up'),
+            (lambda b: b['scales'].__setitem__(name, torch.ones(3)), 'expected')):
+        broken = {**blob, 'scales': dict(blob['scales'])}
+        damage(broken)
+        torch.save(broken, tmp_path / 'broken.pt')
+        with pytest.raises(CheckpointError, match=message):
+            load_model(tmp_path / 'broken.pt')
+    with pytest.raises(ValueError, match='storage must be one of'):
+        save_checkpoint(tmp_path / 'x.pt', model, make_meta(config), storage='int4')
 
 
 def test_runner_applies_and_inverts_the_stored_normalisation(tiny_checkpoint):

@@ -1,7 +1,7 @@
 """A Table III checkpoint re-scores to the numbers docs/paper_tables.md reports.
 
-The checkpoint (20.6 MB) is not in git: the recipe in docs/paper_tables.md writes it to
-``models/``; this test checks it wherever it has been regenerated or copied.
+The checkpoint is in git (``models/``, int8 matrices, 10.5 MB); the recipe in
+docs/paper_tables.md writes a new one there, which this test then holds to the rows.
 """
 import json
 from pathlib import Path

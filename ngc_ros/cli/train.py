@@ -18,7 +18,13 @@ import numpy as np
 import torch
 import yaml
 
-from ngc_ros.model.checkpoint import CheckpointError, CheckpointMeta, load_model, save_checkpoint
+from ngc_ros.model.checkpoint import (
+    STORAGES,
+    CheckpointError,
+    CheckpointMeta,
+    load_model,
+    save_checkpoint,
+)
 from ngc_ros.model.config import NGCConfig
 from ngc_ros.model.runner import ModelRunner
 from ngc_ros.training.data_sources import TrainingData
@@ -69,8 +75,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--synthetic', type=int,
                         help='cmu-clips: synthetic labelled sequences added to training')
     parser.add_argument('--export', type=Path, help='also write the final model here')
-    parser.add_argument('--half', action='store_true', default=None,
-                        help='store exported weights as float16 (half the file size)')
+    parser.add_argument('--storage', choices=STORAGES,
+                        help='how the exported file stores its weights (default float32; '
+                             'float16 halves the file, int8 quarters its matrices)')
     hyper = parser.add_argument_group('model and optimisation (NGCConfig; paper defaults)')
     for f in TUNABLE:
         hyper.add_argument('--' + f.name.replace('_', '-'), dest=f.name,
@@ -81,7 +88,7 @@ def build_parser() -> argparse.ArgumentParser:
 def resolve(args: argparse.Namespace) -> dict:
     """Defaults < YAML file < flags, as one flat dict."""
     settings = {'seed': 0, 'device': 'auto', 'torch_threads': 0, 'protocol': 'CS',
-                'synthetic': 0, 'half': False}
+                'synthetic': 0, 'storage': 'float32'}
     if args.config is not None:
         loaded = yaml.safe_load(args.config.read_text()) or {}
         if not isinstance(loaded, dict):
@@ -95,6 +102,9 @@ def resolve(args: argparse.Namespace) -> dict:
     for required in ('data', 'data_dir', 'out'):
         if settings.get(required) is None:
             raise ValueError(f'--{required.replace("_", "-")} is required (flag or YAML)')
+    if settings['storage'] not in STORAGES:
+        raise ValueError(f"storage must be one of {', '.join(STORAGES)} "
+                         f"(got {settings['storage']!r})")
     return settings
 
 
@@ -184,7 +194,7 @@ def run(argv: list[str]) -> int:
             heldout_mean_joint_error={k: [round(float(e), 5) for e in v]
                                       for k, v in results.items()},
             heldout_error_unit=unit)
-        save_checkpoint(settings['export'], model, final, bool(settings['half']))
+        save_checkpoint(settings['export'], model, final, settings['storage'])
         print(f'exported {settings["export"]}')
     return 0
 

@@ -2,6 +2,10 @@
 
 A checkpoint is a ``torch.save`` file holding only tensors and strings:
 ``{'format': FORMAT, 'meta': <JSON text>, 'state_dict': {name: tensor}}``.
+Weights are stored as float32, float16 or int8 (:data:`STORAGES`). An int8 file
+(format :data:`FORMAT_INT8`) also holds ``'scales': {name: per-row scale}`` for
+its int8 matrices, w = q * scale[row] with q in [-127, 127]; the reader turns them
+back into float32, so no user of a checkpoint sees the storage.
 It is read with ``torch.load(weights_only=True)``, so no pickled code can
 run, and everything needed to use the weights (hyper-parameters, joint layout
 and names, frame period, tau, horizon, class names, normalisation statistics,
@@ -23,6 +27,12 @@ from ngc_ros.model.load_refusal import unpickling_failure
 from ngc_ros.model.ngc import NGCNet
 
 FORMAT = 'ngc_ros.checkpoint/1'
+#: int8 files get their own format name, so a reader that predates them refuses
+#: them instead of loading raw integers as weights.
+FORMAT_INT8 = 'ngc_ros.checkpoint/2'
+STORAGES = ('float32', 'float16', 'int8')
+#: int8 applies to matrices at least this large; biases and small tensors stay float16.
+INT8_MIN_ELEMENTS = 1024
 #: Config fields that size tensors: a float there would fail deep inside torch.
 _INT_FIELDS = frozenset(f.name for f in fields(NGCConfig) if f.type == 'int')
 REPRESENTATIONS = ('positions', 'expmap')
@@ -146,22 +156,63 @@ class CheckpointMeta:
 
 
 def save_checkpoint(path: str | Path, model: NGCNet, meta: CheckpointMeta,
-                    half_precision: bool = False) -> Path:
-    """Write weights + metadata; ``half_precision`` stores float tensors as float16."""
+                    storage: str = 'float32') -> Path:
+    """Write weights + metadata, float tensors stored as ``storage`` (:data:`STORAGES`)."""
+    if storage not in STORAGES:
+        raise ValueError(f'storage must be one of {STORAGES} (got {storage!r})')
     if model.config != meta.config:
         raise CheckpointError('model config and metadata config differ')
-    state = {}
+    state, scales = {}, {}
     for name, tensor in model.state_dict().items():
         tensor = tensor.detach().cpu()
-        if half_precision and tensor.is_floating_point():
-            tensor = tensor.half()
+        if tensor.is_floating_point() and storage != 'float32':
+            if storage == 'int8' and tensor.dim() >= 2 and tensor.numel() >= INT8_MIN_ELEMENTS:
+                tensor, scales[name] = quantize_rows(tensor)
+            else:
+                tensor = tensor.half()
         state[name] = tensor.clone()
+    blob = {'format': FORMAT_INT8 if storage == 'int8' else FORMAT, 'meta': meta.to_json(),
+            'state_dict': state}
+    if storage == 'int8':
+        blob['scales'] = scales
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(path.suffix + '.tmp')
-    torch.save({'format': FORMAT, 'meta': meta.to_json(), 'state_dict': state}, tmp)
+    torch.save(blob, tmp)
     tmp.replace(path)
     return path
+
+
+def quantize_rows(weight: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """Symmetric int8 per row (dim 0): (q, scale) with weight ~ q * scale[:, None, ...].
+
+    The error of a weight is at most half its row's step, max|row| / 254.
+    """
+    rows = weight.float().reshape(len(weight), -1)
+    scale = rows.abs().amax(dim=1) / 127.0
+    scale = torch.where(scale > 0, scale, torch.ones_like(scale))
+    q = torch.round(rows / scale[:, None]).clamp(-127, 127).to(torch.int8)
+    return q.reshape(weight.shape), scale
+
+
+def _dequantized(path: Path, state: dict, scales: object) -> dict[str, torch.Tensor]:
+    """The float32 weights of an int8 file; any int8 tensor without a fitting scale is refused."""
+    if not isinstance(scales, dict) or not all(isinstance(v, torch.Tensor)
+                                               for v in scales.values()):
+        raise CheckpointError(f'{path}: an int8 checkpoint without its scales')
+    quantized = {k for k, v in state.items() if v.dtype == torch.int8}
+    if quantized != set(scales):
+        raise CheckpointError(f'{path}: int8 weights and scales do not pair up '
+                              f'(no scale: {sorted(quantized - set(scales))[:5]}, '
+                              f'no weight: {sorted(set(scales) - quantized)[:5]})')
+    weights = dict(state)
+    for name in quantized:
+        q, scale = state[name], scales[name]
+        if scale.dim() != 1 or len(scale) != len(q) or not scale.is_floating_point():
+            raise CheckpointError(f'{path}: scale of {name} has shape {tuple(scale.shape)}, '
+                                  f'expected ({len(q)},)')
+        weights[name] = (q.float().reshape(len(q), -1) * scale.float()[:, None]).reshape(q.shape)
+    return weights
 
 
 def read_checkpoint(path: str | Path) -> tuple[dict[str, torch.Tensor], CheckpointMeta]:
@@ -182,11 +233,14 @@ def read_checkpoint(path: str | Path) -> tuple[dict[str, torch.Tensor], Checkpoi
     except Exception as exc:  # noqa: BLE001 - torch's parser raises anything on foreign bytes
         raise CheckpointError(f'{path}: not a readable torch checkpoint (it does not parse: '
                               f'{type(exc).__name__} {exc})') from None
-    if not isinstance(blob, dict) or blob.get('format') != FORMAT:
-        raise CheckpointError(f'{path}: not an ngc_ros checkpoint (expected format {FORMAT!r})')
+    if not isinstance(blob, dict) or blob.get('format') not in (FORMAT, FORMAT_INT8):
+        raise CheckpointError(f'{path}: not an ngc_ros checkpoint (expected format {FORMAT!r} '
+                              f'or {FORMAT_INT8!r})')
     state = blob.get('state_dict')
     if not isinstance(state, dict) or not all(isinstance(v, torch.Tensor) for v in state.values()):
         raise CheckpointError(f'{path}: state_dict missing or not all tensors')
+    if blob['format'] == FORMAT_INT8:
+        state = _dequantized(path, state, blob.get('scales'))
     return state, CheckpointMeta.from_json(blob.get('meta', ''))
 
 

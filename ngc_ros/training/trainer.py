@@ -55,7 +55,7 @@ class TrainSettings:
     resume: bool = False
     grad_clip: float = 1.0          # max gradient norm; 0 = off
     torch_threads: int = 0          # 0 = torch default
-    half_precision_export: bool = False
+    storage: str = 'float32'
     progress: bool = True
     #: Start the motion decoder's output layer at zero, so that the untrained model
     #: predicts zero velocity (eq. 14: x_k = x_(k-1) + FC(h)) and training can only
@@ -138,11 +138,11 @@ class Trainer:
         tmp.replace(self._state_path())
         # save_checkpoint copies each tensor to the CPU: the live model stays where it is.
         save_checkpoint(self.out / 'model.pt', self.model, self.meta,
-                        self.settings.half_precision_export)
+                        self.settings.storage)
         errors = [row['val_error'] for row in self.rows]
         if errors and errors[-1] <= min(errors):
             save_checkpoint(self.out / BEST_CHECKPOINT, self.model, self.meta,
-                            self.settings.half_precision_export)
+                            self.settings.storage)
         self._write_log()
 
     def _load_state(self) -> None:
