@@ -29,9 +29,10 @@ def trained_looking(model: NGCNet, seed: int) -> NGCNet:
         crf = model.action_decoder.crf
         crf.transitions.copy_(torch.randn(crf.transitions.shape, generator=generator))
         crf.start.copy_(torch.randn(crf.start.shape, generator=generator))
-        skip = model.motion_decoder.skip
-        if skip is not None:
-            skip.copy_(0.3 * torch.randn(skip.shape, generator=generator))
+        decoder = model.motion_decoder
+        for extra in (decoder.skip, decoder.gate, decoder.gate_bias):
+            if extra is not None:
+                extra.copy_(0.3 * torch.randn(extra.shape, generator=generator))
     return model.eval()
 
 
@@ -47,6 +48,8 @@ CONFIGS = {
     'literal eq. 14 (no velocity residual)': dict(velocity_residual=False,
                                                   displacement_scale=0.2),
     'linear skip of the window': dict(linear_skip=True, displacement_scale=0.2),
+    'baseline gate, with the skip': dict(baseline_gate=True, linear_skip=True),
+    'baseline gate': dict(baseline_gate=True),
     'full graph, unscaled attention': dict(adjacency='full', scaled_attention=False),
     'learnable graph, odd sizes': dict(adjacency='learnable', qk_gcn_dims=(5, 2),
                                        value_gcn_dims=(6, 3), tc_channels=7, action_kernel=5),

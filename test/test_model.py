@@ -165,6 +165,51 @@ def test_the_linear_skip_adds_its_filter_of_the_window_and_starts_at_zero():
     assert torch.allclose(future, last[:, None] + steps * velocity[:, None], atol=1e-5)
 
 
+def test_the_baseline_gate_mixes_decoder_mean_and_constant_velocity_by_the_window():
+    """x_k = w0 decoder_k + w1 mean(X) + w2 (x_tau + k v), w = softmax(G[k] f + b[k])."""
+    torch.manual_seed(7)
+    plain = NGCNet(small_config()).eval()
+    model = NGCNet(small_config(baseline_gate=True)).eval()
+    model.load_state_dict(plain.state_dict(), strict=False)
+    decoder = model.motion_decoder
+    observed = torch.randn(3, 6, 5, 3)
+    last, velocity = observed[:, -1], observed[:, -1] - observed[:, -2]
+    with torch.no_grad():
+        decoded = plain(observed).future
+        # Untrained: the same weights (1/3) for every window.
+        assert torch.allclose(model(observed).future,
+                              (decoded + observed.mean(1, keepdim=True)
+                               + last[:, None] + torch.arange(1.0, 5.0)[None, :, None, None]
+                               * velocity[:, None]) / 3, atol=1e-5)
+        decoder.gate.copy_(torch.randn(4, 3, 2))
+        decoder.gate_bias.copy_(torch.randn(4, 3))
+        future = model(observed).future
+    first = observed[:, 1:] - observed[:, :-1]
+    second = first[:, 1:] - first[:, :-1]
+    for b in range(3):
+        f = torch.stack((torch.log((first[b] ** 2).mean()), torch.log((second[b] ** 2).mean())))
+        for k in range(4):
+            w = torch.softmax(decoder.gate[k] @ f + decoder.gate_bias[k], dim=0)
+            expected = (w[0] * decoded[b, k] + w[1] * observed[b].mean(0)
+                        + w[2] * (last[b] + (k + 1) * velocity[b]))
+            assert torch.allclose(future[b, k], expected, atol=1e-4)
+
+
+def test_the_gate_statistics_tell_a_still_noisy_pose_from_smooth_motion():
+    """White noise: mean d2x^2 / mean dx^2 = 3; smooth motion: far below 1."""
+    from ngc_ros.model.motion_decoder import motion_statistics
+    generator = torch.Generator().manual_seed(8)
+    still = torch.randn(1, 2000, 5, 3, generator=generator) * 0.01
+    t = torch.linspace(0, 1, 2000)[None, :, None, None]
+    moving = torch.sin(6 * t) * torch.ones(1, 2000, 5, 3)
+    noise_ratio = motion_statistics(still)[0, 1] - motion_statistics(still)[0, 0]
+    motion_ratio = motion_statistics(moving)[0, 1] - motion_statistics(moving)[0, 0]
+    assert abs(float(noise_ratio.exp()) - 3.0) < 0.2
+    assert float(motion_ratio.exp()) < 0.01
+    with pytest.raises(ValueError, match='baseline_gate needs tau >= 3'):
+        small_config(baseline_gate=True, tau=2)
+
+
 def test_bad_input_shape_and_bad_config_are_refused():
     model = NGCNet(small_config())
     with pytest.raises(ValueError, match=r'\(B, 6, 5, 3\)'):

@@ -59,6 +59,13 @@ class NGCConfig:
     #: choice: it holds constant velocity, W[k, tau-1] = -k, and the window mean,
     #: W = 1/tau, within reach, which a tracker's clean and noisy streams need).
     linear_skip: bool = False
+    #: True = every predicted frame k is a softmax mixture of three predictions: the
+    #: decoder's, the window mean (a held pose) and constant velocity, with weights
+    #: from the window's log mean squared first and second frame differences (its
+    #: motion and its noise), one 3 x 2 gate and bias per step k (not in the paper; the
+    #: default model's choice: a tracker's still, noisy and clean streams each need a
+    #: different one of the three, and the statistics tell them apart).
+    baseline_gate: bool = False
     # Action decoder: Res-CNN tau -> 64 -> tau; temporal convs N*8 -> N*16.
     semantic_channels: int = 64
     action_dims_per_joint: tuple[int, int] = (8, 16)
@@ -111,6 +118,9 @@ class NGCConfig:
             problems.append(f'displacement_scale must be > 0 (got {self.displacement_scale})')
         if self.tau < 2:
             problems.append(f'tau must be >= 2 to form a displacement (got {self.tau})')
+        if self.baseline_gate and self.tau < 3:
+            problems.append(f'baseline_gate needs tau >= 3 for second differences '
+                            f'(got {self.tau})')
         if self.adjacency not in ADJACENCY_MODES:
             problems.append(f'adjacency must be one of {ADJACENCY_MODES} (got {self.adjacency!r})')
         if not 0.0 <= self.loss_lambda <= 1.0:

@@ -37,6 +37,7 @@ from torch.nn import functional
 from ngc_ros.model.config import NGCConfig
 from ngc_ros.model.crf import LinearChainCRF
 from ngc_ros.model.graph import GCNBlock, GraphConv, ResGCN
+from ngc_ros.model.motion_decoder import GATE_EPS
 from ngc_ros.model.ngc import NGCNet
 from ngc_ros.model.numpy_lstm import CellBuffers, NumpyLSTM, cell_weights
 from ngc_ros.model.temporal import TemporalConv
@@ -134,6 +135,9 @@ class FusedNGC:
         self.displacement_scale = decoder.scale
         self.velocity_residual = decoder.velocity_residual
         self.skip = None if decoder.skip is None else decoder.skip.detach().numpy().copy()
+        self.gate = (None if decoder.gate is None else
+                     (decoder.gate.detach().numpy().copy(),
+                      decoder.gate_bias.detach().numpy().copy()))
         input_weight, recurrent, self.cell_bias = cell_weights(
             cell.weight_ih, cell.weight_hh, cell.bias_ih, cell.bias_hh)
         n3 = c.pose_size
@@ -258,8 +262,28 @@ class FusedNGC:
         poses = np.cumsum(steps, axis=0)[1:]
         if self.skip is not None:
             poses += np.einsum('kt,btf->kbf', self.skip, observed - last[:, None])
+        if self.gate is not None:
+            poses = self._gated(poses, observed)
         return torch.from_numpy(np.ascontiguousarray(poses.transpose(1, 0, 2))).view(
             b, horizon, n, 3)
+
+    def _gated(self, poses: np.ndarray, observed: np.ndarray) -> np.ndarray:
+        """The baseline gate of :func:`motion_decoder.gated_baselines` on (H, B, F) poses."""
+        gate, bias = self.gate
+        first = np.diff(observed, axis=1)
+        second = np.diff(first, axis=1)
+        stats = np.log(np.stack((np.square(first).mean(axis=(1, 2)),
+                                 np.square(second).mean(axis=(1, 2))), axis=-1) + GATE_EPS)
+        logits = np.einsum('kef,bf->kbe', gate, stats) + bias[:, None]
+        logits -= logits.max(axis=-1, keepdims=True)
+        weights = np.exp(logits)
+        weights /= weights.sum(axis=-1, keepdims=True)
+        last = observed[:, -1]
+        steps = np.arange(1, len(poses) + 1, dtype=np.float32)[:, None, None]
+        constant_velocity = last + steps * (last - observed[:, -2])
+        held = observed.mean(axis=1)
+        return (weights[..., 0:1] * poses + weights[..., 1:2] * held
+                + weights[..., 2:3] * constant_velocity).astype(np.float32)
 
 
 class CRFDecoder:

@@ -12,7 +12,9 @@ The residual is taken on poses rather than on P because P is a non-negative
 attention feature (ReLU outputs), not a pose.
 With ``linear_skip`` each decoded frame also gets a learned linear filter of the
 observed window, x_(k) += sum_t W[k, t] (x_t - x_tau) (:func:`linear_skip`): the
-decoder then models what such a filter misses.
+decoder then models what such a filter misses. With ``baseline_gate`` the result is
+mixed per window and step with the window mean and constant velocity
+(:func:`gated_baselines`).
 """
 from __future__ import annotations
 
@@ -44,6 +46,12 @@ class MotionDecoder(nn.Module):
         self.output = nn.Linear(hidden, n3)
         self.skip = (nn.Parameter(torch.zeros(config.horizon, config.tau))
                      if config.linear_skip else None)
+        # Per step: logits = gate @ [log E1, log E2] + bias over (decoder, mean, constant
+        # velocity); zero gates start every window at the same mixture.
+        self.gate = (nn.Parameter(torch.zeros(config.horizon, 3, 2))
+                     if config.baseline_gate else None)
+        self.gate_bias = (nn.Parameter(torch.zeros(config.horizon, 3))
+                          if config.baseline_gate else None)
 
     def forward(self, p: torch.Tensor, observed: torch.Tensor, horizon: int,
                 future: torch.Tensor | None = None,
@@ -79,11 +87,47 @@ class MotionDecoder(nn.Module):
             pose = pose + displacement
             outputs.append(pose)
         future = torch.stack(outputs, dim=1).reshape(b, horizon, n, 3)
-        if self.skip is None:
-            return future
-        return future + linear_skip(self.skip, observed)
+        if self.skip is not None:
+            future = future + linear_skip(self.skip, observed)
+        if self.gate is not None:
+            future = gated_baselines(future, observed, self.gate, self.gate_bias)
+        return future
 
 
 def linear_skip(weights: torch.Tensor, observed: torch.Tensor) -> torch.Tensor:
     """sum_t W[k, t] (x_t - x_tau): (H, tau) weights, (B, tau, N, 3) -> (B, H, N, 3)."""
     return torch.einsum('kt,btnc->bknc', weights, observed - observed[:, -1:])
+
+
+#: Added to the mean squares before the log: far below any tracker's noise (normalised units).
+GATE_EPS = 1e-8
+
+
+def motion_statistics(observed: torch.Tensor) -> torch.Tensor:
+    """[log mean dx^2, log mean d2x^2] of each window (B, tau, N, 3) -> (B, 2).
+
+    Smooth motion has large first and small second differences; a still pose under
+    white noise has second differences three times the first (6 sigma^2 vs 2 sigma^2).
+    """
+    first = observed[:, 1:] - observed[:, :-1]
+    second = first[:, 1:] - first[:, :-1]
+    return torch.stack((torch.log(first.square().mean(dim=(1, 2, 3)) + GATE_EPS),
+                        torch.log(second.square().mean(dim=(1, 2, 3)) + GATE_EPS)), dim=-1)
+
+
+def gated_baselines(future: torch.Tensor, observed: torch.Tensor, gate: torch.Tensor,
+                    bias: torch.Tensor) -> torch.Tensor:
+    """w0 future_k + w1 mean(X) + w2 (x_tau + k v), w = softmax(gate[k] f + bias[k]).
+
+    ``future`` (B, H, N, 3), ``observed`` (B, tau, N, 3), ``gate`` (H, 3, 2), ``bias``
+    (H, 3); v = x_tau - x_(tau-1) and k counts from 1.
+    """
+    horizon = future.shape[1]
+    weights = torch.softmax(torch.einsum('kef,bf->bke', gate, motion_statistics(observed))
+                            + bias, dim=-1)[..., None, None]           # (B, H, 3, 1, 1)
+    last = observed[:, -1:]
+    steps = torch.arange(1, horizon + 1, dtype=future.dtype, device=future.device)
+    constant_velocity = last + steps[None, :, None, None] * (last - observed[:, -2:-1])
+    held = observed.mean(dim=1, keepdim=True)
+    return (weights[:, :, 0] * future + weights[:, :, 1] * held
+            + weights[:, :, 2] * constant_velocity)
