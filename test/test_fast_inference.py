@@ -49,7 +49,7 @@ CONFIGS = {
                                                   displacement_scale=0.2),
     'linear skip of the window': dict(linear_skip=True, displacement_scale=0.2),
     'baseline gate, with the skip': dict(baseline_gate=True, linear_skip=True),
-    'baseline gate': dict(baseline_gate=True),
+    'baseline gate': dict(baseline_gate=True, displacement_scale=0.3),
     'full graph, unscaled attention': dict(adjacency='full', scaled_attention=False),
     'learnable graph, odd sizes': dict(adjacency='learnable', qk_gcn_dims=(5, 2),
                                        value_gcn_dims=(6, 3), tc_channels=7, action_kernel=5),

@@ -168,8 +168,8 @@ def test_the_linear_skip_adds_its_filter_of_the_window_and_starts_at_zero():
 def test_the_baseline_gate_mixes_decoder_mean_and_constant_velocity_by_the_window():
     """x_k = w0 decoder_k + w1 mean(X) + w2 (x_tau + k v), w = softmax(G[k] f + b[k])."""
     torch.manual_seed(7)
-    plain = NGCNet(small_config()).eval()
-    model = NGCNet(small_config(baseline_gate=True)).eval()
+    plain = NGCNet(small_config(displacement_scale=0.5)).eval()
+    model = NGCNet(small_config(baseline_gate=True, displacement_scale=0.5)).eval()
     model.load_state_dict(plain.state_dict(), strict=False)
     decoder = model.motion_decoder
     observed = torch.randn(3, 6, 5, 3)
@@ -184,7 +184,7 @@ def test_the_baseline_gate_mixes_decoder_mean_and_constant_velocity_by_the_windo
         decoder.gate.copy_(torch.randn(4, 3, 2))
         decoder.gate_bias.copy_(torch.randn(4, 3))
         future = model(observed).future
-    first = observed[:, 1:] - observed[:, :-1]
+    first = (observed[:, 1:] - observed[:, :-1]) / 0.5
     second = first[:, 1:] - first[:, :-1]
     for b in range(3):
         f = torch.stack((torch.log((first[b] ** 2).mean()), torch.log((second[b] ** 2).mean())))

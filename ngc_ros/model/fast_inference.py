@@ -270,7 +270,7 @@ class FusedNGC:
     def _gated(self, poses: np.ndarray, observed: np.ndarray) -> np.ndarray:
         """The baseline gate of :func:`motion_decoder.gated_baselines` on (H, B, F) poses."""
         gate, bias = self.gate
-        first = np.diff(observed, axis=1)
+        first = np.diff(observed, axis=1) / np.float32(self.displacement_scale)
         second = np.diff(first, axis=1)
         stats = np.log(np.stack((np.square(first).mean(axis=(1, 2)),
                                  np.square(second).mean(axis=(1, 2))), axis=-1) + GATE_EPS)

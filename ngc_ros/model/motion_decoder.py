@@ -90,7 +90,7 @@ class MotionDecoder(nn.Module):
         if self.skip is not None:
             future = future + linear_skip(self.skip, observed)
         if self.gate is not None:
-            future = gated_baselines(future, observed, self.gate, self.gate_bias)
+            future = gated_baselines(future, observed, self.gate, self.gate_bias, self.scale)
         return future
 
 
@@ -103,28 +103,32 @@ def linear_skip(weights: torch.Tensor, observed: torch.Tensor) -> torch.Tensor:
 GATE_EPS = 1e-8
 
 
-def motion_statistics(observed: torch.Tensor) -> torch.Tensor:
-    """[log mean dx^2, log mean d2x^2] of each window (B, tau, N, 3) -> (B, 2).
+def motion_statistics(observed: torch.Tensor, scale: float = 1.0) -> torch.Tensor:
+    """[log mean dx^2, log mean d2x^2] / scale^2 of each window (B, tau, N, 3) -> (B, 2).
 
     Smooth motion has large first and small second differences; a still pose under
     white noise has second differences three times the first (6 sigma^2 vs 2 sigma^2).
+    Divided by the typical displacement ``scale`` the statistics sit near 0 for
+    typical motion, so that a gate of O(1) weights can tell still from moving.
     """
-    first = observed[:, 1:] - observed[:, :-1]
+    first = (observed[:, 1:] - observed[:, :-1]) / scale
     second = first[:, 1:] - first[:, :-1]
     return torch.stack((torch.log(first.square().mean(dim=(1, 2, 3)) + GATE_EPS),
                         torch.log(second.square().mean(dim=(1, 2, 3)) + GATE_EPS)), dim=-1)
 
 
 def gated_baselines(future: torch.Tensor, observed: torch.Tensor, gate: torch.Tensor,
-                    bias: torch.Tensor) -> torch.Tensor:
+                    bias: torch.Tensor, scale: float = 1.0) -> torch.Tensor:
     """w0 future_k + w1 mean(X) + w2 (x_tau + k v), w = softmax(gate[k] f + bias[k]).
 
     ``future`` (B, H, N, 3), ``observed`` (B, tau, N, 3), ``gate`` (H, 3, 2), ``bias``
-    (H, 3); v = x_tau - x_(tau-1) and k counts from 1.
+    (H, 3); f = :func:`motion_statistics` at ``scale``, v = x_tau - x_(tau-1) and k
+    counts from 1.
     """
     horizon = future.shape[1]
-    weights = torch.softmax(torch.einsum('kef,bf->bke', gate, motion_statistics(observed))
-                            + bias, dim=-1)[..., None, None]           # (B, H, 3, 1, 1)
+    stats = motion_statistics(observed, scale)
+    weights = torch.softmax(torch.einsum('kef,bf->bke', gate, stats) + bias,
+                            dim=-1)[..., None, None]                   # (B, H, 3, 1, 1)
     last = observed[:, -1:]
     steps = torch.arange(1, horizon + 1, dtype=future.dtype, device=future.device)
     constant_velocity = last + steps[None, :, None, None] * (last - observed[:, -2:-1])
