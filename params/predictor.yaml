@@ -19,12 +19,25 @@ predictor:
                               # body_markers: visualization_msgs/MarkerArray in the Azure Kinect
                               #   driver convention, marker id = body_id * 100 + joint index
                               #   (any number of bodies; set input_layout: k4abt-32).
-    input_layout: ''          # joint layout of the input, e.g. ntu-25, k4abt-32, h36m-17;
-                              # '' = the checkpoint's own layout. Other layouts are mapped onto
-                              # the model's joints by name.
-    joint_aliases: []         # extra 'input:model' joint-name pairs for that mapping,
-                              # e.g. ['PELVIS:SpineBase', 'SPINE_NAVEL:SpineMid']
-    up_axis: z                # gravity (up) axis of the input frame: x, y or z
+    input_layout: ''          # joint layout of the tracker, in its published joint order:
+                              # ntu-25 (Kinect v2), k4abt-32 (Azure Kinect), zed-34, zed-38
+                              # (Stereolabs ZED), blazepose-33 (MediaPipe world landmarks),
+                              # coco-17, openpose-25, h36m-17 (3D lifters), h36m-32,
+                              # cmu-bvh-31, cmu-38, asf-cmu-31; '' = the checkpoint's own
+                              # layout. Each maps onto the model's joints, copying or
+                              # synthesising them (README: "Input layouts"); a layout that
+                              # cannot supply a model joint stops start-up naming it.
+    joint_aliases: []         # extra 'input:model' joint-name pairs overriding that mapping,
+                              # e.g. ['SPINE_CHEST:SpineShoulder'] or, for a tracker whose
+                              # names differ, ['PELVIS:SpineBase', 'SPINE_NAVEL:SpineMid']
+    up_axis: z                # up axis of the input frame, signed: x, y, z, -x, -y or -z.
+                              # z: REP-103 (x forward, y left, z up); -y: a camera optical
+                              # frame (x right, y down, z forward: MediaPipe world landmarks,
+                              # ZED IMAGE, the Azure Kinect driver's depth_camera_link);
+                              # y: Kinect v2 camera space / NTU RGB+D
+    handedness: right         # right (ROS, cameras, Kinect) or left (Unity, Unreal, ZED's
+                              # LEFT_HANDED_* systems): a left-handed input is mirrored into
+                              # REP-103 for the model and the prediction mirrored back
     max_abs_coord_m: 20.0     # frames with any |coordinate| above this (metres) are rejected
     max_gap_s: 0.5            # a longer gap between input stamps resets the body's buffer
     input_qos: sensor_data    # sensor_data (best effort, what trackers publish) | reliable

@@ -27,6 +27,13 @@ NTU_OFFICIAL_ORDER = (
     'SpineShoulder', 'HandTipLeft', 'ThumbLeft', 'HandTipRight', 'ThumbRight')
 
 
+def copied(src: Layout, dst: Layout) -> dict[str, str]:
+    """Destination joint -> the source joint its built-in map copies (synthesised left out)."""
+    mapping = joint_mapping(src, dst)
+    return {dst.joint_names[row]: src.joint_names[column]
+            for row, column in zip(mapping.copied_rows, mapping.copied_from, strict=True)}
+
+
 def parent_name(layout: Layout, joint: str) -> str | None:
     parent = layout.parents[layout.index(joint)]
     return None if parent < 0 else layout.joint_names[parent]
@@ -58,7 +65,9 @@ def test_h36m_32_uses_the_standard_parent_array():
 
 def test_h36m_17_is_the_videopose3d_subset_with_rewired_shoulders():
     mapping = joint_mapping(get_layout('h36m-32'), get_layout('h36m-17'))
-    assert mapping.tolist() == [0, 1, 2, 3, 6, 7, 8, 12, 13, 14, 15, 17, 18, 19, 25, 26, 27]
+    assert mapping.copied_rows.tolist() == list(range(17)) and mapping.synthesised == ()
+    assert mapping.copied_from.tolist() == [0, 1, 2, 3, 6, 7, 8, 12, 13, 14, 15, 17, 18, 19,
+                                            25, 26, 27]
     layout = get_layout('h36m-17')
     assert parent_name(layout, 'LeftArm') == 'Neck'
     assert parent_name(layout, 'Spine1') == 'Hips'
@@ -114,33 +123,36 @@ def test_cmu_joints_map_onto_ntu_through_the_builtin_aliases():
                             'ShoulderLeft': 'LeftShoulder', 'HandTipRight': 'RFingers'}),
             ('cmu-38', {'HandTipRight': 'RFingers_End', 'ThumbLeft': 'LThumb_End'}),
             ('asf-cmu-31', {'SpineBase': 'root', 'KneeLeft': 'lfemur', 'WristRight': 'rwrist'})):
-        src = get_layout(source)
-        mapping = joint_mapping(src, ntu)
+        names = copied(get_layout(source), ntu)
+        assert len(names) == 25
         for ntu_joint, cmu_joint in expected.items():
-            assert src.joint_names[mapping[ntu.index(ntu_joint)]] == cmu_joint
+            assert names[ntu_joint] == cmu_joint
 
 
 def test_explicit_aliases_replace_the_builtin_table():
     src = Layout('pair', ('a', 'b'), (-1, 0), ())
     dst = Layout('single', ('x', 'b'), (-1, 0), ())
-    assert joint_mapping(src, dst, {'x': 'b', 'b': 'a'}).tolist() == [1, 0]
+    assert joint_mapping(src, dst, {'x': 'b', 'b': 'a'}).copied_from.tolist() == [1, 0]
 
 
 def test_a_mapping_error_names_every_joint_without_source():
-    with pytest.raises(LayoutError) as error:
-        joint_mapping(get_layout('h36m-17'), get_layout('ntu-25'))
+    with pytest.raises(LayoutError) as error:   # no table for this pair: names must match
+        joint_mapping(get_layout('coco-17'), get_layout('k4abt-32'))
     message = str(error.value)
-    assert 'SpineBase' in message and 'ThumbRight' in message and "'h36m-17'" in message
+    assert "'coco-17' onto 'k4abt-32'" in message
+    assert 'PELVIS' in message and 'EAR_RIGHT' in message
 
 
 def test_remap_picks_the_mapped_joints():
+    src = Layout('four', ('a', 'b', 'c', 'd'), (-1, 0, 1, 2), ())
+    dst = Layout('three', ('x', 'y', 'z'), (-1, 0, 1), ())
     frames = np.arange(2 * 4 * 3, dtype=float).reshape(2, 4, 3)
-    out = remap(frames, np.array([3, 0, 0]))
+    out = remap(frames, joint_mapping(src, dst, {'x': 'd', 'y': 'a', 'z': 'a'}))
     assert out.shape == (2, 3, 3)
     assert out[1, 0].tolist() == [21.0, 22.0, 23.0]
     assert out[0, 2].tolist() == [0.0, 1.0, 2.0]
-    with pytest.raises(LayoutError, match='needs 6 source joints'):
-        remap(frames, np.array([5]))
+    with pytest.raises(LayoutError, match='needs 4 source joints, frames have 3'):
+        remap(frames[:, :3], joint_mapping(src, dst, {'x': 'd', 'y': 'a', 'z': 'a'}))
 
 
 def test_invalid_layouts_are_refused():
@@ -160,9 +172,7 @@ def test_topological_order_puts_parents_first():
 
 
 def test_an_azure_kinect_tracker_maps_onto_the_ntu_model_layout():
-    source, target = get_layout('k4abt-32'), get_layout('ntu-25')
-    mapping = joint_mapping(source, target)
-    names = {dst: source.joint_names[i] for dst, i in zip(target.joint_names, mapping, strict=True)}
+    names = copied(get_layout('k4abt-32'), get_layout('ntu-25'))
     assert names['SpineBase'] == 'PELVIS' and names['SpineShoulder'] == 'SPINE_CHEST'
     assert names['HandTipLeft'] == 'HANDTIP_LEFT' and names['FootRight'] == 'FOOT_RIGHT'
-    assert len(set(mapping.tolist())) == 25
+    assert len(set(names.values())) == 25

@@ -64,3 +64,19 @@ def body_frame(window: np.ndarray, heading_joints: tuple[int, int, int], up_axis
             lateral = lateral / norm
             rotation = np.stack((np.cross(lateral, up), lateral, up))
     return BodyFrame(origin=newest[root].astype(np.float64).copy(), rotation=rotation)
+
+
+def input_body_frame(window: np.ndarray, heading_joints: tuple[int, int, int],
+                     to_z_up: np.ndarray, canonical_heading: bool = True) -> BodyFrame:
+    """:func:`body_frame` of a window given in any input frame, as a transform of its points.
+
+    ``to_z_up`` (:func:`ngc_ros.core.frame_convention.to_z_up`) takes input coordinates to
+    a right-handed z-up frame, where the body frame is found; the result maps input points
+    straight to the body frame and back (its rotation includes ``to_z_up``, a mirror too
+    for a left-handed input), so predictions return in the input's own frame.
+    """
+    if np.array_equal(to_z_up, np.eye(3)):
+        return body_frame(window, heading_joints, 'z', canonical_heading)
+    z_up = body_frame(window[-1:] @ to_z_up.T, heading_joints, 'z', canonical_heading)
+    return BodyFrame(origin=window[-1, heading_joints[0]].astype(np.float64),
+                     rotation=z_up.rotation @ to_z_up)

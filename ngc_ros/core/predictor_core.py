@@ -18,11 +18,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ngc_ros.core.body_frame import BodyFrame, body_frame, up_vector
+from ngc_ros.core.body_frame import BodyFrame, input_body_frame
 from ngc_ros.core.frame_buffer import FrameBuffer
+from ngc_ros.core.frame_convention import to_z_up
 from ngc_ros.core.resample import window_times
 from ngc_ros.core.untracked import is_untracked
 from ngc_ros.data.interpolation import interpolate_frames
+from ngc_ros.data.layouts import JOINT_MAPS, JointMap, get_layout, joint_mapping, remap
 from ngc_ros.model.runner import Inference, ModelRunner
 
 REJECT_REASONS = ('empty', 'joint_count', 'non_finite', 'absurd', 'untracked', 'stamp_zero',
@@ -86,12 +88,15 @@ class CoreConfig:
     """Core parameters (the node exposes each as a ROS parameter)."""
 
     max_gap_s: float = 0.5
-    #: Layout of incoming joints (None = the model's own layout).
+    #: Layout of incoming joints (None = the model's own layout), mapped onto the model's
+    #: by the built-in table of ngc_ros.data.layouts.JOINT_MAPS for the two layouts.
     input_layout: str | None = None
-    #: Extra tracker-name -> model-name joint aliases, on top of the built-in
-    #: table of ngc_ros.data.layouts.JOINT_ALIASES for the two layouts.
+    #: Extra tracker-name -> model-name joint pairs, overriding that table's entries.
     joint_aliases: dict[str, str] | None = None
+    #: The input frame's up axis, signed ('-y': a camera's optical frame) ...
     up_axis: str = 'z'
+    #: ... and handedness ('left': Unity, Unreal); see ngc_ros.core.frame_convention.
+    handedness: str = 'right'
     max_abs_coord_m: float = 20.0
     #: A body whose newest frame is this much older than the newest frame of
     #: any body is forgotten (buffer, cached prediction), so trackers that hand
@@ -159,7 +164,7 @@ class PredictorCore:
         if meta.representation != 'positions':
             raise ValueError(f'the core feeds joint positions; this checkpoint was trained on '
                              f'{meta.representation!r} data ({meta.layout})')
-        up_vector(self.config.up_axis)   # refuse an unknown gravity axis now, not per tick
+        self._to_z_up = to_z_up(self.config.up_axis, self.config.handedness)
         if not self.config.max_gap_s > 0:
             raise ValueError(f'max_gap_s must be > 0 (got {self.config.max_gap_s})')
         self.tau, self.horizon, self.dt_s = meta.tau, meta.horizon, meta.frame_period_s
@@ -173,7 +178,10 @@ class PredictorCore:
             raise ValueError(f'max_bodies must be >= 1 (got {self.config.max_bodies})')
         self._mapping = self._input_mapping()
         self.input_joints = (meta.config.num_joints if self._mapping is None
-                             else self._source_count)
+                             else self._mapping.source_count)
+        #: The input joints a frame must have usable (the others are never read).
+        self._checked_joints = (slice(None) if self._mapping is None
+                                else self._mapping.used_sources)
         self._buffers: dict[int, FrameBuffer] = {}
         #: Bumped whenever a body's buffer starts afresh (created, reset): a prepared step
         #: of an older filling must not be cached, whatever its stamp.
@@ -182,19 +190,20 @@ class PredictorCore:
         self._cache: dict[int, Prediction] = {}
         self.stats = CoreStats()
 
-    def _input_mapping(self) -> np.ndarray | None:
-        """Indices of the model's joints among the tracker's (None = same layout)."""
+    def _input_mapping(self) -> JointMap | None:
+        """The map of the tracker's layout onto the model's (None = the same layout).
+
+        Raises LayoutError naming the model joints the tracker cannot supply.
+        """
         meta, layout = self.runner.meta, self.config.input_layout
         if layout in (None, '', meta.layout):
             return None
-        from ngc_ros.data.layouts import JOINT_ALIASES, get_layout, joint_mapping
         source, target = get_layout(layout), get_layout(meta.layout)
-        self._source_count = len(source.joint_names)
-        # joint_mapping wants model (destination) name -> tracker (source) name.
-        aliases = dict(JOINT_ALIASES.get((source.name, target.name), {}))
-        aliases.update({model: tracker for tracker, model in
-                        (self.config.joint_aliases or {}).items()})
-        return joint_mapping(source, target, aliases)
+        # The table is model (destination) joint -> tracker (source) joint or blend.
+        table = dict(JOINT_MAPS.get((source.name, target.name), {}))
+        table.update({model: tracker for tracker, model in
+                      (self.config.joint_aliases or {}).items()})
+        return joint_mapping(source, target, table)
 
     def _buffer(self, body_id: int) -> tuple[FrameBuffer, int | None]:
         """The body's buffer, created if new; and the body evicted to make room, if one was."""
@@ -210,11 +219,15 @@ class PredictorCore:
         return self._buffers[body_id], evicted
 
     def _reject_reason(self, frame: Frame) -> str | None:
+        """Why a frame cannot be used, or None. Coordinates are checked only for the joints
+        the layout map reads: a tracker's NaN for a joint the model never sees (a lost
+        finger, an ear) does not cost the frame."""
         joints, config = frame.joints, self.config
         if joints.size == 0:
             return 'empty'
         if joints.shape != (self.input_joints, 3):
             return 'joint_count'
+        joints = joints[self._checked_joints]
         if not np.isfinite(joints).all():
             return 'non_finite'
         if np.abs(joints).max() > config.max_abs_coord_m:
@@ -239,7 +252,7 @@ class PredictorCore:
             self.stats.rejected[reason] += 1
             return Verdict(False, reason)
         if self._mapping is not None:
-            joints = joints[self._mapping]
+            joints = remap(joints, self._mapping)
         buffer, evicted = self._buffer(body_id)
         reset = buffer.reset_reason(frame.stamp_ns, frame.frame_id)
         if reset is not None:
@@ -317,8 +330,8 @@ class PredictorCore:
             window = self.window(body_id)
             if window is None:
                 continue
-            pose_frame = body_frame(window, meta.heading_joints, self.config.up_axis,
-                                    meta.canonical_heading)
+            pose_frame = input_body_frame(window, meta.heading_joints, self._to_z_up,
+                                          meta.canonical_heading)
             plan.todo.append(PendingWindow(i, body_id, int(buffer.newest_ns),
                                            self._generations[body_id], buffer.frame_id,
                                            window, pose_frame))

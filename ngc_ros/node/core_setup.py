@@ -21,6 +21,7 @@ def build_core(params: PredictorParameters) -> PredictorCore:
         return PredictorCore(runner, CoreConfig(
             max_gap_s=params.max_gap_s, input_layout=params.input_layout or None,
             joint_aliases=params.alias_map() or None, up_axis=params.up_axis,
+            handedness=params.handedness,
             max_abs_coord_m=params.max_abs_coord_m, max_stamp_ns=MAX_STAMP_NS))
     except ValueError as error:  # CheckpointError, CheckpointMismatch, LayoutError
         raise StartupError(f'cannot use {model}: {error}') from error

@@ -14,7 +14,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.validate_topic_name import validate_topic_name
 
-from ngc_ros.core.body_frame import AXES
+from ngc_ros.core.frame_convention import HANDEDNESS, UP_AXES
 from ngc_ros.node.input_decoding import INPUT_TYPES
 from ngc_ros.node.qos import QOS_NAMES
 
@@ -31,9 +31,6 @@ def _param(default: object, doc: str) -> Any:
     return field(default=default, metadata={'doc': doc})
 
 
-UP_AXES = tuple(AXES)
-
-
 @dataclass(frozen=True)
 class PredictorParameters:
     """All parameters of the predictor node (see params/predictor.yaml)."""
@@ -41,10 +38,14 @@ class PredictorParameters:
     model_path: str = _param('', "checkpoint file; '' = the embedded default model")
     input_topic: str = _param('/human/skeleton', 'skeleton input topic')
     input_type: str = _param('pose_array', f'input message kind, one of {INPUT_TYPES}')
-    input_layout: str = _param('', "joint layout of the input; '' = the checkpoint's layout")
+    input_layout: str = _param('', "joint layout of the input (tracker); '' = the "
+                                   "checkpoint's layout")
     joint_aliases: tuple[str, ...] = _param(
         (), "'input:model' pairs mapping input joint names onto the model's names")
-    up_axis: str = _param('z', "the input frame's gravity (up) axis: 'x', 'y' or 'z'")
+    up_axis: str = _param('z', "the input frame's up axis, signed: one of "
+                               f"{', '.join(UP_AXES)} ('-y': a camera optical frame)")
+    handedness: str = _param('right', "the input frame's handedness: 'right' (ROS, "
+                                      "cameras) or 'left' (Unity, Unreal)")
     max_abs_coord_m: float = _param(20.0, 'frames with a coordinate beyond this are rejected')
     tau: int = _param(0, "observed frames per inference; 0 = the checkpoint's")
     horizon: int = _param(0, "predicted frames; 0 = the checkpoint's")
@@ -75,6 +76,7 @@ class PredictorParameters:
             (self.diagnostics_rate_hz > 0, 'diagnostics_rate_hz', 'must be > 0'),
             (self.max_gap_s > 0, 'max_gap_s', 'must be > 0'),
             (self.up_axis in UP_AXES, 'up_axis', f'must be one of {UP_AXES}'),
+            (self.handedness in HANDEDNESS, 'handedness', f'must be one of {HANDEDNESS}'),
             (self.max_abs_coord_m > 0, 'max_abs_coord_m', 'must be > 0'),
             (self.marker_lifetime_s >= 0, 'marker_lifetime_s', 'must be >= 0'),
             (self.qos_depth >= 1, 'qos_depth', 'must be >= 1'),

@@ -1,0 +1,327 @@
+"""How every known layout feeds a model of the NTU-25 (Kinect v2) layout, the default model's.
+
+One table per source layout: NTU-25 joint -> the source joint copied, or a
+:class:`~ngc_ros.data.joint_map.Blend` that synthesises it (each says why). A joint not in
+a table is copied from the source joint of the same name. The targets are the Kinect v2
+points: SpineBase at the pelvis centre, SpineMid halfway up the back, SpineShoulder at the
+top of the sternum between the shoulders, Neck, Head at the head's centre, Hand at the
+palm, HandTip at the finger tips, Thumb at the thumb tip, Foot at the front of the foot.
+
+Where a tracker has no point near a target, the proportions are anthropometric (segment
+lengths as fractions of stature, Drillis & Contini: forearm 0.146, hand 0.108, so a hand
+is about 0.75 of a forearm; fingers about 0.75 of the palm). Where a copied joint is only
+the nearest point a tracker has, the comment above its table says so.
+"""
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from ngc_ros.data.expmap_skeletons import H36M_SKELETON
+from ngc_ros.data.joint_map import Blend, Entry, JointTable, beyond, blend_of, mean_of
+
+#: Fractions of the forearm (elbow -> wrist) past the wrist, for trackers without hand
+#: points (a straight wrist assumed).
+PALM_PAST_WRIST = 0.3       # the palm's centre, ~8 cm
+THUMB_PAST_WRIST = 0.4      # the thumb tip, ~10 cm
+FINGERS_PAST_WRIST = 0.75   # the finger tips: a hand is ~0.75 of a forearm long
+#: Finger length past the knuckles as a fraction of wrist -> knuckles (the palm).
+FINGERS_PAST_KNUCKLES = 0.75
+#: H3.6M: the finger tips' distance from the wrist, a hand's length (0.108 of ~1.7 m).
+H36M_HAND_LENGTH_MM = 180.0
+#: H3.6M's hand bones (wrist -> ``L_Wrist_End`` / ``R_Wrist_End``), mm: 100 and 137.5.
+H36M_HAND_BONE_MM = {side: float(np.linalg.norm(H36M_SKELETON.offsets[
+    H36M_SKELETON.joint_names.index(f'{side}WristEnd')])) for side in ('Left', 'Right')}
+
+#: NTU side -> the spelling of the side in lower / upper case tracker names.
+SIDES = {'Left': 'left', 'Right': 'right'}
+
+
+def stand_in(joint: str, why: str) -> Blend:
+    """A point the tracker does not have, taken from a nearby one it does have."""
+    return Blend(((joint, 1.0),), why)
+
+
+def limbs(side: str, joints: Mapping[str, str]) -> dict[str, str]:
+    """Copies: NTU part ('Elbow') -> tracker joint, for one side ('Left' / 'Right')."""
+    return {f'{part}{side}': joint for part, joint in joints.items()}
+
+
+def trunk_from_hips_and_shoulders(hips: tuple[str, str],
+                                  shoulders: tuple[str, str]) -> dict[str, Blend]:
+    """SpineBase, SpineShoulder, SpineMid for a tracker with no spine points."""
+    base = mean_of(*hips, why='pelvis centre: the midpoint of the two hip joints')
+    top = mean_of(*shoulders, why='top of the sternum: the midpoint of the two shoulder joints')
+    mid = blend_of({base: 0.5, top: 0.5},
+                   why='mid-back: halfway between the pelvis centre and the shoulders\' midpoint')
+    return {'SpineBase': base, 'SpineShoulder': top, 'SpineMid': mid}
+
+
+def head_and_neck(ears: tuple[str, str], sternum: Entry) -> dict[str, Blend]:
+    """Head at the midpoint of the ears, Neck halfway from the top of the sternum to it."""
+    head = mean_of(*ears, why='head centre: the midpoint of the ears')
+    neck = blend_of({sternum: 0.5, head: 0.5},
+                    why='neck: halfway between the top of the sternum and the head centre')
+    return {'Head': head, 'Neck': neck}
+
+
+def hands_from_forearm(side: str, elbow: str, wrist: str) -> dict[str, Blend]:
+    """Hand, HandTip and Thumb extrapolated along the forearm, for trackers with no hand."""
+    name = side.lower()
+    return {
+        f'Hand{side}': beyond(elbow, wrist, PALM_PAST_WRIST,
+                              f'{name} palm centre: no hand points, so the forearm (elbow -> '
+                              f'wrist) is extended {PALM_PAST_WRIST} of its length past the '
+                              f'wrist'),
+        f'HandTip{side}': beyond(elbow, wrist, FINGERS_PAST_WRIST,
+                                 f'{name} finger tips: the forearm extended '
+                                 f'{FINGERS_PAST_WRIST} of its length past the wrist, a '
+                                 f'hand\'s length'),
+        f'Thumb{side}': beyond(elbow, wrist, THUMB_PAST_WRIST,
+                               f'{name} thumb tip: on the forearm\'s axis {THUMB_PAST_WRIST} '
+                               f'of its length past the wrist (nothing tells how the hand '
+                               f'is turned)'),
+    }
+
+
+def _knuckles(index: str, pinky: str) -> Blend:
+    return mean_of(index, pinky, why='knuckle line centre')
+
+
+def palm(side: str, wrist: str, index: str, pinky: str) -> dict[str, Blend]:
+    """Hand at the palm's centre, from the wrist and the index and little finger knuckles."""
+    return {f'Hand{side}': blend_of({wrist: 0.5, _knuckles(index, pinky): 0.5},
+                                    why=f'{side.lower()} palm centre: halfway from the wrist '
+                                        f'to the midpoint of the index and little finger '
+                                        f'knuckles')}
+
+
+def finger_tips(side: str, wrist: str, index: str, pinky: str) -> dict[str, Blend]:
+    """HandTip extrapolated past the index and little finger knuckles."""
+    return {f'HandTip{side}': blend_of(
+        {_knuckles(index, pinky): 1.0 + FINGERS_PAST_KNUCKLES, wrist: -FINGERS_PAST_KNUCKLES},
+        why=f'{side.lower()} finger tips: wrist -> knuckle line extended '
+            f'{FINGERS_PAST_KNUCKLES} of its length past the knuckles')}
+
+
+def ankle_for_foot(side: str, ankle: str) -> dict[str, Blend]:
+    """The ankle standing in for the foot point, for trackers with no toes."""
+    return {f'Foot{side}': stand_in(ankle, f'{side.lower()} foot: no toe point, so the ankle '
+                                           f'stands in (the foot point lies ~10 cm forward)')}
+
+
+# --- CMU motion capture: the default model's training data, kept as they are -----------
+
+# NTU-25 joint <- CMU BVH joint. Exact anatomical matches except: SpineMid <-
+# Chest (the vertebra about halfway up the back); SpineShoulder <- Chest2 (the
+# top of the spine, where the collar bones start, ~8 cm below the shoulder
+# line); Neck <- Neck (end of the lower neck); Head <- Head (base of the skull;
+# the 31-joint tree has no head centre); HandLeft <- LFingers (end of the hand
+# bone, the knuckles); HandTipLeft <- LFingers too (the finger tips are an end
+# site, 3 cm further); ThumbLeft <- LThumb (the thumb's base, at the wrist).
+CMU_BVH_31: JointTable = {
+    'SpineBase': 'Hips', 'SpineMid': 'Chest', 'SpineShoulder': 'Chest2', 'Neck': 'Neck',
+    'Head': 'Head',
+    'ShoulderLeft': 'LeftShoulder', 'ElbowLeft': 'LeftElbow', 'WristLeft': 'LeftWrist',
+    'HandLeft': 'LFingers', 'HandTipLeft': 'LFingers', 'ThumbLeft': 'LThumb',
+    'ShoulderRight': 'RightShoulder', 'ElbowRight': 'RightElbow', 'WristRight': 'RightWrist',
+    'HandRight': 'RFingers', 'HandTipRight': 'RFingers', 'ThumbRight': 'RThumb',
+    'HipLeft': 'LeftHip', 'KneeLeft': 'LeftKnee', 'AnkleLeft': 'LeftAnkle',
+    'FootLeft': 'LeftToe',
+    'HipRight': 'RightHip', 'KneeRight': 'RightKnee', 'AnkleRight': 'RightAnkle',
+    'FootRight': 'RightToe',
+}
+
+# The 38-joint tree has the finger and thumb tips: use them.
+CMU_38: JointTable = {**CMU_BVH_31, 'HandTipLeft': 'LFingers_End', 'ThumbLeft': 'LThumb_End',
+                      'HandTipRight': 'RFingers_End', 'ThumbRight': 'RThumb_End'}
+
+# NTU-25 joint <- end point of a CMU ASF bone. The spine and head use the same
+# points as the BVH table (lowerback end ~ Chest, thorax end ~ Chest2, lowerneck
+# end ~ Neck, upperneck end ~ Head); the ASF tree has wrist, hand, finger-tip
+# and thumb-tip points, which map exactly.
+ASF_CMU_31: JointTable = {
+    'SpineBase': 'root', 'SpineMid': 'lowerback', 'SpineShoulder': 'thorax',
+    'Neck': 'lowerneck', 'Head': 'upperneck',
+    'ShoulderLeft': 'lclavicle', 'ElbowLeft': 'lhumerus', 'WristLeft': 'lwrist',
+    'HandLeft': 'lhand', 'HandTipLeft': 'lfingers', 'ThumbLeft': 'lthumb',
+    'ShoulderRight': 'rclavicle', 'ElbowRight': 'rhumerus', 'WristRight': 'rwrist',
+    'HandRight': 'rhand', 'HandTipRight': 'rfingers', 'ThumbRight': 'rthumb',
+    'HipLeft': 'lhipjoint', 'KneeLeft': 'lfemur', 'AnkleLeft': 'ltibia', 'FootLeft': 'lfoot',
+    'HipRight': 'rhipjoint', 'KneeRight': 'rfemur', 'AnkleRight': 'rtibia',
+    'FootRight': 'rfoot',
+}
+
+# --- Azure Kinect and ZED BODY_34: the same skeleton, spelled differently ---------------
+
+_KINECT_PARTS = {'Shoulder': 'SHOULDER', 'Elbow': 'ELBOW', 'Wrist': 'WRIST', 'Hand': 'HAND',
+                 'HandTip': 'HANDTIP', 'Thumb': 'THUMB', 'Hip': 'HIP', 'Knee': 'KNEE',
+                 'Ankle': 'ANKLE', 'Foot': 'FOOT'}
+
+# The Kinect v2 and K4ABT skeletons name the same anatomical points; SpineShoulder <-
+# SPINE_CHEST (K4ABT has no joint at the shoulder line's centre; the chest joint is
+# ~10 cm below it, where the clavicles branch off, as CMU's Chest2 is).
+K4ABT_32: JointTable = {
+    'SpineBase': 'PELVIS', 'SpineMid': 'SPINE_NAVEL', 'SpineShoulder': 'SPINE_CHEST',
+    'Neck': 'NECK', 'Head': 'HEAD',
+    **{joint: tracker for side, s in SIDES.items() for joint, tracker in limbs(
+        side, {part: f'{name}_{s.upper()}' for part, name in _KINECT_PARTS.items()}).items()},
+}
+
+# ZED's BODY_34 is the K4ABT skeleton plus heels, its names side first; same choices.
+ZED_34: JointTable = {
+    'SpineBase': 'PELVIS', 'SpineMid': 'NAVAL_SPINE', 'SpineShoulder': 'CHEST_SPINE',
+    'Neck': 'NECK', 'Head': 'HEAD',
+    **{joint: tracker for side, s in SIDES.items() for joint, tracker in limbs(
+        side, {part: f'{s.upper()}_{name}' for part, name in _KINECT_PARTS.items()}).items()},
+}
+
+
+# --- ZED BODY_38 ------------------------------------------------------------------------
+
+def _zed_38() -> JointTable:
+    """SpineMid <- SPINE_2 (the middle of three spine points); SpineShoulder <- SPINE_3
+    (the top one, below the neck, as K4ABT's SPINE_CHEST); HandTip <- the middle finger
+    tip, Thumb <- the thumb tip; no head joint, no palm and no foot point: synthesised."""
+    table: dict[str, Entry] = {
+        'SpineBase': 'PELVIS', 'SpineMid': 'SPINE_2', 'SpineShoulder': 'SPINE_3',
+        'Neck': 'NECK',
+        'Head': mean_of('LEFT_EAR', 'RIGHT_EAR', why='head centre: the midpoint of the ears')}
+    for side, s in SIDES.items():
+        s = s.upper()
+        table.update(limbs(side, {
+            'Shoulder': f'{s}_SHOULDER', 'Elbow': f'{s}_ELBOW', 'Wrist': f'{s}_WRIST',
+            'HandTip': f'{s}_HAND_MIDDLE_4', 'Thumb': f'{s}_HAND_THUMB_4',
+            'Hip': f'{s}_HIP', 'Knee': f'{s}_KNEE', 'Ankle': f'{s}_ANKLE'}))
+        table.update(palm(side, f'{s}_WRIST', f'{s}_HAND_INDEX_1', f'{s}_HAND_PINKY_1'))
+        table[f'Foot{side}'] = mean_of(f'{s}_BIG_TOE', f'{s}_SMALL_TOE',
+                                       why=f'{side.lower()} foot: the midpoint of the big and '
+                                           f'the small toe')
+    return table
+
+
+# --- MediaPipe BlazePose, COCO, OpenPose: no spine at all -------------------------------
+
+def _blazepose_33() -> JointTable:
+    """Trunk, head and neck synthesised from hips, shoulders and ears; palm and finger tips
+    from the wrist and the index and little finger knuckles (BlazePose's ``*_index`` and
+    ``*_pinky`` are the knuckles); Thumb <- ``*_thumb`` (the thumb's outer knuckle, ~2 cm
+    short of the tip, the nearest point); Foot <- ``*_foot_index`` (the toe tip)."""
+    trunk = trunk_from_hips_and_shoulders(('left_hip', 'right_hip'),
+                                          ('left_shoulder', 'right_shoulder'))
+    table: dict[str, Entry] = {**trunk, **head_and_neck(('left_ear', 'right_ear'),
+                                                        trunk['SpineShoulder'])}
+    for side, s in SIDES.items():
+        table.update(limbs(side, {
+            'Shoulder': f'{s}_shoulder', 'Elbow': f'{s}_elbow', 'Wrist': f'{s}_wrist',
+            'Thumb': f'{s}_thumb', 'Hip': f'{s}_hip', 'Knee': f'{s}_knee',
+            'Ankle': f'{s}_ankle', 'Foot': f'{s}_foot_index'}))
+        table.update(palm(side, f'{s}_wrist', f'{s}_index', f'{s}_pinky'))
+        table.update(finger_tips(side, f'{s}_wrist', f'{s}_index', f'{s}_pinky'))
+    return table
+
+
+def _coco_17() -> JointTable:
+    """Trunk, head and neck from hips, shoulders and ears; hands along the forearm; the
+    ankle for the foot."""
+    trunk = trunk_from_hips_and_shoulders(('left_hip', 'right_hip'),
+                                          ('left_shoulder', 'right_shoulder'))
+    table: dict[str, Entry] = {**trunk, **head_and_neck(('left_ear', 'right_ear'),
+                                                        trunk['SpineShoulder'])}
+    for side, s in SIDES.items():
+        table.update(limbs(side, {
+            'Shoulder': f'{s}_shoulder', 'Elbow': f'{s}_elbow', 'Wrist': f'{s}_wrist',
+            'Hip': f'{s}_hip', 'Knee': f'{s}_knee', 'Ankle': f'{s}_ankle'}))
+        table.update(hands_from_forearm(side, f'{s}_elbow', f'{s}_wrist'))
+        table.update(ankle_for_foot(side, f'{s}_ankle'))
+    return table
+
+
+def _openpose_25() -> JointTable:
+    """SpineBase <- MidHip; SpineShoulder <- Neck (OpenPose's neck point is the base of the
+    neck between the shoulders); SpineMid, the NTU neck and the head synthesised; hands
+    along the forearm; Foot between the big and the small toe."""
+    table: dict[str, Entry] = {
+        'SpineBase': 'MidHip', 'SpineShoulder': 'Neck',
+        'SpineMid': mean_of('MidHip', 'Neck', why='mid-back: halfway between the mid-hip and '
+                                                  'the base of the neck'),
+        **head_and_neck(('LEar', 'REar'), 'Neck')}
+    for side in SIDES:
+        s = side[0]
+        table.update(limbs(side, {
+            'Shoulder': f'{s}Shoulder', 'Elbow': f'{s}Elbow', 'Wrist': f'{s}Wrist',
+            'Hip': f'{s}Hip', 'Knee': f'{s}Knee', 'Ankle': f'{s}Ankle'}))
+        table.update(hands_from_forearm(side, f'{s}Elbow', f'{s}Wrist'))
+        table[f'Foot{side}'] = mean_of(f'{s}BigToe', f'{s}SmallToe',
+                                       why=f'{side.lower()} foot: the midpoint of the big and '
+                                           f'the small toe')
+    return table
+
+
+# --- Human3.6M --------------------------------------------------------------------------
+
+def _h36m_common() -> dict[str, Entry]:
+    """Trunk, head and arms shared by both H3.6M layouts. The release's joint names are
+    one place off the anatomy above the pelvis: its ``Spine1`` is the mid-back (23 cm above
+    the pelvis), ``Neck`` the thorax at the shoulder line where the clavicles start,
+    ``Head`` the base of the head (VideoPose3D's "Neck/Nose") and ``Head_End`` the top of
+    the head; ``*Arm`` are the shoulders, ``*ForeArm`` the elbows, ``*Hand`` the wrists,
+    ``*UpLeg`` the hips, ``*Leg`` the knees, ``*Foot`` the ankles."""
+    table: dict[str, Entry] = {
+        'SpineBase': 'Hips', 'SpineMid': 'Spine1', 'SpineShoulder': 'Neck',
+        'Neck': mean_of('Neck', 'Head', why='neck: halfway between the thorax (the release\'s '
+                                            '"Neck") and the base of the head (its "Head")'),
+        'Head': mean_of('Head', 'Head_End', why='head centre: halfway between the base of '
+                                                'the head and the top of the head'),
+    }
+    for side in SIDES:
+        table.update(limbs(side, {
+            'Shoulder': f'{side}Arm', 'Elbow': f'{side}ForeArm', 'Wrist': f'{side}Hand',
+            'Hip': f'{side}UpLeg', 'Knee': f'{side}Leg', 'Ankle': f'{side}Foot'}))
+    return table
+
+
+def _h36m_32() -> JointTable:
+    """Hand <- the end of the release's hand bone (``L_Wrist_End``, 10 cm past the wrist;
+    13.75 cm on the right); Thumb <- the thumb's end site (10 cm from the wrist); Foot <-
+    ``*ToeBase`` (the ball of the foot, 16 cm in front of the ankle); finger tips
+    synthesised along the hand bone."""
+    table = _h36m_common()
+    for side in SIDES:
+        end = f'{side[0]}_Wrist_End'
+        past = H36M_HAND_LENGTH_MM / H36M_HAND_BONE_MM[side] - 1.0
+        table.update({
+            f'Hand{side}': end, f'Thumb{side}': f'{side}HandThumb_End',
+            f'Foot{side}': f'{side}ToeBase',
+            f'HandTip{side}': beyond(f'{side}Hand', end, past,
+                                     f'{side.lower()} finger tips: the hand bone (wrist -> '
+                                     f'{end}, {H36M_HAND_BONE_MM[side]:.1f} mm) extended to '
+                                     f'{H36M_HAND_LENGTH_MM:.0f} mm from the wrist, a '
+                                     f'hand\'s length')})
+    return table
+
+
+def _h36m_17() -> JointTable:
+    """The 17 joints of 3D lifters (VideoPose3D, MotionBERT): no hand and no toe points, so
+    hands along the forearm and the ankle for the foot."""
+    table = _h36m_common()
+    for side in SIDES:
+        table.update(hands_from_forearm(side, f'{side}ForeArm', f'{side}Hand'))
+        table.update(ankle_for_foot(side, f'{side}Foot'))
+    return table
+
+
+ZED_38 = _zed_38()
+BLAZEPOSE_33 = _blazepose_33()
+COCO_17 = _coco_17()
+OPENPOSE_25 = _openpose_25()
+H36M_32 = _h36m_32()
+H36M_17 = _h36m_17()
+
+#: Source layout name -> its table onto 'ntu-25'.
+TO_NTU_25: Mapping[str, JointTable] = {
+    'h36m-32': H36M_32, 'h36m-17': H36M_17, 'cmu-bvh-31': CMU_BVH_31, 'cmu-38': CMU_38,
+    'asf-cmu-31': ASF_CMU_31, 'k4abt-32': K4ABT_32, 'zed-34': ZED_34, 'zed-38': ZED_38,
+    'blazepose-33': BLAZEPOSE_33, 'coco-17': COCO_17, 'openpose-25': OPENPOSE_25,
+}
