@@ -13,10 +13,10 @@ with the body and does not depend on the sensor's origin or on how its axes poin
 mapping and then changing frames is the same as changing frames and then mapping.
 
 A map is built once (:func:`build_joint_map`, from a table of ``model joint -> entry``) and
-applied to whole arrays of frames by :func:`remap`: copied joints by one index lookup
-(exact copies), synthesised ones by one (blended x used-sources) matrix product. Only the
-source joints a map uses are read, so a joint it does not need (a tracker's NaN for a lost
-finger) cannot spoil the others.
+applied to whole arrays of frames by :func:`remap`, vectorised over frames and joints:
+copied joints by one index lookup (exact copies), synthesised ones by one weighted sum
+over each blend's own sources. A joint the map does not read (a tracker's NaN for a lost
+finger) cannot spoil any joint, and one it reads spoils only the joints made from it.
 """
 from __future__ import annotations
 
@@ -91,9 +91,11 @@ JointTable = Mapping[str, Entry]
 class JointMap:
     """A built map from layout ``source`` onto layout ``target``; apply it with :func:`remap`.
 
-    ``copied_rows`` take source joints ``copied_from`` unchanged; ``blended_rows`` are
-    ``blend_weights @ frames[..., blend_columns, :]``. ``synthesised`` names the target
-    joints that are blends, in target order.
+    Target joints ``copied_rows`` are source joints ``copied_from``, unchanged. Target joint
+    ``blended_rows[b]`` is ``sum_p blend_weights[b, p] * source[blend_sources[b, p]]``: each
+    blend reads only its own source joints (rows are padded with a zero weight on one of
+    them), so a NaN in one source spoils only the joints made from it. ``synthesised``
+    names the target joints that are blends, in target order.
     """
 
     source: str
@@ -103,8 +105,8 @@ class JointMap:
     copied_rows: np.ndarray     # (C,) int64 target indices
     copied_from: np.ndarray     # (C,) int64 source indices
     blended_rows: np.ndarray    # (B,) int64 target indices
-    blend_columns: np.ndarray   # (K,) int64 source indices the blends read
-    blend_weights: np.ndarray   # (B, K) float64
+    blend_sources: np.ndarray   # (B, P) int64 source indices
+    blend_weights: np.ndarray   # (B, P) float64
     synthesised: tuple[str, ...]
 
     @property
@@ -112,13 +114,14 @@ class JointMap:
         """The whole map as one (target joints x source joints) weight matrix."""
         matrix = np.zeros((self.target_count, self.source_count))
         matrix[self.copied_rows, self.copied_from] = 1.0
-        matrix[np.ix_(self.blended_rows, self.blend_columns)] = self.blend_weights
+        rows = np.broadcast_to(self.blended_rows[:, None], self.blend_sources.shape)
+        np.add.at(matrix, (rows, self.blend_sources), self.blend_weights)
         return matrix
 
     @property
     def used_sources(self) -> np.ndarray:
         """Sorted indices of the source joints the map reads."""
-        return np.union1d(self.copied_from, self.blend_columns).astype(np.int64)
+        return np.union1d(self.copied_from, self.blend_sources).astype(np.int64)
 
 
 def _absent_sources(entry: Entry, src: Layout) -> list[str]:
@@ -153,19 +156,22 @@ def build_joint_map(src: Layout, dst: Layout, table: JointTable) -> JointMap:
     copied = [(row, src.index(entry)) for row, entry in enumerate(entries)
               if not isinstance(entry, Blend)]
     blends = [(row, entry) for row, entry in enumerate(entries) if isinstance(entry, Blend)]
-    columns = sorted({src.index(name) for _, entry in blends for name in entry.sources})
-    weights = np.zeros((len(blends), len(columns)))
-    for i, (_, entry) in enumerate(blends):
-        for name, weight in entry.weights:
-            weights[i, columns.index(src.index(name))] += weight
-    weights.flags.writeable = False
+    width = max((len(entry.weights) for _, entry in blends), default=0)
+    sources = np.zeros((len(blends), width), dtype=np.int64)
+    weights = np.zeros((len(blends), width))
+    for b, (_, entry) in enumerate(blends):
+        indices = [src.index(name) for name in entry.sources]
+        sources[b] = indices + [indices[0]] * (width - len(indices))
+        weights[b, :len(indices)] = [weight for _, weight in entry.weights]
+    for array in (sources, weights):
+        array.flags.writeable = False
     return JointMap(
         source=src.name, target=dst.name, source_count=src.num_joints,
         target_count=dst.num_joints,
         copied_rows=np.array([row for row, _ in copied], dtype=np.int64),
         copied_from=np.array([source for _, source in copied], dtype=np.int64),
         blended_rows=np.array([row for row, _ in blends], dtype=np.int64),
-        blend_columns=np.array(columns, dtype=np.int64), blend_weights=weights,
+        blend_sources=sources, blend_weights=weights,
         synthesised=tuple(dst.joint_names[row] for row, _ in blends))
 
 
@@ -186,7 +192,7 @@ def remap(frames: np.ndarray, mapping: JointMap) -> np.ndarray:
     out = np.empty(frames.shape[:-2] + (mapping.target_count, 3), dtype=dtype)
     out[..., mapping.copied_rows, :] = frames[..., mapping.copied_from, :]
     if len(mapping.blended_rows):
-        sources = frames[..., mapping.blend_columns, :].astype(dtype, copy=False)
-        out[..., mapping.blended_rows, :] = np.matmul(mapping.blend_weights.astype(dtype),
-                                                      sources)
+        sources = frames[..., mapping.blend_sources, :].astype(dtype, copy=False)
+        out[..., mapping.blended_rows, :] = np.einsum(
+            'bp,...bpc->...bc', mapping.blend_weights.astype(dtype), sources)
     return out
