@@ -69,10 +69,11 @@ class TestParameters:
     def test_every_invalid_value_is_named(self):
         problems = PredictorParameters(input_type='kinect', tick_rate_hz=0.0, tau=-1,
                                        joint_aliases=('a-b',), action_topic='/human action',
-                                       markers_topic='', up_axis='Z').problems()
+                                       markers_topic='', up_axis='Z',
+                                       handedness='ambi').problems()
         assert [p.split(' ', 1)[0] for p in problems] == [
-            'input_type', 'tick_rate_hz', 'up_axis', 'tau', 'joint_aliases', 'action_topic',
-            'markers_topic']
+            'input_type', 'tick_rate_hz', 'up_axis', 'handedness', 'tau', 'joint_aliases',
+            'action_topic', 'markers_topic']
         assert "input_type must be one of ('pose_array', 'body_markers') (got 'kinect')" in problems
 
     def test_alias_map(self):
@@ -82,12 +83,14 @@ class TestParameters:
     def test_declared_from_a_parameter_file(self, context, tmp_path):
         node = node_with(context, tmp_path, {
             'input_type': 'body_markers', 'joint_aliases': ['PELVIS:SpineBase'],
-            'tick_rate_hz': 30.0, 'publish_markers': False})
+            'tick_rate_hz': 30.0, 'publish_markers': False, 'up_axis': '-y',
+            'handedness': 'left'})
         try:
             params = declare_parameters(node)
             assert (params.input_type, params.joint_aliases, params.tick_rate_hz,
                     params.publish_markers, params.input_topic) == (
                 'body_markers', ('PELVIS:SpineBase',), 30.0, False, '/human/skeleton')
+            assert (params.up_axis, params.handedness) == ('-y', 'left')
             refused = node.set_parameters([Parameter('tick_rate_hz', value=10.0)])
             assert not refused[0].successful
         finally:
@@ -137,10 +140,48 @@ class TestCoreSetup:
             assert core.push(0, Frame(PERIOD_NS * (k + 1), joints, 'cam')).accepted
         np.testing.assert_allclose(core.window(0)[-1], joints[:25])
 
+    def test_an_alias_overrides_a_synthesised_joint_and_leaves_the_others(self, checkpoint):
+        coco = get_layout('coco-17')
+        ntu = get_layout('ntu-25')
+        core = build_core(PredictorParameters(model_path=str(checkpoint), input_layout='coco-17',
+                                              joint_aliases=('left_wrist:HandLeft',)))
+        assert core.input_joints == 17
+        for k in range(TAU):
+            joints = skeleton(17, PERIOD_NS * (k + 1))
+            assert core.push(0, Frame(PERIOD_NS * (k + 1), joints, 'cam')).accepted
+        window = core.window(0)[-1]
+        np.testing.assert_array_equal(window[ntu.index('HandLeft')],
+                                      joints[coco.index('left_wrist')])
+        np.testing.assert_allclose(window[ntu.index('SpineBase')], (
+            joints[coco.index('left_hip')] + joints[coco.index('right_hip')]) / 2)
+        wrist, elbow = joints[coco.index('right_wrist')], joints[coco.index('right_elbow')]
+        np.testing.assert_allclose(window[ntu.index('HandRight')], wrist + 0.3 * (wrist - elbow))
+
+    def test_only_the_joints_the_model_is_made_from_must_be_finite(self, checkpoint):
+        coco = get_layout('coco-17')
+        core = build_core(PredictorParameters(model_path=str(checkpoint), input_layout='coco-17'))
+        joints = skeleton(17, PERIOD_NS)
+        joints[coco.index('nose')] = np.nan        # the map never reads the nose
+        assert core.push(0, Frame(PERIOD_NS, joints, 'cam')).accepted
+        joints[coco.index('left_ear')] = np.nan    # the head is made from the ears
+        assert core.push(0, Frame(2 * PERIOD_NS, joints, 'cam')).reason == 'non_finite'
+
+    def test_a_tracker_without_a_joint_the_model_needs_is_refused_naming_it(self, tmp_path):
+        k4abt_model = make_checkpoint(tmp_path / 'k4abt.pt', 'k4abt-32')
+        with pytest.raises(StartupError) as error:
+            build_core(PredictorParameters(model_path=str(k4abt_model), input_layout='coco-17'))
+        message = str(error.value)
+        assert "cannot map layout 'coco-17' onto 'k4abt-32': no source for PELVIS" in message
+        missing = message.split('no source for ', 1)[1].split(', ')
+        assert missing == list(get_layout('k4abt-32').joint_names)   # no table: by name
+
     @pytest.mark.parametrize(('changes', 'match'), [
         ({'tau': TAU + 1}, rf'tau\D*{TAU}\D+{TAU + 1}'),
         ({'horizon': HORIZON + 2}, rf'horizon\D*{HORIZON}\D+{HORIZON + 2}'),
         ({'input_layout': 'nope'}, "unknown joint layout 'nope'"),
+        ({'input_layout': 'coco-17', 'joint_aliases': ('left_pinky:HandLeft',)},
+         r"onto 'ntu-25': no source for HandLeft \(as 'left_pinky'\)$"),
+        ({'up_axis': '-q'}, 'up_axis must be one of'),
         ({'model_path': '/no/such/model.pt'}, 'not found'),
     ])
     def test_misfit_is_a_startup_error(self, checkpoint, changes, match):
