@@ -106,6 +106,7 @@ class TestParameters:
     @pytest.mark.parametrize(('overrides', 'match'), [
         ({'tick_rate_hz': 30}, r'tick_rate_hz has the wrong type.*e\.g\. 30\.0'),
         ({'tick_mode': 'sometimes'}, r"tick_mode must be one of .* \(got 'sometimes'\)"),
+        ({'up_axis': True}, r"up_axis has the wrong type.*write up_axis: 'y'"),  # a bare y
     ])
     def test_bad_values_stop_start_up(self, context, tmp_path, overrides, match):
         node = node_with(context, tmp_path, overrides)

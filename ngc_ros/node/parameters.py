@@ -20,6 +20,8 @@ from ngc_ros.node.qos import QOS_NAMES
 
 TICK_MODES = ('every_frame', 'timer')
 _FLOAT_HINT = ' (write floating-point values with a decimal point, e.g. 30.0)'
+_STRING_HINT = (" (quote text that YAML reads as something else: a bare y, n, yes, no, on "
+                "or off is a boolean, e.g. write up_axis: 'y')")
 
 
 class StartupError(ValueError):
@@ -118,7 +120,7 @@ def declare_parameters(node: Node) -> PredictorParameters:
         try:
             value = node.declare_parameter(spec.name, default, descriptor).value
         except InvalidParameterTypeException as error:
-            hint = _FLOAT_HINT if isinstance(spec.default, float) else ''
+            hint = {float: _FLOAT_HINT, str: _STRING_HINT}.get(type(spec.default), '')
             message = f'parameter {spec.name} has the wrong type: {error}{hint}'
             raise StartupError(message) from error
         values[spec.name] = tuple(value or ()) if isinstance(spec.default, tuple) else value
