@@ -8,6 +8,9 @@ name or a wrong weight each fails.
 """
 from __future__ import annotations
 
+import re
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -283,3 +286,17 @@ def test_a_layout_that_cannot_supply_a_joint_even_by_synthesis_is_refused_naming
 def test_a_table_naming_a_joint_the_model_lacks_is_refused():
     with pytest.raises(LayoutError, match=r"names joints \['Tail'\]"):
         joint_mapping(get_layout('coco-17'), NTU, {'Tail': 'nose'})
+
+
+def test_the_readme_table_lists_every_layout_and_what_it_synthesises():
+    readme = (Path(__file__).resolve().parents[1] / 'README.md').read_text()
+    section = readme.split('### Input layouts', 1)[1].split('\n\n**Frames.**', 1)[0]
+    rows = {}
+    for line in section.splitlines():
+        cells = [cell.strip() for cell in line.strip('|').split('|')]
+        if len(cells) == 5 and cells[1].startswith('`') and cells[1] != '`input_layout`':
+            named = set(re.findall(r'\b[A-Z][A-Za-z]+\b', cells[4])) & set(NTU.joint_names)
+            rows[cells[1].strip('`')] = set() if cells[4].startswith('none') else named
+    assert set(rows) == set(LAYOUTS)
+    for name, listed in rows.items():
+        assert listed == SYNTHESISED.get(name, set()), name
