@@ -5,6 +5,7 @@ and a tiny random-init checkpoint made here. This process plays skeleton frames
 on real DDS topics (own domain id, localhost only) and records every output.
 """
 
+import contextlib
 import math
 import os
 import re
@@ -14,7 +15,7 @@ import sys
 import threading
 import time
 from collections import defaultdict
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import numpy as np
@@ -586,20 +587,13 @@ def test_use_sim_time_stamps_diagnostics_and_sigterm_exits_0(ros_context, ntu_ch
     assert 'Traceback' not in node.log()
 
 
-@pytest.fixture
-def node_in_this_process(ntu_checkpoint, tmp_path):
-    """A PredictorNode spun in a thread of the test process, on topics of its own.
+@contextlib.contextmanager
+def node_running_here(params_file: Path) -> Iterator[object]:
+    """A PredictorNode started from ``params_file`` and spun in a thread of this process.
 
-    In-process so that a test can make the real model fail for a while; the probe talks
-    to it over DDS like to any node.
+    In-process so that a test can reach into it (make the real model fail for a while) or
+    start many cheaply; probes talk to it over DDS like to any node.
     """
-    prefix = '/fault_test'
-    topics = {param: prefix + topic for param, topic in
-              [('input_topic', INPUT_TOPIC), ('diagnostics_topic', DIAGNOSTICS_TOPIC),
-               *((param, topic) for param, topic, _ in RESULTS.values())]}
-    params_file = tmp_path / 'predictor.yaml'
-    params_file.write_text(yaml.safe_dump({'predictor': {'ros__parameters': {
-        **pose_parameters(ntu_checkpoint), **topics}}}))
     context = Context()
     rclpy.init(args=['--ros-args', '--params-file', str(params_file)], context=context,
                domain_id=DOMAIN_ID)
@@ -610,13 +604,27 @@ def node_in_this_process(ntu_checkpoint, tmp_path):
     thread = threading.Thread(target=_spin_quietly, args=(executor,), daemon=True)
     thread.start()
     try:
-        yield node, prefix
+        yield node
     finally:
         node.stop_callbacks()
         executor.shutdown()
         node.destroy_node()
         rclpy.shutdown(context=context)
         thread.join(5)
+
+
+@pytest.fixture
+def node_in_this_process(ntu_checkpoint, tmp_path):
+    """The predictor on the tiny model, in this process, on topics of its own."""
+    prefix = '/fault_test'
+    topics = {param: prefix + topic for param, topic in
+              [('input_topic', INPUT_TOPIC), ('diagnostics_topic', DIAGNOSTICS_TOPIC),
+               *((param, topic) for param, topic, _ in RESULTS.values())]}
+    params_file = tmp_path / 'predictor.yaml'
+    params_file.write_text(yaml.safe_dump({'predictor': {'ros__parameters': {
+        **pose_parameters(ntu_checkpoint), **topics}}}))
+    with node_running_here(params_file) as node:
+        yield node, prefix
 
 
 def _spin_quietly(executor: SingleThreadedExecutor) -> None:

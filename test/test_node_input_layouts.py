@@ -7,23 +7,18 @@ model's joints, the tracker's joints mapped (copied or synthesised) on the way.
 """
 from __future__ import annotations
 
-import threading
-
 import numpy as np
 import pytest
-import rclpy
 import yaml
 from geometry_msgs.msg import PoseArray
-from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
 from test_node import (
     HORIZON,
     PERIOD_NS,
     TAU,
     PosePlayer,
     Probe,
-    _spin_quietly,
     make_checkpoint,
+    node_running_here,
     pose_parameters,
     ros_context,  # noqa: F401  (the module's DDS context fixture)
     skeleton,
@@ -56,23 +51,11 @@ def layout_node(request, ros_context, ntu_model, tmp_path):  # noqa: F811
     params_file.write_text(yaml.safe_dump({'predictor': {'ros__parameters': {
         **pose_parameters(ntu_model, input_layout=layout, up_axis=up_axis,
                           handedness=handedness), **probe.topic_parameters}}}))
-    context = Context()
-    rclpy.init(args=['--ros-args', '--params-file', str(params_file)], context=context)
-    from ngc_ros.node.predictor_node import PredictorNode
-    node = PredictorNode(context=context)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    thread = threading.Thread(target=_spin_quietly, args=(executor,), daemon=True)
-    thread.start()
     try:
-        yield request.param, probe
+        with node_running_here(params_file):
+            yield request.param, probe
     finally:
         probe.close()
-        node.stop_callbacks()
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.shutdown(context=context)
-        thread.join(5)
 
 
 @pytest.mark.parametrize('layout_node', CASES, indirect=True,

@@ -14,7 +14,7 @@ the nearest point a tracker has, the comment above its table says so.
 """
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 
 import numpy as np
 
@@ -48,22 +48,23 @@ def limbs(side: str, joints: Mapping[str, str]) -> dict[str, str]:
     return {f'{part}{side}': joint for part, joint in joints.items()}
 
 
-def trunk_from_hips_and_shoulders(hips: tuple[str, str],
-                                  shoulders: tuple[str, str]) -> dict[str, Blend]:
-    """SpineBase, SpineShoulder, SpineMid for a tracker with no spine points."""
-    base = mean_of(*hips, why='pelvis centre: the midpoint of the two hip joints')
-    top = mean_of(*shoulders, why='top of the sternum: the midpoint of the two shoulder joints')
-    mid = blend_of({base: 0.5, top: 0.5},
-                   why='mid-back: halfway between the pelvis centre and the shoulders\' midpoint')
-    return {'SpineBase': base, 'SpineShoulder': top, 'SpineMid': mid}
-
-
 def head_and_neck(ears: tuple[str, str], sternum: Entry) -> dict[str, Blend]:
     """Head at the midpoint of the ears, Neck halfway from the top of the sternum to it."""
     head = mean_of(*ears, why='head centre: the midpoint of the ears')
     neck = blend_of({sternum: 0.5, head: 0.5},
                     why='neck: halfway between the top of the sternum and the head centre')
     return {'Head': head, 'Neck': neck}
+
+
+def spineless(hips: tuple[str, str], shoulders: tuple[str, str],
+              ears: tuple[str, str]) -> dict[str, Blend]:
+    """SpineBase, SpineShoulder, SpineMid, Neck and Head for a tracker with no spine points."""
+    base = mean_of(*hips, why='pelvis centre: the midpoint of the two hip joints')
+    top = mean_of(*shoulders, why='top of the sternum: the midpoint of the two shoulder joints')
+    mid = blend_of({base: 0.5, top: 0.5},
+                   why='mid-back: halfway between the pelvis centre and the shoulders\' midpoint')
+    return {'SpineBase': base, 'SpineShoulder': top, 'SpineMid': mid,
+            **head_and_neck(ears, top)}
 
 
 def hands_from_forearm(side: str, elbow: str, wrist: str) -> dict[str, Blend]:
@@ -203,39 +204,34 @@ def _zed_38() -> JointTable:
 
 # --- MediaPipe BlazePose, COCO, OpenPose: no spine at all -------------------------------
 
-def _blazepose_33() -> JointTable:
-    """Trunk, head and neck synthesised from hips, shoulders and ears; palm and finger tips
-    from the wrist and the index and little finger knuckles (BlazePose's ``*_index`` and
-    ``*_pinky`` are the knuckles); Thumb <- ``*_thumb`` (the thumb's outer knuckle, ~2 cm
-    short of the tip, the nearest point); Foot <- ``*_foot_index`` (the toe tip)."""
-    trunk = trunk_from_hips_and_shoulders(('left_hip', 'right_hip'),
-                                          ('left_shoulder', 'right_shoulder'))
-    table: dict[str, Entry] = {**trunk, **head_and_neck(('left_ear', 'right_ear'),
-                                                        trunk['SpineShoulder'])}
+def _snake_case_tracker(
+        hands_and_feet: Callable[[str, str], dict[str, Entry]]) -> JointTable:
+    """The table of a tracker with no spine that names joints ``left_shoulder``...: trunk,
+    neck and head from hips, shoulders and ears, arms and legs copied, and per side
+    ``hands_and_feet(NTU side, tracker side)``."""
+    table: dict[str, Entry] = {**spineless(('left_hip', 'right_hip'),
+                                           ('left_shoulder', 'right_shoulder'),
+                                           ('left_ear', 'right_ear'))}
     for side, s in SIDES.items():
-        table.update(limbs(side, {
-            'Shoulder': f'{s}_shoulder', 'Elbow': f'{s}_elbow', 'Wrist': f'{s}_wrist',
-            'Thumb': f'{s}_thumb', 'Hip': f'{s}_hip', 'Knee': f'{s}_knee',
-            'Ankle': f'{s}_ankle', 'Foot': f'{s}_foot_index'}))
-        table.update(palm(side, f'{s}_wrist', f'{s}_index', f'{s}_pinky'))
-        table.update(finger_tips(side, f'{s}_wrist', f'{s}_index', f'{s}_pinky'))
+        table.update(limbs(side, {part.title(): f'{s}_{part}' for part in (
+            'shoulder', 'elbow', 'wrist', 'hip', 'knee', 'ankle')}))
+        table.update(hands_and_feet(side, s))
     return table
 
 
-def _coco_17() -> JointTable:
-    """Trunk, head and neck from hips, shoulders and ears; hands along the forearm; the
-    ankle for the foot."""
-    trunk = trunk_from_hips_and_shoulders(('left_hip', 'right_hip'),
-                                          ('left_shoulder', 'right_shoulder'))
-    table: dict[str, Entry] = {**trunk, **head_and_neck(('left_ear', 'right_ear'),
-                                                        trunk['SpineShoulder'])}
-    for side, s in SIDES.items():
-        table.update(limbs(side, {
-            'Shoulder': f'{s}_shoulder', 'Elbow': f'{s}_elbow', 'Wrist': f'{s}_wrist',
-            'Hip': f'{s}_hip', 'Knee': f'{s}_knee', 'Ankle': f'{s}_ankle'}))
-        table.update(hands_from_forearm(side, f'{s}_elbow', f'{s}_wrist'))
-        table.update(ankle_for_foot(side, f'{s}_ankle'))
-    return table
+# BlazePose: palm and finger tips from the wrist and the index and little finger knuckles
+# (its ``*_index`` and ``*_pinky`` are the knuckles); Thumb <- ``*_thumb`` (the thumb's
+# outer knuckle, ~2 cm short of the tip, the nearest point); Foot <- ``*_foot_index`` (the
+# toe tip).
+BLAZEPOSE_33 = _snake_case_tracker(lambda side, s: {
+    **limbs(side, {'Thumb': f'{s}_thumb', 'Foot': f'{s}_foot_index'}),
+    **palm(side, f'{s}_wrist', f'{s}_index', f'{s}_pinky'),
+    **finger_tips(side, f'{s}_wrist', f'{s}_index', f'{s}_pinky')})
+
+# COCO: no hand and no foot points: hands along the forearm, the ankle for the foot.
+COCO_17 = _snake_case_tracker(lambda side, s: {
+    **hands_from_forearm(side, f'{s}_elbow', f'{s}_wrist'),
+    **ankle_for_foot(side, f'{s}_ankle')})
 
 
 def _openpose_25() -> JointTable:
@@ -313,8 +309,6 @@ def _h36m_17() -> JointTable:
 
 
 ZED_38 = _zed_38()
-BLAZEPOSE_33 = _blazepose_33()
-COCO_17 = _coco_17()
 OPENPOSE_25 = _openpose_25()
 H36M_32 = _h36m_32()
 H36M_17 = _h36m_17()
