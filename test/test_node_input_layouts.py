@@ -60,11 +60,16 @@ def layout_node(request, ros_context, ntu_model, tmp_path):  # noqa: F811
 
 @pytest.mark.parametrize('layout_node', CASES, indirect=True,
                          ids=[f'{layout}-{up}-{hand}' for layout, up, hand in CASES])
-def test_the_node_predicts_the_model_joints_from_each_tracker(layout_node, ntu_model):
+def test_the_node_predicts_the_model_joints_from_each_tracker(capfd, layout_node, ntu_model):
     (layout, up_axis, handedness), probe = layout_node
     joint_count = get_layout(layout).num_joints
     core = PredictorCore(ModelRunner.from_checkpoint(ntu_model), CoreConfig(
         input_layout=layout, up_axis=up_axis, handedness=handedness))
+    started = capfd.readouterr().err   # the start-up line says what the node makes
+    assert f'({layout}, up {up_axis}, {handedness}-handed' in started, started
+    made = core.synthesised_joints
+    assert (f'synthesised: {", ".join(made)}' in started) if made else (
+        'synthesised' not in started)
     probe.spin_until(lambda: probe.input.get_subscription_count() >= 1 and all(
         s.get_publisher_count() >= 1 for s in probe.subscriptions.values()),
         f'the node on {layout} to connect')

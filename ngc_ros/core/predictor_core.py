@@ -205,6 +205,11 @@ class PredictorCore:
                       (self.config.joint_aliases or {}).items()})
         return joint_mapping(source, target, table)
 
+    @property
+    def synthesised_joints(self) -> tuple[str, ...]:
+        """The model joints the input map makes rather than copies (none without a map)."""
+        return () if self._mapping is None else self._mapping.synthesised
+
     def _buffer(self, body_id: int) -> tuple[FrameBuffer, int | None]:
         """The body's buffer, created if new; and the body evicted to make room, if one was."""
         evicted = None

@@ -90,10 +90,13 @@ class PredictorNode(Node):
             self._decoder.msg_type, params.input_topic, self._gate.wrap(self._on_input),
             qos_profile(params.input_qos, params.qos_depth), raw=self._raw_input)
         self._worker.start()
+        made = core.synthesised_joints
         self.get_logger().info(
             f'{meta.layout} model, tau {meta.tau}, horizon {meta.horizon}, '
             f'{len(meta.class_names)} classes; {params.input_type} input on '
-            f'{params.input_topic}, tick {params.tick_mode}')
+            f'{params.input_topic} ({params.input_layout or meta.layout}, up {params.up_axis}, '
+            f'{params.handedness}-handed'
+            f'{"; synthesised: " + ", ".join(made) if made else ""}), tick {params.tick_mode}')
 
     def stop_callbacks(self, timeout_s: float = 5.0) -> bool:
         """Skip new callbacks and wait for running ones (call before destroy_node)."""
