@@ -99,7 +99,7 @@ def test_training_throughput_times_the_second_epoch(tmp_path):
 
 def test_bench_cli_prints_one_table(ntu_model, tmp_path, capsys):
     code = bench.main(['--quick', '--model', str(ntu_model), '--cache-dir', str(tmp_path),
-                       '--sections', 'ticks', 'replay', 'training', 'compare'])
+                       '--sections', 'roofline', 'ticks', 'replay', 'training', 'compare'])
     out = capsys.readouterr().out
     assert code == 0
     lines = out.strip().splitlines()
@@ -112,6 +112,14 @@ def test_bench_cli_prints_one_table(ntu_model, tmp_path, capsys):
                    'NGC (', 'residual GRU seq2seq (', 'zero-velocity', 'constant-velocity'):
         assert needle in out
     assert len(list(tmp_path.glob('seq2seq_*.pt'))) == 1
+    # Every latency and throughput row beside its floor, measured in the same run.
+    assert '| roofline: peak float32 product rate |' in out and 'GFLOP/s' in out
+    assert out.count("| roofline: floor = the network's own products") == 2  # batch 1, 32
+    measured = [line for line in lines if line.startswith(('| core tick', '| offline replay',
+                                                           '| network alone', '| training',
+                                                           '| held-out'))]
+    assert len(measured) == 2 + 4 + 1 + 1 + 4
+    assert all('x floor' in line for line in measured)
 
 
 def test_bench_cli_refuses_a_missing_model(tmp_path, capsys):

@@ -5,6 +5,7 @@ from ngc_ros.bench.comparison import PredictorRow
 from ngc_ros.bench.core_ticks import TickResult
 from ngc_ros.bench.dds_latency import DdsResult
 from ngc_ros.bench.replay_throughput import ReplayResult
+from ngc_ros.bench.roofline import Floor
 from ngc_ros.bench.stats import Percentiles
 from ngc_ros.bench.training_throughput import TrainingResult
 
@@ -16,37 +17,85 @@ def _latency(p: Percentiles) -> str:
     return f'p50 {p.p50_ms:.2f} / p99 {p.p99_ms:.2f} / max {p.max_ms:.2f} ms'
 
 
+def _vs_floor(p: Percentiles, floor: Floor | None) -> str:
+    """p50 and p99 as multiples of the batch-1 floor of the same model."""
+    if floor is None:
+        return ''
+    return (f' · p50 {p.p50_ms / floor.ms:.2f}x / p99 {p.p99_ms / floor.ms:.2f}x floor '
+            f'({floor.ms:.2f} ms)')
+
+
+def _throughput_vs_floor(seconds_per_window: float, floor: Floor | None) -> str:
+    """Time per window as a multiple of the floor's time per window."""
+    if floor is None:
+        return ''
+    return (f' = {seconds_per_window * 1e3 / floor.ms_per_window:.2f}x floor '
+            f'({floor.windows_per_s:.0f} windows/s at batch {floor.batch})')
+
+
+def roofline_rows(peak_gflops: float, floors: list[Floor]) -> list[Row]:
+    """The machine's peak product rate and the network's floor at each batch size."""
+    rows = [('roofline: peak float32 product rate', '1024³ product, numpy BLAS, 1 thread',
+             f'{peak_gflops:.1f} GFLOP/s')]
+    for f in floors:
+        c = f.config
+        stages = ' · '.join(f'{name} {seconds * 1e3:.3f} ms'
+                            for name, seconds in f.stage_seconds.items())
+        rows.append((
+            "roofline: floor = the network's own products back to back (1 thread)",
+            f'N {c.num_joints}, τ {c.tau}, H {c.horizon}, batch {f.batch}',
+            f'{f.ms:.3f} ms per call = {f.ms_per_window:.3f} ms per window '
+            f'({f.windows_per_s:.0f} windows/s) · {f.flops / f.batch / 1e6:.1f} MFLOP per '
+            f'window at {f.gflops:.1f} GFLOP/s = {100 * f.gflops / peak_gflops:.0f} % of '
+            f'peak · {stages}'))
+    return rows
+
+
 def machine_table_rows(rows: list[tuple[str, str]]) -> list[Row]:
     """The run's machine, versions and command line."""
     return [('machine', name, f'`{value}`' if name == 'command' else value)
             for name, value in rows]
 
 
-def tick_rows(results: list[TickResult]) -> list[Row]:
-    """Core tick latency per shape."""
+def tick_rows(results: list[TickResult], floors: list[Floor | None] | None = None
+              ) -> list[Row]:
+    """Core tick latency per shape (each beside the batch-1 floor of its shape)."""
     rows = []
-    for r in results:
+    for r, floor in zip(results, floors or [None] * len(results), strict=True):
         s = r.shape
         rows.append(('core tick (push + step), batch 1',
                      f'N {s.num_joints}, τ {s.tau}, H {s.horizon}, {_threads(s.threads)}, {s.path}',
-                     f'{_latency(r.wall)} · CPU p50 {r.cpu_p50_ms:.2f} ms · '
-                     f'{r.wall.count} ticks'))
+                     f'{_latency(r.wall)}{_vs_floor(r.wall, floor)} · CPU p50 '
+                     f'{r.cpu_p50_ms:.2f} ms · {r.wall.count} ticks'))
     return rows
 
 
-def dds_rows(results: list[DdsResult]) -> list[Row]:
+def dds_rows(results: list[DdsResult], floor: Floor | None = None) -> list[Row]:
     """End-to-end latency over DDS per input rate."""
     return [('DDS end to end (publisher → predictor process → subscriber)',
              f'{r.rate_hz:g} Hz input for {r.duration_s:g} s',
-             f'{_latency(r.latency)} · {r.received} of {r.sent} frames answered · node CPU '
+             f'{_latency(r.latency)}{_vs_floor(r.latency, floor)} · {r.received} of '
+             f'{r.sent} frames answered · node CPU '
              f'{r.cpu_start_pct:.0f} % → {r.cpu_end_pct:.0f} % of a core, RSS '
              f'{r.rss_start_mb:.0f} → {r.rss_end_mb:.0f} MB') for r in results]
 
 
-def replay_rows(results: list[ReplayResult], batched_windows_per_s: float) -> list[Row]:
-    """Offline replay throughput, and the network's own batched throughput beside it."""
+def replay_rows(results: list[ReplayResult], batched_windows_per_s: float,
+                batch: int, floors: dict[int, Floor] | None = None) -> list[Row]:
+    """Offline replay throughput, and the network's own batched throughput beside it.
+
+    ``floors`` by batch size: each replay is set against ticks x the floor per window at
+    its batch size (one tick per call: batch 1), the network alone against ``batch``'s.
+    """
+    floors = floors or {}
     rows = []
     for r in results:
+        floor = floors.get(r.batch_size)
+        vs = ''
+        if floor is not None:
+            floor_s = r.ticks * floor.ms_per_window / 1e3
+            vs = (f' · {r.wall_s / floor_s:.2f}x floor, loop {r.loop_s / floor_s:.2f}x '
+                  f'({r.ticks} ticks x {floor.ms_per_window:.3f} ms)')
         bag = r.bag.rstrip('/').rsplit('/', 1)[-1]
         batching = ('1 tick per network call (= live node, bit for bit)' if r.batch_size == 1
                     else f'{r.batch_size} ticks per network call')
@@ -54,10 +103,11 @@ def replay_rows(results: list[ReplayResult], batched_windows_per_s: float) -> li
                      f'{bag}: {r.frames} frames, {r.bag_s:.1f} s; {batching}',
                      f'{r.frames_per_s:.0f} frames/s = {r.realtime_factor:.1f}x real time '
                      f'({r.wall_s:.2f} s); message loop alone {r.loop_frames_per_s:.0f} '
-                     f'frames/s = {r.bag_s / r.loop_s:.1f}x real time'))
-    rows.append(('network alone, 64 windows per call (1 thread)', 'same model',
+                     f'frames/s = {r.bag_s / r.loop_s:.1f}x real time{vs}'))
+    rows.append((f'network alone, {batch} windows per call (1 thread)', 'same model',
                  f'{batched_windows_per_s:.0f} windows/s = '
-                 f'{batched_windows_per_s / STREAM_HZ:.0f}x a {STREAM_HZ:g} Hz stream'))
+                 f'{batched_windows_per_s / STREAM_HZ:.0f}x a {STREAM_HZ:g} Hz stream'
+                 f'{_throughput_vs_floor(1 / batched_windows_per_s, floors.get(batch))}'))
     return rows
 
 
@@ -65,18 +115,31 @@ def _threads(count: int) -> str:
     return f'{count} thread' + ('s' if count > 1 else '')
 
 
-def training_rows(result: TrainingResult) -> list[Row]:
-    """Trainer throughput."""
+def training_rows(result: TrainingResult, floor: Floor | None = None) -> list[Row]:
+    """Trainer throughput; its floor is 3x the forward products at the training batch.
+
+    (A backward pass costs about twice the forward's products; the floor is measured on
+    one thread while training runs on ``threads``.)
+    """
     r = result
+    vs = ''
+    if floor is not None:
+        per_window_ms = 3 * floor.ms_per_window
+        vs = (f' = {1e3 / r.sequences_per_s / per_window_ms:.2f}x floor (3 x the forward '
+              f'products at batch {floor.batch}, 1 thread: {per_window_ms:.3f} ms per window)')
     return [('training (Trainer, one epoch after a warm-up epoch)',
              f'N {r.num_joints}, τ {r.tau}, H {r.horizon}, batch {r.batch_size}, '
              f'{r.threads} threads, {r.windows} windows',
-             f'{r.sequences_per_s:.1f} sequences/s')]
+             f'{r.sequences_per_s:.1f} sequences/s{vs}')]
 
 
-def comparison_rows(rows: list[PredictorRow], period_s: float, notes: dict[str, str]
-                    ) -> list[Row]:
-    """Latency and held-out error of each predictor; ``notes`` extend the configuration."""
+def comparison_rows(rows: list[PredictorRow], period_s: float, notes: dict[str, str],
+                    floor: Floor | None = None) -> list[Row]:
+    """Latency and held-out error of each predictor; ``notes`` extend the configuration.
+
+    Every latency is set against NGC's batch-1 floor (the same unit for every row,
+    also for the predictors that are not NGC).
+    """
     horizons = '/'.join(str(int(round((k + 1) * period_s * 1000)))
                         for k in range(len(rows[0].errors_m)))
     out = []
@@ -86,7 +149,7 @@ def comparison_rows(rows: list[PredictorRow], period_s: float, notes: dict[str, 
         errors = ' · '.join(f'{e * 1000:.1f}' for e in r.errors_m)
         out.append(('held-out CMU clips: batch-1 latency, mean joint error (mm) at '
                     f'{horizons} ms', f'{r.name} ({size}{note})',
-                    f'{_latency(r.latency)} · {errors}'))
+                    f'{_latency(r.latency)}{_vs_floor(r.latency, floor)} · {errors}'))
     return out
 
 

@@ -3,6 +3,12 @@
 Measures, on this machine, and prints one markdown table (with the CPU, core count,
 library versions and this command line):
 
+  roofline  the machine's peak for a large float32 product (GFLOP/s, 1 thread) and the
+            floor: the time of exactly the network's own products (shapes and counts
+            from the model's config) at batch 1 and at the replay batch size. Every
+            latency and throughput row of the other sections also prints its ratio to
+            the floor of the same work ("x floor"), measured in the same run, so a
+            figure means the same on any machine;
   ticks     latency of the inference core (push + step, batch 1), p50/p99/max, for
             N = 25 and 32 joints, tau = 10 and 50, horizon 10 and 25, on 1 and 2 torch
             threads (random-init models of those shapes), and the plain path beside
@@ -34,6 +40,7 @@ from pathlib import Path
 
 import torch
 
+from ngc_ros.bags.batching import DEFAULT_BATCH_SIZE
 from ngc_ros.bench import report
 from ngc_ros.bench.baseline_training import BaselineSettings, cached_seq2seq
 from ngc_ros.bench.comparison import SEQ2SEQ_NAME, compare_predictors
@@ -46,14 +53,17 @@ from ngc_ros.bench.replay_throughput import (
     replay_grid,
     synthetic_bag,
 )
+from ngc_ros.bench.roofline import Floors, peak_gflops
+from ngc_ros.bench.shapes import bench_meta
 from ngc_ros.bench.training_throughput import measure_training
 from ngc_ros.data.cmu_clips import default_cmu_dir
 from ngc_ros.model.checkpoint import CheckpointError
+from ngc_ros.model.config import NGCConfig
 from ngc_ros.model.runner import ModelRunner, default_model_path
 from ngc_ros.model.seq2seq_baseline import Seq2SeqPredictor
 from ngc_ros.training.data_sources import cmu_clips_data
 
-SECTIONS = ('ticks', 'dds', 'replay', 'training', 'compare')
+SECTIONS = ('roofline', 'ticks', 'dds', 'replay', 'training', 'compare')
 DEFAULT_SHAPE = (25, 10, 10)
 
 
@@ -103,6 +113,8 @@ def build_parser() -> argparse.ArgumentParser:
                         help='Adam steps of the GRU baseline (default: %(default)s)')
     parser.add_argument('--latency-samples', type=int, default=200,
                         help='batch-1 calls per predictor in compare')
+    parser.add_argument('--floor-repeats', type=int, default=50,
+                        help='passes of the network\'s products per floor (median)')
     return parser
 
 
@@ -110,6 +122,7 @@ def _quick(args: argparse.Namespace) -> None:
     """Shrink every measurement to seconds."""
     args.ticks, args.tick_budget_s, args.dds_seconds = 20, 2.0, 5.0
     args.training_windows, args.baseline_steps, args.latency_samples = 32, 2, 5
+    args.floor_repeats = 5
 
 
 def _progress(text: str) -> None:
@@ -119,28 +132,44 @@ def _progress(text: str) -> None:
 def run(args: argparse.Namespace, model: Path, workdir: Path) -> list[report.Row]:
     """Every requested section's rows, in the order of SECTIONS."""
     rows: list[report.Row] = []
+    floors = Floors(repeats=args.floor_repeats)
+    config = ModelRunner.from_checkpoint(model).meta.config
+    if 'roofline' in args.sections:
+        _progress('roofline: peak product rate and the network\'s floor')
+        peak = peak_gflops()
+        rows += report.roofline_rows(peak, [floors.get(config, batch)
+                                            for batch in (1, DEFAULT_BATCH_SIZE)])
     if 'ticks' in args.sections:
         shapes = full_grid()[:2] if args.quick else full_grid()
         _progress(f'core ticks for {len(shapes)} shapes')
-        rows += report.tick_rows(tick_grid(workdir, shapes, args.ticks, args.tick_budget_s))
+        results = tick_grid(workdir, shapes, args.ticks, args.tick_budget_s)
+        rows += report.tick_rows(results, [floors.get(_shape_config(s), 1) for s in shapes])
     if 'dds' in args.sections:
         _progress(f'DDS end to end at {args.rates} Hz, {args.dds_seconds:g} s each')
         rows += report.dds_rows(measure_dds(model, workdir, args.rates, args.dds_seconds,
-                                            args.domain_id))
+                                            args.domain_id), floors.get(config, 1))
     if 'replay' in args.sections:
         bag = args.bag if args.bag.exists() else synthetic_bag(workdir / 'synthetic_bag')
         _progress(f'offline replay of {bag}')
-        rows += report.replay_rows(replay_grid(bag, model, workdir),
-                                   batched_windows_per_s(model))
+        rows += report.replay_rows(
+            replay_grid(bag, model, workdir), batched_windows_per_s(model, DEFAULT_BATCH_SIZE),
+            DEFAULT_BATCH_SIZE, {b: floors.get(config, b) for b in (1, DEFAULT_BATCH_SIZE)})
     if 'training' in args.sections:
         _progress('training throughput')
-        rows += report.training_rows(measure_training(workdir, args.training_windows))
+        result = measure_training(workdir, args.training_windows)
+        training_config = bench_meta(result.num_joints, result.tau, result.horizon).config
+        rows += report.training_rows(result, floors.get(training_config, result.batch_size))
     if 'compare' in args.sections:
-        rows += _comparison(args, model)
+        rows += _comparison(args, model, floors)
     return rows
 
 
-def _comparison(args: argparse.Namespace, model: Path) -> list[report.Row]:
+def _shape_config(shape: TickShape) -> NGCConfig:
+    """The config of the random-init checkpoint that tick_grid builds for ``shape``."""
+    return bench_meta(shape.num_joints, shape.tau, shape.horizon).config
+
+
+def _comparison(args: argparse.Namespace, model: Path, floors: Floors) -> list[report.Row]:
     runner = ModelRunner.from_checkpoint(model)
     meta = runner.meta
     data = cmu_clips_data(args.data_dir, meta.tau, meta.horizon, meta.frame_period_s)
@@ -152,7 +181,8 @@ def _comparison(args: argparse.Namespace, model: Path) -> list[report.Row]:
     trained = gru.meta.training
     note = (f'{trained["steps"]} Adam steps, batch {trained["batch_size"]}, seed '
             f'{trained["seed"]}, {"cached" if cached else "trained in this run"}')
-    return report.comparison_rows(rows, meta.frame_period_s, {SEQ2SEQ_NAME: note})
+    return report.comparison_rows(rows, meta.frame_period_s, {SEQ2SEQ_NAME: note},
+                                  floors.get(meta.config, 1))
 
 
 def main(argv: list[str] | None = None) -> int:

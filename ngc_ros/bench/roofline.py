@@ -1,0 +1,204 @@
+"""The machine's own limit for this network: its peak product rate and the network's floor.
+
+Absolute targets mean nothing across CPUs (the same tick is 7.5 ms on one 2-core machine
+and 4.5 ms on another), so the bench measures, in the same run as everything else:
+
+* the **peak**: GFLOP/s of one large float32 product (1024^3, numpy's BLAS, 1 thread);
+* the **floor**: the time of exactly the network's own matrix products, at batch 1 and
+  at the replay batch size: every product the fused inference path
+  (:mod:`ngc_ros.model.fast_inference`) runs, with its shapes and call counts counted
+  from the model's config (:func:`network_products`), executed back to back with
+  preallocated operands and nothing else (no point-wise work, no Python bookkeeping).
+
+Every latency and throughput row of the bench then prints its ratio to the floor of the
+same work (``x floor``): 1.0 would be a forward made of nothing but its products.
+The FLOPs are 2 per multiply-add, as BLAS benchmarks count them.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ngc_ros.model.config import NGCConfig
+from ngc_ros.model.threads import compute_threads
+
+PEAK_SIZE = 1024
+
+
+@dataclass(frozen=True)
+class Product:
+    """``calls`` products of ``groups`` stacked (m, k) x (k, n) matrices."""
+
+    stage: str
+    name: str
+    groups: int
+    m: int
+    k: int
+    n: int
+    calls: int = 1
+
+    @property
+    def flops(self) -> int:
+        """2 per multiply-add, all calls."""
+        return 2 * self.groups * self.m * self.k * self.n * self.calls
+
+
+def network_products(c: NGCConfig, batch: int) -> list[Product]:
+    """Every matrix product of one fused forward of ``batch`` windows, in execution order.
+
+    Mirrors :class:`ngc_ros.model.fast_inference.FusedNGC` (which folds the embedding and
+    the graph convolutions into dense matrices, steps both LSTM directions as one stacked
+    product and skips the first step's product with the zero state); the CRF's Viterbi
+    and forward recursions are additions, not products, and are left out.
+    """
+    b, t, n3, joints = batch, c.tau, c.pose_size, c.num_joints
+    d, hidden = c.directions, c.encoder_hidden
+    products = [Product('embedding + GCN', 'embedding and graph convolution', 1, b * t, n3, n3)]
+    for layer in range(c.lstm_layers):
+        features = n3 if layer == 0 else d * hidden
+        products.append(Product('Bi-LSTM', f'layer {layer + 1} input projection', 1, b * t,
+                                features, d * 4 * hidden))
+        products.append(Product('Bi-LSTM', f'layer {layer + 1} recurrent steps', d, b, hidden,
+                                4 * hidden, calls=t - 1))
+    value_mid, value_out = (joints * v for v in c.value_gcn_dims)
+    qk_mid, qk_out = (joints * v for v in c.qk_gcn_dims)
+    attend = c.nonlocal_attention
+    first = value_mid + (2 * qk_mid if attend else 0)
+    second = value_out + (2 * qk_out if attend else 0)
+    products += [Product('non-local block', 'first Res-GCN blocks (V, Q, K)', 1, b * t,
+                         d * hidden, first),
+                 Product('non-local block', 'second Res-GCN blocks (block-diagonal)', 1,
+                         b * t, first, second)]
+    if attend:
+        products += [
+            Product('non-local block', 'temporal convolutions, expand', 2, c.tc_channels, t,
+                    b * qk_out),
+            Product('non-local block', 'temporal convolutions, contract', 2, t, c.tc_channels,
+                    b * qk_out),
+            Product('non-local block', 'Q K^T', b, t, qk_out, t),
+            Product('non-local block', 'attention x V', b, t, t, value_out)]
+    dec = joints * c.decoder_hidden_per_joint
+    products += [Product('motion decoder', 'context (initial state)', 1, b, t * n3, 2 * dec),
+                 Product('motion decoder', 'Delta P share of the gates', 1, b, n3, 4 * dec),
+                 Product('motion decoder', 'cell steps [u, h]', 1, b, n3 + dec, 4 * dec,
+                         calls=c.horizon),
+                 Product('motion decoder', 'readout steps', 1, b, dec, n3, calls=c.horizon)]
+    channels = [n3] + [joints * a for a in c.action_dims_per_joint]
+    for i, (cin, cout) in enumerate(zip(channels[:-1], channels[1:], strict=True)):
+        products.append(Product('action decoder', f'temporal convolution {i + 1} (im2col)', 1,
+                                b * t, cin * c.action_kernel, cout))
+    products.append(Product('action decoder', 'classifier', 1, b * t, channels[-1],
+                            c.num_classes))
+    return products
+
+
+def flops_by_stage(products: list[Product]) -> dict[str, int]:
+    """Total FLOPs per stage, in execution order."""
+    stages: dict[str, int] = {}
+    for p in products:
+        stages[p.stage] = stages.get(p.stage, 0) + p.flops
+    return stages
+
+
+def _operands(p: Product, rng: np.random.Generator) -> tuple[np.ndarray, ...]:
+    shape = (p.groups,) if p.groups > 1 else ()
+    a = rng.standard_normal((*shape, p.m, p.k), dtype=np.float32)
+    w = rng.standard_normal((*shape, p.k, p.n), dtype=np.float32)
+    return a, w, np.empty((*shape, p.m, p.n), np.float32)
+
+
+def _median_time(run, repeats: int, min_time_s: float) -> float:
+    """Median seconds of ``run()`` over ``repeats`` calls (more while under ``min_time_s``)."""
+    run()
+    times: list[float] = []
+    begin = time.perf_counter()
+    while len(times) < repeats or time.perf_counter() - begin < min_time_s:
+        start = time.perf_counter()
+        run()
+        times.append(time.perf_counter() - start)
+    return float(np.median(times))
+
+
+def peak_gflops(size: int = PEAK_SIZE, repeats: int = 5) -> float:
+    """GFLOP/s of a (size, size) x (size, size) float32 product, numpy's BLAS, 1 thread."""
+    rng = np.random.default_rng(0)
+    a, w, out = (rng.standard_normal((size, size), dtype=np.float32) for _ in range(3))
+    with compute_threads(1):
+        seconds = _median_time(lambda: np.matmul(a, w, out=out), repeats, 0.0)
+    return 2 * size ** 3 / seconds / 1e9
+
+
+@dataclass(frozen=True)
+class Floor:
+    """The time of one forward's products at ``batch`` windows per call."""
+
+    config: NGCConfig
+    batch: int
+    seconds: float
+    flops: int
+    stage_seconds: dict[str, float]
+
+    @property
+    def ms(self) -> float:
+        """Milliseconds per call."""
+        return self.seconds * 1e3
+
+    @property
+    def ms_per_window(self) -> float:
+        """Milliseconds per window."""
+        return self.ms / self.batch
+
+    @property
+    def windows_per_s(self) -> float:
+        """Windows per second the products alone allow."""
+        return self.batch / self.seconds
+
+    @property
+    def gflops(self) -> float:
+        """The rate the products run at."""
+        return self.flops / self.seconds / 1e9
+
+
+def measure_floor(config: NGCConfig, batch: int, repeats: int = 50,
+                  min_time_s: float = 0.3) -> Floor:
+    """Run exactly the network's products (:func:`network_products`) back to back, 1 thread.
+
+    The stage times are medians of each stage's products alone; the floor is the median
+    of whole passes, so the stages need not add up to it exactly.
+    """
+    products = network_products(config, batch)
+    rng = np.random.default_rng(0)
+    operands = [(p, *_operands(p, rng)) for p in products]
+
+    def run(selected):
+        for p, a, w, out in selected:
+            for _ in range(p.calls):
+                np.matmul(a, w, out=out)
+
+    with compute_threads(1):
+        seconds = _median_time(lambda: run(operands), repeats, min_time_s)
+        stages = {stage: _median_time(
+            lambda stage=stage: run([o for o in operands if o[0].stage == stage]),
+            max(5, repeats // 5), 0.0) for stage in flops_by_stage(products)}
+    return Floor(config, batch, seconds, sum(p.flops for p in products), stages)
+
+
+class Floors:
+    """Floors measured once per list of products in a run, for the rows that need them.
+
+    Configs that differ only in what does not shape a product (the edges, the scales)
+    share one floor.
+    """
+
+    def __init__(self, repeats: int = 50, min_time_s: float = 0.3) -> None:
+        self.repeats, self.min_time_s = repeats, min_time_s
+        self._measured: dict[tuple[Product, ...], Floor] = {}
+
+    def get(self, config: NGCConfig, batch: int) -> Floor:
+        """The floor of ``config`` at ``batch`` windows per call (measured on first use)."""
+        key = tuple(network_products(config, batch))
+        if key not in self._measured:
+            self._measured[key] = measure_floor(config, batch, self.repeats, self.min_time_s)
+        return self._measured[key]
