@@ -71,6 +71,8 @@ def test_full_grid_covers_every_requested_shape():
                      for k in (1, 2)}
     assert {s for s in shapes if not s.fused} == {TickShape(25, 10, 10, k, False)
                                                   for k in (1, 2)}
+    libraries = [s for s in shapes if s.library is not None]  # the machine's other choice
+    assert [(s.num_joints, s.tau, s.horizon, s.threads) for s in libraries] == [(25, 10, 10, 1)]
 
 
 def test_dds_latency_against_the_real_node(ntu_model, tmp_path):
@@ -118,7 +120,7 @@ def test_bench_cli_prints_one_table(ntu_model, tmp_path, capsys):
     measured = [line for line in lines if line.startswith(('| core tick', '| offline replay',
                                                            '| network alone', '| training',
                                                            '| held-out'))]
-    assert len(measured) == 2 + 4 + 1 + 1 + 4
+    assert len(measured) == 3 + 4 + 1 + 1 + 4
     assert all('x floor' in line for line in measured)
 
 

@@ -15,7 +15,8 @@ from conftest import make_meta, small_config
 @pytest.mark.parametrize('layers, bidirectional, hidden, inputs', [
     (4, True, 40, 15), (1, True, 7, 3), (3, False, 12, 5), (2, True, 200, 75)])
 @pytest.mark.parametrize('batch, steps', [(1, 10), (5, 3), (2, 1)])
-def test_numpy_lstm_equals_torch(layers, bidirectional, hidden, inputs, batch, steps):
+@pytest.mark.parametrize('library', ['numpy', 'torch'])
+def test_numpy_lstm_equals_torch(layers, bidirectional, hidden, inputs, batch, steps, library):
     torch.manual_seed(layers * 100 + hidden)
     lstm = torch.nn.LSTM(inputs, hidden, num_layers=layers, batch_first=True,
                          bidirectional=bidirectional)
@@ -25,7 +26,7 @@ def test_numpy_lstm_equals_torch(layers, bidirectional, hidden, inputs, batch, s
     x = torch.randn(batch, steps, inputs)
     with torch.inference_mode():
         want, _ = lstm(x)
-    got = NumpyLSTM(lstm)(np.ascontiguousarray(x.numpy().transpose(1, 0, 2)))
+    got = NumpyLSTM(lstm, library)(np.ascontiguousarray(x.numpy().transpose(1, 0, 2)))
     assert got.shape == (steps, batch, hidden * (2 if bidirectional else 1))
     np.testing.assert_allclose(got.transpose(1, 0, 2), want.numpy(), atol=3e-6, rtol=1e-5)
 

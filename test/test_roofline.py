@@ -4,7 +4,14 @@ import torch
 
 from ngc_ros.bench import report
 from ngc_ros.bench.core_ticks import TickResult, TickShape
-from ngc_ros.bench.roofline import Floors, Product, flops_by_stage, measure_floor, network_products
+from ngc_ros.bench.roofline import (
+    Floors,
+    Peak,
+    Product,
+    flops_by_stage,
+    measure_floor,
+    network_products,
+)
 from ngc_ros.bench.stats import Percentiles
 from ngc_ros.model.fast_inference import FusedNGC
 from ngc_ros.model.ngc import NGCNet
@@ -90,5 +97,6 @@ def test_rows_print_their_ratio_to_the_floor():
     result = TickResult(TickShape(5, 6, 4, 1), latency, 1.0)
     (row,) = report.tick_rows([result], [floor])
     assert f'p50 2.00x / p99 3.00x floor ({floor.ms:.2f} ms)' in row[2]
-    peak_rows = report.roofline_rows(100.0, [floor])
-    assert peak_rows[0][2] == '100.0 GFLOP/s' and 'ms per window' in peak_rows[1][2]
+    peak_rows = report.roofline_rows(Peak(8, {'numpy': 100.0, 'torch': 90.0}), [floor])
+    assert peak_rows[0][2] == '100.0 GFLOP/s (numpy 100.0 · torch 90.0 GFLOP/s)'
+    assert 'ms per window' in peak_rows[1][2]

@@ -32,11 +32,17 @@ class TickShape:
     horizon: int
     threads: int
     fused: bool = True
+    #: Whose GEMM runs the fused path's LSTM input projections (None: the machine's
+    #: default, :func:`ngc_ros.model.numpy_lstm.input_projection_library`).
+    library: str | None = None
 
     @property
     def path(self) -> str:
         """Which inference path ran."""
-        return 'fused' if self.fused else 'plain'
+        if not self.fused:
+            return 'plain'
+        return 'fused' if self.library is None else \
+            f'fused, LSTM input projections in {self.library}'
 
 
 @dataclass(frozen=True)
@@ -87,6 +93,8 @@ def tick_grid(workdir: Path, shapes: list[TickShape], ticks: int, budget_s: floa
         if not checkpoint.is_file():
             bench_checkpoint(checkpoint, shape.num_joints, shape.tau, shape.horizon)
         core = PredictorCore(ModelRunner.from_checkpoint(checkpoint, fast=shape.fused))
+        if shape.library is not None:
+            core.runner.fused.lstm.library = shape.library
         # As the node sets its torch_threads parameter (the runner splits them between
         # torch and numpy's BLAS); the block restores the counts afterwards.
         core.runner.threads = shape.threads

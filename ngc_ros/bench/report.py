@@ -5,7 +5,7 @@ from ngc_ros.bench.comparison import PredictorRow
 from ngc_ros.bench.core_ticks import TickResult
 from ngc_ros.bench.dds_latency import DdsResult
 from ngc_ros.bench.replay_throughput import ReplayResult
-from ngc_ros.bench.roofline import Floor
+from ngc_ros.bench.roofline import Floor, Peak
 from ngc_ros.bench.stats import Percentiles
 from ngc_ros.bench.training_throughput import TrainingResult
 
@@ -33,10 +33,12 @@ def _throughput_vs_floor(seconds_per_window: float, floor: Floor | None) -> str:
             f'({floor.windows_per_s:.0f} windows/s at batch {floor.batch})')
 
 
-def roofline_rows(peak_gflops: float, floors: list[Floor]) -> list[Row]:
+def roofline_rows(peak: Peak, floors: list[Floor]) -> list[Row]:
     """The machine's peak product rate and the network's floor at each batch size."""
-    rows = [('roofline: peak float32 product rate', '1024³ product, numpy BLAS, 1 thread',
-             f'{peak_gflops:.1f} GFLOP/s')]
+    libraries = ' · '.join(f'{lib} {rate:.1f}' for lib, rate in peak.gflops.items())
+    rows = [('roofline: peak float32 product rate',
+             f'{peak.size}³ product, 1 thread, the faster library',
+             f'{peak.best:.1f} GFLOP/s ({libraries} GFLOP/s)')]
     for f in floors:
         c = f.config
         stages = ' · '.join(f'{name} {seconds * 1e3:.3f} ms'
@@ -46,8 +48,8 @@ def roofline_rows(peak_gflops: float, floors: list[Floor]) -> list[Row]:
             f'N {c.num_joints}, τ {c.tau}, H {c.horizon}, batch {f.batch}',
             f'{f.ms:.3f} ms per call = {f.ms_per_window:.3f} ms per window '
             f'({f.windows_per_s:.0f} windows/s) · {f.flops / f.batch / 1e6:.1f} MFLOP per '
-            f'window at {f.gflops:.1f} GFLOP/s = {100 * f.gflops / peak_gflops:.0f} % of '
-            f'peak · {stages}'))
+            f'window at {f.gflops:.1f} GFLOP/s = {100 * f.gflops / peak.best:.0f} % of '
+            f'peak · {stages} · torch faster for {f.torch_products} of {f.products} products'))
     return rows
 
 

@@ -3,12 +3,14 @@
 Absolute targets mean nothing across CPUs (the same tick is 7.5 ms on one 2-core machine
 and 4.5 ms on another), so the bench measures, in the same run as everything else:
 
-* the **peak**: GFLOP/s of one large float32 product (1024^3, numpy's BLAS, 1 thread);
+* the **peak**: GFLOP/s of one large float32 product (1024^3, 1 thread), with numpy's
+  BLAS and with torch's, the faster counting;
 * the **floor**: the time of exactly the network's own matrix products, at batch 1 and
   at the replay batch size: every product the fused inference path
   (:mod:`ngc_ros.model.fast_inference`) runs, with its shapes and call counts counted
   from the model's config (:func:`network_products`), executed back to back with
-  preallocated operands and nothing else (no point-wise work, no Python bookkeeping).
+  preallocated operands and nothing else (no point-wise work, no Python bookkeeping),
+  each with the faster of the two libraries for its shape.
 
 Every latency and throughput row of the bench then prints its ratio to the floor of the
 same work (``x floor``): 1.0 would be a forward made of nothing but its products.
@@ -17,9 +19,11 @@ The FLOPs are 2 per multiply-add, as BLAS benchmarks count them.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+import torch
 
 from ngc_ros.model.config import NGCConfig
 from ngc_ros.model.threads import compute_threads
@@ -102,6 +106,13 @@ def flops_by_stage(products: list[Product]) -> dict[str, int]:
     return stages
 
 
+#: The two float32 GEMM libraries in the process: numpy's (OpenBLAS) and torch's (MKL on
+#: x86 builds). Which is faster depends on the CPU and the shape (MKL was 3x faster for
+#: the Bi-LSTM's input projections at batch 1 on an Intel Xeon, OpenBLAS ~25 % faster on
+#: an AMD Zen 1), so the peak and each product's floor take the faster of the two.
+LIBRARIES = ('numpy', 'torch')
+
+
 def _operands(p: Product, rng: np.random.Generator) -> tuple[np.ndarray, ...]:
     shape = (p.groups,) if p.groups > 1 else ()
     a = rng.standard_normal((*shape, p.m, p.k), dtype=np.float32)
@@ -109,7 +120,18 @@ def _operands(p: Product, rng: np.random.Generator) -> tuple[np.ndarray, ...]:
     return a, w, np.empty((*shape, p.m, p.n), np.float32)
 
 
-def _median_time(run, repeats: int, min_time_s: float) -> float:
+def _product_call(library: str, a: np.ndarray, w: np.ndarray, out: np.ndarray
+                  ) -> Callable[[], object]:
+    """One product into a preallocated ``out`` with ``library``'s GEMM."""
+    if library == 'numpy':
+        return lambda: np.matmul(a, w, out=out)
+    ta, tw, tout = (torch.from_numpy(x) for x in (a, w, out))
+    if a.ndim == 3:
+        return lambda: torch.bmm(ta, tw, out=tout)
+    return lambda: torch.mm(ta, tw, out=tout)
+
+
+def _median_time(run: Callable[[], object], repeats: int, min_time_s: float) -> float:
     """Median seconds of ``run()`` over ``repeats`` calls (more while under ``min_time_s``)."""
     run()
     times: list[float] = []
@@ -121,13 +143,27 @@ def _median_time(run, repeats: int, min_time_s: float) -> float:
     return float(np.median(times))
 
 
-def peak_gflops(size: int = PEAK_SIZE, repeats: int = 5) -> float:
-    """GFLOP/s of a (size, size) x (size, size) float32 product, numpy's BLAS, 1 thread."""
+@dataclass(frozen=True)
+class Peak:
+    """GFLOP/s of one large float32 product per library, 1 thread."""
+
+    size: int
+    gflops: dict[str, float]
+
+    @property
+    def best(self) -> float:
+        """The faster library's rate: the machine's peak as this process can use it."""
+        return max(self.gflops.values())
+
+
+def peak_gflops(size: int = PEAK_SIZE, repeats: int = 5) -> Peak:
+    """GFLOP/s of a (size, size) x (size, size) float32 product, each library, 1 thread."""
     rng = np.random.default_rng(0)
     a, w, out = (rng.standard_normal((size, size), dtype=np.float32) for _ in range(3))
     with compute_threads(1):
-        seconds = _median_time(lambda: np.matmul(a, w, out=out), repeats, 0.0)
-    return 2 * size ** 3 / seconds / 1e9
+        return Peak(size, {lib: 2 * size ** 3 / _median_time(_product_call(lib, a, w, out),
+                                                             repeats, 0.0) / 1e9
+                           for lib in LIBRARIES})
 
 
 @dataclass(frozen=True)
@@ -139,6 +175,9 @@ class Floor:
     seconds: float
     flops: int
     stage_seconds: dict[str, float]
+    #: Products (of all) for which torch's GEMM was the faster library.
+    torch_products: int = 0
+    products: int = 0
 
     @property
     def ms(self) -> float:
@@ -165,24 +204,33 @@ def measure_floor(config: NGCConfig, batch: int, repeats: int = 50,
                   min_time_s: float = 0.3) -> Floor:
     """Run exactly the network's products (:func:`network_products`) back to back, 1 thread.
 
-    The stage times are medians of each stage's products alone; the floor is the median
-    of whole passes, so the stages need not add up to it exactly.
+    Each product runs with the faster of numpy's and torch's GEMM for its shape (timed
+    here first). The stage times are medians of each stage's products alone; the floor
+    is the median of whole passes, so the stages need not add up to it exactly.
     """
     products = network_products(config, batch)
     rng = np.random.default_rng(0)
-    operands = [(p, *_operands(p, rng)) for p in products]
-
-    def run(selected):
-        for p, a, w, out in selected:
-            for _ in range(p.calls):
-                np.matmul(a, w, out=out)
-
+    chosen = []
     with compute_threads(1):
-        seconds = _median_time(lambda: run(operands), repeats, min_time_s)
+        for p in products:
+            operands = _operands(p, rng)
+            calls = {lib: _product_call(lib, *operands) for lib in LIBRARIES}
+            times = {lib: _median_time(call, max(5, repeats // 2), 0.0)
+                     for lib, call in calls.items()}
+            best = min(times, key=times.__getitem__)
+            chosen.append((p, best, calls[best]))
+
+        def run(selected):
+            for p, _, call in selected:
+                for _ in range(p.calls):
+                    call()
+
+        seconds = _median_time(lambda: run(chosen), repeats, min_time_s)
         stages = {stage: _median_time(
-            lambda stage=stage: run([o for o in operands if o[0].stage == stage]),
+            lambda stage=stage: run([c for c in chosen if c[0].stage == stage]),
             max(5, repeats // 5), 0.0) for stage in flops_by_stage(products)}
-    return Floor(config, batch, seconds, sum(p.flops for p in products), stages)
+    return Floor(config, batch, seconds, sum(p.flops for p in products), stages,
+                 sum(lib == 'torch' for _, lib, _ in chosen), len(chosen))
 
 
 class Floors:

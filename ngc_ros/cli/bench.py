@@ -59,6 +59,7 @@ from ngc_ros.bench.training_throughput import measure_training
 from ngc_ros.data.cmu_clips import default_cmu_dir
 from ngc_ros.model.checkpoint import CheckpointError
 from ngc_ros.model.config import NGCConfig
+from ngc_ros.model.numpy_lstm import input_projection_library
 from ngc_ros.model.runner import ModelRunner, default_model_path
 from ngc_ros.model.seq2seq_baseline import Seq2SeqPredictor
 from ngc_ros.training.data_sources import cmu_clips_data
@@ -68,9 +69,16 @@ DEFAULT_SHAPE = (25, 10, 10)
 
 
 def full_grid() -> list[TickShape]:
-    """Plain and fused path at the default shape, then the fused path everywhere."""
+    """Plain and fused path at the default shape, then the fused path everywhere.
+
+    At the default shape and 1 thread the fused path also runs with its LSTM input
+    projections in the library that this machine does not pick by default (before and
+    after that choice, in the same run).
+    """
+    other = 'numpy' if input_projection_library() == 'torch' else 'torch'
     shapes = [TickShape(*DEFAULT_SHAPE, threads, fused) for threads in (1, 2)
               for fused in (False, True)]
+    shapes.insert(2, TickShape(*DEFAULT_SHAPE, 1, True, other))
     shapes += [TickShape(n, tau, h, threads) for n in (25, 32) for tau in (10, 50)
                for h in (10, 25) for threads in (1, 2) if (n, tau, h) != DEFAULT_SHAPE]
     return shapes
@@ -140,7 +148,10 @@ def run(args: argparse.Namespace, model: Path, workdir: Path) -> list[report.Row
         rows += report.roofline_rows(peak, [floors.get(config, batch)
                                             for batch in (1, DEFAULT_BATCH_SIZE)])
     if 'ticks' in args.sections:
-        shapes = full_grid()[:2] if args.quick else full_grid()
+        shapes = full_grid()
+        if args.quick:
+            shapes = [s for s in shapes if s.threads == 1 and
+                      (s.num_joints, s.tau, s.horizon) == DEFAULT_SHAPE]
         _progress(f'core ticks for {len(shapes)} shapes')
         results = tick_grid(workdir, shapes, args.ticks, args.tick_budget_s)
         rows += report.tick_rows(results, [floors.get(_shape_config(s), 1) for s in shapes])

@@ -11,16 +11,44 @@ core here). This module runs the same recurrences as fewer, cheaper calls:
   ``sigmoid`` call over the contiguous gates (torch's: twice as fast as numpy's here)
   covers i, f and o;
 * every buffer is written in place (``out=``), and the first step skips the product
-  with the zero initial state.
+  with the zero initial state;
+* the input projections run in torch's GEMM (with the bias as one ``addmm``) where that
+  is MKL on an Intel CPU (:func:`input_projection_library`): at batch 1 their (10 x 400)
+  by (400 x 1600) product took 138 us there against OpenBLAS's 442 us, while the
+  recurrent steps, (1 x 200) by (200 x 800), are as fast or faster in numpy. Elsewhere
+  (OpenBLAS was ~25 % faster than torch's GEMM on an AMD Zen 1) numpy does them all.
 
 The outputs equal torch's to float32 rounding (test/test_numpy_lstm.py): the sums are
 reassociated and numpy's tanh is not torch's, which moves the last bits only.
 """
 from __future__ import annotations
 
+import functools
+from pathlib import Path
+
 import numpy as np
 import torch
 from torch import nn
+
+LIBRARIES = ('numpy', 'torch')
+
+
+@functools.cache
+def input_projection_library() -> str:
+    """'torch' where torch's GEMM is MKL and the CPU an Intel one, else 'numpy'.
+
+    A fixed rule, not a timing: the same machine always takes the same path, so a node
+    and an offline replay of its input compute the same bits.
+    """
+    cpuinfo = Path('/proc/cpuinfo')
+    vendor = ''
+    if cpuinfo.is_file():
+        for line in cpuinfo.read_text().splitlines():
+            if line.startswith('vendor_id'):
+                vendor = line.split(':', 1)[1].strip()
+                break
+    return 'torch' if vendor == 'GenuineIntel' and torch.backends.mkl.is_available() \
+        else 'numpy'
 
 
 def cell_weights(weight_ih: torch.Tensor, weight_hh: torch.Tensor, bias_ih: torch.Tensor,
@@ -78,9 +106,13 @@ class NumpyLSTM:
     changes only the module's interface, not its weights).
     """
 
-    def __init__(self, lstm: nn.LSTM) -> None:
+    def __init__(self, lstm: nn.LSTM, library: str | None = None) -> None:
         if lstm.proj_size or not lstm.bias:
             raise ValueError('NumpyLSTM mirrors LSTMs with biases and no projection')
+        #: Whose GEMM runs the input projections (None: :func:`input_projection_library`).
+        self.library = library or input_projection_library()
+        if self.library not in LIBRARIES:
+            raise ValueError(f'library must be one of {LIBRARIES} (got {self.library!r})')
         self.hidden = lstm.hidden_size
         self.directions = 2 if lstm.bidirectional else 1
         suffixes = ('', '_reverse')[:self.directions]
@@ -108,8 +140,12 @@ class NumpyLSTM:
                recurrent: np.ndarray) -> np.ndarray:
         t, b, _ = x.shape
         d, h = self.directions, self.hidden
-        projected = (x.reshape(t * b, -1) @ input_weight).reshape(t, b, d, 4 * h)
-        projected += bias.reshape(d, 4 * h)
+        if self.library == 'torch':  # shares the arrays' memory: no copies
+            projected = torch.addmm(torch.from_numpy(bias), torch.from_numpy(x.reshape(t * b, -1)),
+                                    torch.from_numpy(input_weight)).numpy().reshape(t, b, d, 4 * h)
+        else:
+            projected = (x.reshape(t * b, -1) @ input_weight).reshape(t, b, d, 4 * h)
+            projected += bias.reshape(d, 4 * h)
         # Step s of direction d reads time s (forward) or t - 1 - s (backward).
         steps = np.empty((t, d, b, 4 * h), np.float32)
         steps[:, 0] = projected[:, :, 0]
