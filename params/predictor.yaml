@@ -11,6 +11,10 @@ predictor:
     horizon: 0                # predicted frames; 0 = the checkpoint's value. A non-zero tau or
                               # horizon that differs from the checkpoint stops start-up (exit 1).
     torch_threads: 1          # CPU threads for inference; 0 = torch's default
+    precision: float32        # float32 | bfloat16 | int8: bfloat16 (CPUs with AVX512-BF16 or
+                              # AMX) and int8 (AVX2) run the Bi-LSTM in reduced precision,
+                              # outputs within ~1 % of float32; a CPU without the feature
+                              # stops start-up (exit 1) naming it
 
     # --- input ---
     input_topic: /human/skeleton

@@ -20,6 +20,7 @@ import ngc_ros.cli.single_thread  # noqa: F401  (first: before numpy and torch l
 
 # isort: split
 import argparse
+import dataclasses
 import sys
 
 from ngc_ros.bags.batching import DEFAULT_BATCH_SIZE
@@ -28,6 +29,9 @@ from ngc_ros.bags.live_playback import PlaybackSettings, play_live
 from ngc_ros.bags.reader import BagReader
 from ngc_ros.bags.topics import NODE_OUTPUT_TOPICS
 from ngc_ros.bags.writer import BagWriter
+
+#: ngc_ros.model.precision.PRECISIONS, spelt out: live playback must not import torch.
+PRECISION_CHOICES = ('float32', 'bfloat16', 'int8')
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -56,6 +60,9 @@ def build_parser() -> argparse.ArgumentParser:
     offline.add_argument('--batch-size', type=int, default=DEFAULT_BATCH_SIZE, metavar='N',
                          help='ticks per network call (default: %(default)s; 1 = bit-identical '
                               'to the live node)')
+    offline.add_argument('--precision', choices=PRECISION_CHOICES,
+                         help="inference precision (default: the params file's, float32); "
+                              'bfloat16 and int8 batch replays faster where the CPU has them')
     offline.add_argument('--no-progress', action='store_true', help='no progress bar')
     offline.add_argument('--salvage', action='store_true',
                          help='read a damaged bag chunk by chunk: replay every message it '
@@ -115,7 +122,10 @@ def _replay_offline(args: argparse.Namespace) -> int:
     # Both load torch and the node: only for offline replay.
     from ngc_ros.bags.node_parameters import load_parameters
     from ngc_ros.bags.offline_replay import run_offline_replay
-    run_offline_replay(args.bag, args.output, load_parameters(args.params_file, args.model),
+    params = load_parameters(args.params_file, args.model)
+    if args.precision:
+        params = dataclasses.replace(params, precision=args.precision)
+    run_offline_replay(args.bag, args.output, params,
                        overwrite=args.overwrite, progress=not args.no_progress,
                        batch_size=args.batch_size, salvage=args.salvage)
     return 0

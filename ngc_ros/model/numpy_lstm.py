@@ -132,20 +132,32 @@ class NumpyLSTM:
 
         Direction d's features are ``[..., d H:(d + 1) H]``, as torch concatenates them.
         """
-        for input_weight, bias, recurrent in self.layers:
-            x = self._layer(x, input_weight, bias, recurrent)
+        for index in range(len(self.layers)):
+            x = self._layer(x, index)
         return x
 
-    def _layer(self, x: np.ndarray, input_weight: np.ndarray, bias: np.ndarray,
-               recurrent: np.ndarray) -> np.ndarray:
+    def _input_projection(self, x: np.ndarray, index: int) -> np.ndarray:
+        """Layer ``index``'s input projection of all steps and directions, bias included.
+
+        x (T B, F_in) -> (T B, D 4H) float32. The product a reduced-precision LSTM
+        (:mod:`ngc_ros.model.precision`) replaces.
+        """
+        input_weight, bias, _ = self.layers[index]
+        if self.library == 'torch':  # shares the arrays' memory: no copies
+            return torch.addmm(torch.from_numpy(bias), torch.from_numpy(x),
+                               torch.from_numpy(input_weight)).numpy()
+        projected = x @ input_weight
+        projected += bias
+        return projected
+
+    def _recurrent_product(self, h: np.ndarray, index: int, out: np.ndarray) -> None:
+        """out (D, B, 4H) = h (D, B, H) times layer ``index``'s recurrent weights, per direction."""
+        np.matmul(h, self.layers[index][2], out=out)
+
+    def _layer(self, x: np.ndarray, index: int) -> np.ndarray:
         t, b, _ = x.shape
         d, h = self.directions, self.hidden
-        if self.library == 'torch':  # shares the arrays' memory: no copies
-            projected = torch.addmm(torch.from_numpy(bias), torch.from_numpy(x.reshape(t * b, -1)),
-                                    torch.from_numpy(input_weight)).numpy().reshape(t, b, d, 4 * h)
-        else:
-            projected = (x.reshape(t * b, -1) @ input_weight).reshape(t, b, d, 4 * h)
-            projected += bias.reshape(d, 4 * h)
+        projected = self._input_projection(x.reshape(t * b, -1), index).reshape(t, b, d, 4 * h)
         # Step s of direction d reads time s (forward) or t - 1 - s (backward).
         steps = np.empty((t, d, b, 4 * h), np.float32)
         steps[:, 0] = projected[:, :, 0]
@@ -156,7 +168,7 @@ class NumpyLSTM:
         gates = cell.gates
         for s in range(t):
             if s:
-                np.matmul(outputs[s - 1], recurrent, out=gates)
+                self._recurrent_product(outputs[s - 1], index, gates)
                 np.add(gates, steps[s], out=gates)
             else:
                 np.copyto(gates, steps[0])

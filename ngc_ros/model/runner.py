@@ -16,6 +16,7 @@ import torch
 from ngc_ros.model.checkpoint import CheckpointError, CheckpointMeta, load_model
 from ngc_ros.model.fast_inference import FusedNGC
 from ngc_ros.model.ngc import NGCNet
+from ngc_ros.model.precision import check_precision, reduced_precision
 
 DEFAULT_MODEL = 'default_model.pt'
 
@@ -41,12 +42,22 @@ class Inference:
 class ModelRunner:
     """Runs one NGC network on observed windows given as numpy arrays."""
 
-    def __init__(self, model: NGCNet, meta: CheckpointMeta, fast: bool = False) -> None:
+    def __init__(self, model: NGCNet, meta: CheckpointMeta, fast: bool = False,
+                 precision: str = 'float32', cpu_flags: frozenset[str] | None = None) -> None:
+        check_precision(precision, cpu_flags)
         self.model = model.eval()
         self.meta = meta
         #: ``fast``: run the fused path (same outputs, see fast_inference) on a snapshot
         #: of the weights; off by default because a model handed in may still train.
         self.fused = FusedNGC(self.model) if fast else None
+        #: 'float32' (the fused path bit for bit), 'bfloat16' or 'int8' (the fused path
+        #: with a reduced-precision Bi-LSTM, :mod:`ngc_ros.model.precision`; refused with
+        #: PrecisionUnsupported where the CPU, or ``cpu_flags``, lacks the feature).
+        self.precision = precision
+        if precision != 'float32' and self.fused is None:
+            raise ValueError(f'precision {precision} runs on the fused path only (fast=True)')
+        if self.fused is not None:
+            self.fused = reduced_precision(self.fused, precision, cpu_flags)
         shape = (-1, 3) if len(meta.norm_mean) == meta.config.pose_size else (3,)
         self._mean = torch.tensor(meta.norm_mean, dtype=torch.float32).reshape(shape)
         self._std = torch.tensor(meta.norm_std, dtype=torch.float32).reshape(shape)
@@ -59,10 +70,11 @@ class ModelRunner:
         self.threads = 0
 
     @classmethod
-    def from_checkpoint(cls, path: str | Path | None = None, fast: bool = True) -> ModelRunner:
+    def from_checkpoint(cls, path: str | Path | None = None, fast: bool = True,
+                        precision: str = 'float32') -> ModelRunner:
         """Load a checkpoint (None = the embedded default model), fused path by default."""
         model, meta = load_model(default_model_path() if path is None else path)
-        return cls(model, meta, fast)
+        return cls(model, meta, fast, precision)
 
     def _apply_threads(self) -> None:
         """torch's thread count in this thread: ``threads``, or one on the fused path."""

@@ -15,7 +15,8 @@ def build_core(params: PredictorParameters) -> PredictorCore:
     """Load the checkpoint, check it against the parameters and return the core."""
     model = params.model_path or 'the embedded default model'
     try:
-        runner = ModelRunner.from_checkpoint(params.model_path or None)
+        runner = ModelRunner.from_checkpoint(params.model_path or None,
+                                             precision=params.precision)
         runner.threads = params.torch_threads
         runner.meta.check_matches(tau=params.tau, horizon=params.horizon)
         return PredictorCore(runner, CoreConfig(

@@ -15,6 +15,7 @@ from rclpy.parameter import Parameter
 from rclpy.validate_topic_name import validate_topic_name
 
 from ngc_ros.core.body_frame import AXES
+from ngc_ros.model.precision import PRECISIONS
 from ngc_ros.node.input_decoding import INPUT_TYPES
 from ngc_ros.node.qos import QOS_NAMES
 
@@ -64,6 +65,11 @@ class PredictorParameters:
     qos_depth: int = _param(10, 'history depth of the input and output topics')
     torch_threads: int = _param(1, 'CPU threads for inference; 0 = torch default')
 
+    # --- reduced-precision inference (ngc_ros.model.precision) ---
+    precision: str = _param('float32', f'inference precision, one of {PRECISIONS}; bfloat16 '
+                            'and int8 run the Bi-LSTM in reduced precision where the CPU '
+                            'has the feature (refused at start-up otherwise)')
+
     def problems(self) -> list[str]:
         """Return what is wrong with these values (empty when they are usable)."""
         checks = [
@@ -81,6 +87,7 @@ class PredictorParameters:
             (self.tau >= 0, 'tau', 'must be >= 0'),
             (self.horizon >= 0, 'horizon', 'must be >= 0'),
             (self.torch_threads >= 0, 'torch_threads', 'must be >= 0'),
+            (self.precision in PRECISIONS, 'precision', f'must be one of {PRECISIONS}'),
             (all(alias.count(':') == 1 for alias in self.joint_aliases), 'joint_aliases',
              "entries must look like 'input_joint:model_joint'"),
         ]
