@@ -14,6 +14,7 @@ from ngc_ros.bench.stats import percentiles
 from ngc_ros.bench.training_throughput import measure_training
 from ngc_ros.cli import bench
 from ngc_ros.core.predictor_core import Frame, PredictorCore
+from ngc_ros.model.precision import supported_precisions
 from ngc_ros.model.runner import ModelRunner
 
 DOMAIN_ID = 201 + os.getpid() % 30
@@ -101,7 +102,8 @@ def test_training_throughput_times_the_second_epoch(tmp_path):
 
 def test_bench_cli_prints_one_table(ntu_model, tmp_path, capsys):
     code = bench.main(['--quick', '--model', str(ntu_model), '--cache-dir', str(tmp_path),
-                       '--sections', 'roofline', 'ticks', 'replay', 'training', 'compare'])
+                       '--sections', 'roofline', 'ticks', 'replay', 'training', 'precision',
+                       'compare'])
     out = capsys.readouterr().out
     assert code == 0
     lines = out.strip().splitlines()
@@ -119,8 +121,12 @@ def test_bench_cli_prints_one_table(ntu_model, tmp_path, capsys):
     assert out.count("| roofline: floor = the network's own products") == 2  # batch 1, 32
     measured = [line for line in lines if line.startswith(('| core tick', '| offline replay',
                                                            '| network alone', '| training',
-                                                           '| held-out'))]
-    assert len(measured) == 3 + 4 + 1 + 1 + 4
+                                                           '| held-out', '| precision on'))]
+    precisions = supported_precisions()
+    assert len(measured) == 3 + 4 + 1 + 1 + 4 + len(precisions)
+    assert precisions[0] == 'float32'
+    assert [out.index(f'| {p} | p50 ') for p in precisions] == sorted(
+        out.index(f'| {p} | p50 ') for p in precisions)  # side by side, float32 first
     assert all('x floor' in line for line in measured)
 
 

@@ -74,9 +74,10 @@ def synthetic_bag(path: Path) -> Path:
 
 
 def measure_replay(bag: Path, model: Path, workdir: Path, batch_size: int = DEFAULT_BATCH_SIZE,
-                   threads: int = 1) -> ReplayResult:
+                   threads: int = 1, precision: str = 'float32') -> ReplayResult:
     """Replay ``bag`` through ``model`` into a scratch bag; its printed summary is dropped."""
-    params = dataclasses.replace(load_parameters(None, str(model)), torch_threads=threads)
+    params = dataclasses.replace(load_parameters(None, str(model)), torch_threads=threads,
+                                 precision=precision)
     start = time.perf_counter()
     with redirect_stdout(io.StringIO()):
         summary = run_offline_replay(bag, workdir / 'replay_output', params, overwrite=True,

@@ -1,9 +1,12 @@
 """The bench's one markdown table: measurement | configuration | result."""
 from __future__ import annotations
 
+import numpy as np
+
 from ngc_ros.bench.comparison import PredictorRow
 from ngc_ros.bench.core_ticks import TickResult
 from ngc_ros.bench.dds_latency import DdsResult
+from ngc_ros.bench.precision_comparison import PrecisionRow
 from ngc_ros.bench.replay_throughput import ReplayResult
 from ngc_ros.bench.roofline import Floor, Peak
 from ngc_ros.bench.stats import Percentiles
@@ -152,6 +155,41 @@ def comparison_rows(rows: list[PredictorRow], period_s: float, notes: dict[str, 
         out.append(('held-out CMU clips: batch-1 latency, mean joint error (mm) at '
                     f'{horizons} ms', f'{r.name} ({size}{note})',
                     f'{_latency(r.latency)}{_vs_floor(r.latency, floor)} · {errors}'))
+    return out
+
+
+def precision_rows(rows: list[PrecisionRow], replays: dict[str, ReplayResult],
+                   period_s: float, windows: int, floors: dict[int, Floor]) -> list[Row]:
+    """Each precision's speed (and speed-up) and accuracy against float32's, side by side.
+
+    The ratios are to the float32 floors: the reduced precisions can go below 1.
+    """
+    base = rows[0]
+    horizons = '/'.join(str(int(round((k + 1) * period_s * 1000)))
+                        for k in range(len(base.errors_m)))
+    out = []
+    for r in rows:
+        single, batched = floors.get(1), floors.get(r.batch)
+        errors = ' · '.join(f'{e * 1000:.1f}' for e in r.errors_m)
+        change = 100 * (r.errors_m / base.errors_m - 1)
+        worst = float(change[np.argmax(np.abs(change))])
+        per_window = r.batched_s / r.batch
+        replay = replays.get(r.precision)
+        replay_cell = '' if replay is None else (
+            f' · replay of {replay.bag.rstrip("/").rsplit("/", 1)[-1]} ({replay.batch_size} '
+            f'ticks per call): {replay.realtime_factor:.1f}x real time, message loop '
+            f'{replay.bag_s / replay.loop_s:.1f}x')
+        out.append((
+            f'precision on {windows} held-out CMU windows: batch-1 latency, batch-{r.batch} '
+            f'throughput, mean joint error (mm) at {horizons} ms',
+            r.precision,
+            f'{_latency(r.latency)}{_vs_floor(r.latency, single)} · speed-up '
+            f'{base.latency.p50_ms / r.latency.p50_ms:.2f}x (p50) · batch {r.batch}: '
+            f'{1 / per_window:.0f} windows/s{_throughput_vs_floor(per_window, batched)}, '
+            f'speed-up {base.batched_s / r.batched_s:.2f}x · {errors} · change against '
+            f'float32 at most {worst:+.2f} % · labels identical to float32 '
+            f'{100 * r.same_labels:.1f} % (newest frame {100 * r.same_newest:.1f} %) · '
+            f'largest coordinate difference {1000 * r.max_difference_m:.2f} mm{replay_cell}'))
     return out
 
 

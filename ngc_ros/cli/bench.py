@@ -19,6 +19,11 @@ library versions and this command line):
   replay    offline replay throughput of a bag (frames/s, x real time), one tick per
             network call and batched, on 1 and 2 threads;
   training  Trainer throughput (sequences/s) for the default config on 2 threads;
+  precision float32, bfloat16 and int8 inference (those this CPU supports) side by side
+            on the held-out CMU windows: batch-1 latency, throughput at the replay batch
+            size and a batched replay of the bag, each with its speed-up; the mean joint
+            error per horizon and its change against float32; the share of identical
+            action labels;
   compare   NGC, zero velocity, constant velocity and a residual GRU seq2seq baseline
             of similar size side by side: batch-1 latency and held-out mean joint
             error per horizon on the real CMU clips. The GRU is trained on the first
@@ -47,9 +52,11 @@ from ngc_ros.bench.comparison import SEQ2SEQ_NAME, compare_predictors
 from ngc_ros.bench.core_ticks import TickShape, tick_grid
 from ngc_ros.bench.dds_latency import measure_dds
 from ngc_ros.bench.machine import load_row, machine_rows
+from ngc_ros.bench.precision_comparison import compare_precisions
 from ngc_ros.bench.replay_throughput import (
     DEMO_BAG,
     batched_windows_per_s,
+    measure_replay,
     replay_grid,
     synthetic_bag,
 )
@@ -60,11 +67,12 @@ from ngc_ros.data.cmu_clips import default_cmu_dir
 from ngc_ros.model.checkpoint import CheckpointError
 from ngc_ros.model.config import NGCConfig
 from ngc_ros.model.numpy_lstm import input_projection_library
+from ngc_ros.model.precision import supported_precisions
 from ngc_ros.model.runner import ModelRunner, default_model_path
 from ngc_ros.model.seq2seq_baseline import Seq2SeqPredictor
 from ngc_ros.training.data_sources import cmu_clips_data
 
-SECTIONS = ('roofline', 'ticks', 'dds', 'replay', 'training', 'compare')
+SECTIONS = ('roofline', 'ticks', 'dds', 'replay', 'training', 'precision', 'compare')
 DEFAULT_SHAPE = (25, 10, 10)
 
 
@@ -121,6 +129,10 @@ def build_parser() -> argparse.ArgumentParser:
                         help='Adam steps of the GRU baseline (default: %(default)s)')
     parser.add_argument('--latency-samples', type=int, default=200,
                         help='batch-1 calls per predictor in compare')
+    parser.add_argument('--precision-repeats', type=int, default=30,
+                        help='batched calls per precision in the precision section')
+    parser.add_argument('--precision-replays', type=int, default=3,
+                        help='replays of the bag per precision, in turns (the median counts)')
     parser.add_argument('--floor-repeats', type=int, default=50,
                         help='passes of the network\'s products per floor (median)')
     return parser
@@ -130,7 +142,7 @@ def _quick(args: argparse.Namespace) -> None:
     """Shrink every measurement to seconds."""
     args.ticks, args.tick_budget_s, args.dds_seconds = 20, 2.0, 5.0
     args.training_windows, args.baseline_steps, args.latency_samples = 32, 2, 5
-    args.floor_repeats = 5
+    args.floor_repeats, args.precision_repeats, args.precision_replays = 5, 3, 1
 
 
 def _progress(text: str) -> None:
@@ -170,9 +182,31 @@ def run(args: argparse.Namespace, model: Path, workdir: Path) -> list[report.Row
         result = measure_training(workdir, args.training_windows)
         training_config = bench_meta(result.num_joints, result.tau, result.horizon).config
         rows += report.training_rows(result, floors.get(training_config, result.batch_size))
+    if 'precision' in args.sections:
+        rows += _precisions(args, model, workdir, floors)
     if 'compare' in args.sections:
         rows += _comparison(args, model, floors)
     return rows
+
+
+def _precisions(args: argparse.Namespace, model: Path, workdir: Path, floors: Floors
+                ) -> list[report.Row]:
+    meta = ModelRunner.from_checkpoint(model).meta
+    val = cmu_clips_data(args.data_dir, meta.tau, meta.horizon, meta.frame_period_s).val
+    precisions = supported_precisions()
+    _progress(f'precisions {precisions} on {len(val)} held-out windows')
+    rows = compare_precisions(model, val, DEFAULT_BATCH_SIZE, args.latency_samples,
+                              args.precision_repeats, precisions)
+    bag = args.bag if args.bag.exists() else synthetic_bag(workdir / 'synthetic_bag')
+    measure_replay(bag, model, workdir)  # warm-up
+    runs: dict[str, list] = {p: [] for p in precisions}
+    for _ in range(args.precision_replays):  # in turns: a passing load hits all alike
+        for p in precisions:
+            runs[p].append(measure_replay(bag, model, workdir, precision=p))
+    replays = {p: sorted(results, key=lambda r: r.wall_s)[len(results) // 2]
+               for p, results in runs.items()}
+    return report.precision_rows(rows, replays, meta.frame_period_s, len(val),
+                                 {b: floors.get(meta.config, b) for b in (1, DEFAULT_BATCH_SIZE)})
 
 
 def _shape_config(shape: TickShape) -> NGCConfig:
