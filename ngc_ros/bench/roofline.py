@@ -131,8 +131,12 @@ def _product_call(library: str, a: np.ndarray, w: np.ndarray, out: np.ndarray
     return lambda: torch.mm(ta, tw, out=tout)
 
 
-def _median_time(run: Callable[[], object], repeats: int, min_time_s: float) -> float:
-    """Median seconds of ``run()`` over ``repeats`` calls (more while under ``min_time_s``)."""
+def _best_time(run: Callable[[], object], repeats: int, min_time_s: float) -> float:
+    """Fewest seconds of ``run()`` in ``repeats`` calls (more while under ``min_time_s``).
+
+    The least, not the median: a floor is what the machine can do, and on shared cores
+    the other processes only ever add time.
+    """
     run()
     times: list[float] = []
     begin = time.perf_counter()
@@ -140,7 +144,7 @@ def _median_time(run: Callable[[], object], repeats: int, min_time_s: float) -> 
         start = time.perf_counter()
         run()
         times.append(time.perf_counter() - start)
-    return float(np.median(times))
+    return float(np.min(times))
 
 
 @dataclass(frozen=True)
@@ -161,7 +165,7 @@ def peak_gflops(size: int = PEAK_SIZE, repeats: int = 5) -> Peak:
     rng = np.random.default_rng(0)
     a, w, out = (rng.standard_normal((size, size), dtype=np.float32) for _ in range(3))
     with compute_threads(1):
-        return Peak(size, {lib: 2 * size ** 3 / _median_time(_product_call(lib, a, w, out),
+        return Peak(size, {lib: 2 * size ** 3 / _best_time(_product_call(lib, a, w, out),
                                                              repeats, 0.0) / 1e9
                            for lib in LIBRARIES})
 
@@ -205,8 +209,8 @@ def measure_floor(config: NGCConfig, batch: int, repeats: int = 50,
     """Run exactly the network's products (:func:`network_products`) back to back, 1 thread.
 
     Each product runs with the faster of numpy's and torch's GEMM for its shape (timed
-    here first). The stage times are medians of each stage's products alone; the floor
-    is the median of whole passes, so the stages need not add up to it exactly.
+    here first). The stage times are the best passes of each stage's products alone;
+    the floor is the best of whole passes, so the stages need not add up to it exactly.
     """
     products = network_products(config, batch)
     rng = np.random.default_rng(0)
@@ -215,7 +219,7 @@ def measure_floor(config: NGCConfig, batch: int, repeats: int = 50,
         for p in products:
             operands = _operands(p, rng)
             calls = {lib: _product_call(lib, *operands) for lib in LIBRARIES}
-            times = {lib: _median_time(call, max(5, repeats // 2), 0.0)
+            times = {lib: _best_time(call, max(5, repeats // 2), 0.0)
                      for lib, call in calls.items()}
             best = min(times, key=times.__getitem__)
             chosen.append((p, best, calls[best]))
@@ -225,8 +229,8 @@ def measure_floor(config: NGCConfig, batch: int, repeats: int = 50,
                 for _ in range(p.calls):
                     call()
 
-        seconds = _median_time(lambda: run(chosen), repeats, min_time_s)
-        stages = {stage: _median_time(
+        seconds = _best_time(lambda: run(chosen), repeats, min_time_s)
+        stages = {stage: _best_time(
             lambda stage=stage: run([c for c in chosen if c[0].stage == stage]),
             max(5, repeats // 5), 0.0) for stage in flops_by_stage(products)}
     return Floor(config, batch, seconds, sum(p.flops for p in products), stages,
