@@ -134,7 +134,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--precision-replays', type=int, default=3,
                         help='replays of the bag per precision, in turns (the median counts)')
     parser.add_argument('--floor-repeats', type=int, default=50,
-                        help='passes of the network\'s products per floor (median)')
+                        help='passes of the network\'s products per floor (the best counts)')
     return parser
 
 
