@@ -14,6 +14,7 @@ from ngc_ros.bench.stats import percentiles
 from ngc_ros.bench.training_throughput import measure_training
 from ngc_ros.cli import bench
 from ngc_ros.core.predictor_core import Frame, PredictorCore
+from ngc_ros.model.precision import supported_precisions
 from ngc_ros.model.runner import ModelRunner
 
 DOMAIN_ID = 201 + os.getpid() % 30
@@ -71,6 +72,8 @@ def test_full_grid_covers_every_requested_shape():
                      for k in (1, 2)}
     assert {s for s in shapes if not s.fused} == {TickShape(25, 10, 10, k, False)
                                                   for k in (1, 2)}
+    libraries = [s for s in shapes if s.library is not None]  # the machine's other choice
+    assert [(s.num_joints, s.tau, s.horizon, s.threads) for s in libraries] == [(25, 10, 10, 1)]
 
 
 def test_dds_latency_against_the_real_node(ntu_model, tmp_path):
@@ -99,7 +102,8 @@ def test_training_throughput_times_the_second_epoch(tmp_path):
 
 def test_bench_cli_prints_one_table(ntu_model, tmp_path, capsys):
     code = bench.main(['--quick', '--model', str(ntu_model), '--cache-dir', str(tmp_path),
-                       '--sections', 'ticks', 'replay', 'training', 'compare'])
+                       '--sections', 'roofline', 'ticks', 'replay', 'training', 'precision',
+                       'compare'])
     out = capsys.readouterr().out
     assert code == 0
     lines = out.strip().splitlines()
@@ -112,6 +116,18 @@ def test_bench_cli_prints_one_table(ntu_model, tmp_path, capsys):
                    'NGC (', 'residual GRU seq2seq (', 'zero-velocity', 'constant-velocity'):
         assert needle in out
     assert len(list(tmp_path.glob('seq2seq_*.pt'))) == 1
+    # Every latency and throughput row beside its floor, measured in the same run.
+    assert '| roofline: peak float32 product rate |' in out and 'GFLOP/s' in out
+    assert out.count("| roofline: floor = the network's own products") == 2  # batch 1, 32
+    measured = [line for line in lines if line.startswith(('| core tick', '| offline replay',
+                                                           '| network alone', '| training',
+                                                           '| held-out', '| precision on'))]
+    precisions = supported_precisions()
+    assert len(measured) == 3 + 4 + 1 + 1 + 4 + len(precisions)
+    assert precisions[0] == 'float32'
+    assert [out.index(f'| {p} | p50 ') for p in precisions] == sorted(
+        out.index(f'| {p} | p50 ') for p in precisions)  # side by side, float32 first
+    assert all('x floor' in line for line in measured)
 
 
 def test_bench_cli_refuses_a_missing_model(tmp_path, capsys):
