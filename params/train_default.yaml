@@ -20,5 +20,7 @@ loss_lambda: 0.4        # eq. 18, the paper's value
 huber_delta: 0.01       # in normalised units (~3 mm): L1-like, robust to tracker noise
 displacement_scale: 0   # 0 = measure the RMS frame displacement on the training data
 teacher_forcing_start: 0.0   # free-running decoder in training, as at inference
-epochs: 12
+linear_skip: true       # a learned linear filter of the window added to each frame (README)
+baseline_gate: true     # per window and step: decoder / window mean / constant velocity
+epochs: 8
 lr_step_epochs: 10      # the paper's x0.1 every 10 epochs

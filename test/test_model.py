@@ -166,7 +166,7 @@ def test_the_linear_skip_adds_its_filter_of_the_window_and_starts_at_zero():
 
 
 def test_the_baseline_gate_mixes_decoder_mean_and_constant_velocity_by_the_window():
-    """x_k = w0 decoder_k + w1 mean(X) + w2 (x_tau + k v), w = softmax(G[k] f + b[k])."""
+    """x_k = w0 decoder_k + w1 mean(X) + w2 (x_tau + k v), w = softmax(10 (G[k] f + b[k]))."""
     torch.manual_seed(7)
     plain = NGCNet(small_config(displacement_scale=0.5)).eval()
     model = NGCNet(small_config(baseline_gate=True, displacement_scale=0.5)).eval()
@@ -181,15 +181,15 @@ def test_the_baseline_gate_mixes_decoder_mean_and_constant_velocity_by_the_windo
                               (decoded + observed.mean(1, keepdim=True)
                                + last[:, None] + torch.arange(1.0, 5.0)[None, :, None, None]
                                * velocity[:, None]) / 3, atol=1e-5)
-        decoder.gate.copy_(torch.randn(4, 3, 2))
-        decoder.gate_bias.copy_(torch.randn(4, 3))
+        decoder.gate.copy_(0.1 * torch.randn(4, 3, 2))
+        decoder.gate_bias.copy_(0.1 * torch.randn(4, 3))
         future = model(observed).future
     first = (observed[:, 1:] - observed[:, :-1]) / 0.5
     second = first[:, 1:] - first[:, :-1]
     for b in range(3):
         f = torch.stack((torch.log((first[b] ** 2).mean()), torch.log((second[b] ** 2).mean())))
         for k in range(4):
-            w = torch.softmax(decoder.gate[k] @ f + decoder.gate_bias[k], dim=0)
+            w = torch.softmax(10 * (decoder.gate[k] @ f + decoder.gate_bias[k]), dim=0)
             expected = (w[0] * decoded[b, k] + w[1] * observed[b].mean(0)
                         + w[2] * (last[b] + (k + 1) * velocity[b]))
             assert torch.allclose(future[b, k], expected, atol=1e-4)

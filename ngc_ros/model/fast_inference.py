@@ -37,7 +37,7 @@ from torch.nn import functional
 from ngc_ros.model.config import NGCConfig
 from ngc_ros.model.crf import LinearChainCRF
 from ngc_ros.model.graph import GCNBlock, GraphConv, ResGCN
-from ngc_ros.model.motion_decoder import GATE_EPS
+from ngc_ros.model.motion_decoder import GATE_EPS, GATE_GAIN
 from ngc_ros.model.ngc import NGCNet
 from ngc_ros.model.numpy_lstm import CellBuffers, NumpyLSTM, cell_weights
 from ngc_ros.model.temporal import TemporalConv
@@ -274,7 +274,7 @@ class FusedNGC:
         second = np.diff(first, axis=1)
         stats = np.log(np.stack((np.square(first).mean(axis=(1, 2)),
                                  np.square(second).mean(axis=(1, 2))), axis=-1) + GATE_EPS)
-        logits = np.einsum('kef,bf->kbe', gate, stats) + bias[:, None]
+        logits = GATE_GAIN * (np.einsum('kef,bf->kbe', gate, stats) + bias[:, None])
         logits -= logits.max(axis=-1, keepdims=True)
         weights = np.exp(logits)
         weights /= weights.sum(axis=-1, keepdims=True)

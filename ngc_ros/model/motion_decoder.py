@@ -101,6 +101,10 @@ def linear_skip(weights: torch.Tensor, observed: torch.Tensor) -> torch.Tensor:
 
 #: Added to the mean squares before the log: far below any tracker's noise (normalised units).
 GATE_EPS = 1e-8
+#: The gate's logits are GATE_GAIN (G f + b): under Adam a parameter moves ~lr per step,
+#: and a switch between the three predictions needs logit gaps of ~5, which at gain 1
+#: took 5 epochs, while the decoder had begun to overfit.
+GATE_GAIN = 10.0
 
 
 def motion_statistics(observed: torch.Tensor, scale: float = 1.0) -> torch.Tensor:
@@ -119,16 +123,16 @@ def motion_statistics(observed: torch.Tensor, scale: float = 1.0) -> torch.Tenso
 
 def gated_baselines(future: torch.Tensor, observed: torch.Tensor, gate: torch.Tensor,
                     bias: torch.Tensor, scale: float = 1.0) -> torch.Tensor:
-    """w0 future_k + w1 mean(X) + w2 (x_tau + k v), w = softmax(gate[k] f + bias[k]).
+    """w0 future_k + w1 mean(X) + w2 (x_tau + k v), w = softmax(g (gate[k] f + bias[k])).
 
     ``future`` (B, H, N, 3), ``observed`` (B, tau, N, 3), ``gate`` (H, 3, 2), ``bias``
     (H, 3); f = :func:`motion_statistics` at ``scale``, v = x_tau - x_(tau-1) and k
-    counts from 1.
+    counts from 1; g = :data:`GATE_GAIN`.
     """
     horizon = future.shape[1]
     stats = motion_statistics(observed, scale)
-    weights = torch.softmax(torch.einsum('kef,bf->bke', gate, stats) + bias,
-                            dim=-1)[..., None, None]                   # (B, H, 3, 1, 1)
+    logits = GATE_GAIN * (torch.einsum('kef,bf->bke', gate, stats) + bias)
+    weights = torch.softmax(logits, dim=-1)[..., None, None]          # (B, H, 3, 1, 1)
     last = observed[:, -1:]
     steps = torch.arange(1, horizon + 1, dtype=future.dtype, device=future.device)
     constant_velocity = last + steps[None, :, None, None] * (last - observed[:, -2:-1])
