@@ -195,6 +195,31 @@ def test_the_baseline_gate_mixes_decoder_mean_and_constant_velocity_by_the_windo
             assert torch.allclose(future[b, k], expected, atol=1e-4)
 
 
+def test_with_the_linear_skip_the_gate_mixes_in_the_filter_as_a_fourth_prediction():
+    """x_k = w0 decoder_k + w1 mean + w2 cv_k + w3 (x_tau + sum_t W[k, t] (x_t - x_tau))."""
+    torch.manual_seed(9)
+    plain = NGCNet(small_config()).eval()
+    model = NGCNet(small_config(baseline_gate=True, linear_skip=True)).eval()
+    model.load_state_dict(plain.state_dict(), strict=False)
+    decoder = model.motion_decoder
+    assert decoder.gate.shape == (4, 4, 2)
+    observed = torch.randn(2, 6, 5, 3)
+    last, velocity = observed[:, -1], observed[:, -1] - observed[:, -2]
+    with torch.no_grad():
+        decoder.gate_bias.copy_(torch.tensor([0.0, -10.0, -10.0, 10.0]).expand(4, 4))
+        decoder.skip.copy_(torch.randn(4, 6))
+        future = model(observed).future   # the gate picks the filter alone
+        decoded = plain(observed).future
+        decoder.gate_bias.copy_(torch.tensor([10.0, -10.0, -10.0, -10.0]).expand(4, 4))
+        decoder_only = model(observed).future
+    for k in range(4):
+        expected = last + sum(decoder.skip[k, t] * (observed[:, t] - last) for t in range(6))
+        assert torch.allclose(future[:, k], expected, atol=1e-4)
+    # The filter is not added to the decoder's own prediction when it is gated.
+    assert torch.allclose(decoder_only, decoded, atol=1e-4)
+    assert not torch.allclose(future, last[:, None] + velocity[:, None])
+
+
 def test_the_gate_statistics_tell_a_still_noisy_pose_from_smooth_motion():
     """White noise: mean d2x^2 / mean dx^2 = 3; smooth motion: far below 1."""
     from ngc_ros.model.motion_decoder import motion_statistics

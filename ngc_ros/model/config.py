@@ -53,16 +53,17 @@ class NGCConfig:
     #: FC output (a silent decoder continues at constant velocity); it diverges
     #: when the decoder feeds back its own predictions on real angle data.
     velocity_residual: bool = False
-    #: True = add a linear filter of the observed window to every predicted frame,
-    #: x_k += sum_t W[k, t] (x_t - x_tau), W (horizon x tau) shared by all joints
-    #: and coordinates, starting at zero (not in the paper; the default model's
-    #: choice: it holds constant velocity, W[k, tau-1] = -k, and the window mean,
-    #: W = 1/tau, within reach, which a tracker's clean and noisy streams need).
+    #: True = a learned linear filter of the observed window, sum_t W[k, t] (x_t - x_tau),
+    #: W (horizon x tau) shared by all joints and coordinates, starting at zero (not in
+    #: the paper): added to every decoded frame, or with ``baseline_gate`` a fourth
+    #: prediction of the mixture, x_tau + the filter (constant velocity, constant
+    #: acceleration and the window mean are all settings of W).
     linear_skip: bool = False
     #: True = every predicted frame k is a softmax mixture of three predictions: the
-    #: decoder's, the window mean (a held pose) and constant velocity, with weights
-    #: from the window's log mean squared first and second frame differences (its
-    #: motion and its noise), one 3 x 2 gate and bias per step k (not in the paper; the
+    #: decoder's, the window mean (a held pose) and constant velocity (and the linear
+    #: filter with ``linear_skip``), with weights from the window's log mean squared
+    #: first and second frame differences (its motion and its noise), one gate
+    #: (predictions x 2) and bias per step k (not in the paper; the
     #: default model's choice: a tracker's still, noisy and clean streams each need a
     #: different one of the three, and the statistics tell them apart).
     baseline_gate: bool = False

@@ -260,15 +260,15 @@ class FusedNGC:
         steps[1:] *= self.displacement_scale
         steps[0] = last
         poses = np.cumsum(steps, axis=0)[1:]
-        if self.skip is not None:
-            poses += np.einsum('kt,btf->kbf', self.skip, observed - last[:, None])
         if self.gate is not None:
             poses = self._gated(poses, observed)
+        elif self.skip is not None:
+            poses += self._linear(observed)
         return torch.from_numpy(np.ascontiguousarray(poses.transpose(1, 0, 2))).view(
             b, horizon, n, 3)
 
     def _gated(self, poses: np.ndarray, observed: np.ndarray) -> np.ndarray:
-        """The baseline gate of :func:`motion_decoder.gated_baselines` on (H, B, F) poses."""
+        """The mixture of :func:`motion_decoder.gated_baselines` on (H, B, F) poses."""
         gate, bias = self.gate
         first = np.diff(observed, axis=1) / np.float32(self.displacement_scale)
         second = np.diff(first, axis=1)
@@ -282,8 +282,15 @@ class FusedNGC:
         steps = np.arange(1, len(poses) + 1, dtype=np.float32)[:, None, None]
         constant_velocity = last + steps * (last - observed[:, -2])
         held = observed.mean(axis=1)
-        return (weights[..., 0:1] * poses + weights[..., 1:2] * held
-                + weights[..., 2:3] * constant_velocity).astype(np.float32)
+        mixed = (weights[..., 0:1] * poses + weights[..., 1:2] * held
+                 + weights[..., 2:3] * constant_velocity)
+        if self.skip is not None:
+            mixed += weights[..., 3:4] * (last + self._linear(observed))
+        return mixed.astype(np.float32)
+
+    def _linear(self, observed: np.ndarray) -> np.ndarray:
+        """sum_t W[k, t] (x_t - x_tau) of (B, tau, F) windows: (H, B, F)."""
+        return np.einsum('kt,btf->kbf', self.skip, observed - observed[:, -1:])
 
 
 class CRFDecoder:

@@ -48,9 +48,10 @@ class MotionDecoder(nn.Module):
                      if config.linear_skip else None)
         # Per step: logits = gate @ [log E1, log E2] + bias over (decoder, mean, constant
         # velocity); zero gates start every window at the same mixture.
-        self.gate = (nn.Parameter(torch.zeros(config.horizon, 3, 2))
+        experts = 4 if config.linear_skip else 3
+        self.gate = (nn.Parameter(torch.zeros(config.horizon, experts, 2))
                      if config.baseline_gate else None)
-        self.gate_bias = (nn.Parameter(torch.zeros(config.horizon, 3))
+        self.gate_bias = (nn.Parameter(torch.zeros(config.horizon, experts))
                           if config.baseline_gate else None)
 
     def forward(self, p: torch.Tensor, observed: torch.Tensor, horizon: int,
@@ -87,10 +88,11 @@ class MotionDecoder(nn.Module):
             pose = pose + displacement
             outputs.append(pose)
         future = torch.stack(outputs, dim=1).reshape(b, horizon, n, 3)
+        if self.gate is not None:
+            return gated_baselines(future, observed, self.gate, self.gate_bias, self.scale,
+                                   self.skip)
         if self.skip is not None:
             future = future + linear_skip(self.skip, observed)
-        if self.gate is not None:
-            future = gated_baselines(future, observed, self.gate, self.gate_bias, self.scale)
         return future
 
 
@@ -122,12 +124,15 @@ def motion_statistics(observed: torch.Tensor, scale: float = 1.0) -> torch.Tenso
 
 
 def gated_baselines(future: torch.Tensor, observed: torch.Tensor, gate: torch.Tensor,
-                    bias: torch.Tensor, scale: float = 1.0) -> torch.Tensor:
-    """w0 future_k + w1 mean(X) + w2 (x_tau + k v), w = softmax(g (gate[k] f + bias[k])).
+                    bias: torch.Tensor, scale: float = 1.0,
+                    linear: torch.Tensor | None = None) -> torch.Tensor:
+    """w0 future_k + w1 mean(X) + w2 (x_tau + k v) [+ w3 (x_tau + L_k)], w = softmax(g (G f + b)).
 
-    ``future`` (B, H, N, 3), ``observed`` (B, tau, N, 3), ``gate`` (H, 3, 2), ``bias``
-    (H, 3); f = :func:`motion_statistics` at ``scale``, v = x_tau - x_(tau-1) and k
-    counts from 1; g = :data:`GATE_GAIN`.
+    ``future`` (B, H, N, 3), ``observed`` (B, tau, N, 3), ``gate`` (H, E, 2), ``bias``
+    (H, E); f = :func:`motion_statistics` at ``scale``, v = x_tau - x_(tau-1), k
+    counts from 1 and g = :data:`GATE_GAIN`. With ``linear`` (H, tau) weights a fourth
+    prediction (E = 4) is the learned linear filter of the window, L_k =
+    :func:`linear_skip`.
     """
     horizon = future.shape[1]
     stats = motion_statistics(observed, scale)
@@ -137,5 +142,8 @@ def gated_baselines(future: torch.Tensor, observed: torch.Tensor, gate: torch.Te
     steps = torch.arange(1, horizon + 1, dtype=future.dtype, device=future.device)
     constant_velocity = last + steps[None, :, None, None] * (last - observed[:, -2:-1])
     held = observed.mean(dim=1, keepdim=True)
-    return (weights[:, :, 0] * future + weights[:, :, 1] * held
-            + weights[:, :, 2] * constant_velocity)
+    mixed = (weights[:, :, 0] * future + weights[:, :, 1] * held
+             + weights[:, :, 2] * constant_velocity)
+    if linear is None:
+        return mixed
+    return mixed + weights[:, :, 3] * (last + linear_skip(linear, observed))
