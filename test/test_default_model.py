@@ -64,23 +64,25 @@ def test_it_beats_constant_velocity_on_a_tracker_stream(results, condition):
 
 
 @pytest.mark.skipif(not CMU_LI.is_dir(), reason='needs ../shared/data/cmu_li')
-def test_a_person_standing_still_is_not_extrapolated_into_motion(results):
-    """Bounded drift on still input: at most 5 mm above zero velocity at every horizon
-    (the earlier default model was 15-190 mm above it), never growing like motion."""
+def test_a_person_standing_still_is_predicted_better_than_by_standing_still(results):
+    """Still input: below zero velocity (the tracker's noise itself) at every horizon, and
+    flat (the earlier default models drifted: 1-4 mm and 15-190 mm above zero velocity)."""
     for result in (r for r in results if r.condition == 'still'):
         ngc, zero = result.errors['NGC'], result.errors['zero-velocity']
-        assert np.all(ngc < zero + 0.005), result
-        assert ngc[-1] - ngc[0] < 0.005, result
+        assert np.all(ngc < zero), result
+        assert ngc[-1] - ngc[0] < 0.003, result
 
 
 @pytest.mark.skipif(not CMU_LI.is_dir(), reason='needs ../shared/data/cmu_li')
-@pytest.mark.xfail(strict=True, reason='known gap (README): 1-4 mm worse than zero velocity '
-                   'on still tracker input, and behind constant velocity at 40-160 ms on '
-                   'clean mocap; strict, so the day a model closes it this test says so')
-def test_the_goals_not_yet_reached(results):
-    for result in results:
-        ngc = result.errors['NGC']
-        if result.condition == 'still':
-            assert np.all(ngc <= result.errors['zero-velocity']), result
-        if result.condition == 'clean':
-            assert np.all(ngc < result.errors['constant-velocity']), result
+def test_on_clean_mocap_it_beats_constant_velocity_from_80_ms_on(results):
+    for result in (r for r in results if r.condition == 'clean'):
+        assert np.all(result.errors['NGC'][1:] < result.errors['constant-velocity'][1:]), result
+
+
+@pytest.mark.skipif(not CMU_LI.is_dir(), reason='needs ../shared/data/cmu_li')
+@pytest.mark.xfail(strict=True, reason='known gap (README): at 40 ms on the clean CMU test '
+                   'files constant velocity is 0.1 mm better (11.0 vs 11.1 mm); strict, so '
+                   'the day a model closes it this test says so')
+def test_the_goal_not_yet_reached(results):
+    for result in (r for r in results if r.condition == 'clean'):
+        assert np.all(result.errors['NGC'] < result.errors['constant-velocity']), result

@@ -127,8 +127,10 @@ TRAIN_VIEWS = (('clean', 1, 2), ('slow', 2, 1), ('tracker', 1, 1), ('slow+tracke
 VALIDATION_VIEWS = ('clean', 'tracker', 'still')
 #: Training holds more still poses per clip than a test draws: a person standing still
 #: is common in a work cell, and a model trained on too few drifts where nothing moves
-#: (measured with 2 per clip: 2-8 mm worse than zero velocity on still test segments).
-TRAINING_CONDITIONS = TrackerConditions(stills_per_clip=6)
+#: (measured with 2 per clip: 2-8 mm worse than zero velocity on still test segments;
+#: with 6 of 3 s the gated model was 1.8-2.2 mm better than zero velocity on the still
+#: validation segments, with 18 of 2 s 3.1-4.7 mm: docs/runs/default_model_variants.md).
+TRAINING_CONDITIONS = TrackerConditions(still_seconds=2.0, stills_per_clip=18)
 
 
 def cmu_li_positions_data(data_dir: Path, tau: int, horizon: int, stride: int = 2,
