@@ -3,7 +3,7 @@ import pytest
 import torch
 
 from ngc_ros.model.config import NGCConfig
-from ngc_ros.model.motion_decoder import teacher_forcing_probability
+from ngc_ros.model.motion_decoder import motion_statistics, teacher_forcing_probability
 from ngc_ros.model.ngc import NGCNet
 
 from conftest import chain_edges, small_config
@@ -222,7 +222,6 @@ def test_with_the_linear_skip_the_gate_mixes_in_the_filter_as_a_fourth_predictio
 
 def test_the_gate_statistics_tell_a_still_noisy_pose_from_smooth_motion():
     """White noise: mean d2x^2 / mean dx^2 = 3; smooth motion: far below 1."""
-    from ngc_ros.model.motion_decoder import motion_statistics
     generator = torch.Generator().manual_seed(8)
     still = torch.randn(1, 2000, 5, 3, generator=generator) * 0.01
     t = torch.linspace(0, 1, 2000)[None, :, None, None]

@@ -194,5 +194,5 @@ def remap(frames: np.ndarray, mapping: JointMap) -> np.ndarray:
     if len(mapping.blended_rows):
         sources = frames[..., mapping.blend_sources, :].astype(dtype, copy=False)
         out[..., mapping.blended_rows, :] = np.einsum(
-            'bp,...bpc->...bc', mapping.blend_weights.astype(dtype), sources)
+            'bp,...bpc->...bc', mapping.blend_weights.astype(dtype, copy=False), sources)
     return out

@@ -286,7 +286,7 @@ class FusedNGC:
                  + weights[..., 2:3] * constant_velocity)
         if self.skip is not None:
             mixed += weights[..., 3:4] * (last + self._linear(observed))
-        return mixed.astype(np.float32)
+        return mixed.astype(np.float32, copy=False)
 
     def _linear(self, observed: np.ndarray) -> np.ndarray:
         """sum_t W[k, t] (x_t - x_tau) of (B, tau, F) windows: (H, B, F)."""

@@ -12,9 +12,10 @@ The residual is taken on poses rather than on P because P is a non-negative
 attention feature (ReLU outputs), not a pose.
 With ``linear_skip`` each decoded frame also gets a learned linear filter of the
 observed window, x_(k) += sum_t W[k, t] (x_t - x_tau) (:func:`linear_skip`): the
-decoder then models what such a filter misses. With ``baseline_gate`` the result is
-mixed per window and step with the window mean and constant velocity
-(:func:`gated_baselines`).
+decoder then models what such a filter misses. With ``baseline_gate`` the decoder's
+frames are mixed per window and step with the window mean and constant velocity (and,
+with ``linear_skip``, x_tau + the filter as a fourth prediction instead of the sum;
+:func:`gated_baselines`).
 """
 from __future__ import annotations
 
@@ -47,7 +48,7 @@ class MotionDecoder(nn.Module):
         self.skip = (nn.Parameter(torch.zeros(config.horizon, config.tau))
                      if config.linear_skip else None)
         # Per step: logits = gate @ [log E1, log E2] + bias over (decoder, mean, constant
-        # velocity); zero gates start every window at the same mixture.
+        # velocity[, linear filter]); zero gates start every window at the same mixture.
         experts = 4 if config.linear_skip else 3
         self.gate = (nn.Parameter(torch.zeros(config.horizon, experts, 2))
                      if config.baseline_gate else None)
@@ -137,7 +138,7 @@ def gated_baselines(future: torch.Tensor, observed: torch.Tensor, gate: torch.Te
     horizon = future.shape[1]
     stats = motion_statistics(observed, scale)
     logits = GATE_GAIN * (torch.einsum('kef,bf->bke', gate, stats) + bias)
-    weights = torch.softmax(logits, dim=-1)[..., None, None]          # (B, H, 3, 1, 1)
+    weights = torch.softmax(logits, dim=-1)[..., None, None]          # (B, H, E, 1, 1)
     last = observed[:, -1:]
     steps = torch.arange(1, horizon + 1, dtype=future.dtype, device=future.device)
     constant_velocity = last + steps[None, :, None, None] * (last - observed[:, -2:-1])
