@@ -67,3 +67,15 @@ def test_an_output_folder_under_a_regular_file_is_one_line_not_a_traceback(tmp_p
     err = capsys.readouterr().err
     assert code == 7 and 'train: error:' in err and 'Traceback' not in err
     assert str(tmp_path / 'file') in err
+
+
+def test_the_epoch_criterion_defaults_to_the_error_and_a_bad_one_is_one_line(tmp_path, capsys):
+    base = ['--data', 'cmu-clips', '--data-dir', 'd', '--out', 'o']
+    assert settings_for(base)['select_by'] == 'val_error'
+    assert settings_for(base)['keep_epochs'] is False
+    chosen = settings_for([*base, '--select-by', 'val_total', '--keep-epochs'])
+    assert chosen['select_by'] == 'val_total' and chosen['keep_epochs'] is True
+    config = tmp_path / 'c.yaml'
+    config.write_text('data: cmu-clips\ndata_dir: d\nout: o\nselect_by: val_accuracy\n')
+    assert main(['--config', str(config)]) == 2
+    assert 'select_by must be one of val_error, val_total' in capsys.readouterr().err

@@ -7,7 +7,7 @@ import torch
 
 from ngc_ros.data.windows import WindowSet
 from ngc_ros.model.checkpoint import CheckpointError, load_model
-from ngc_ros.training.trainer import Trainer, TrainSettings
+from ngc_ros.training.trainer import Trainer, TrainSettings, best_epoch, epoch_checkpoint_name
 
 from conftest import make_meta, small_config
 
@@ -25,11 +25,12 @@ def sine_windows(samples: int, seed: int) -> WindowSet:
     return WindowSet(motion[:, :tau], motion[:, tau:], labels)
 
 
-def make_trainer(out_dir, epochs=4, resume=False, seed=3, lr_step=3, **changes):
+def make_trainer(out_dir, epochs=4, resume=False, seed=3, lr_step=3, select_by='val_error',
+                 keep_epochs=False, **changes):
     config = small_config(batch_size=8, epochs=epochs, learning_rate=5e-3, unit_penalty=False,
                           lr_step_epochs=lr_step, **changes)
     settings = TrainSettings(out_dir=out_dir, seed=seed, device='cpu', resume=resume,
-                             progress=False)
+                             progress=False, select_by=select_by, keep_epochs=keep_epochs)
     return Trainer(make_meta(config, norm_mean=(0.0, 0.0, 0.0), norm_std=(1.0, 1.0, 1.0)),
                    sine_windows(192, 0), sine_windows(32, 1), settings)
 
@@ -62,6 +63,31 @@ def test_best_checkpoint_is_the_epoch_with_the_lowest_validation_error(tmp_path)
     if best != len(rows) - 1:
         assert not torch.equal(_weights(tmp_path / 'best.pt')['motion_decoder.output.weight'],
                                _weights(tmp_path / 'model.pt')['motion_decoder.output.weight'])
+
+
+def test_best_epoch_picks_the_lowest_value_of_the_chosen_column_latest_on_ties():
+    rows = [{'val_error': e, 'val_total': t} for e, t in ((3, 9), (1, 8), (2, 5), (1, 7))]
+    assert best_epoch(rows) == 4                 # val_error 1 at epochs 2 and 4: the latest
+    assert best_epoch(rows, 'val_total') == 3
+    with pytest.raises(ValueError, match='select_by must be one of'):
+        best_epoch(rows, 'val_accuracy')
+
+
+def test_selection_by_the_joint_loss_keeps_that_epoch_and_every_epoch_on_request(tmp_path):
+    trainer = make_trainer(tmp_path, epochs=4, select_by='val_total', keep_epochs=True)
+    rows = trainer.run()
+    chosen = best_epoch(rows, 'val_total')
+    kept = sorted(p.name for p in tmp_path.glob('epoch_*.pt'))
+    assert kept == [epoch_checkpoint_name(e) for e in range(1, 5)] == [
+        'epoch_001.pt', 'epoch_002.pt', 'epoch_003.pt', 'epoch_004.pt']
+    # best.pt is the kept file of the chosen epoch, and the last kept file is model.pt.
+    assert all(torch.equal(a, b) for a, b in zip(
+        _weights(tmp_path / 'best.pt').values(),
+        _weights(tmp_path / epoch_checkpoint_name(chosen)).values(), strict=True))
+    for name in ('model.pt', epoch_checkpoint_name(4)):
+        model, _ = load_model(tmp_path / name)
+        trainer.model.load_state_dict(model.state_dict())
+        assert trainer.evaluate()['val_total'] == pytest.approx(rows[-1]['val_total'], rel=1e-6)
 
 
 def test_the_untrained_decoder_predicts_zero_velocity(tmp_path):

@@ -31,8 +31,10 @@ from ngc_ros.training.data_sources import TrainingData
 from ngc_ros.training.heldout import compare_on_windows, format_comparison
 from ngc_ros.training.trainer import (
     BEST_CHECKPOINT,
+    SELECTION_CRITERIA,
     Trainer,
     TrainSettings,
+    best_epoch,
     with_training_record,
 )
 from ngc_ros.training.window_dataset import displacement_scale, expmap_stats, window_stats
@@ -75,6 +77,12 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--synthetic', type=int,
                         help='cmu-clips: synthetic labelled sequences added to training')
     parser.add_argument('--export', type=Path, help='also write the final model here')
+    parser.add_argument('--select-by', choices=SELECTION_CRITERIA,
+                        help='validation column that picks the exported epoch (lowest): '
+                             "'val_error' (default, mean joint error) or 'val_total' "
+                             "(eq. 18's joint loss, prediction + lambda x recognition)")
+    parser.add_argument('--keep-epochs', action=argparse.BooleanOptionalAction,
+                        help='also keep every epoch as OUT/epoch_NNN.pt')
     parser.add_argument('--storage', choices=STORAGES,
                         help='how the exported file stores its weights (default float32; '
                              'float16 halves the file, int8 quarters its matrices)')
@@ -88,7 +96,8 @@ def build_parser() -> argparse.ArgumentParser:
 def resolve(args: argparse.Namespace) -> dict:
     """Defaults < YAML file < flags, as one flat dict."""
     settings = {'seed': 0, 'device': 'auto', 'torch_threads': 0, 'protocol': 'CS',
-                'synthetic': 0, 'storage': 'float32'}
+                'synthetic': 0, 'storage': 'float32', 'select_by': 'val_error',
+                'keep_epochs': False}
     if args.config is not None:
         loaded = yaml.safe_load(args.config.read_text()) or {}
         if not isinstance(loaded, dict):
@@ -105,6 +114,9 @@ def resolve(args: argparse.Namespace) -> dict:
     if settings['storage'] not in STORAGES:
         raise ValueError(f"storage must be one of {', '.join(STORAGES)} "
                          f"(got {settings['storage']!r})")
+    if settings['select_by'] not in SELECTION_CRITERIA:
+        raise ValueError(f"select_by must be one of {', '.join(SELECTION_CRITERIA)} "
+                         f"(got {settings['select_by']!r})")
     return settings
 
 
@@ -160,16 +172,17 @@ def run(argv: list[str]) -> int:
           f'windows, {meta.config.num_joints} joints, classes {list(data.class_names)}')
     trainer = Trainer(meta, data.train, data.val, TrainSettings(
         out_dir=settings['out'], seed=settings['seed'], device=settings['device'],
-        resume=settings.get('resume', False), torch_threads=settings['torch_threads']))
+        resume=settings.get('resume', False), torch_threads=settings['torch_threads'],
+        select_by=settings['select_by'], keep_epochs=bool(settings['keep_epochs'])))
     start = time.perf_counter()
     rows = trainer.run()
     if not trainer.group.is_main:
         return 0
     minutes = (time.perf_counter() - start) / 60
     out = Path(settings['out'])
-    best_epoch = 1 + int(np.argmin([row['val_error'] for row in rows]))
-    # Early stopping: the epoch with the lowest validation error (a run resumed from a
-    # state written before best.pt existed falls back to its latest epoch).
+    chosen_epoch = best_epoch(rows, settings['select_by'])
+    # Early stopping: the best epoch by select_by (a run resumed from a state written
+    # before best.pt existed falls back to its latest epoch).
     chosen = out / BEST_CHECKPOINT if (out / BEST_CHECKPOINT).is_file() else out / 'model.pt'
     model, meta = load_model(chosen)
     runner = ModelRunner(model, meta)
@@ -178,10 +191,11 @@ def run(argv: list[str]) -> int:
                               *((1000.0, 'mm') if meta.representation == 'positions'
                                 else (1.0, 'data units')))
     print(f'\nheld-out validation windows ({len(data.val)}), {chosen.name} of {len(rows)} '
-          f'epochs (lowest validation error: epoch {best_epoch}):')
+          f"epochs (lowest {settings['select_by']}: epoch {chosen_epoch}):")
     print(table)
-    summary = {'epochs': len(rows), 'checkpoint': chosen.name, 'best_epoch': best_epoch,
-               'val_accuracy': rows[best_epoch - 1]['val_accuracy'],
+    summary = {'epochs': len(rows), 'checkpoint': chosen.name, 'best_epoch': chosen_epoch,
+               'select_by': settings['select_by'],
+               'val_accuracy': rows[chosen_epoch - 1]['val_accuracy'],
                'horizons_ms': [round((k + 1) * meta.frame_period_s * 1000)
                                for k in range(meta.horizon)],
                'heldout_error': {k: v.tolist() for k, v in results.items()}}
@@ -189,7 +203,8 @@ def run(argv: list[str]) -> int:
     if settings.get('export'):
         unit = 'm' if meta.representation == 'positions' else 'exp-map units'
         final = with_training_record(
-            meta, epochs_run=len(rows), exported=chosen.name, lowest_val_error_epoch=best_epoch,
+            meta, epochs_run=len(rows), exported=chosen.name,
+            selected_by=settings['select_by'], selected_epoch=chosen_epoch,
             train_minutes_this_run=round(minutes, 1),
             heldout_mean_joint_error={k: [round(float(e), 5) for e in v]
                                       for k, v in results.items()},

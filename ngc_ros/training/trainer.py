@@ -1,8 +1,10 @@
 """The epoch loop: Adam, step decay, scheduled sampling, logs, checkpoints, resume.
 
 Every epoch writes ``model.pt`` (the self-describing inference checkpoint of the
-latest epoch), ``best.pt`` (the same for the epoch with the lowest validation
-error so far: early stopping chosen on the validation split only),
+latest epoch), ``best.pt`` (the same for the best epoch so far by the run's
+selection criterion, ``val_error`` or eq. 18's ``val_total``: early stopping
+chosen on the validation split only), optionally ``epoch_NNN.pt`` (every
+epoch's checkpoint, to compare epochs afterwards on held-out benchmarks),
 ``state.pt`` (optimiser, scheduler, RNG states: everything ``--resume`` needs
 to continue exactly), ``log.csv`` and ``loss.png`` into the output folder.
 """
@@ -36,8 +38,11 @@ from ngc_ros.training.loss_plot import plot_losses
 from ngc_ros.training.window_dataset import WindowDataset
 
 STATE_FORMAT = 'ngc_ros.train_state/1'
-#: The checkpoint of the epoch with the lowest validation error.
+#: The checkpoint of the best epoch by the run's selection criterion.
 BEST_CHECKPOINT = 'best.pt'
+#: Validation columns an epoch can be chosen by (lowest wins): the mean joint error
+#: of the predictions, or eq. 18's joint loss (prediction + lambda x recognition).
+SELECTION_CRITERIA = ('val_error', 'val_total')
 #: Config fields a resumed run may change: only the total epoch count (extending a
 #: run). The LR step size is not among them: the restored scheduler state keeps it.
 RESUMABLE_CHANGES = ('epochs',)
@@ -57,10 +62,26 @@ class TrainSettings:
     torch_threads: int = 0          # 0 = torch default
     storage: str = 'float32'
     progress: bool = True
+    select_by: str = 'val_error'    # one of SELECTION_CRITERIA: which epoch best.pt holds
+    keep_epochs: bool = False       # also write every epoch's checkpoint as epoch_NNN.pt
     #: Start the motion decoder's output layer at zero, so that the untrained model
     #: predicts zero velocity (eq. 14: x_k = x_(k-1) + FC(h)) and training can only
     #: move it away from that baseline where the data pay for it.
     zero_velocity_start: bool = True
+
+
+def best_epoch(rows: list[dict[str, float]], criterion: str = 'val_error') -> int:
+    """The 1-based epoch whose ``criterion`` column is lowest (the latest among ties)."""
+    if criterion not in SELECTION_CRITERIA:
+        raise ValueError(f"select_by must be one of {', '.join(SELECTION_CRITERIA)} "
+                         f'(got {criterion!r})')
+    values = [row[criterion] for row in rows]
+    return max(i for i, v in enumerate(values, 1) if v <= min(values))
+
+
+def epoch_checkpoint_name(epoch: int) -> str:
+    """File name of one epoch's kept checkpoint (``keep_epochs``), e.g. epoch_007.pt."""
+    return f'epoch_{epoch:03d}.pt'
 
 
 class _LossModule(nn.Module):
@@ -139,10 +160,12 @@ class Trainer:
         # save_checkpoint copies each tensor to the CPU: the live model stays where it is.
         save_checkpoint(self.out / 'model.pt', self.model, self.meta,
                         self.settings.storage)
-        errors = [row['val_error'] for row in self.rows]
-        if errors and errors[-1] <= min(errors):
+        if self.rows and best_epoch(self.rows, self.settings.select_by) == len(self.rows):
             save_checkpoint(self.out / BEST_CHECKPOINT, self.model, self.meta,
                             self.settings.storage)
+        if self.settings.keep_epochs:
+            save_checkpoint(self.out / epoch_checkpoint_name(self.epoch), self.model,
+                            self.meta, self.settings.storage)
         self._write_log()
 
     def _load_state(self) -> None:
