@@ -98,12 +98,12 @@ def write_short_walk(path: Path, seconds: float = 3.0) -> Path:
     """A jittery 30 Hz ntu-25 skeleton bag of the first `seconds` of CMU 131_01 (walk)."""
     import dataclasses
 
-    from ngc_ros.bags.dataset_motion import load_motion
     from ngc_ros.bags.skeleton_bag import StreamSettings, write_skeleton_bag
     from ngc_ros.data.cmu_clips import default_cmu_dir
+    from ngc_ros.data.datasets import load_motion
     from ngc_ros.data.tracker_stream import TrackerImperfections
 
-    motion = load_motion(default_cmu_dir() / '131_01.bvh', 'bvh', 'ntu-25')
+    motion = load_motion(default_cmu_dir() / '131_01.bvh', 'cmu-clips', 'ntu-25')
     motion = dataclasses.replace(motion, positions=motion.positions[:int(seconds * motion.fps)])
     write_skeleton_bag(motion, path, StreamSettings(
         imperfections=TrackerImperfections(jitter_ms=3, drop_prob=0.05, seed=2)))

@@ -12,11 +12,11 @@ import pytest
 from bag_helpers import SKELETON_TOPIC
 
 from msg_adapters.skeleton import joints_from_pose_array
-from ngc_ros.bags.dataset_motion import load_motion
 from ngc_ros.bags.reader import BagReader
 from ngc_ros.cli.convert import main as convert
 from ngc_ros.data.bvh import CGSPEED_METRES_PER_UNIT, bvh_positions, read_bvh
 from ngc_ros.data.cmu_clips import default_cmu_dir
+from ngc_ros.data.datasets import load_motion
 from ngc_ros.data.expmap_skeletons import H36M_SKELETON
 from ngc_ros.data.kinematics import y_up_to_z_up
 from ngc_ros.data.layouts import get_layout, joint_mapping, remap

@@ -23,7 +23,6 @@ from pathlib import Path
 import numpy as np
 
 from msg_adapters.skeleton import joints_from_pose_array, pose_array_from_joints
-from ngc_ros.bags.dataset_motion import DatasetMotion, load_motion
 from ngc_ros.bags.skeleton_bag import (
     StreamSettings,
     provenance,
@@ -33,6 +32,7 @@ from ngc_ros.bags.skeleton_bag import (
 from ngc_ros.bags.topics import SKELETON_TOPIC
 from ngc_ros.bags.writer import BagWriter
 from ngc_ros.data.cmu_clips import default_cmu_dir
+from ngc_ros.data.datasets import DatasetMotion, load_motion
 from ngc_ros.data.tracker_stream import TrackerImperfections
 
 LAYOUT = 'ntu-25'
@@ -43,7 +43,7 @@ SECOND_BODY_ENTERS_S = 1.0
 
 
 def _clip(cmu_dir: Path, name: str) -> DatasetMotion:
-    return load_motion(cmu_dir / f'{name}.bvh', 'bvh', LAYOUT)
+    return load_motion(cmu_dir / f'{name}.bvh', 'cmu-clips', LAYOUT)
 
 
 def make_demo_walk(cmu_dir: Path, output: Path) -> int:

@@ -1,7 +1,9 @@
 """Errors raised by bag reading, writing, recording and replay, and their exit codes.
 
 Every failure a user can cause with a bad path or a bad bag is a `BagError`; the
-command-line tools print its message (no traceback) and exit with its `exit_code`:
+command-line tools print its message (no traceback) and exit with its `exit_code`
+(a dataset file's `ngc_ros.data.datasets.DatasetError` is printed alike, see
+`exit_code_of`):
 
 ==========  =====================================================================
 exit code   meaning
@@ -24,6 +26,8 @@ import sys
 from collections.abc import Callable, Mapping
 from pathlib import Path
 
+from ngc_ros.data.datasets import DatasetError, DatasetNotFoundError
+
 
 class BagError(Exception):
     """Base class of every bag failure; `exit_code` is what a CLI returns for it."""
@@ -43,10 +47,6 @@ class BagFormatError(BagError):
     """The file exists but is not a bag this package can read."""
 
     exit_code = 4
-
-
-class DatasetFormatError(BagFormatError):
-    """A dataset file (BVH, ASF/AMC, exp-map text, NTU skeleton) cannot be converted."""
 
 
 class UnknownMessageTypeError(BagFormatError):
@@ -115,11 +115,22 @@ class ConfigurationError(BagError):
     exit_code = 6
 
 
+def exit_code_of(error: BagError | DatasetError) -> int:
+    """A bag error's own exit code; a dataset file's that of a missing or unreadable bag."""
+    if isinstance(error, BagError):
+        return error.exit_code
+    if isinstance(error, DatasetNotFoundError):
+        return BagNotFoundError.exit_code
+    return BagFormatError.exit_code
+
+
 def exit_on_bag_error(prog: str) -> Callable[[Callable[..., int]], Callable[..., int]]:
     """Decorate the `main` of CLI `prog`: a `BagError` prints one line and sets the exit code.
 
-    An `OSError` that no layer below turned into a `BagError` (a file the system refuses
-    to read or write) is printed the same way, as a `FileAccessError`. Interrupting with
+    A `DatasetError` (a dataset file that is missing or unreadable) is printed the same
+    way, with the exit code of a missing or unreadable bag. An `OSError` that no layer
+    below turned into a `BagError` (a file the system refuses to read or write) is printed
+    the same way, as a `FileAccessError`. Interrupting with
     Ctrl-C exits with 130, the shell convention, also without a traceback.
     """
 
@@ -128,9 +139,9 @@ def exit_on_bag_error(prog: str) -> Callable[[Callable[..., int]], Callable[...,
         def wrapper(*args: object, **kwargs: object) -> int:
             try:
                 return main(*args, **kwargs)
-            except BagError as err:
+            except (BagError, DatasetError) as err:
                 print(f'{prog}: error: {err}', file=sys.stderr)
-                return err.exit_code
+                return exit_code_of(err)
             except OSError as err:
                 failure = FileAccessError.of(err)
                 print(f'{prog}: error: {failure}', file=sys.stderr)

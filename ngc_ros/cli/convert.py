@@ -14,7 +14,6 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ngc_ros.bags.dataset_motion import LOADERS, load_motion
 from ngc_ros.bags.errors import exit_on_bag_error
 from ngc_ros.bags.skeleton_bag import (
     DEFAULT_FRAME_ID,
@@ -22,6 +21,7 @@ from ngc_ros.bags.skeleton_bag import (
     StreamSettings,
     write_skeleton_bag,
 )
+from ngc_ros.data.datasets import DATASETS, dataset_choice, load_motion
 from ngc_ros.data.layouts import LAYOUTS
 from ngc_ros.data.tracker_stream import TrackerImperfections
 
@@ -51,12 +51,12 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog='convert', description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
-        epilog='example: convert ../shared/data/cmu/131_01.bvh --format bvh --layout ntu-25 '
-               '--output walk --jitter-ms 4 --drop-prob 0.02 --gap-at 4:0.8 --seed 1')
-    parser.add_argument('input', help='dataset file (.bvh; .amc with its .asf beside it; '
-                                      'H3.6M or CMU exp-map .txt; NTU .skeleton)')
-    parser.add_argument('--format', required=True, choices=list(LOADERS),
-                        help='dataset format of INPUT')
+        epilog='datasets:\n' + ''.join(f'  {d.name:17} {d.files}\n' for d in DATASETS.values())
+               + '\nexample: convert ../shared/data/cmu/131_01.bvh --format cmu-clips --layout '
+               'ntu-25 --output walk --jitter-ms 4 --drop-prob 0.02 --gap-at 4:0.8 --seed 1')
+    parser.add_argument('input', help='one recording of the dataset (see "datasets" below)')
+    parser.add_argument('--format', required=True, **dataset_choice('convert', '--format'),
+                        help='the dataset INPUT belongs to')
     parser.add_argument('--output', required=True, metavar='BAG', help='bag to create')
     parser.add_argument('--rate', type=_positive, default=30.0, metavar='HZ',
                         help='tracker frame rate (default: %(default)s)')

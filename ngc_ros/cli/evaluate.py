@@ -14,13 +14,11 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from ngc_ros.data import cmu_li, h36m
+from ngc_ros.data.datasets import DATASETS, Evaluation, dataset, dataset_choice, names
 from ngc_ros.evaluation.checkpoint import CheckpointClassifier, CheckpointPredictor, load_runner
-from ngc_ros.evaluation.cmu_recognition import evaluate_cmu_recognition, plot_confusion
-from ngc_ros.evaluation.motion import METRICS, evaluate_cmu, evaluate_h36m
+from ngc_ros.evaluation.cmu_recognition import plot_confusion
+from ngc_ros.evaluation.motion import METRICS
 from ngc_ros.evaluation.predictors import BASELINES, MotionPredictor
-from ngc_ros.evaluation.published import published_rows
-from ngc_ros.evaluation.recognition import evaluate_ntu
 from ngc_ros.evaluation.report import (
     accuracy_record,
     format_accuracy_table,
@@ -30,25 +28,26 @@ from ngc_ros.evaluation.report import (
 )
 from ngc_ros.evaluation.sequences import TARGET_LENGTHS
 
-#: Dataset -> (known actions, default horizon, evaluation function).
-_MOTION_DATASETS = {
-    'h36m': (h36m.ACTIONS, 'short', evaluate_h36m),
-    'cmu': (cmu_li.ACTIONS, 'long', evaluate_cmu),
-}
+_EVALUATED = names(evaluated=True)
 
 _EPILOG = f"""\
-data layouts:
-  h36m  DIR/S5/{{action}}_{{1,2}}.txt  (Martinez et al.'s exp-map release, 99 values/frame)
-  cmu   DIR/test/{{action}}/{{action}}_N.txt  (Li et al.'s CMU release, 117 values/frame)
-  ntu   DIR/*.skeleton  (NTU RGB+D 60 skeleton files)
-
+datasets (the files each benchmark reads):
+{''.join(f'  {n:17} {DATASETS[n].evaluation.files}{chr(10)}{"":20}{DATASETS[n].title}{chr(10)}'
+        for n in _EVALUATED)}
 models: a checkpoint file, or a baseline: {', '.join(BASELINES)} (motion only).
 metrics: {'; '.join(f'{k} = {v}' for k, v in METRICS.items())}.
 
 examples:
   evaluate --dataset h36m --data-dir data/h3.6m/dataset --model zero-velocity
-  evaluate --dataset cmu --data-dir data/cmu_mocap --model ngc.pt --json cmu.json
+  evaluate --dataset cmu-li --data-dir data/cmu_mocap --model ngc.pt --json cmu.json
 """
+
+
+def _evaluation(args: argparse.Namespace) -> Evaluation:
+    """The benchmark of the chosen dataset (every ``--dataset`` choice has one)."""
+    evaluation = dataset(args.dataset).evaluation
+    assert evaluation is not None, args.dataset
+    return evaluation
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -56,14 +55,16 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog='evaluate', description=__doc__.split('\n\n')[0].replace('``', ''),
         epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument('--dataset', required=True, choices=('h36m', 'cmu', 'ntu', 'cmu-tracker'),
-                        help='cmu-tracker: a position model (the node\'s kind, e.g. the '
+    parser.add_argument('--dataset', required=True,
+                        **dataset_choice('evaluate', '--dataset', evaluated=True),
+                        help='cmu-li-positions: a position model (the node\'s kind, e.g. the '
                              'embedded default) on the CMU test files and --clips-dir, clean, '
                              'through a noisy tracker, slowed and still')
     parser.add_argument('--clips-dir', type=Path, metavar='DIR',
-                        help='cmu-tracker: also score the real CMU clips (.bvh, .asf/.amc) here')
+                        help='cmu-li-positions: also score the real CMU clips (.bvh, '
+                             '.asf/.amc) here')
     parser.add_argument('--data-dir', required=True, type=Path, metavar='DIR',
-                        help='dataset root (see "data layouts" below)')
+                        help='dataset root (see "datasets" below)')
     parser.add_argument('--model', required=True, metavar='MODEL', nargs='+',
                         help='checkpoint path(s), or zero-velocity / constant-velocity; '
                              'several models are scored side by side (motion only)')
@@ -71,16 +72,18 @@ def build_parser() -> argparse.ArgumentParser:
                         help='comma-separated actions to evaluate (default: all; motion only)')
     parser.add_argument('--horizon', choices=tuple(TARGET_LENGTHS),
                         help='short = 10 frames (80-400 ms), long = 25 frames (80-1000 ms); '
-                             'default: short for h36m, long for cmu')
+                             'default: ' + ', '.join(
+                                 f'{DATASETS[n].evaluation.horizon} for {n}' for n in _EVALUATED
+                                 if DATASETS[n].evaluation.horizon))
     parser.add_argument('--metric', choices=tuple(METRICS), default='euler',
                         help='error written to the table and JSON (default: euler, the '
                              "paper's MAE)")
     parser.add_argument('--json', type=Path, metavar='OUT', help='also write the results here')
     parser.add_argument('--markdown', type=Path, metavar='OUT',
                         help="motion: also write markdown tables here, with the paper's "
-                             'published rows beside the measured ones (cmu: Table III)')
+                             'published rows beside the measured ones (cmu-li: Table III)')
     parser.add_argument('--confusion', type=Path, metavar='PNG',
-                        help='cmu: also score action recognition of the first checkpoint on '
+                        help='cmu-li: also score action recognition of the first checkpoint on '
                              'the test files (per frame, per sequence) and plot its '
                              'confusion matrix here')
     return parser
@@ -104,57 +107,61 @@ def _checkpoint_path(model: str) -> Path:
 
 def _motion_actions(args: argparse.Namespace) -> tuple[str, ...]:
     """The requested actions, or every one the test split has (skipped ones are reported)."""
-    known = _MOTION_DATASETS[args.dataset][0]
+    known, discover = dataset(args.dataset).actions, _evaluation(args).test_actions
     if args.actions is not None:
         return tuple(a.strip() for a in args.actions.split(',') if a.strip())
-    if args.dataset != 'cmu':
+    if discover is None:
         return known
-    present, absent = cmu_li.available_actions(args.data_dir, 'test', known)
+    present, absent = discover(args.data_dir, known)
     if absent:
         print(f'evaluate: skipped (no test files in {args.data_dir}): {", ".join(absent)}',
               file=sys.stderr)
     if not present:
-        raise ValueError(f'{args.data_dir}: no CMU test files (expected '
-                         'test/{action}/{action}_N.txt)')
+        raise ValueError(f'{args.data_dir}: no {args.dataset} test files (expected '
+                         f'{_evaluation(args).files})')
     return present
 
 
 def _run_motion(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
     """Evaluate a motion dataset; return the printed table and the JSON record."""
-    _, default_horizon, evaluate = _MOTION_DATASETS[args.dataset]
+    evaluation = _evaluation(args)
+    evaluate = evaluation.function()
     predictors = [_motion_predictor(model) for model in args.model]
     actions = _motion_actions(args)
-    target_length = TARGET_LENGTHS[args.horizon or default_horizon]
+    target_length = TARGET_LENGTHS[args.horizon or evaluation.horizon]
     results = [evaluate(predictor, args.data_dir, actions, target_length)
                for predictor in predictors]
     title = f'{args.dataset}: {METRICS[args.metric]}'
     table = format_motion_table([(r.model, r.table(args.metric)) for r in results],
                                 results[0].horizons_ms)
     if args.markdown is not None:
-        published = ({a: published_rows(a) for a in actions}
-                     if args.dataset == 'cmu' and args.metric == 'euler' else {})
+        published_rows = (evaluation.function('published')
+                          if evaluation.published and args.metric == 'euler' else None)
+        published = {a: published_rows(a) for a in actions} if published_rows else {}
         args.markdown.write_text(format_markdown_comparison(results, args.metric, published))
     records = [motion_record(r, args.metric) for r in results]
     record = records[0] if len(records) == 1 else {'runs': records}
     text = f'{title}\n\n{table}'
     if args.confusion is not None:
-        recognition, summary = _run_cmu_recognition(args)
+        recognition, summary = _run_recognition(args, evaluation)
         record['recognition'] = recognition
         text += '\n\n' + summary
     return text, record
 
 
-def _run_cmu_recognition(args: argparse.Namespace) -> tuple[dict[str, Any], str]:
-    """Recognition of the first checkpoint on the CMU test files, with the confusion PNG."""
-    if args.dataset != 'cmu':
-        raise ValueError('--confusion applies to --dataset cmu')
+def _run_recognition(args: argparse.Namespace, evaluation: Evaluation
+                     ) -> tuple[dict[str, Any], str]:
+    """Recognition of the first checkpoint on the test files, with the confusion PNG."""
+    if evaluation.recognition is None:
+        with_recognition = [n for n in _EVALUATED if DATASETS[n].evaluation.recognition]
+        raise ValueError(f'--confusion applies to --dataset {" or ".join(with_recognition)}')
     checkpoints = [m for m in args.model if m not in BASELINES]
     if not checkpoints:
         raise ValueError('--confusion needs a checkpoint among --model')
     name = Path(checkpoints[0]).stem
-    results = evaluate_cmu_recognition(load_runner(_checkpoint_path(checkpoints[0])),
-                                       args.data_dir)
-    plot_confusion(results, args.confusion, f'{name} on the CMU test files')
+    results = evaluation.function('recognition')(
+        load_runner(_checkpoint_path(checkpoints[0])), args.data_dir)
+    plot_confusion(results, args.confusion, f'{name} on the {args.dataset} test files')
     files = ', '.join(f'{f} -> {c}' for f, c in results.sequences.items())
     unscored = (f'; not scored (no such class): {", ".join(results.unscored_actions)}'
                 if results.unscored_actions else '')
@@ -167,14 +174,14 @@ def _run_cmu_recognition(args: argparse.Namespace) -> tuple[dict[str, Any], str]
 def _run_ntu(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
     """Evaluate NTU recognition; return the printed table and the JSON record."""
     if args.actions is not None or args.horizon is not None or args.markdown is not None:
-        raise ValueError('--actions, --horizon and --markdown apply to h36m and cmu only')
+        raise ValueError('--actions, --horizon and --markdown apply to motion datasets only')
     if len(args.model) != 1:
         raise ValueError('ntu: give one checkpoint')
     (model,) = args.model
     if model in BASELINES:
         raise ValueError(f'{model} predicts motion only; NTU recognition needs a checkpoint')
     classifier = CheckpointClassifier(load_runner(_checkpoint_path(model)), Path(model).stem)
-    results = evaluate_ntu(classifier, args.data_dir, classifier.tau)
+    results = _evaluation(args).function()(classifier, args.data_dir, classifier.tau)
     for protocol, result in results.items():
         if result.without_body:
             print(f'evaluate: {protocol}: {result.without_body} test samples without a body '
@@ -193,20 +200,20 @@ def _run_tracker(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
         unseen_sources,
     )
     if len(args.model) != 1 or args.model[0] in BASELINES:
-        raise ValueError('cmu-tracker: give one position checkpoint, or "default" for the '
+        raise ValueError(f'{args.dataset}: give one position checkpoint, or "default" for the '
                          'embedded model (the baselines are scored beside it)')
     (model,) = args.model
     runner = load_runner(None if model == 'default' else _checkpoint_path(model))
     if runner.meta.representation != 'positions':
-        raise ValueError(f'{model}: cmu-tracker scores position models; this one uses '
-                         f'{runner.meta.representation!r} (use --dataset cmu)')
+        raise ValueError(f'{model}: {args.dataset} scores position models; this one uses '
+                         f'{runner.meta.representation!r} (use --dataset cmu-li)')
     sources = unseen_sources(args.data_dir, args.clips_dir, tuple(runner.meta.class_names))
     results = evaluate_conditions(runner, sources)
     table = format_conditions(results, runner.meta.frame_period_s)
-    record: dict[str, Any] = {'dataset': 'cmu-tracker', 'model': model, 'unit': 'm', 'results': [
+    record: dict[str, Any] = {'dataset': args.dataset, 'model': model, 'unit': 'm', 'results': [
         {'source': r.source, 'condition': r.condition, 'windows': r.windows,
          'errors': {k: v.tolist() for k, v in r.errors.items()}} for r in results]}
-    text = f'cmu-tracker: mean per-joint position error (mm), body frame\n\n{table}'
+    text = f'{args.dataset}: mean per-joint position error (mm), body frame\n\n{table}'
     if args.confusion is not None:
         recognition = recognition_on_test_files(runner, args.data_dir)
         plot_confusion(recognition, args.confusion, f'{model} on the CMU test files')
@@ -222,7 +229,8 @@ def _run_tracker(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run one evaluation; 0 on success, 2 (message on stderr) for bad input."""
     args = build_parser().parse_args(argv)
-    run = {'ntu': _run_ntu, 'cmu-tracker': _run_tracker}.get(args.dataset, _run_motion)
+    run = {'motion': _run_motion, 'recognition': _run_ntu,
+           'tracker': _run_tracker}[_evaluation(args).kind]
     try:
         table, record = run(args)
         if args.json is not None:

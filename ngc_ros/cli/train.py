@@ -7,6 +7,7 @@ any NGCConfig field or training setting, and every field is also a flag
 from __future__ import annotations
 
 import argparse
+import inspect
 import json
 import shlex
 import sys
@@ -18,6 +19,7 @@ import numpy as np
 import torch
 import yaml
 
+from ngc_ros.data.datasets import DATASETS, dataset, dataset_choice
 from ngc_ros.model.checkpoint import (
     STORAGES,
     CheckpointError,
@@ -37,7 +39,6 @@ from ngc_ros.training.trainer import (
 )
 from ngc_ros.training.window_dataset import displacement_scale, expmap_stats, window_stats
 
-DATASETS = ('cmu-clips', 'h36m', 'cmu-li', 'cmu-li-positions', 'ntu')
 TUNABLE = [f for f in fields(NGCConfig)
            if f.name not in ('edges', 'num_joints', 'num_classes')]
 
@@ -50,6 +51,14 @@ def _flag_type(default):
     return type(default)
 
 
+def _default_strides() -> str:
+    """Each dataset's default window stride, as its window builder sets it."""
+    defaults = {name: inspect.signature(entry.training.builder()).parameters.get('stride')
+                for name, entry in DATASETS.items()}
+    return ', '.join(f'{name} {p.default}' if p is not None else f'{name} always 1'
+                     for name, p in defaults.items())
+
+
 def build_parser() -> argparse.ArgumentParser:
     """All flags: data, run settings, and one per NGCConfig hyper-parameter."""
     parser = argparse.ArgumentParser(
@@ -57,7 +66,8 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog='example: train --data cmu-clips --data-dir ../shared/data/cmu '
                '--config params/train_default.yaml --out runs/default')
-    parser.add_argument('--data', choices=DATASETS, help='dataset kind (required)')
+    parser.add_argument('--data', **dataset_choice('train', '--data'),
+                        help='dataset (required)')
     parser.add_argument('--data-dir', type=Path, help='dataset root folder')
     parser.add_argument('--config', type=Path, help='YAML file with any of these settings')
     parser.add_argument('--out', type=Path, help='output folder (model.pt, state.pt, log.csv, '
@@ -66,12 +76,13 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--seed', type=int, help='random seed (default 0)')
     parser.add_argument('--device', help="'auto' (default), 'cpu', 'cuda'")
     parser.add_argument('--torch-threads', type=int, help='CPU threads (0 = torch default)')
-    parser.add_argument('--actions', help='comma-separated subset of actions (h36m, cmu-li)')
+    parser.add_argument('--actions', help='comma-separated subset of actions (' + ', '.join(
+        name for name, entry in DATASETS.items() if 'actions' in entry.training.options) + ')')
     parser.add_argument('--protocol', choices=('CS', 'CV', 'random'),
                         help='NTU split (default CS; random = half the performers by --seed)')
     parser.add_argument('--window-stride', type=int,
-                        help='frames between training window starts (default: 1 for cmu-li, '
-                             '5 for h36m, 10 for ntu; cmu-clips always 1)')
+                        help=f'frames between training window starts (default: '
+                             f'{_default_strides()})')
     parser.add_argument('--synthetic', type=int,
                         help='cmu-clips: synthetic labelled sequences added to training')
     parser.add_argument('--export', type=Path, help='also write the final model here')
@@ -109,25 +120,13 @@ def resolve(args: argparse.Namespace) -> dict:
 
 
 def load_data(settings: dict) -> TrainingData:
-    """Dispatch to the dataset's window builder."""
-    from ngc_ros.training import data_sources as sources
+    """The windows of the dataset named by ``settings['data']``, built by its registry entry."""
     defaults = NGCConfig()
     tau, horizon = settings.get('tau', defaults.tau), settings.get('horizon', defaults.horizon)
-    data_dir = Path(settings['data_dir'])
-    actions = tuple(settings['actions'].split(',')) if settings.get('actions') else None
-    stride = {'stride': settings['window_stride']} if settings.get('window_stride') else {}
-    if settings['data'] == 'h36m':
-        return sources.h36m_data(data_dir, tau, horizon, actions, **stride)
-    if settings['data'] == 'cmu-li':
-        return sources.cmu_li_data(data_dir, tau, horizon, actions, **stride)
-    if settings['data'] == 'cmu-li-positions':
-        from ngc_ros.training.cmu_positions import cmu_li_positions_data
-        return cmu_li_positions_data(data_dir, tau, horizon, seed=settings['seed'], **stride)
-    if settings['data'] == 'ntu':
-        return sources.ntu_data(data_dir, tau, horizon, settings['protocol'],
-                                seed=settings['seed'], **stride)
-    return sources.cmu_clips_data(data_dir, tau, horizon,
-                                  synthetic_count=settings['synthetic'], seed=settings['seed'])
+    return dataset(settings['data']).training.build(Path(settings['data_dir']), tau, horizon, {
+        'actions': tuple(settings['actions'].split(',')) if settings.get('actions') else None,
+        'stride': settings.get('window_stride') or None, 'protocol': settings['protocol'],
+        'seed': settings['seed'], 'synthetic_count': settings['synthetic']})
 
 
 def make_meta(settings: dict, data: TrainingData, argv: list[str]) -> CheckpointMeta:
