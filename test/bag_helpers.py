@@ -98,7 +98,7 @@ def write_short_walk(path: Path, seconds: float = 3.0) -> Path:
     """A jittery 30 Hz ntu-25 skeleton bag of the first `seconds` of CMU 131_01 (walk)."""
     import dataclasses
 
-    from ngc_ros.bags.skeleton_bag import StreamSettings, write_skeleton_bag
+    from ngc_ros.bags.dataset_bags import StreamSettings, write_skeleton_bag
     from ngc_ros.data.cmu_clips import default_cmu_dir
     from ngc_ros.data.datasets import load_motion
     from ngc_ros.data.tracker_stream import TrackerImperfections

@@ -9,9 +9,8 @@ import pytest
 from bag_helpers import REPO, SKELETON_TOPIC
 
 from msg_adapters.body_tracking import bodies_from_marker_array
-from ngc_ros.bags.bundled import BUNDLED_BAGS, make_bundled_bags
+from ngc_ros.bags.dataset_bags import BODY_TRACKING_TOPIC, BUNDLED_BAGS, make_bundled_bags
 from ngc_ros.bags.reader import BagReader
-from ngc_ros.bags.skeleton_bag import BODY_TRACKING_TOPIC
 from ngc_ros.bags.topics import GROUND_TRUTH_TOPIC, NODE_OUTPUT_TOPICS
 from ngc_ros.data.cmu_clips import default_cmu_dir
 from ngc_ros.node.parameters import PredictorParameters

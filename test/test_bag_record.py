@@ -10,8 +10,8 @@ from bag_helpers import cli_command, cli_env, run_cli
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 
+from ngc_ros.bags.live import RosSession
 from ngc_ros.bags.reader import BagReader
-from ngc_ros.bags.ros_session import RosSession
 
 TOPIC = '/ngc_ros_test/chatter'
 MESSAGES = 40

@@ -15,8 +15,7 @@ from mcap.reader import make_reader
 
 from ngc_ros.bags.errors import BagCorruptError, BagFormatError
 from ngc_ros.bags.message_types import serialize
-from ngc_ros.bags.reader import BagReader
-from ngc_ros.bags.salvage import SalvagingReader
+from ngc_ros.bags.reader import BagReader, SalvagingReader
 from ngc_ros.bags.writer import BagWriter
 
 STREAM = skeleton_stream(200)     # 6.6 s at 30 Hz, a label every 10th frame

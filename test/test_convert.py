@@ -8,8 +8,8 @@ from bag_helpers import LABEL_TOPIC, SKELETON_TOPIC
 
 from msg_adapters.body_tracking import bodies_from_marker_array
 from msg_adapters.skeleton import joints_from_pose_array
+from ngc_ros.bags.dataset_bags import BODY_TRACKING_TOPIC, DEFAULT_START_NS
 from ngc_ros.bags.reader import BagReader
-from ngc_ros.bags.skeleton_bag import BODY_TRACKING_TOPIC, DEFAULT_START_NS
 from ngc_ros.cli.convert import main as convert
 from ngc_ros.data.bvh import CGSPEED_METRES_PER_UNIT
 from ngc_ros.data.cmu_clips import default_cmu_dir

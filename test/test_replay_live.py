@@ -23,8 +23,8 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 
 from msg_adapters.stamps import header_fields, ns_from_clock
+from ngc_ros.bags.live import RosSession
 from ngc_ros.bags.reader import BagReader
-from ngc_ros.bags.ros_session import RosSession
 from ngc_ros.bags.writer import BagWriter
 
 ECHO_TOPIC = '/ngc_ros_test/echo'

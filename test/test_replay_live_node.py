@@ -7,9 +7,8 @@ import dataclasses
 import pytest
 from bag_helpers import REPO, write_ntu_checkpoint, write_short_walk
 
-from ngc_ros.bags.live_playback import PlaybackSettings, play_live
+from ngc_ros.bags.live import NodeProcess, PlaybackSettings, play_live
 from ngc_ros.bags.node_parameters import load_parameters
-from ngc_ros.bags.node_process import NodeProcess
 from ngc_ros.bags.offline_replay import run_offline_replay
 from ngc_ros.bags.output_comparison import compare_predictions, predicted_motions
 from ngc_ros.bags.reader import BagReader

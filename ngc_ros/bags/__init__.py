@@ -1,21 +1,18 @@
-"""ROS 2 bags for ngc_ros: MCAP reading and writing, recording, playback, replay, datasets.
+"""ROS 2 bags for ngc_ros: MCAP reading and writing, playback and recording, replay.
 
-Reading and writing (no DDS):
-    reader          rosbag2 directories (MCAP or SQLite) and bare .mcap files; damage-tolerant
+Bag I/O (no DDS):
+    reader          rosbag2 directories (MCAP or SQLite) and bare .mcap files, damage-
+                    tolerant; salvage of the intact chunks of a damaged MCAP file
     writer          deterministic rosbag2-compatible MCAP bags
     message_types   rclpy message classes, CDR and bag schemas by type name
     qos             offered QoS profiles as rosbag2 stores them
     errors          the BagError hierarchy and the CLI exit codes
+    dataset_bags    a dataset recording as a skeleton bag; the bundled bags in bags/
 On DDS:
-    ros_session     one rclpy node spun in the caller's thread
-    recorder        topics -> bag as messages arrive
-    player          bag -> topics in real time, with /clock
-    live_playback   play and record around a live node
-    node_process    the predictor node as a separate process
+    live            session, recorder, player, play-and-record around a live node, and
+                    the predictor node as a separate process
 Through the node's pipeline:
     node_parameters the node's parameters from a params file, without ROS
     offline_replay  bag -> node core -> output bag, on bag time
     prediction_error, replay_summary, output_comparison, demo_figure
-Datasets:
-    dataset_motion, skeleton_bag, bundled (the bags in bags/)
 """

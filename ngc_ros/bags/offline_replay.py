@@ -50,9 +50,8 @@ from ngc_ros.bags.errors import (
 from ngc_ros.bags.message_types import type_name_of
 from ngc_ros.bags.prediction_error import PredictionErrors
 from ngc_ros.bags.qos import DEFAULT_OFFERED_QOS, offered_qos_of
-from ngc_ros.bags.reader import BagMessage, BagReader
+from ngc_ros.bags.reader import BagMessage, BagReader, SalvagingReader
 from ngc_ros.bags.replay_summary import ReplaySummary, print_summary
-from ngc_ros.bags.salvage import SalvagingReader
 from ngc_ros.bags.topics import GROUND_TRUTH_TOPIC
 from ngc_ros.bags.writer import BagWriter
 from ngc_ros.core.predictor_core import PredictorCore, infer_plans

@@ -8,7 +8,7 @@ clock or the host, so the same messages give byte-identical bags.
 
 Chunks are small: one holds the messages of about `chunk_duration_s` (1 s) of log time
 (or `chunk_bytes`, whichever comes first), so that a damaged chunk costs that much and
-no more (`ngc_ros.bags.salvage` reads the rest), and a crash loses at most the chunk in
+no more (`reader.SalvagingReader` reads the rest), and a crash loses at most the chunk in
 progress: the file is flushed after every message, and `close()` (also run on leaving a
 `with` block by an exception) writes the index and the metadata that make the bag
 complete. A file the system refuses to create or write (no permission, no space) is a

@@ -21,9 +21,9 @@ import numpy as np
 
 import ngc_ros
 from ngc_ros.bags.batching import DEFAULT_BATCH_SIZE
+from ngc_ros.bags.dataset_bags import StreamSettings, write_skeleton_bag
 from ngc_ros.bags.node_parameters import load_parameters
 from ngc_ros.bags.offline_replay import run_offline_replay
-from ngc_ros.bags.skeleton_bag import StreamSettings, write_skeleton_bag
 from ngc_ros.bench.shapes import BASE_LAYOUT, skeleton_motion
 from ngc_ros.data.datasets import DatasetMotion
 from ngc_ros.model.runner import ModelRunner

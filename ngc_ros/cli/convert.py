@@ -14,13 +14,13 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ngc_ros.bags.errors import exit_on_bag_error
-from ngc_ros.bags.skeleton_bag import (
+from ngc_ros.bags.dataset_bags import (
     DEFAULT_FRAME_ID,
     MESSAGE_KINDS,
     StreamSettings,
     write_skeleton_bag,
 )
+from ngc_ros.bags.errors import exit_on_bag_error
 from ngc_ros.data.datasets import DATASETS, dataset_choice, load_motion
 from ngc_ros.data.layouts import LAYOUTS
 from ngc_ros.data.tracker_stream import TrackerImperfections

@@ -14,8 +14,7 @@ import math
 import sys
 
 from ngc_ros.bags.errors import exit_on_bag_error
-from ngc_ros.bags.recorder import BagRecorder
-from ngc_ros.bags.ros_session import STOP_REQUESTS, RosSession
+from ngc_ros.bags.live import STOP_REQUESTS, BagRecorder, RosSession
 from ngc_ros.bags.writer import BagWriter
 
 # Small chunks: a recorder killed without warning loses at most this much data.

@@ -25,7 +25,7 @@ import sys
 
 from ngc_ros.bags.batching import DEFAULT_BATCH_SIZE
 from ngc_ros.bags.errors import exit_on_bag_error
-from ngc_ros.bags.live_playback import PlaybackSettings, play_live
+from ngc_ros.bags.live import PlaybackSettings, play_live
 from ngc_ros.bags.reader import BagReader
 from ngc_ros.bags.topics import NODE_OUTPUT_TOPICS
 from ngc_ros.bags.writer import BagWriter
