@@ -23,7 +23,7 @@ from msg_adapters import action, body_tracking, diagnostics, markers, skeleton, 
 from msg_adapters.cdr import CdrFormatError, CdrWriter
 from msg_adapters.stamps import NS_PER_S
 from ngc_ros.bags.message_types import serialize
-from ngc_ros.data.k4abt import K4ABT_JOINT_COUNT, K4ABT_JOINT_NAMES
+from ngc_ros.data.k4abt import K4ABT_JOINT_NAMES
 
 STAMP_NS = 1_700_000_123_456_789_012 // 1000  # an ordinary wall-clock stamp in 2023
 FRAME = 'depth_camera_link'
@@ -391,8 +391,8 @@ class TestBodyTracking:
             body_tracking.bodies_from_marker_array(MarkerArray(), joint_count)
 
     def test_k4abt_joint_names(self):
-        assert body_tracking.AZURE_KINECT_JOINTS == K4ABT_JOINT_COUNT
-        assert K4ABT_JOINT_COUNT == len(set(K4ABT_JOINT_NAMES)) == 32
+        assert body_tracking.AZURE_KINECT_JOINTS == len(K4ABT_JOINT_NAMES)
+        assert len(set(K4ABT_JOINT_NAMES)) == len(K4ABT_JOINT_NAMES) == 32
         assert K4ABT_JOINT_NAMES[:4] == ('PELVIS', 'SPINE_NAVEL', 'SPINE_CHEST', 'NECK')
         assert K4ABT_JOINT_NAMES.index('HEAD') == 26
         assert K4ABT_JOINT_NAMES[-1] == 'EAR_RIGHT'

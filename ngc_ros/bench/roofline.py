@@ -1,7 +1,8 @@
 """The machine's own limit for this network: its peak product rate and the network's floor.
 
-Absolute targets mean nothing across CPUs (the same tick is 7.5 ms on one 2-core machine
-and 4.5 ms on another), so the bench measures, in the same run as everything else:
+Absolute targets mean nothing across CPUs (the same tick differs by more than half
+between two 2-core machines: docs/benchmark.md), so the bench measures, in the same run
+as everything else:
 
 * the **peak**: GFLOP/s of one large float32 product (1024^3, 1 thread), with numpy's
   BLAS and with torch's, the faster counting;
@@ -107,9 +108,8 @@ def flops_by_stage(products: list[Product]) -> dict[str, int]:
 
 
 #: The two float32 GEMM libraries in the process: numpy's (OpenBLAS) and torch's (MKL on
-#: x86 builds). Which is faster depends on the CPU and the shape (MKL was 3x faster for
-#: the Bi-LSTM's input projections at batch 1 on an Intel Xeon, OpenBLAS ~25 % faster on
-#: an AMD Zen 1), so the peak and each product's floor take the faster of the two.
+#: x86 builds). Which is faster depends on the CPU and the shape (docs/benchmark.md has
+#: the measurements), so the peak and each product's floor take the faster of the two.
 LIBRARIES = ('numpy', 'torch')
 
 

@@ -61,6 +61,7 @@ from ngc_ros.bench.replay_throughput import (
     synthetic_bag,
 )
 from ngc_ros.bench.roofline import Floors, peak_gflops
+from ngc_ros.bench.seq2seq_baseline import Seq2SeqPredictor
 from ngc_ros.bench.shapes import bench_meta
 from ngc_ros.bench.training_throughput import measure_training
 from ngc_ros.data.cmu_clips import default_cmu_dir
@@ -69,7 +70,6 @@ from ngc_ros.model.config import NGCConfig
 from ngc_ros.model.numpy_lstm import input_projection_library
 from ngc_ros.model.precision import supported_precisions
 from ngc_ros.model.runner import ModelRunner, default_model_path
-from ngc_ros.model.seq2seq_baseline import Seq2SeqPredictor
 from ngc_ros.training.data_sources import cmu_clips_data
 
 SECTIONS = ('roofline', 'ticks', 'dds', 'replay', 'training', 'precision', 'compare')

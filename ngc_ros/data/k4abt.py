@@ -1,9 +1,11 @@
 """Joint names of the Azure Kinect Body Tracking SDK (K4ABT) skeleton.
 
-Pure data in the data layer (the layout registry builds 'k4abt-32' from it;
-msg_adapters' body-tracking adapter reads the joint count). The order is the
-SDK's ``k4abt_joint_id_t`` order, which the Azure Kinect ROS driver uses as the
-joint index in marker ids (``body_id * 100 + joint index``).
+Pure data in the data layer: the layout registry builds 'k4abt-32' from it. The
+order is the SDK's ``k4abt_joint_id_t`` order, which the Azure Kinect ROS driver
+uses as the joint index in marker ids (``body_id * 100 + joint index``). The
+joint count is these names' length; ``msg_adapters.body_tracking`` (which imports
+nothing of ngc_ros) states it once more as ``AZURE_KINECT_JOINTS``, its default
+for reading markers, and a test pins the two equal.
 """
 
 K4ABT_JOINT_NAMES: tuple[str, ...] = (
@@ -16,5 +18,3 @@ K4ABT_JOINT_NAMES: tuple[str, ...] = (
     'HIP_RIGHT', 'KNEE_RIGHT', 'ANKLE_RIGHT', 'FOOT_RIGHT',
     'HEAD', 'NOSE', 'EYE_LEFT', 'EAR_LEFT', 'EYE_RIGHT', 'EAR_RIGHT',
 )
-
-K4ABT_JOINT_COUNT: int = len(K4ABT_JOINT_NAMES)

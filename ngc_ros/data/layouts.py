@@ -37,7 +37,8 @@ package reads, below, and those of the body trackers of
     hand and the thumb from the wrist.
 ``k4abt-32``
     The Azure Kinect Body Tracking SDK skeleton, joint names and hierarchy as
-    in the SDK documentation (names shared with :mod:`msg_adapters.k4abt`).
+    in the SDK documentation (:mod:`ngc_ros.data.k4abt`), as the Azure Kinect ROS
+    driver's body-tracking markers carry them (:mod:`msg_adapters.body_tracking`).
 
 Every layout also names its *lateral pairs*: (left, right) joints across the
 hips and the shoulders, from which the body's heading is found

@@ -127,9 +127,7 @@ TRAIN_VIEWS = (('clean', 1, 2), ('slow', 2, 1), ('tracker', 1, 1), ('slow+tracke
 VALIDATION_VIEWS = ('clean', 'tracker', 'still')
 #: Training holds more still poses per clip than a test draws: a person standing still
 #: is common in a work cell, and a model trained on too few drifts where nothing moves
-#: (measured with 2 per clip: 2-8 mm worse than zero velocity on still test segments;
-#: with 6 of 3 s the gated model was 1.8-2.2 mm better than zero velocity on the still
-#: validation segments, with 18 of 2 s 3.1-4.7 mm: docs/runs/default_model_variants.md).
+#: (the runs with 2, 6 and 18 still poses per clip: docs/runs/default_model_variants.md).
 TRAINING_CONDITIONS = TrackerConditions(still_seconds=2.0, stills_per_clip=18)
 
 
