@@ -5,7 +5,7 @@
 # layout, metres, body frame, 25 fps, plus the same motion as a 30 Hz tracker with
 # noise would deliver it, slowed down, and held still ('still' class). Held out:
 # one training file per action (validation), the test split and the real clips
-# of ../shared/data/cmu (scored by `evaluate --dataset cmu-tracker`).
+# of ../shared/data/cmu (scored by `evaluate --dataset cmu-li-positions`).
 # Architecture and loss weight are the paper's; the schedule is cut for 2 CPU cores.
 data: cmu-li-positions
 out: runs/default
