@@ -18,7 +18,7 @@ from __future__ import annotations
 import importlib
 import sys
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -180,7 +180,7 @@ class Dataset:
     training: Training
     actions: tuple[str, ...] = ()
     evaluation: Evaluation | None = None
-    aliases: tuple[str, ...] = field(default=())
+    aliases: tuple[str, ...] = ()
 
 
 DATASETS: dict[str, Dataset] = {entry.name: entry for entry in (
@@ -225,6 +225,7 @@ DATASETS: dict[str, Dataset] = {entry.name: entry for entry in (
 #: Old name -> the dataset it now names.
 ALIASES: dict[str, str] = {alias: entry.name for entry in DATASETS.values()
                            for alias in entry.aliases}
+
 
 def names(evaluated: bool = False) -> tuple[str, ...]:
     """The dataset names, in table order; ``evaluated``: only those with a benchmark."""
