@@ -12,5 +12,7 @@ Submodules:
     body_tracking  Azure Kinect body-tracking MarkerArray <-> frames per body
     diagnostics    diagnostic_msgs DiagnosticArray / DiagnosticStatus
     xyz            shared shape checks and Point <-> array conversion
-    cdr            zero-padded CDR writer for the large output messages
+    cdr            CDR writer (zero-padded, for the large output messages) and reader
+                   (input PoseArrays and trajectories straight from their bytes)
+    topics         message class of each contract topic, topic-name check, QoS profiles
 """

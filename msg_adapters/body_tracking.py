@@ -3,7 +3,7 @@
 The driver publishes, per camera frame, one ``visualization_msgs/MarkerArray``
 holding one SPHERE marker per tracked joint of every tracked body:
 ``marker.id = body_id * 100 + joint_index`` with the joint index in K4ABT order
-(:mod:`msg_adapters.k4abt`), ``marker.pose.position`` = joint position in
+(``ngc_ros.data.k4abt``), ``marker.pose.position`` = joint position in
 metres, ``header`` = capture stamp and depth-camera frame.
 
 Reading never repairs a body: one with a missing, duplicated or out-of-range

@@ -10,7 +10,9 @@ predictor:
     tau: 0                    # observed frames per inference; 0 = the checkpoint's value.
     horizon: 0                # predicted frames; 0 = the checkpoint's value. A non-zero tau or
                               # horizon that differs from the checkpoint stops start-up (exit 1).
-    torch_threads: 1          # CPU threads for inference; 0 = torch's default
+    inference_threads: 1      # CPU threads for inference, given to numpy's BLAS (torch keeps one
+                              # on the fused path); 0 = the libraries' defaults. Formerly
+                              # torch_threads, which still works and warns.
     precision: float32        # float32 | bfloat16 | int8: bfloat16 (CPUs with AVX512-BF16 or
                               # AMX) and int8 (AVX2) run the Bi-LSTM in reduced precision,
                               # outputs within ~1 % of float32; a CPU without the feature

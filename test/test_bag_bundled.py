@@ -12,9 +12,9 @@ from msg_adapters.body_tracking import bodies_from_marker_array
 from ngc_ros.bags.bundled import BUNDLED_BAGS, make_bundled_bags
 from ngc_ros.bags.reader import BagReader
 from ngc_ros.bags.skeleton_bag import BODY_TRACKING_TOPIC
-from ngc_ros.bags.topics import GROUND_TRUTH_TOPIC, NODE_OUTPUT_TOPICS
 from ngc_ros.data.cmu_clips import default_cmu_dir
-from ngc_ros.node.parameters import PredictorParameters
+from ngc_ros.pipeline.contract import GROUND_TRUTH_TOPIC, NODE_OUTPUT_TOPICS
+from ngc_ros.pipeline.parameters import PredictorParameters
 
 SHIPPED = REPO / 'bags'
 MAX_BYTES = 5 * 2**20

@@ -10,12 +10,12 @@ from ngc_ros.bench.dds_latency import measure_dds
 from ngc_ros.bench.proc_stats import cpu_percent, sample_process
 from ngc_ros.bench.replay_throughput import measure_replay, synthetic_bag
 from ngc_ros.bench.shapes import bench_checkpoint, skeleton_motion
-from ngc_ros.bench.stats import percentiles
 from ngc_ros.bench.training_throughput import measure_training
 from ngc_ros.cli import bench
 from ngc_ros.core.predictor_core import Frame, PredictorCore
 from ngc_ros.model.precision import supported_precisions
 from ngc_ros.model.runner import ModelRunner
+from ngc_ros.pipeline.diagnostics import percentiles
 
 DOMAIN_ID = 201 + os.getpid() % 30
 

@@ -2,7 +2,7 @@
 import threading
 import time
 
-from ngc_ros.node.callback_gate import CallbackGate
+from ngc_ros.node.worker import CallbackGate
 
 
 def test_close_waits_for_a_running_callback_and_then_skips_new_ones():

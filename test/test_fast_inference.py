@@ -151,7 +151,7 @@ def test_runner_fast_and_plain_paths_agree(tmp_path):
                           edges=chain_edges(7), displacement_scale=0.2, velocity_residual=True)
     path = save_checkpoint(tmp_path / 'm.pt', trained_looking(NGCNet(config), seed=4),
                            make_meta(config))
-    fast, plain = ModelRunner.from_checkpoint(path), ModelRunner.from_checkpoint(path, fast=False)
+    fast, plain = ModelRunner.from_checkpoint(path), ModelRunner.from_checkpoint(path, fused=False)
     assert fast.fused is not None and plain.fused is None
     observed = np.random.default_rng(5).normal(size=(4, 8, 7, 3))
     a, b = fast.infer(observed), plain.infer(observed)

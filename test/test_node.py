@@ -46,7 +46,7 @@ from ngc_ros.model.checkpoint import CheckpointMeta, save_checkpoint
 from ngc_ros.model.config import NGCConfig
 from ngc_ros.model.ngc import NGCNet
 from ngc_ros.model.runner import ModelRunner
-from ngc_ros.node.predictor_node import WARNING_THROTTLE_S
+from ngc_ros.pipeline.contract import WARNING_THROTTLE_S
 
 PREDICTOR = Path(sys.executable).with_name('predictor')
 DOMAIN_ID = 1 + os.getpid() % 100

@@ -22,20 +22,19 @@ from msg_adapters.action import label_message, scores_message
 from msg_adapters.body_tracking import MISSING_JOINTS, BodyIssue, body_marker_array
 from msg_adapters.markers import SkeletonMarkerStyle, skeleton_markers
 from msg_adapters.skeleton import pose_array_from_joints
+from msg_adapters.topics import qos_profile
 from msg_adapters.trajectory import trajectory_from_motion
 from ngc_ros.cli.predictor import main as predictor_main
 from ngc_ros.core.predictor_core import Frame
 from ngc_ros.data.layouts import get_layout
-from ngc_ros.node.core_setup import build_core
-from ngc_ros.node.diagnostics_report import DiagnosticsReporter
-from ngc_ros.node.frame_inbox import FrameInbox
-from ngc_ros.node.input_decoding import DecodedInput, input_decoder
-from ngc_ros.node.latency import LatencyWindow
-from ngc_ros.node.parameters import PredictorParameters, StartupError, declare_parameters
-from ngc_ros.node.prediction_outputs import OutputTopics, PredictionOutputs, body_topic
-from ngc_ros.node.prediction_pipeline import PredictionPipeline
+from ngc_ros.node.parameters import declare_parameters
 from ngc_ros.node.prediction_publisher import PredictionPublisher
-from ngc_ros.node.qos import qos_profile
+from ngc_ros.node.worker import FrameInbox
+from ngc_ros.pipeline.diagnostics import DiagnosticsReporter, LatencyWindow
+from ngc_ros.pipeline.inputs import DecodedInput, input_decoder
+from ngc_ros.pipeline.outputs import OutputTopics, PredictionOutputs, body_topic
+from ngc_ros.pipeline.parameters import PredictorParameters, StartupError
+from ngc_ros.pipeline.tick import PredictionPipeline, build_core
 
 PARAMS_YAML = Path(__file__).resolve().parents[1] / 'params' / 'predictor.yaml'
 
@@ -86,7 +85,7 @@ class TestParameters:
             'tick_rate_hz': 30.0, 'publish_markers': False, 'up_axis': '-y',
             'handedness': 'left'})
         try:
-            params = declare_parameters(node)
+            params = declare_parameters(node, pytest.fail)
             assert (params.input_type, params.joint_aliases, params.tick_rate_hz,
                     params.publish_markers, params.input_topic) == (
                 'body_markers', ('PELVIS:SpineBase',), 30.0, False, '/human/skeleton')
@@ -99,12 +98,22 @@ class TestParameters:
     def test_empty_list_in_the_file_is_no_aliases(self, context, tmp_path):
         node = node_with(context, tmp_path, {'joint_aliases': []})
         try:
-            assert declare_parameters(node).joint_aliases == ()
+            assert declare_parameters(node, pytest.fail).joint_aliases == ()
+        finally:
+            node.destroy_node()
+
+    def test_torch_threads_still_sets_inference_threads_and_warns(self, context, tmp_path):
+        node = node_with(context, tmp_path, {'torch_threads': 2})
+        warnings = []
+        try:
+            assert declare_parameters(node, warnings.append).inference_threads == 2
+            assert len(warnings) == 1 and 'torch_threads is deprecated' in warnings[0]
         finally:
             node.destroy_node()
 
     @pytest.mark.parametrize(('overrides', 'match'), [
         ({'tick_rate_hz': 30}, r'tick_rate_hz has the wrong type.*e\.g\. 30\.0'),
+        ({'torch_threads': 2, 'inference_threads': 3}, 'torch_threads .* disagree'),
         ({'tick_mode': 'sometimes'}, r"tick_mode must be one of .* \(got 'sometimes'\)"),
         ({'up_axis': True}, r"up_axis has the wrong type.*write up_axis: 'y'"),  # a bare y
     ])
@@ -112,7 +121,7 @@ class TestParameters:
         node = node_with(context, tmp_path, overrides)
         try:
             with pytest.raises(StartupError, match=match):
-                declare_parameters(node)
+                declare_parameters(node, pytest.fail)
         finally:
             node.destroy_node()
 
@@ -240,11 +249,12 @@ def test_frame_inbox_hands_over_in_order_and_counts():
 
 def test_latency_window_percentiles():
     window = LatencyWindow(size=4)
-    assert window.percentile_ms(50) is None
+    assert window.percentiles() is None
     for seconds in (1.0, 0.001, 0.002, 0.003, 0.004):  # the first falls out of the window
         window.add(seconds)
-    assert window.percentile_ms(50) == pytest.approx(2.5)
-    assert window.percentile_ms(100) == pytest.approx(4.0)
+    summary = window.percentiles()
+    assert (summary.p50_ms, summary.max_ms, summary.count) == (
+        pytest.approx(2.5), pytest.approx(4.0), 4)
 
 
 
@@ -269,7 +279,7 @@ class TestPredictionPipeline:
         [newest] = pipeline.tick(self.frames(*stamps[TAU:]))  # three frames, one inference
         assert newest.stamp_ns == stamps[-1]
         assert pipeline.counters.skipped_frames == 2
-        assert pipeline.latency.percentile_ms(50) > 0
+        assert pipeline.latency.percentiles().p50_ms > 0
         assert self.warnings == [] and pipeline.counters.warnings == 0
 
     def test_without_a_clock_no_latency_is_measured(self, checkpoint):
@@ -278,7 +288,7 @@ class TestPredictionPipeline:
         predictions = [p for k in range(TAU + 2)
                        for p in pipeline.tick(self.frames(PERIOD_NS * (k + 1)))]
         assert len(predictions) == 3 and pipeline.core.stats.inferences == 3
-        assert pipeline.latency.percentile_ms(50) is None
+        assert pipeline.latency.percentiles() is None
 
     def test_bad_input_is_counted_and_warned(self, pipeline):
         issue = BodyIssue(4, MISSING_JOINTS, (5,))

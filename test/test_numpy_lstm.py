@@ -4,10 +4,10 @@ import pytest
 import torch
 from threadpoolctl import threadpool_info
 
+from ngc_ros.core.thread_pools import compute_threads
 from ngc_ros.model.ngc import NGCNet
 from ngc_ros.model.numpy_lstm import CellBuffers, NumpyLSTM, cell_weights
 from ngc_ros.model.runner import ModelRunner
-from ngc_ros.model.threads import compute_threads
 
 from conftest import make_meta, small_config
 
@@ -77,7 +77,7 @@ def test_compute_threads_sets_both_pools_and_restores_them():
 @pytest.mark.parametrize('fast, expected', [(True, 1), (False, 2)])
 def test_runner_threads_keep_torch_on_one_thread_on_the_fused_path(fast, expected):
     config = small_config()
-    runner = ModelRunner(NGCNet(config), make_meta(config), fast=fast)
+    runner = ModelRunner(NGCNet(config), make_meta(config), fused=fast)
     runner.threads = 2
     with compute_threads(1):  # restores the session's counts afterwards
         runner.infer(np.zeros((config.tau, config.num_joints, 3)))

@@ -6,8 +6,8 @@ from msg_adapters.trajectory import trajectory_cdr
 from ngc_ros.bags.errors import BagFormatError
 from ngc_ros.bags.output_comparison import compare_predictions, predicted_motions
 from ngc_ros.bags.reader import BagReader
-from ngc_ros.bags.topics import PREDICTED_MOTION_TOPIC
 from ngc_ros.bags.writer import BagWriter
+from ngc_ros.pipeline.contract import PREDICTED_MOTION_TOPIC
 
 TYPE = 'trajectory_msgs/msg/MultiDOFJointTrajectory'
 NAMES = ('a', 'b')

@@ -17,7 +17,7 @@ from ngc_ros.model.precision import (
     supported_precisions,
 )
 from ngc_ros.model.runner import ModelRunner
-from ngc_ros.node.parameters import PredictorParameters
+from ngc_ros.pipeline.parameters import PredictorParameters
 from ngc_ros.training.data_sources import cmu_clips_data
 from ngc_ros.training.heldout import per_horizon_error
 
@@ -62,8 +62,8 @@ def test_float32_is_the_fused_path_bit_for_bit():
     meta = make_meta(config)
     fused = FusedNGC(model)
     assert reduced_precision(fused, 'float32') is fused
-    default = ModelRunner(model, meta, fast=True)
-    explicit = ModelRunner(model, meta, fast=True, precision='float32', cpu_flags=frozenset())
+    default = ModelRunner(model, meta, fused=True)
+    explicit = ModelRunner(model, meta, fused=True, precision='float32', cpu_flags=frozenset())
     assert type(explicit.fused) is FusedNGC and type(explicit.fused.lstm) is type(fused.lstm)
     windows = np.random.default_rng(0).normal(scale=0.3, size=(4, config.tau,
                                                                 config.num_joints, 3))
@@ -123,9 +123,9 @@ def test_the_runner_refuses_before_building_anything():
     config = small_config()
     model, meta = NGCNet(config).eval(), make_meta(config)
     with pytest.raises(PrecisionUnsupported, match='AVX512-BF16'):
-        ModelRunner(model, meta, fast=True, precision='bfloat16', cpu_flags=frozenset({'avx2'}))
+        ModelRunner(model, meta, fused=True, precision='bfloat16', cpu_flags=frozenset({'avx2'}))
     with pytest.raises(ValueError, match='fused path'):
-        ModelRunner(model, meta, fast=False, precision='int8', cpu_flags=frozenset({'avx2'}))
+        ModelRunner(model, meta, fused=False, precision='int8', cpu_flags=frozenset({'avx2'}))
 
 
 def test_this_cpus_flags_are_read():

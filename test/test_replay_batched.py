@@ -17,20 +17,18 @@ from bag_helpers import REPO, SKELETON_TOPIC
 
 from msg_adapters.cdr import CdrFormatError
 from ngc_ros.bags.errors import ConfigurationError
-from ngc_ros.bags.node_parameters import load_parameters
-from ngc_ros.bags.offline_replay import run_offline_replay
+from ngc_ros.bags.offline_replay import load_parameters, run_offline_replay
 from ngc_ros.bags.output_comparison import predicted_motions
 from ngc_ros.bags.reader import BagReader
-from ngc_ros.bags.topics import (
+from ngc_ros.core.thread_pools import compute_threads
+from ngc_ros.pipeline.contract import (
     ACTION_SCORES_TOPIC,
     ACTION_TOPIC,
     DIAGNOSTICS_TOPIC,
     PREDICTED_MOTION_TOPIC,
 )
-from ngc_ros.model.threads import compute_threads
-from ngc_ros.node.core_setup import build_core
-from ngc_ros.node.input_decoding import input_decoder
-from ngc_ros.node.prediction_pipeline import PredictionPipeline
+from ngc_ros.pipeline.inputs import input_decoder
+from ngc_ros.pipeline.tick import PredictionPipeline, build_core
 
 #: Largest difference accepted between batched and one-by-one predictions, metres
 #: (float32 carries ~7 digits; the outputs are metres of order 1).

@@ -8,14 +8,13 @@ import pytest
 from bag_helpers import REPO, write_ntu_checkpoint, write_short_walk
 
 from ngc_ros.bags.live_playback import PlaybackSettings, play_live
-from ngc_ros.bags.node_parameters import load_parameters
 from ngc_ros.bags.node_process import NodeProcess
-from ngc_ros.bags.offline_replay import run_offline_replay
+from ngc_ros.bags.offline_replay import load_parameters, run_offline_replay
 from ngc_ros.bags.output_comparison import compare_predictions, predicted_motions
 from ngc_ros.bags.reader import BagReader
-from ngc_ros.bags.topics import NODE_OUTPUT_TOPICS
 from ngc_ros.bags.writer import BagWriter
 from ngc_ros.data.cmu_clips import default_cmu_dir
+from ngc_ros.pipeline.contract import NODE_OUTPUT_TOPICS
 
 PARAMS_FILE = REPO / 'params' / 'predictor.yaml'
 MIN_MATCHED_SHARE = 0.9  # of the offline predictions' stamps that the live node matches

@@ -18,25 +18,24 @@ from bag_helpers import (
 from msg_adapters.diagnostics import array_statuses
 from msg_adapters.skeleton import joints_from_pose_array
 from ngc_ros.bags.message_types import serialize
-from ngc_ros.bags.node_parameters import load_parameters
-from ngc_ros.bags.offline_replay import run_offline_replay
+from ngc_ros.bags.offline_replay import load_parameters, run_offline_replay
 from ngc_ros.bags.output_comparison import predicted_motions
 from ngc_ros.bags.reader import BagReader
-from ngc_ros.bags.topics import (
+from ngc_ros.bags.writer import BagWriter
+from ngc_ros.cli.replay import main as replay
+from ngc_ros.core.predictor_core import Frame
+from ngc_ros.core.thread_pools import compute_threads
+from ngc_ros.data.cmu_clips import default_cmu_dir
+from ngc_ros.data.layouts import get_layout
+from ngc_ros.pipeline.contract import (
     ACTION_SCORES_TOPIC,
     ACTION_TOPIC,
     DIAGNOSTICS_TOPIC,
     MARKERS_TOPIC,
     PREDICTED_MOTION_TOPIC,
 )
-from ngc_ros.bags.writer import BagWriter
-from ngc_ros.cli.replay import main as replay
-from ngc_ros.core.predictor_core import Frame
-from ngc_ros.data.cmu_clips import default_cmu_dir
-from ngc_ros.data.layouts import get_layout
-from ngc_ros.model.threads import compute_threads
-from ngc_ros.node.core_setup import build_core
-from ngc_ros.node.prediction_outputs import PredictionOutputs
+from ngc_ros.pipeline.outputs import PredictionOutputs
+from ngc_ros.pipeline.tick import build_core
 
 WALK = default_cmu_dir() / '131_01.bvh'
 pytestmark = pytest.mark.skipif(not WALK.exists(), reason='CMU clips not present')
@@ -275,6 +274,8 @@ def test_skeleton_topic_of_the_wrong_type(files, capsys, tmp_path):
     ('predictor:\n  ros__parameters:\n    max_gap_s: 1\n', 'max_gap_s must be of type float'),
     ('predictor:\n  ros__parameters:\n    max_gap_s: -1.0\n', 'max_gap_s must be > 0'),
     ('/**:\n  ros__parameters:\n    tau: 7\n', 'tau'),
+    ('predictor:\n  ros__parameters:\n    torch_threads: 2\n    inference_threads: 3\n',
+     'torch_threads (deprecated) and inference_threads disagree'),
 ])
 def test_unusable_parameters(files, capsys, tmp_path, yaml_text, message):
     params_file = tmp_path / 'params.yaml'
@@ -282,6 +283,13 @@ def test_unusable_parameters(files, capsys, tmp_path, yaml_text, message):
     code, err = _replay_error(files, capsys, files[1], '--model', str(files[0]),
                               '--params-file', str(params_file))
     assert code == 6 and message in err and 'Traceback' not in err
+
+
+def test_deprecated_torch_threads_sets_inference_threads_and_warns(tmp_path, capsys):
+    params_file = tmp_path / 'params.yaml'
+    params_file.write_text('predictor:\n  ros__parameters:\n    torch_threads: 2\n')
+    assert load_parameters(params_file).inference_threads == 2
+    assert 'warning: parameter torch_threads is deprecated' in capsys.readouterr().err
 
 
 def test_missing_checkpoint(files, capsys, tmp_path):

@@ -12,10 +12,10 @@ from ngc_ros.bench.roofline import (
     measure_floor,
     network_products,
 )
-from ngc_ros.bench.stats import Percentiles
 from ngc_ros.model.fast_inference import FusedNGC
 from ngc_ros.model.ngc import NGCNet
 from ngc_ros.model.runner import ModelRunner
+from ngc_ros.pipeline.diagnostics import Percentiles
 
 from conftest import small_config
 

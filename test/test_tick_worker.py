@@ -4,7 +4,7 @@ import time
 
 import pytest
 
-from ngc_ros.node.tick_worker import TickWorker
+from ngc_ros.node.worker import TickWorker
 
 
 def test_wakes_run_ticks_periodic_runs_on_its_own_and_stop_joins():

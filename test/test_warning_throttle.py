@@ -1,6 +1,6 @@
 """Per-reason warning throttling, on a clock the tests set (no ROS)."""
 
-from ngc_ros.node.warning_throttle import WarningThrottle
+from ngc_ros.pipeline.throttled_log import WarningThrottle
 
 PERIOD_S = 2.0
 

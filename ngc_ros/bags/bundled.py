@@ -30,10 +30,10 @@ from ngc_ros.bags.skeleton_bag import (
     skeleton_messages,
     write_skeleton_bag,
 )
-from ngc_ros.bags.topics import SKELETON_TOPIC
 from ngc_ros.bags.writer import BagWriter
 from ngc_ros.data.cmu_clips import default_cmu_dir
 from ngc_ros.data.tracker_stream import TrackerImperfections
+from ngc_ros.pipeline.contract import SKELETON_TOPIC
 
 LAYOUT = 'ntu-25'
 RATE_HZ = 30.0

@@ -20,8 +20,8 @@ from matplotlib.figure import Figure
 from msg_adapters.skeleton import joints_from_pose_array
 from ngc_ros.bags.output_comparison import predicted_motions
 from ngc_ros.bags.reader import BagReader
-from ngc_ros.bags.topics import ACTION_TOPIC, GROUND_TRUTH_TOPIC, SKELETON_TOPIC
 from ngc_ros.data.layouts import get_layout, joint_mapping, remap
+from ngc_ros.pipeline.contract import ACTION_TOPIC, GROUND_TRUTH_TOPIC, SKELETON_TOPIC
 
 OBSERVED, PREDICTED, TRUE = 'tab:blue', 'tab:orange', 'tab:green'
 SHOWN_STEPS = 3

@@ -1,13 +1,16 @@
-"""Offline replay: the node's pipeline driven by a bag, on bag time, into a new bag.
+"""Offline replay: the predictor's pipeline driven by a bag, on bag time, into a new bag.
 
-Each input message is decoded by the node's own input decoder (msg_adapters) and run
-through the node's own `PredictionPipeline` tick, around the same `PredictorCore` the
-node builds from the same parameters; every prediction becomes the node's output
-messages (`PredictionOutputs`: the same bytes on the same topics per body), logged at
-the input message's bag time. Diagnostics follow the node's periodic report on bag time,
-without the wall-clock latency figures, so that the output bag is a pure function of the
-input bag, the model and the parameters: the arithmetic runs on a fixed number of
-threads (`torch_threads`, or 1 for 0; the counts are restored afterwards).
+The parameters come from a ROS 2 params file through the node's own schema
+(`load_parameters`: the values the node would run with). Each input message is decoded
+by the pipeline's input decoder and run through the same `PredictionPipeline` tick as
+the node's, around the same `PredictorCore` built from the same parameters; every
+prediction becomes the node's output messages (`PredictionOutputs`: the same bytes on
+the same topics per body), logged at the input message's bag time. Diagnostics follow
+the node's periodic report on bag time, without the wall-clock latency figures, so that
+the output bag is a pure function of the input bag, the model and the parameters: the
+arithmetic runs on a fixed number of threads (`inference_threads`, or 1 for 0; the
+counts are restored afterwards). The pipeline's warnings are printed to stderr,
+throttled per reason on bag time as the node throttles them on its clock.
 
 One input message is one tick (as the node's `every_frame` mode when it keeps up), so a
 bag replayed here and played to a live node that keeps up give the same predictions.
@@ -40,10 +43,11 @@ from tqdm import tqdm
 
 from msg_adapters.cdr import CdrFormatError
 from msg_adapters.diagnostics import diagnostic_array
-from ngc_ros.bags.batching import DEFAULT_BATCH_SIZE
+from msg_adapters.topics import qos_profile
 from ngc_ros.bags.errors import (
     BagCorruptError,
     BagFormatError,
+    BagNotFoundError,
     ConfigurationError,
     UnknownMessageTypeError,
 )
@@ -53,22 +57,51 @@ from ngc_ros.bags.qos import DEFAULT_OFFERED_QOS, offered_qos_of
 from ngc_ros.bags.reader import BagMessage, BagReader
 from ngc_ros.bags.replay_summary import ReplaySummary, print_summary
 from ngc_ros.bags.salvage import SalvagingReader
-from ngc_ros.bags.topics import GROUND_TRUTH_TOPIC
 from ngc_ros.bags.writer import BagWriter
 from ngc_ros.core.predictor_core import PredictorCore, infer_plans
-from ngc_ros.model.threads import compute_threads
-from ngc_ros.node.core_setup import build_core
-from ngc_ros.node.diagnostics_report import DiagnosticsReporter
-from ngc_ros.node.input_decoding import DecodedInput, InputDecoder, input_decoder
-from ngc_ros.node.parameters import PredictorParameters, StartupError
-from ngc_ros.node.prediction_outputs import PredictionOutputs
-from ngc_ros.node.prediction_pipeline import PendingTick, PredictionPipeline
-from ngc_ros.node.predictor_node import NODE_NAME, WARNING_THROTTLE_S
-from ngc_ros.node.qos import qos_profile
-from ngc_ros.node.warning_throttle import WarningThrottle
+from ngc_ros.core.thread_pools import compute_threads
+from ngc_ros.pipeline.contract import DEFAULT_BATCH_SIZE, GROUND_TRUTH_TOPIC, NODE_NAME
+from ngc_ros.pipeline.diagnostics import DiagnosticsReporter
+from ngc_ros.pipeline.inputs import DecodedInput, InputDecoder, input_decoder
+from ngc_ros.pipeline.outputs import PredictionOutputs
+from ngc_ros.pipeline.parameters import (
+    PredictorParameters,
+    StartupError,
+    parameters_from_values,
+    read_params_file,
+)
+from ngc_ros.pipeline.throttled_log import ThrottledWarnings
+from ngc_ros.pipeline.tick import PendingTick, PredictionPipeline, build_core
 
 UNDECODABLE = 'undecodable_messages'  # throttle key: the diagnostics counter's name
 T = TypeVar('T')
+
+
+def load_parameters(params_file: str | Path | None = None,
+                    model_path: str | None = None) -> PredictorParameters:
+    """Parameters from `params_file` (default: the node's defaults), `model_path` on top.
+
+    The file is read as the node reads it (`read_params_file`) and checked by the same
+    schema; a deprecated name is warned about on stderr. A missing file is a
+    `BagNotFoundError`, anything else wrong a `ConfigurationError`.
+    """
+    try:
+        values = {} if params_file is None else read_params_file(params_file)
+    except FileNotFoundError as err:
+        raise BagNotFoundError(str(err)) from None
+    except StartupError as err:
+        raise ConfigurationError(str(err)) from None
+    if model_path is not None:
+        values['model_path'] = model_path
+    try:
+        return parameters_from_values(values, _print_warning)
+    except StartupError as err:
+        raise ConfigurationError(f'{params_file}: {err}' if params_file else str(err)) from None
+
+
+def _print_warning(text: str) -> None:
+    """Print one warning line to stderr, beside the progress bar."""
+    tqdm.write(f'warning: {text}', file=sys.stderr)
 
 
 def _core(params: PredictorParameters) -> PredictorCore:
@@ -80,7 +113,7 @@ def _core(params: PredictorParameters) -> PredictorCore:
 
 
 class OfflineReplay:
-    """Feeds bag messages through the node's pipeline and writes its outputs."""
+    """Feeds bag messages through the predictor's pipeline and writes its outputs."""
 
     def __init__(self, params: PredictorParameters, core: PredictorCore, decoder: InputDecoder,
                  writer: BagWriter, batch_size: int = DEFAULT_BATCH_SIZE) -> None:
@@ -88,7 +121,11 @@ class OfflineReplay:
             raise ConfigurationError(f'batch_size must be >= 1 (got {batch_size})')
         self.params = params
         meta = core.runner.meta
-        self.pipeline = PredictionPipeline(core, clock=None)  # bag time: no wall-clock latency
+        #: Bag time (s) of the message in hand: the clock warnings are throttled on.
+        self._now_s = 0.0
+        self._warn = ThrottledWarnings(_print_warning, lambda: self._now_s)
+        # Bag time: no wall-clock latency.
+        self.pipeline = PredictionPipeline(core, self._warn, clock=None)
         self.decoder = decoder
         self.outputs = PredictionOutputs.from_parameters(params, meta.edges)
         self.writer = writer
@@ -100,7 +137,6 @@ class OfflineReplay:
             class_names=meta.class_names, layout=meta.layout)
         self._reporter: DiagnosticsReporter | None = None
         self._next_report_ns = 0
-        self._throttle = WarningThrottle(WARNING_THROTTLE_S)
         #: Messages taken in but not yet completed, in order: (bag time, truth label or
         #: the begun tick, None for a frame that brought no new step).
         self._queue: list[tuple[int, str | PendingTick | None]] = []
@@ -114,6 +150,7 @@ class OfflineReplay:
         counted in the summary. Both are warned about (see `_decoded`).
         """
         now = message.log_time_ns
+        self._now_s = now / 1e9
         if message.topic == GROUND_TRUTH_TOPIC:
             label, problem = self._decoded(message, lambda m: m.decode().data)
             if problem is None:
@@ -125,6 +162,7 @@ class OfflineReplay:
         if self._reporter is None or self._next_report_ns <= now:
             self.complete()
             self._report_until(now)
+        self._now_s = now / 1e9  # complete() above moved it to the queued messages' times
         pending = self.pipeline.begin([inputs])
         self._queue.append((now, pending))
         if pending is not None:
@@ -138,6 +176,7 @@ class OfflineReplay:
         outputs = iter(infer_plans(self.pipeline.core.runner, [t.plan for t in ticks],
                                    self.batch_size))
         for now, item in self._queue:
+            self._now_s = now / 1e9
             if isinstance(item, str):
                 self.summary.note_truth(now, item)
                 continue
@@ -173,10 +212,7 @@ class OfflineReplay:
             if isinstance(err, CdrFormatError):
                 err = f'message on {message.topic} at {message.log_time_ns} ns is not a ' \
                       f'valid {message.type_name}: {err}'
-            warning = self._throttle.admit(UNDECODABLE, f'skipped a message: {err}',
-                                           message.log_time_ns / 1e9)
-            if warning is not None:
-                tqdm.write(f'warning: {warning}', file=sys.stderr)
+            self._warn(UNDECODABLE, f'skipped a message: {err}')
             return None, str(err)
 
     def _write(self, topic: str, type_name: str, log_time_ns: int, payload: Any,
@@ -234,7 +270,7 @@ def run_offline_replay(bag: str | Path, output: str | Path, params: PredictorPar
     custom = {'ngc_ros.replay_of': Path(bag).name,
               'ngc_ros.model': Path(params.model_path).name or 'embedded default model'}
     damage: BagCorruptError | None = None
-    with compute_threads(params.torch_threads or 1):
+    with compute_threads(params.inference_threads or 1):
         core = _core(params)
         decoder = input_decoder(params.input_type, core.input_joints)
         info = reader.require_topic(params.input_topic, type_name_of(decoder.msg_type))

@@ -13,7 +13,7 @@ import numpy as np
 from msg_adapters.trajectory import PredictedMotion, motion_from_trajectory_cdr
 from ngc_ros.bags.errors import BagFormatError
 from ngc_ros.bags.reader import BagReader
-from ngc_ros.bags.topics import PREDICTED_MOTION_TOPIC
+from ngc_ros.pipeline.contract import PREDICTED_MOTION_TOPIC
 
 TRAJECTORY_TYPE = 'trajectory_msgs/msg/MultiDOFJointTrajectory'
 

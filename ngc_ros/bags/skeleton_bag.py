@@ -21,9 +21,9 @@ from msg_adapters.body_tracking import body_marker_array
 from msg_adapters.skeleton import pose_array_from_joints
 from ngc_ros.bags.dataset_motion import DatasetMotion
 from ngc_ros.bags.message_types import type_name_of
-from ngc_ros.bags.topics import GROUND_TRUTH_TOPIC, SKELETON_TOPIC
 from ngc_ros.bags.writer import BagWriter
 from ngc_ros.data.tracker_stream import TrackerImperfections, capture_times, sample_motion
+from ngc_ros.pipeline.contract import GROUND_TRUTH_TOPIC, SKELETON_TOPIC
 
 #: Default bag start: a fixed instant (2023-11-14T22:13:20Z), so output never depends
 #: on when a bag was made.

@@ -14,10 +14,10 @@ from pathlib import Path
 import numpy as np
 
 from ngc_ros.bench.shapes import bench_checkpoint, skeleton_motion
-from ngc_ros.bench.stats import Percentiles, percentiles
 from ngc_ros.core.predictor_core import Frame, PredictorCore
+from ngc_ros.core.thread_pools import compute_threads
 from ngc_ros.model.runner import ModelRunner
-from ngc_ros.model.threads import compute_threads
+from ngc_ros.pipeline.diagnostics import Percentiles, percentiles
 
 START_NS = 1_000_000_000_000
 INPUT_RATE_HZ = 30.0
@@ -92,10 +92,10 @@ def tick_grid(workdir: Path, shapes: list[TickShape], ticks: int, budget_s: floa
         checkpoint = workdir / f'ticks_{shape.num_joints}_{shape.tau}_{shape.horizon}.pt'
         if not checkpoint.is_file():
             bench_checkpoint(checkpoint, shape.num_joints, shape.tau, shape.horizon)
-        core = PredictorCore(ModelRunner.from_checkpoint(checkpoint, fast=shape.fused))
+        core = PredictorCore(ModelRunner.from_checkpoint(checkpoint, fused=shape.fused))
         if shape.library is not None:
             core.runner.fused.lstm.library = shape.library
-        # As the node sets its torch_threads parameter (the runner splits them between
+        # As the node sets its inference_threads parameter (the runner splits them between
         # torch and numpy's BLAS); the block restores the counts afterwards.
         core.runner.threads = shape.threads
         motion = skeleton_motion(shape.num_joints, INPUT_RATE_HZ)

@@ -32,11 +32,11 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from msg_adapters.cdr import CdrReader
 from msg_adapters.skeleton import pose_array_from_joints
+from msg_adapters.topics import qos_profile
 from ngc_ros.bench.proc_stats import ProcessSample, cpu_percent, sample_process
 from ngc_ros.bench.shapes import skeleton_motion
-from ngc_ros.bench.stats import Percentiles, percentiles
 from ngc_ros.model.checkpoint import read_checkpoint
-from ngc_ros.node.qos import qos_profile
+from ngc_ros.pipeline.diagnostics import Percentiles, percentiles
 
 INPUT_TOPIC = '/human/skeleton'
 OUTPUT_TOPIC = '/human/predicted_motion'

@@ -13,11 +13,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ngc_ros.bench.stats import Percentiles, percentiles
+from ngc_ros.core.thread_pools import compute_threads
 from ngc_ros.data.windows import WindowSet
 from ngc_ros.model.precision import supported_precisions
 from ngc_ros.model.runner import ModelRunner
-from ngc_ros.model.threads import compute_threads
+from ngc_ros.pipeline.diagnostics import Percentiles, percentiles
 from ngc_ros.training.heldout import per_horizon_error
 
 

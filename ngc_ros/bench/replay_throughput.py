@@ -20,14 +20,13 @@ from pathlib import Path
 import numpy as np
 
 import ngc_ros
-from ngc_ros.bags.batching import DEFAULT_BATCH_SIZE
 from ngc_ros.bags.dataset_motion import DatasetMotion
-from ngc_ros.bags.node_parameters import load_parameters
-from ngc_ros.bags.offline_replay import run_offline_replay
+from ngc_ros.bags.offline_replay import load_parameters, run_offline_replay
 from ngc_ros.bags.skeleton_bag import StreamSettings, write_skeleton_bag
 from ngc_ros.bench.shapes import BASE_LAYOUT, skeleton_motion
+from ngc_ros.core.thread_pools import compute_threads
 from ngc_ros.model.runner import ModelRunner
-from ngc_ros.model.threads import compute_threads
+from ngc_ros.pipeline.contract import DEFAULT_BATCH_SIZE
 
 DEMO_BAG = Path(ngc_ros.__file__).resolve().parents[1] / 'bags' / 'demo_walk'
 SYNTHETIC_BAG_S = 20.0
@@ -76,7 +75,7 @@ def synthetic_bag(path: Path) -> Path:
 def measure_replay(bag: Path, model: Path, workdir: Path, batch_size: int = DEFAULT_BATCH_SIZE,
                    threads: int = 1, precision: str = 'float32') -> ReplayResult:
     """Replay ``bag`` through ``model`` into a scratch bag; its printed summary is dropped."""
-    params = dataclasses.replace(load_parameters(None, str(model)), torch_threads=threads,
+    params = dataclasses.replace(load_parameters(None, str(model)), inference_threads=threads,
                                  precision=precision)
     start = time.perf_counter()
     with redirect_stdout(io.StringIO()):

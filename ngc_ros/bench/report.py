@@ -9,8 +9,8 @@ from ngc_ros.bench.dds_latency import DdsResult
 from ngc_ros.bench.precision_comparison import PrecisionRow
 from ngc_ros.bench.replay_throughput import ReplayResult
 from ngc_ros.bench.roofline import Floor, Peak
-from ngc_ros.bench.stats import Percentiles
 from ngc_ros.bench.training_throughput import TrainingResult
+from ngc_ros.pipeline.diagnostics import Percentiles
 
 Row = tuple[str, str, str]
 STREAM_HZ = 30.0

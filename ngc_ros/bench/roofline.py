@@ -25,8 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
+from ngc_ros.core.thread_pools import compute_threads
 from ngc_ros.model.config import NGCConfig
-from ngc_ros.model.threads import compute_threads
 
 PEAK_SIZE = 1024
 

@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 
 from ngc_ros.bench.shapes import bench_meta, skeleton_motion
+from ngc_ros.core.thread_pools import compute_threads
 from ngc_ros.data.windows import WindowSet, sliding_windows
-from ngc_ros.model.threads import compute_threads
 from ngc_ros.training.trainer import Trainer, TrainSettings
 
 VALIDATION_WINDOWS = 16

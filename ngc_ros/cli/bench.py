@@ -45,7 +45,6 @@ from pathlib import Path
 
 import torch
 
-from ngc_ros.bags.batching import DEFAULT_BATCH_SIZE
 from ngc_ros.bench import report
 from ngc_ros.bench.baseline_training import BaselineSettings, cached_seq2seq
 from ngc_ros.bench.comparison import SEQ2SEQ_NAME, compare_predictors
@@ -70,6 +69,7 @@ from ngc_ros.model.numpy_lstm import input_projection_library
 from ngc_ros.model.precision import supported_precisions
 from ngc_ros.model.runner import ModelRunner, default_model_path
 from ngc_ros.model.seq2seq_baseline import Seq2SeqPredictor
+from ngc_ros.pipeline.contract import DEFAULT_BATCH_SIZE
 from ngc_ros.training.data_sources import cmu_clips_data
 
 SECTIONS = ('roofline', 'ticks', 'dds', 'replay', 'training', 'precision', 'compare')

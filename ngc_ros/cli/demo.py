@@ -27,8 +27,8 @@ from ngc_ros.bags.bundled import LAYOUT as DEMO_LAYOUT
 from ngc_ros.bags.errors import ConfigurationError, exit_on_bag_error
 from ngc_ros.bags.live_playback import PlaybackResult, PlaybackSettings, play_live
 from ngc_ros.bags.reader import BagReader
-from ngc_ros.bags.topics import DIAGNOSTICS_TOPIC, NODE_OUTPUT_TOPICS
 from ngc_ros.bags.writer import BagWriter
+from ngc_ros.pipeline.contract import DIAGNOSTICS_TOPIC, NODE_OUTPUT_TOPICS
 
 PACKAGE = 'ngc_ros'
 DEMO_BAG = 'bags/demo_walk'
@@ -88,9 +88,8 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     # The node, the core and torch load here, after --help had its chance to be quick.
     from ngc_ros.bags.demo_figure import render_demo_figure
-    from ngc_ros.bags.node_parameters import load_parameters
     from ngc_ros.bags.node_process import NodeProcess
-    from ngc_ros.bags.offline_replay import run_offline_replay
+    from ngc_ros.bags.offline_replay import load_parameters, run_offline_replay
     from ngc_ros.bags.output_comparison import compare_predictions
 
     reader = BagReader(args.bag)

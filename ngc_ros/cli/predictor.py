@@ -18,8 +18,9 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.logging import get_logger
 from rclpy.utilities import remove_ros_args
 
-from ngc_ros.node.parameters import PredictorParameters, StartupError
-from ngc_ros.node.predictor_node import NODE_NAME, PredictorNode
+from ngc_ros.node.predictor_node import PredictorNode
+from ngc_ros.pipeline.contract import NODE_NAME
+from ngc_ros.pipeline.parameters import PredictorParameters, StartupError
 
 _DESCRIPTION = (
     'Predicts human motion and recognises the action from a skeleton stream: subscribes '

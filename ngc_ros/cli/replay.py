@@ -23,12 +23,11 @@ import argparse
 import dataclasses
 import sys
 
-from ngc_ros.bags.batching import DEFAULT_BATCH_SIZE
 from ngc_ros.bags.errors import exit_on_bag_error
 from ngc_ros.bags.live_playback import PlaybackSettings, play_live
 from ngc_ros.bags.reader import BagReader
-from ngc_ros.bags.topics import NODE_OUTPUT_TOPICS
 from ngc_ros.bags.writer import BagWriter
+from ngc_ros.pipeline.contract import DEFAULT_BATCH_SIZE, NODE_OUTPUT_TOPICS
 
 #: ngc_ros.model.precision.PRECISIONS, spelt out: live playback must not import torch.
 PRECISION_CHOICES = ('float32', 'bfloat16', 'int8')
@@ -119,9 +118,8 @@ def _replay_live(args: argparse.Namespace) -> int:
 
 
 def _replay_offline(args: argparse.Namespace) -> int:
-    # Both load torch and the node: only for offline replay.
-    from ngc_ros.bags.node_parameters import load_parameters
-    from ngc_ros.bags.offline_replay import run_offline_replay
+    # These load torch and the model: only for offline replay.
+    from ngc_ros.bags.offline_replay import load_parameters, run_offline_replay
     params = load_parameters(args.params_file, args.model)
     if args.precision:
         params = dataclasses.replace(params, precision=args.precision)

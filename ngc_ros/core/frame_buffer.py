@@ -8,6 +8,9 @@ Trimming by time alone does not bound memory: stamps that creep forward (1 µs p
 frame, say) never age out of the span. So the buffer also holds at most
 ``max_frames`` frames, dropping the oldest; the caller sizes it for the highest
 plausible input rate, so a real stream never reaches it.
+
+:func:`window_times` is the model's sample grid over a buffer: tau times ending at the
+newest frame, one model frame period apart, onto which the frames are resampled.
 """
 from __future__ import annotations
 
@@ -89,3 +92,9 @@ class FrameBuffer:
     def arrays(self) -> tuple[np.ndarray, np.ndarray]:
         """(stamps (M,) int64, frames (M, N, 3))."""
         return np.fromiter(self._stamps, np.int64, len(self._stamps)), np.stack(self._frames)
+
+
+def window_times(newest_ns: int, count: int, period_s: float) -> np.ndarray:
+    """``count`` sample times (ns, int64) ending at ``newest_ns``, ``period_s`` apart."""
+    steps = np.arange(count - 1, -1, -1, dtype=np.float64)
+    return newest_ns - np.rint(steps * period_s * 1e9).astype(np.int64)

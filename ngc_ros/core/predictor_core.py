@@ -19,9 +19,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ngc_ros.core.body_frame import BodyFrame, input_body_frame
-from ngc_ros.core.frame_buffer import FrameBuffer
+from ngc_ros.core.frame_buffer import FrameBuffer, window_times
 from ngc_ros.core.frame_convention import to_z_up
-from ngc_ros.core.resample import window_times
 from ngc_ros.core.untracked import is_untracked
 from ngc_ros.data.interpolation import interpolate_frames
 from ngc_ros.data.layouts import JOINT_MAPS, JointMap, get_layout, joint_mapping, remap

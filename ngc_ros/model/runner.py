@@ -42,20 +42,25 @@ class Inference:
 class ModelRunner:
     """Runs one NGC network on observed windows given as numpy arrays."""
 
-    def __init__(self, model: NGCNet, meta: CheckpointMeta, fast: bool = False,
+    def __init__(self, model: NGCNet, meta: CheckpointMeta, fused: bool = False,
                  precision: str = 'float32', cpu_flags: frozenset[str] | None = None) -> None:
+        """Run ``model``; ``fused`` runs the fused path on a snapshot of its weights taken now.
+
+        The fused path gives the same outputs (see fast_inference) faster; it is off here
+        by default because a model handed in may still train and the snapshot would not
+        follow it. A loaded checkpoint is frozen: :meth:`from_checkpoint` fuses by default.
+        """
         check_precision(precision, cpu_flags)
         self.model = model.eval()
         self.meta = meta
-        #: ``fast``: run the fused path (same outputs, see fast_inference) on a snapshot
-        #: of the weights; off by default because a model handed in may still train.
-        self.fused = FusedNGC(self.model) if fast else None
+        #: The fused network (a snapshot of the weights), None on the plain path.
+        self.fused = FusedNGC(self.model) if fused else None
         #: 'float32' (the fused path bit for bit), 'bfloat16' or 'int8' (the fused path
         #: with a reduced-precision Bi-LSTM, :mod:`ngc_ros.model.precision`; refused with
         #: PrecisionUnsupported where the CPU, or ``cpu_flags``, lacks the feature).
         self.precision = precision
         if precision != 'float32' and self.fused is None:
-            raise ValueError(f'precision {precision} runs on the fused path only (fast=True)')
+            raise ValueError(f'precision {precision} runs on the fused path only (fused=True)')
         if self.fused is not None:
             self.fused = reduced_precision(self.fused, precision, cpu_flags)
         shape = (-1, 3) if len(meta.norm_mean) == meta.config.pose_size else (3,)
@@ -64,17 +69,17 @@ class ModelRunner:
         #: torch CPU threads for inference (0 = torch's default). Applied in whichever
         #: thread calls infer(): OpenMP keeps the count per thread, and a worker thread
         #: left at the default of one thread per core fights the node's other threads
-        #: (measured: ~2 s instead of ~10 ms per tick on 2 cores). The fused path keeps
+        #: (ticks two orders of magnitude slower, docs/benchmark.md). The fused path keeps
         #: torch on one thread and leaves the threads to numpy's BLAS, which is limited
-        #: process-wide by the process's owner (see :mod:`ngc_ros.model.threads`).
+        #: process-wide by the process's owner (see :mod:`ngc_ros.core.thread_pools`).
         self.threads = 0
 
     @classmethod
-    def from_checkpoint(cls, path: str | Path | None = None, fast: bool = True,
+    def from_checkpoint(cls, path: str | Path | None = None, fused: bool = True,
                         precision: str = 'float32') -> ModelRunner:
         """Load a checkpoint (None = the embedded default model), fused path by default."""
         model, meta = load_model(default_model_path() if path is None else path)
-        return cls(model, meta, fast, precision)
+        return cls(model, meta, fused, precision)
 
     def _apply_threads(self) -> None:
         """torch's thread count in this thread: ``threads``, or one on the fused path."""

@@ -1,6 +1,8 @@
-"""The rclpy predictor node: a thin shell that wires ROS topics to the inference core.
+"""The rclpy predictor node: the ROS shell around the shared pipeline.
 
-Message conversion lives in :mod:`msg_adapters`, all inference logic in
-:mod:`ngc_ros.core`; this package only declares parameters, QoS, publishers,
-subscriptions, threading and diagnostics.
+It declares the parameters (``parameters``: the pipeline's schema as ROS parameters),
+subscribes, runs ``ngc_ros.pipeline``'s tick on one worker thread (``worker``: inbox,
+worker, callback gate, internal errors) and publishes (``prediction_publisher``).
+Message conversion lives in :mod:`msg_adapters`, inference and everything else between
+input and output messages in :mod:`ngc_ros.pipeline` and :mod:`ngc_ros.core`.
 """

@@ -1,6 +1,6 @@
 """Publishes the output messages of predictions, one set of publishers per body.
 
-What is published on which topic is :mod:`ngc_ros.node.prediction_outputs`, shared
+What is published on which topic is :mod:`ngc_ros.pipeline.outputs`, shared
 with offline replay. Body 0's publishers exist from start-up and stay; another body's
 are created when it first yields a prediction and destroyed by :meth:`retain` once
 the core has forgotten that body (created afresh should it come back).
@@ -20,7 +20,7 @@ from rclpy.publisher import Publisher
 from rclpy.qos import QoSProfile
 
 from ngc_ros.core.predictor_core import Prediction
-from ngc_ros.node.prediction_outputs import PredictionOutputs
+from ngc_ros.pipeline.outputs import PredictionOutputs
 
 PERMANENT_BODY = 0
 

@@ -1,51 +1,36 @@
 """The predictor node: skeleton frames in, predicted motion and action out.
 
-Threading: the input subscription only decodes each message and hands it to a
-:class:`FrameInbox`, so it never waits for the model. A :class:`TickWorker`
-thread runs, one at a time, the inference tick and the diagnostics, so the
-core is only ever touched from one thread; it is woken by each frame
-(``tick_mode: every_frame``) or by a timer on the node clock (``tick_mode:
-timer``; /clock under use_sim_time). A tick is one :class:`PredictionPipeline`
-step over everything the inbox collected (latest frame wins). The executor
-only runs cheap callbacks, so spin the node with a SingleThreadedExecutor: a
-MultiThreadedExecutor's pool beside the worker stalled ticks for 1-3 s on 2
-cores (measured with the demo bag).
+The node is the ROS shell around one :class:`~ngc_ros.pipeline.tick.PredictionPipeline`:
+it declares the parameters, subscribes to the input, runs the pipeline's ``tick`` on
+the worker thread (:mod:`ngc_ros.node.worker`: inbox, worker, gate and what a failed
+tick does) and publishes the predictions and /diagnostics. Everything between decoded
+input and output messages is the pipeline's, shared with offline replay.
 
-Warnings are throttled per reason (:class:`WarningThrottle`), so a flood of one kind
+Warnings are throttled per reason (:class:`ThrottledWarnings`), so a flood of one kind
 of bad input cannot hide another; the diagnostics count every one. After each tick
 the publishers of bodies the core has forgotten are destroyed.
-
-A tick or a report that raises does not stop the worker: the exception is counted,
-logged (:class:`InternalErrorLog`) and the bodies of the failed tick are forgotten;
-the next frames tick again and /diagnostics keeps coming, at ERROR while ticks fail.
 """
 
 import time
 from collections.abc import Iterable
 
-from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.context import Context
 from rclpy.node import Node
 
 from msg_adapters.cdr import CdrFormatError
 from msg_adapters.diagnostics import diagnostic_array
-from ngc_ros.model.threads import limit_blas_threads
-from ngc_ros.node.callback_gate import CallbackGate
-from ngc_ros.node.core_setup import build_core
-from ngc_ros.node.diagnostics_report import DiagnosticsReporter
-from ngc_ros.node.frame_inbox import FrameInbox
-from ngc_ros.node.input_decoding import DecodedInput, input_decoder
-from ngc_ros.node.internal_errors import InternalErrorLog
+from msg_adapters.topics import DiagnosticArray, qos_profile
+from ngc_ros.core.thread_pools import limit_blas_threads
 from ngc_ros.node.parameters import declare_parameters
-from ngc_ros.node.prediction_outputs import PredictionOutputs
-from ngc_ros.node.prediction_pipeline import PredictionPipeline
 from ngc_ros.node.prediction_publisher import PredictionPublisher
-from ngc_ros.node.qos import qos_profile
-from ngc_ros.node.tick_worker import TickWorker
-from ngc_ros.node.warning_throttle import WarningThrottle
+from ngc_ros.node.worker import CallbackGate, FrameInbox, InternalErrorLog, TickWorker
+from ngc_ros.pipeline.contract import NODE_NAME
+from ngc_ros.pipeline.diagnostics import DiagnosticsReporter
+from ngc_ros.pipeline.inputs import DecodedInput, input_decoder
+from ngc_ros.pipeline.outputs import PredictionOutputs
+from ngc_ros.pipeline.throttled_log import ThrottledWarnings
+from ngc_ros.pipeline.tick import PredictionPipeline, build_core
 
-NODE_NAME = 'predictor'
-WARNING_THROTTLE_S = 2.0
 DIAGNOSTICS_DEPTH = 10
 
 
@@ -55,15 +40,15 @@ class PredictorNode(Node):
     def __init__(self, context: Context | None = None) -> None:
         """Start up in ``context`` (default: rclpy's global one), parameters from its args."""
         super().__init__(NODE_NAME, context=context)
-        params = declare_parameters(self)
-        limit_blas_threads(params.torch_threads)  # the node owns its process
+        params = declare_parameters(self, self.get_logger().warning)
+        limit_blas_threads(params.inference_threads)  # the node owns its process
         core = build_core(params)
         meta = core.runner.meta
-        self._throttle = WarningThrottle(WARNING_THROTTLE_S)
-        self._errors = InternalErrorLog(self._throttle, self.get_logger().error)
+        warnings = ThrottledWarnings(self.get_logger().warning, time.monotonic)
+        self._errors = InternalErrorLog(warnings.throttle, self.get_logger().error)
         #: Bodies of the tick in progress: the ones to forget should it fail.
         self._tick_bodies: set[int] = set()
-        self._pipeline = PredictionPipeline(core, self._log_warning)
+        self._pipeline = PredictionPipeline(core, warnings)
         self._decoder = input_decoder(params.input_type, core.input_joints)
         self._inbox = FrameInbox()
         self._publisher = PredictionPublisher(
@@ -145,12 +130,6 @@ class PredictorNode(Node):
                                        self._pipeline.counters)
         self._diagnostics_pub.publish(
             diagnostic_array([status], self.get_clock().now().nanoseconds))
-
-    def _log_warning(self, reason: str, text: str) -> None:
-        """Log a pipeline warning, throttled per reason (the diagnostics count them all)."""
-        admitted = self._throttle.admit(reason, text, time.monotonic())
-        if admitted is not None:
-            self.get_logger().warning(admitted)
 
 
 def _bodies_of(inputs: Iterable[DecodedInput]) -> set[int]:

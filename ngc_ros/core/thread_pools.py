@@ -3,9 +3,10 @@
 The two libraries keep separate pools: torch's OpenMP threads (a count per calling
 thread) and OpenBLAS's pthreads (one count for the whole process). The fused path runs
 its largest products in numpy's BLAS and the smaller ones in torch between them; two
-pools that both spin for work on the same cores slowed a 2-thread replay down 3x here,
-so inference gives its threads to BLAS and keeps torch on one
-(:class:`ngc_ros.model.runner.ModelRunner` sets torch's, the process owner BLAS's).
+pools that both spin for work on the same cores slow each other down several times
+(docs/benchmark.md), so inference gives its threads (the ``inference_threads``
+parameter) to BLAS and keeps torch on one (:class:`ngc_ros.model.runner.ModelRunner`
+sets torch's, the process owner BLAS's).
 """
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Decoding of the node's input messages into (body_id, Frame) pairs for the core.
+"""Decoding of the predictor's input messages into (body id, Frame) pairs for the core.
 
 ``input_type`` selects the message: a PoseArray carries one body (id 0); a
 body-tracking MarkerArray (Azure Kinect driver convention) carries any number,
@@ -10,28 +10,28 @@ from dataclasses import dataclass
 from functools import partial
 from typing import Any, NamedTuple
 
-from geometry_msgs.msg import PoseArray
-from visualization_msgs.msg import MarkerArray
-
 from msg_adapters.body_tracking import BodyIssue, bodies_from_marker_array
 from msg_adapters.skeleton import (
     StampedJoints,
     joints_from_pose_array,
     joints_from_pose_array_cdr,
 )
+from msg_adapters.topics import MarkerArray, PoseArray
 from ngc_ros.core.predictor_core import Frame
 
 INPUT_TYPES = ('pose_array', 'body_markers')
 SINGLE_BODY_ID = 0
 
-BodyFrame = tuple[int, Frame]
+#: One body's frame of an input message: (body id, frame). Not the rigid transform
+#: ``ngc_ros.core.body_frame.BodyFrame``.
+FrameOfBody = tuple[int, Frame]
 
 
 @dataclass(frozen=True)
 class DecodedInput:
     """The frames of one input message and the bodies it had to leave out."""
 
-    frames: list[BodyFrame]
+    frames: list[FrameOfBody]
     issues: tuple[BodyIssue, ...] = ()
     #: Why the message could not be read at all (raw bytes that are not the message).
     undecodable: str | None = None
@@ -41,7 +41,7 @@ class InputDecoder(NamedTuple):
     """A subscribable message type and the function that decodes it.
 
     ``decode_cdr``, where there is one, decodes the serialised bytes straight to the
-    same result (offline replay reads thousands of messages from a bag); it raises
+    same result (the node subscribes raw, offline replay reads bag bytes); it raises
     ``msg_adapters.cdr.CdrFormatError`` on bytes that are not the message.
     """
 

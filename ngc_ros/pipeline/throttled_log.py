@@ -1,14 +1,18 @@
-"""Throttles warnings per reason, so a flood of one kind of trouble hides no other kind.
+"""Warnings throttled per reason, so a flood of one kind of trouble hides no other kind.
 
 rclpy's ``throttle_duration_sec`` throttles per call site: when every pipeline warning
 goes through one logging call, a stream of NaN frames would silence the buffer resets
 and left-out bodies behind it. Here each reason key (e.g. ``rejected_non_finite``) has
 its own period; what was suppressed is counted and told when that reason is next logged.
-The caller passes the time, so the node can throttle on its steady clock and offline
-replay on bag time, and tests need neither.
+The time comes from the caller's clock, so the node throttles on its steady clock and
+offline replay on bag time, and tests need neither. :class:`ThrottledWarnings` is the
+pipeline's warn hook that both hand to :class:`~ngc_ros.pipeline.tick.PredictionPipeline`.
 """
 
+from collections.abc import Callable
 from dataclasses import dataclass
+
+from ngc_ros.pipeline.contract import WARNING_THROTTLE_S
 
 
 @dataclass
@@ -41,3 +45,19 @@ class WarningThrottle:
             return None
         suppressed, state.logged_s, state.suppressed = state.suppressed, now_s, 0
         return f'{text} ({suppressed} similar suppressed)' if suppressed else text
+
+
+class ThrottledWarnings:
+    """A warn hook ``(reason, text)`` that logs what the throttle admits at ``clock()``."""
+
+    def __init__(self, log: Callable[[str], None], clock: Callable[[], float],
+                 period_s: float = WARNING_THROTTLE_S) -> None:
+        self.throttle = WarningThrottle(period_s)
+        self._log = log
+        self._clock = clock
+
+    def __call__(self, reason: str, text: str) -> None:
+        """Log ``text`` unless a warning of ``reason`` was logged within the period."""
+        admitted = self.throttle.admit(reason, text, self._clock())
+        if admitted is not None:
+            self._log(admitted)

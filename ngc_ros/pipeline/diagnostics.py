@@ -1,4 +1,8 @@
-"""The node's periodic DiagnosticStatus: rates, latency and every counter of trouble.
+"""The predictor's periodic DiagnosticStatus: rates, latency and every counter of trouble.
+
+The node publishes it on the steady clock; offline replay writes it on bag time, without
+the wall-clock latency. Latency percentiles are computed here (:func:`percentiles`) for
+the diagnostics and for ``bench`` alike, so both report the same statistic.
 
 Values (all strings, as diagnostics carry them): ``input_rate_hz``,
 ``messages_received``, ``frames_accepted``, ``inferences``,
@@ -17,20 +21,59 @@ the previous report, WARN when any frame was rejected, a buffer reset or overflo
 a body or a message left out or an output withheld, else OK.
 """
 
-from collections import Counter
+from collections import Counter, deque
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from diagnostic_msgs.msg import DiagnosticStatus
+import numpy as np
 
 from msg_adapters.body_tracking import BODY_ISSUE_REASONS
 from msg_adapters.diagnostics import ERROR, OK, WARN, diagnostic_status
+from msg_adapters.topics import DiagnosticStatus
 from ngc_ros.core.predictor_core import REJECT_REASONS, RESET_REASONS, PredictorCore
-from ngc_ros.node.latency import LatencyWindow
+
+
+@dataclass(frozen=True)
+class Percentiles:
+    """p50 / p99 / max of ``count`` samples, in milliseconds."""
+
+    p50_ms: float
+    p99_ms: float
+    max_ms: float
+    count: int
+
+    def cells(self) -> list[str]:
+        """The three figures as table cells."""
+        return [f'{v:.2f}' for v in (self.p50_ms, self.p99_ms, self.max_ms)]
+
+
+def percentiles(samples_s: Sequence[float] | np.ndarray) -> Percentiles:
+    """Summarise durations given in seconds (at least one)."""
+    ms = np.asarray(samples_s, dtype=np.float64) * 1e3
+    if ms.size == 0:
+        raise ValueError('no samples to summarise')
+    return Percentiles(float(np.median(ms)), float(np.percentile(ms, 99)), float(ms.max()),
+                       int(ms.size))
+
+
+class LatencyWindow:
+    """The most recent ``size`` inference latencies, for the diagnostics' percentiles."""
+
+    def __init__(self, size: int = 500) -> None:
+        self._seconds: deque[float] = deque(maxlen=size)
+
+    def add(self, seconds: float) -> None:
+        """Record one measured latency."""
+        self._seconds.append(seconds)
+
+    def percentiles(self) -> Percentiles | None:
+        """The window's percentiles, None before the first sample."""
+        return percentiles(self._seconds) if self._seconds else None
 
 
 @dataclass
-class NodeCounters:
-    """Counters kept by the node itself (the core keeps its own in ``core.stats``)."""
+class PipelineCounters:
+    """Counters kept by the pipeline (the core keeps its own in ``core.stats``)."""
 
     skipped_frames: int = 0
     body_issues: Counter = field(default_factory=Counter)
@@ -53,7 +96,7 @@ class DiagnosticsReporter:
         self._previous_errors = 0
 
     def report(self, now_s: float, messages_received: int, core: PredictorCore,
-               latency: LatencyWindow, counters: NodeCounters) -> DiagnosticStatus:
+               latency: LatencyWindow, counters: PipelineCounters) -> DiagnosticStatus:
         """Return the status at monotonic time ``now_s`` (seconds)."""
         stats = core.stats
         elapsed = max(now_s - self._previous_s, 1e-9)
@@ -66,13 +109,14 @@ class DiagnosticsReporter:
         new_errors = counters.internal_errors - self._previous_errors
         self._previous_s, self._previous_messages = now_s, messages_received
         self._previous_troubles, self._previous_errors = troubles, counters.internal_errors
+        summary = latency.percentiles()
         values = {
             'input_rate_hz': f'{rate_hz:.2f}',
             'messages_received': messages_received,
             'frames_accepted': stats.accepted,
             'inferences': stats.inferences,
-            'inference_latency_p50_ms': _milliseconds(latency.percentile_ms(50)),
-            'inference_latency_p99_ms': _milliseconds(latency.percentile_ms(99)),
+            'inference_latency_p50_ms': 'n/a' if summary is None else f'{summary.p50_ms:.2f}',
+            'inference_latency_p99_ms': 'n/a' if summary is None else f'{summary.p99_ms:.2f}',
             **{f'rejected_{reason}': stats.rejected[reason] for reason in REJECT_REASONS},
             **{f'resets_{reason}': stats.resets[reason] for reason in RESET_REASONS},
             'resets': sum(stats.resets.values()),
@@ -98,7 +142,3 @@ class DiagnosticsReporter:
             level, message = OK, 'ok'
         return diagnostic_status(self._name, self._hardware_id, level, message, values)
 
-
-def _milliseconds(value: float | None) -> str:
-    """Format a latency for the diagnostics."""
-    return 'n/a' if value is None else f'{value:.2f}'

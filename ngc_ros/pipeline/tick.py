@@ -7,14 +7,18 @@ inference covers every body that got an accepted frame: latest frame wins, and
 the other new frames of that body are counted as skipped. Predictions with a
 non-finite number are withheld and counted, never returned.
 
-``tick`` is ``begin`` (push and prepare the step), one inference and ``end``; offline
-replay calls ``begin`` for many messages, infers their windows together and ends them
-in order (:func:`ngc_ros.core.predictor_core.infer_plans`).
+Which API to call: :meth:`PredictionPipeline.tick` (what the node calls) is
+:meth:`~PredictionPipeline.begin` (push the frames, prepare the step), one inference
+and :meth:`~PredictionPipeline.end`; offline replay calls ``begin`` for many messages,
+infers their windows together (:func:`ngc_ros.core.predictor_core.infer_plans`) and
+ends them in order. ``PredictorCore.step`` / ``step_many`` are the bare core's one-shot
+equivalent, without counters, warnings or latency, for scripts, benchmarks and tests.
 
 Each warning goes to the warn hook with a reason key, the name of the diagnostics
 counter it adds to (``rejected_<reason>``, ``resets_<reason>``, ``body_issue_<reason>``,
 ``undecodable_messages``, ``non_finite_outputs``, ``buffer_overflow_frames``,
-``bodies_evicted``), so that the hook can throttle each kind of trouble on its own.
+``bodies_evicted``), so that the hook can throttle each kind of trouble on its own
+(:class:`ngc_ros.pipeline.throttled_log.ThrottledWarnings`).
 """
 
 import time
@@ -23,11 +27,40 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ngc_ros.core.predictor_core import Prediction, PredictorCore, StepPlan, infer_plans
-from ngc_ros.model.runner import Inference
-from ngc_ros.node.diagnostics_report import NodeCounters
-from ngc_ros.node.input_decoding import DecodedInput
-from ngc_ros.node.latency import LatencyWindow
+from msg_adapters.stamps import MAX_STAMP_NS
+from ngc_ros.core.predictor_core import (
+    CoreConfig,
+    Prediction,
+    PredictorCore,
+    StepPlan,
+    infer_plans,
+)
+from ngc_ros.model.runner import Inference, ModelRunner
+from ngc_ros.pipeline.diagnostics import LatencyWindow, PipelineCounters
+from ngc_ros.pipeline.inputs import DecodedInput
+from ngc_ros.pipeline.parameters import PredictorParameters, StartupError
+
+
+def build_core(params: PredictorParameters) -> PredictorCore:
+    """Load the checkpoint, check it against the parameters and return the core.
+
+    Every way the configuration can fail to fit (unreadable checkpoint, tau or horizon
+    that differ from the checkpoint's, unknown input layout, unmappable joints) becomes
+    one StartupError whose message names the values involved.
+    """
+    model = params.model_path or 'the embedded default model'
+    try:
+        runner = ModelRunner.from_checkpoint(params.model_path or None,
+                                             precision=params.precision)
+        runner.threads = params.inference_threads
+        runner.meta.check_matches(tau=params.tau, horizon=params.horizon)
+        return PredictorCore(runner, CoreConfig(
+            max_gap_s=params.max_gap_s, input_layout=params.input_layout or None,
+            joint_aliases=params.alias_map() or None, up_axis=params.up_axis,
+            handedness=params.handedness,
+            max_abs_coord_m=params.max_abs_coord_m, max_stamp_ns=MAX_STAMP_NS))
+    except ValueError as error:  # CheckpointError, CheckpointMismatch, LayoutError
+        raise StartupError(f'cannot use {model}: {error}') from error
 
 
 @dataclass
@@ -36,10 +69,12 @@ class PendingTick:
 
     new_frames: dict[int, int]   # body id -> frames accepted in this tick
     plan: StepPlan
+    #: The clock when the step was prepared (None without a clock): latency runs from here.
+    prepared_s: float | None = None
 
 
 class PredictionPipeline:
-    """The core plus the node's counters, latency window and warnings."""
+    """The core plus the counters, latency window and warnings the diagnostics report."""
 
     def __init__(self, core: PredictorCore, warn: Callable[[str, str], None] | None = None,
                  clock: Callable[[], float] | None = time.perf_counter) -> None:
@@ -51,34 +86,36 @@ class PredictionPipeline:
         for offline replay, whose output must not depend on the wall clock.
         """
         self.core = core
-        self.counters = NodeCounters()
+        self.counters = PipelineCounters()
         self.latency = LatencyWindow()
         self._warn_hook = warn
         self._clock = clock
 
     def tick(self, inputs: Iterable[DecodedInput]) -> list[Prediction]:
         """Push every frame of ``inputs`` (oldest first); return the new finite predictions."""
-        new_frames = self._push(inputs)
-        if not new_frames:
+        pending = self.begin(inputs)
+        if pending is None:
             return []
-        start = self._clock() if self._clock is not None else 0.0
-        pending = PendingTick(new_frames, self.core.prepare(sorted(new_frames)))
-        predictions = self.core.finish(pending.plan,
-                                       infer_plans(self.core.runner, [pending.plan])[0])
-        if self._clock is not None and any(p is not None for p in predictions):
-            self.latency.add(self._clock() - start)
-        return self._publishable(pending, predictions)
+        return self.end(pending, infer_plans(self.core.runner, [pending.plan])[0])
 
     def begin(self, inputs: Iterable[DecodedInput]) -> PendingTick | None:
         """``tick`` up to the network: push the frames, prepare the step (None: no new frame)."""
         new_frames = self._push(inputs)
         if not new_frames:
             return None
-        return PendingTick(new_frames, self.core.prepare(sorted(new_frames)))
+        prepared_s = self._clock() if self._clock is not None else None
+        return PendingTick(new_frames, self.core.prepare(sorted(new_frames)), prepared_s)
 
     def end(self, pending: PendingTick, out: Inference | None) -> list[Prediction]:
-        """The rest of ``tick`` from the network's output for the pending step's windows."""
-        return self._publishable(pending, self.core.finish(pending.plan, out))
+        """The rest of ``tick`` from the network's output for the pending step's windows.
+
+        With a clock, a step that predicted adds its time since ``begin`` prepared it to
+        ``latency``.
+        """
+        predictions = self.core.finish(pending.plan, out)
+        if pending.prepared_s is not None and any(p is not None for p in predictions):
+            self.latency.add(self._clock() - pending.prepared_s)
+        return self._publishable(pending, predictions)
 
     def _push(self, inputs: Iterable[DecodedInput]) -> dict[int, int]:
         """Push all frames; return {body_id: frames accepted}."""

@@ -15,15 +15,12 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
-from std_msgs.msg import Float32MultiArray, String
-from trajectory_msgs.msg import MultiDOFJointTrajectory
-from visualization_msgs.msg import MarkerArray
-
 from msg_adapters.action import label_message, scores_message
 from msg_adapters.markers import SkeletonMarkerStyle, skeleton_markers_cdr
+from msg_adapters.topics import Float32MultiArray, MarkerArray, MultiDOFJointTrajectory, String
 from msg_adapters.trajectory import trajectory_cdr
 from ngc_ros.core.predictor_core import Prediction
-from ngc_ros.node.parameters import PredictorParameters
+from ngc_ros.pipeline.parameters import PredictorParameters
 
 
 def body_topic(base: str, body_id: int) -> str:

@@ -1,0 +1,32 @@
+"""The node's names and defaults that the bag tools share, importable without torch or rclpy.
+
+One source for the topic contract's default topic names (the predictor parameters'
+defaults are these constants), the node's name, the warning throttle period and
+offline replay's batch size. Recording, playback and the bundled bags name topics
+through this module without loading the model.
+"""
+
+NODE_NAME = 'predictor'
+
+SKELETON_TOPIC = '/human/skeleton'
+PREDICTED_MOTION_TOPIC = '/human/predicted_motion'
+ACTION_TOPIC = '/human/action'
+ACTION_SCORES_TOPIC = '/human/action/scores'
+MARKERS_TOPIC = '/human/predicted_motion/markers'
+DIAGNOSTICS_TOPIC = '/diagnostics'
+#: The true action label per frame in dataset bags; offline replay scores its labels
+#: against it. The node never subscribes to it.
+GROUND_TRUTH_TOPIC = '/human/action/ground_truth'
+
+NODE_OUTPUT_TOPICS = (PREDICTED_MOTION_TOPIC, ACTION_TOPIC, ACTION_SCORES_TOPIC,
+                      MARKERS_TOPIC, DIAGNOSTICS_TOPIC)
+"""Everything the node publishes for body 0 with its default parameters."""
+
+#: Per warning reason, at most one log line this often (seconds): node and replay alike.
+WARNING_THROTTLE_S = 2.0
+
+#: Ticks offline replay runs through the network per call. Batching amortises the
+#: network's fixed cost per call (the speed-up is in docs/benchmark.md); 32 ticks get
+#: most of it while the queue of pending ticks stays about a second of a 30 Hz bag.
+#: One tick per call reproduces the live node's numbers bit for bit.
+DEFAULT_BATCH_SIZE = 32
