@@ -6,8 +6,8 @@ Topic contract: ``header`` = stamp and frame of the newest input frame used,
 step k (rotation identity: joints are points, not frames).
 
 :func:`motion_from_trajectory_cdr` reads the arrays straight from the serialised
-bytes: rclpy builds ~750 objects to deserialise one 10-step, 25-joint trajectory
-(4.3 ms here), the bytes 0.3 ms.
+bytes: rclpy builds ~750 objects to deserialise one 10-step, 25-joint trajectory,
+an order of magnitude slower than reading the bytes (docs/benchmark.md).
 """
 
 from collections.abc import Sequence

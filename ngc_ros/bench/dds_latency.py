@@ -6,7 +6,8 @@ clock just before it is sent, and receives the predicted trajectories; the node 
 the stamp of the newest input frame it used into the output header, so receive time
 minus header stamp is the whole path: serialisation, DDS both ways, the node's queue,
 its inference and publication. The trajectory is taken raw and only its header stamp
-read (a Python subscriber building the message object adds ~4 ms of its own). DDS is
+read (a Python subscriber building the message object adds milliseconds of its own,
+docs/benchmark.md). DDS is
 confined to this machine and one domain id.
 """
 from __future__ import annotations

@@ -8,6 +8,11 @@ runs the network and maps the prediction back into the input frame.
 ``step_many`` is ``prepare`` (the windows, taken from the buffers as they are now),
 one inference, then ``finish``; offline replay prepares many ticks before one
 batched inference (:func:`infer_plans`).
+
+The node and offline replay do not call ``step`` / ``step_many``: they run
+:class:`ngc_ros.pipeline.tick.PredictionPipeline`, whose tick adds the counters,
+warnings and latency the diagnostics report around ``prepare`` and ``finish``. The
+one-shot ``step`` / ``step_many`` are for scripts, ``bench`` and tests.
 """
 from __future__ import annotations
 
