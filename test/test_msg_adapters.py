@@ -430,7 +430,7 @@ class TestDiagnostics:
 
 
 @pytest.mark.parametrize(('modules', 'forbidden'), [
-    ('action, body_tracking, diagnostics, markers, skeleton, stamps, trajectory, xyz',
+    ('action, body_tracking, diagnostics, markers, skeleton, stamps, topics, trajectory, xyz',
      ('torch', 'ngc_ros')),
 ])
 def test_layering(modules, forbidden):
