@@ -39,11 +39,11 @@ from visualization_msgs.msg import MarkerArray
 from msg_adapters.body_tracking import body_marker_array
 from msg_adapters.skeleton import joints_from_pose_array, pose_array_from_joints
 from ngc_ros.bags.message_types import type_name_of
-from ngc_ros.bags.topics import GROUND_TRUTH_TOPIC, SKELETON_TOPIC
 from ngc_ros.bags.writer import BagWriter
 from ngc_ros.data.cmu_clips import default_cmu_dir
 from ngc_ros.data.datasets import DatasetMotion, load_motion
 from ngc_ros.data.tracker_stream import TrackerImperfections, capture_times, sample_motion
+from ngc_ros.pipeline.contract import GROUND_TRUTH_TOPIC, SKELETON_TOPIC
 
 #: Default bag start: a fixed instant (2023-11-14T22:13:20Z), so output never depends
 #: on when a bag was made.

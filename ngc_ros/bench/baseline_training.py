@@ -25,8 +25,8 @@ from ngc_ros.bench.seq2seq_baseline import (
     load_seq2seq,
     save_seq2seq,
 )
+from ngc_ros.core.thread_pools import compute_threads
 from ngc_ros.data.windows import WindowSet
-from ngc_ros.model.threads import compute_threads
 from ngc_ros.training.window_dataset import WindowDataset, displacement_scale, window_stats
 
 

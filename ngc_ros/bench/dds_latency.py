@@ -6,7 +6,8 @@ clock just before it is sent, and receives the predicted trajectories; the node 
 the stamp of the newest input frame it used into the output header, so receive time
 minus header stamp is the whole path: serialisation, DDS both ways, the node's queue,
 its inference and publication. The trajectory is taken raw and only its header stamp
-read (a Python subscriber building the message object adds ~4 ms of its own). DDS is
+read (a Python subscriber building the message object adds milliseconds of its own,
+docs/benchmark.md). DDS is
 confined to this machine and one domain id.
 """
 from __future__ import annotations
@@ -32,11 +33,11 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from msg_adapters.cdr import CdrReader
 from msg_adapters.skeleton import pose_array_from_joints
+from msg_adapters.topics import qos_profile
 from ngc_ros.bench.proc_stats import ProcessSample, cpu_percent, sample_process
 from ngc_ros.bench.shapes import skeleton_motion
-from ngc_ros.bench.stats import Percentiles, percentiles
 from ngc_ros.model.checkpoint import read_checkpoint
-from ngc_ros.node.qos import qos_profile
+from ngc_ros.pipeline.diagnostics import Percentiles, percentiles
 
 INPUT_TOPIC = '/human/skeleton'
 OUTPUT_TOPIC = '/human/predicted_motion'

@@ -27,8 +27,8 @@ from ngc_ros.bags.dataset_bags import BUNDLED_LAYOUT as DEMO_LAYOUT
 from ngc_ros.bags.errors import ConfigurationError, exit_on_bag_error
 from ngc_ros.bags.live import PlaybackResult, PlaybackSettings, play_live
 from ngc_ros.bags.reader import BagReader
-from ngc_ros.bags.topics import DIAGNOSTICS_TOPIC, NODE_OUTPUT_TOPICS
 from ngc_ros.bags.writer import BagWriter
+from ngc_ros.pipeline.contract import DIAGNOSTICS_TOPIC, NODE_OUTPUT_TOPICS
 
 PACKAGE = 'ngc_ros'
 DEMO_BAG = 'bags/demo_walk'
@@ -89,8 +89,7 @@ def main(argv: list[str] | None = None) -> int:
     # The node, the core and torch load here, after --help had its chance to be quick.
     from ngc_ros.bags.demo_figure import render_demo_figure
     from ngc_ros.bags.live import NodeProcess
-    from ngc_ros.bags.node_parameters import load_parameters
-    from ngc_ros.bags.offline_replay import run_offline_replay
+    from ngc_ros.bags.offline_replay import load_parameters, run_offline_replay
     from ngc_ros.bags.output_comparison import compare_predictions
 
     reader = BagReader(args.bag)
