@@ -16,6 +16,8 @@ from geometry_msgs.msg import Point, Pose, PoseArray
 from std_msgs.msg import String
 
 REPO = Path(__file__).resolve().parents[1]
+#: The CMU benchmark of Li et al. beside the checkout (tests that need it skip without it).
+CMU_LI = REPO.parent / 'shared' / 'data' / 'cmu_li'
 SKELETON_TOPIC = '/human/skeleton'
 SKELETON_TYPE = 'geometry_msgs/msg/PoseArray'
 LABEL_TOPIC = '/human/action/ground_truth'
@@ -77,12 +79,11 @@ def write_ntu_checkpoint(path: Path) -> Path:
     """A small random-weight NGC checkpoint on the ntu-25 layout (tau 10, horizon 10)."""
     # Imported here: the tests that need no model should not pay for loading torch.
     import torch
+    from model_helpers import make_meta, small_config
 
     from ngc_ros.data.layouts import get_layout
     from ngc_ros.model.checkpoint import save_checkpoint
     from ngc_ros.model.ngc import NGCNet
-
-    from conftest import make_meta, small_config
 
     layout = get_layout('ntu-25')
     torch.manual_seed(0)

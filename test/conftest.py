@@ -1,37 +1,29 @@
-"""Shared test fixtures: small models and checkpoints built on the fly."""
+"""Shared test fixtures (small models and checkpoints built on the fly) and the lane markers.
+
+Every test under ``test/unit`` is marked ``unit``, every one under ``test/integration``
+``integration`` (pytest.ini), so ``-m unit`` and the folder select the same lane.
+"""
 from __future__ import annotations
+
+from pathlib import Path
 
 import pytest
 import torch
+from bag_helpers import write_ntu_checkpoint
+from model_helpers import make_meta, small_config
 
-from ngc_ros.model.checkpoint import CheckpointMeta, save_checkpoint
-from ngc_ros.model.config import NGCConfig
+from ngc_ros.model.checkpoint import save_checkpoint
 from ngc_ros.model.ngc import NGCNet
 
-
-def chain_edges(num_joints: int) -> tuple[tuple[int, int], ...]:
-    """A simple chain skeleton: joint i's parent is i - 1."""
-    return tuple((i, i - 1) for i in range(1, num_joints))
+LANES = ('unit', 'integration')
 
 
-def small_config(**changes) -> NGCConfig:
-    """A paper-shaped config with a small joint count, for fast tests."""
-    values = dict(num_joints=5, tau=6, horizon=4, num_classes=3, lstm_layers=2,
-                  edges=chain_edges(5))
-    values.update(changes)
-    return NGCConfig(**values)
-
-
-def make_meta(config: NGCConfig, **changes) -> CheckpointMeta:
-    """Metadata with made-up names for a config."""
-    values = dict(config=config, layout='test-chain',
-                  joint_names=tuple(f'j{i}' for i in range(config.num_joints)),
-                  frame_period_s=0.04,
-                  class_names=tuple(f'c{i}' for i in range(config.num_classes)),
-                  norm_mean=(0.1, -0.2, 0.3), norm_std=(0.5, 0.5, 0.25),
-                  heading_joints=(0, 1, 2))
-    values.update(changes)
-    return CheckpointMeta(**values)
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Mark each test with its lane, the name of the folder it lives in."""
+    for item in items:
+        lane = Path(str(item.fspath)).parent.name
+        if lane in LANES:
+            item.add_marker(getattr(pytest.mark, lane))
 
 
 @pytest.fixture
@@ -40,3 +32,9 @@ def tiny_checkpoint(tmp_path):
     torch.manual_seed(0)
     config = small_config()
     return save_checkpoint(tmp_path / 'tiny.pt', NGCNet(config).eval(), make_meta(config))
+
+
+@pytest.fixture(scope='session')
+def ntu_model(tmp_path_factory):
+    """A small random ntu-25 model with the CMU clips' tau and horizon (10, 10)."""
+    return write_ntu_checkpoint(tmp_path_factory.mktemp('model') / 'ntu.pt')

@@ -24,7 +24,7 @@ the ticks are ended and their outputs written, in message order. Pending ticks a
 also completed before each diagnostics report, so every report sees the state a
 one-by-one replay would. ``batch_size`` 1 infers each tick alone and reproduces the
 live node's numbers bit for bit; larger batches change them at float32 rounding only
-(matrix products group their sums differently; test/test_replay_batched.py bounds it).
+(matrix products group their sums differently; test/integration/test_replay_batched.py bounds it).
 Input PoseArrays are read straight from their CDR bytes (the same values as
 deserialising them, which the tests check on the bundled bags).
 """

@@ -24,7 +24,7 @@ matrices, and the rest runs as fewer, larger calls:
 The ablations (unidirectional LSTM, no non-local attention, no velocity residual) fold
 the same way. The CRF (:class:`CRFDecoder`) decodes the Viterbi path and the newest
 frame's marginals in one numpy pass. The outputs equal the plain path's to float32
-rounding, the Viterbi paths exactly (test/test_fast_inference.py). The folded matrices
+rounding, the Viterbi paths exactly (test/unit/test_fast_inference.py). The folded matrices
 are a snapshot of the weights: build the fused model after training, not before.
 """
 from __future__ import annotations

@@ -18,7 +18,7 @@ core here). This module runs the same recurrences as fewer, cheaper calls:
   recurrent steps, (1 x 200) by (200 x 800), are as fast or faster in numpy. Elsewhere
   (OpenBLAS was ~25 % faster than torch's GEMM on an AMD Zen 1) numpy does them all.
 
-The outputs equal torch's to float32 rounding (test/test_numpy_lstm.py): the sums are
+The outputs equal torch's to float32 rounding (test/unit/test_numpy_lstm.py): the sums are
 reassociated and numpy's tanh is not torch's, which moves the last bits only.
 """
 from __future__ import annotations

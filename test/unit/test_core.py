@@ -1,6 +1,7 @@
 """The ROS-free inference core: buffering, resampling, validation, pose normalisation."""
 import numpy as np
 import pytest
+from model_helpers import make_meta, small_config
 
 from ngc_ros.core.body_frame import body_frame
 from ngc_ros.core.frame_buffer import window_times
@@ -9,8 +10,6 @@ from ngc_ros.data.interpolation import interpolate_frames
 from ngc_ros.model.checkpoint import save_checkpoint
 from ngc_ros.model.ngc import NGCNet
 from ngc_ros.model.runner import ModelRunner
-
-from conftest import make_meta, small_config
 
 MS = 1_000_000
 

@@ -4,6 +4,7 @@ import json
 import numpy as np
 import pytest
 import torch
+from model_helpers import chain_edges, make_meta, small_config
 
 from ngc_ros.model.checkpoint import (
     CheckpointError,
@@ -15,8 +16,6 @@ from ngc_ros.model.checkpoint import (
 )
 from ngc_ros.model.ngc import NGCNet
 from ngc_ros.model.runner import ModelRunner
-
-from conftest import chain_edges, make_meta, small_config
 
 
 def test_round_trip_restores_weights_metadata_and_outputs(tmp_path, tiny_checkpoint):

@@ -13,6 +13,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
+from dataset_files import write_frames
+from model_helpers import make_meta, small_config
 
 from ngc_ros.cli.evaluate import main
 from ngc_ros.data import h36m
@@ -46,8 +48,6 @@ from ngc_ros.model.checkpoint import save_checkpoint
 from ngc_ros.model.ngc import NGCNet
 from ngc_ros.model.runner import ModelRunner
 
-from conftest import make_meta, small_config
-
 # Raw (50 Hz) lengths and the turning speed c of each synthetic recording.
 H36M_RAW = {1: 420, 2: 401}  # 210 and 201 frames at 25 fps
 H36M_C = {1: 5e-6, 2: 3e-6}
@@ -65,11 +65,6 @@ H36M_NECK = 3 + 3 * H36M_SKELETON.joint_names.index('Neck')
 CMU_HIP = 3 + 3 * CMU_LI_SKELETON.joint_names.index('LeftUpLeg')
 RIGHT_THIGH, RIGHT_SHIN = 442.894612, 454.206447
 
-
-def write_frames(path: Path, frames: np.ndarray) -> None:
-    """One frame per line, comma-separated, as in the published releases."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(''.join(','.join(f'{v:.9g}' for v in frame) + '\n' for frame in frames))
 
 
 def turning_frames(raw_count: int, width: int, turning: int, c: float) -> np.ndarray:

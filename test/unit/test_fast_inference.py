@@ -2,6 +2,7 @@
 import numpy as np
 import pytest
 import torch
+from model_helpers import chain_edges, make_meta, small_config
 
 from ngc_ros.model.checkpoint import save_checkpoint
 from ngc_ros.model.crf import LinearChainCRF
@@ -9,8 +10,6 @@ from ngc_ros.model.fast_inference import CRFDecoder, FusedNGC, gcn_block_matrix
 from ngc_ros.model.graph import GCNBlock, normalized_adjacency
 from ngc_ros.model.ngc import NGCNet
 from ngc_ros.model.runner import ModelRunner
-
-from conftest import chain_edges, make_meta, small_config
 
 ATOL, RTOL = 2e-5, 1e-4
 

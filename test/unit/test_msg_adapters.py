@@ -6,8 +6,6 @@ write CDR straight from numpy are checked byte for byte against the message
 built from rclpy objects field by field and serialised with zeroed padding.
 """
 
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -429,17 +427,6 @@ class TestDiagnostics:
             diagnostics.status_fields(msg)
 
 
-@pytest.mark.parametrize(('modules', 'forbidden'), [
-    ('action, body_tracking, diagnostics, markers, skeleton, stamps, topics, trajectory, xyz',
-     ('torch', 'ngc_ros')),
-])
-def test_layering(modules, forbidden):
-    """msg_adapters never loads torch or the model."""
-    code = (f'import sys; from msg_adapters import {modules}; '
-            f'print([m for m in {forbidden!r} if m in sys.modules])')
-    result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
-                            check=True)
-    assert result.stdout.strip() == '[]'
 
 
 def test_trajectory_bytes_with_velocities_and_damage():

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from dataset_files import body_block
 
 from ngc_ros.data.ntu import (
     CS_TRAIN_SUBJECTS,
@@ -27,14 +28,6 @@ def joints_of(body: int, frame: int, moving: bool) -> np.ndarray:
     joints[:, 2] = 3.0 + (0.25 * frame if moving else 0.0)
     return joints
 
-
-def body_block(body_id: str, joints: np.ndarray, joint_count: int = 25) -> list[str]:
-    """One body in the published layout: info line, joint count, 12-value joint lines."""
-    lines = [f'{body_id} 0 1 1 1 1 0 0.02764709 0.05745083 2', str(joint_count)]
-    for x, y, z in joints[:joint_count]:
-        lines.append(f'{x:.7g} {y:.7g} {z:.7g} 277.419 191.8218 1036.233 519.1677 '
-                     '-0.2059419 0.05349901 0.9692109 -0.1239193 2')
-    return lines
 
 
 def sample(frames: list[list[tuple[str, np.ndarray]]]) -> str:

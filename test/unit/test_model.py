@@ -1,12 +1,11 @@
 """The whole NGC network: shapes, gradients, teacher forcing, loss branches."""
 import pytest
 import torch
+from model_helpers import chain_edges, small_config
 
 from ngc_ros.model.config import NGCConfig
 from ngc_ros.model.motion_decoder import motion_statistics, teacher_forcing_probability
 from ngc_ros.model.ngc import NGCNet
-
-from conftest import chain_edges, small_config
 
 
 @pytest.mark.parametrize('num_joints', [17, 25, 32])

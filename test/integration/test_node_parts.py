@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import rclpy
 import yaml
+from bag_helpers import REPO
 from geometry_msgs.msg import PoseArray
 from rclpy.context import Context
 from rclpy.parameter import Parameter
@@ -36,7 +37,7 @@ from ngc_ros.pipeline.outputs import OutputTopics, PredictionOutputs, body_topic
 from ngc_ros.pipeline.parameters import PredictorParameters, StartupError
 from ngc_ros.pipeline.tick import PredictionPipeline, build_core
 
-PARAMS_YAML = Path(__file__).resolve().parents[1] / 'params' / 'predictor.yaml'
+PARAMS_YAML = REPO / 'params' / 'predictor.yaml'
 
 
 @pytest.fixture(scope='module')

@@ -1,13 +1,11 @@
 """The train command line: defaults < YAML < flags, clear errors, the shipped recipe."""
 from dataclasses import fields
-from pathlib import Path
 
 import pytest
+from bag_helpers import REPO
 
 from ngc_ros.cli.train import build_parser, main, resolve
 from ngc_ros.model.config import NGCConfig
-
-REPO = Path(__file__).resolve().parents[1]
 
 
 def settings_for(argv):
@@ -58,15 +56,6 @@ def test_unknown_yaml_keys_are_refused(tmp_path, capsys):
     assert "unknown settings ['learnig_rate']" in capsys.readouterr().err
 
 
-def test_an_output_folder_under_a_regular_file_is_one_line_not_a_traceback(tmp_path, capsys):
-    from test_train_datasets import TINY_MODEL, write_ntu
-    write_ntu(tmp_path / 'ntu')
-    (tmp_path / 'file').write_text('not a folder')
-    code = main(['--data', 'ntu', '--data-dir', str(tmp_path / 'ntu'),
-                 '--out', str(tmp_path / 'file' / 'run'), *TINY_MODEL])
-    err = capsys.readouterr().err
-    assert code == 7 and 'train: error:' in err and 'Traceback' not in err
-    assert str(tmp_path / 'file') in err
 
 
 def test_the_epoch_criterion_defaults_to_the_error_and_a_bad_one_is_one_line(tmp_path, capsys):

@@ -3,6 +3,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from dataset_files import write_frames
 
 from ngc_ros.data import cmu_li
 from ngc_ros.data.expmap_skeletons import CMU_LI_SKELETON, forward_kinematics
@@ -10,11 +11,6 @@ from ngc_ros.data.motion_text import MissingMotionFileError, MotionFileError, Un
 
 SCALE = 70.0
 
-
-def write_frames(path: Path, frames: np.ndarray) -> None:
-    """One frame per line, comma-separated, as in Li et al.'s release."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(''.join(','.join(f'{v:.6f}' for v in frame) + '\n' for frame in frames))
 
 
 def numbered_frames(count: int, first: int = 0) -> np.ndarray:

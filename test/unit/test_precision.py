@@ -3,6 +3,7 @@ and a clear refusal where the CPU lacks the feature (its flags given as an argum
 import numpy as np
 import pytest
 import torch
+from model_helpers import make_meta, small_config
 
 from ngc_ros.cli.replay import PRECISION_CHOICES, build_parser
 from ngc_ros.data.cmu_clips import default_cmu_dir
@@ -20,8 +21,6 @@ from ngc_ros.model.runner import ModelRunner
 from ngc_ros.pipeline.parameters import PredictorParameters
 from ngc_ros.training.data_sources import cmu_clips_data
 from ngc_ros.training.heldout import per_horizon_error
-
-from conftest import make_meta, small_config
 
 REDUCED = [p for p in PRECISIONS if p != 'float32']
 #: Stated tolerances against float32 on the held-out CMU windows (default model), metres:

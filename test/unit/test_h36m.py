@@ -1,18 +1,12 @@
 """H3.6M exp-map reader and 32-joint forward kinematics on files in the published layout."""
-from pathlib import Path
 
 import numpy as np
 import pytest
+from dataset_files import write_frames
 
 from ngc_ros.data import h36m
 from ngc_ros.data.expmap_skeletons import H36M_SKELETON, FrameLayoutError, forward_kinematics
 from ngc_ros.data.motion_text import MissingMotionFileError, MotionFileError, UnknownNameError
-
-
-def write_frames(path: Path, frames: np.ndarray) -> None:
-    """One frame per line, comma-separated, as in Martinez et al.'s release."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(''.join(','.join(f'{v:.6f}' for v in frame) + '\n' for frame in frames))
 
 
 def numbered_frames(count: int) -> np.ndarray:

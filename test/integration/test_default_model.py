@@ -5,10 +5,10 @@ and the real CMU clips beside the repository, clean and as a noisy 30 Hz tracker
 delivers them, slowed down, and a person standing still.
 """
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
+from bag_helpers import CMU_LI
 
 from ngc_ros.data.cmu_clips import default_cmu_dir
 from ngc_ros.data.layouts import get_layout
@@ -16,7 +16,6 @@ from ngc_ros.evaluation.tracker_benchmark import evaluate_conditions, unseen_sou
 from ngc_ros.model.checkpoint import read_checkpoint
 from ngc_ros.model.runner import ModelRunner, default_model_path
 
-CMU_LI = Path(__file__).resolve().parents[2] / 'shared' / 'data' / 'cmu_li'
 ACTIONS = ('basketball', 'basketball_signal', 'directing_traffic', 'jumping', 'running',
            'soccer', 'walking')
 

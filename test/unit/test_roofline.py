@@ -1,6 +1,7 @@
 """The roofline counts exactly the fused path's products and times them."""
 import pytest
 import torch
+from model_helpers import small_config
 
 from ngc_ros.bench import report
 from ngc_ros.bench.core_ticks import TickResult, TickShape
@@ -16,8 +17,6 @@ from ngc_ros.model.fast_inference import FusedNGC
 from ngc_ros.model.ngc import NGCNet
 from ngc_ros.model.runner import ModelRunner
 from ngc_ros.pipeline.diagnostics import Percentiles
-
-from conftest import small_config
 
 CONFIGS = {
     'small': dict(),

@@ -2,14 +2,13 @@
 import numpy as np
 import pytest
 import torch
+from model_helpers import make_meta, small_config
 from threadpoolctl import threadpool_info
 
 from ngc_ros.core.thread_pools import compute_threads
 from ngc_ros.model.ngc import NGCNet
 from ngc_ros.model.numpy_lstm import CellBuffers, NumpyLSTM, cell_weights
 from ngc_ros.model.runner import ModelRunner
-
-from conftest import make_meta, small_config
 
 
 @pytest.mark.parametrize('layers, bidirectional, hidden, inputs', [

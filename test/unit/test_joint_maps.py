@@ -9,10 +9,10 @@ name or a wrong weight each fails.
 from __future__ import annotations
 
 import re
-from pathlib import Path
 
 import numpy as np
 import pytest
+from bag_helpers import REPO
 
 from ngc_ros.data.joint_map import Blend, beyond, blend_of, build_joint_map, mean_of
 from ngc_ros.data.layout_tree import Layout, LayoutError
@@ -289,7 +289,7 @@ def test_a_table_naming_a_joint_the_model_lacks_is_refused():
 
 
 def test_the_readme_table_lists_every_layout_and_what_it_synthesises():
-    readme = (Path(__file__).resolve().parents[1] / 'README.md').read_text()
+    readme = (REPO / 'README.md').read_text()
     section = readme.split('### Input layouts', 1)[1].split('\n\n**Frames.**', 1)[0]
     rows = {}
     for line in section.splitlines():

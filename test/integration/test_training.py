@@ -4,12 +4,11 @@ import csv
 import numpy as np
 import pytest
 import torch
+from model_helpers import make_meta, small_config
 
 from ngc_ros.data.windows import WindowSet
 from ngc_ros.model.checkpoint import CheckpointError, load_model
 from ngc_ros.training.trainer import Trainer, TrainSettings, best_epoch, epoch_checkpoint_name
-
-from conftest import make_meta, small_config
 
 
 def sine_windows(samples: int, seed: int) -> WindowSet:

@@ -1,8 +1,8 @@
 """The tracker noise model and the default model's views of real motion."""
-from pathlib import Path
 
 import numpy as np
 import pytest
+from bag_helpers import CMU_LI
 
 from ngc_ros.data import cmu_li
 from ngc_ros.data.tracker_stream import (
@@ -13,15 +13,11 @@ from ngc_ros.data.tracker_stream import (
 )
 from ngc_ros.training.clip_windows import LabelledClip
 from ngc_ros.training.cmu_positions import (
-    STILL,
     TrackerConditions,
-    cmu_li_positions_data,
     condition_clips,
     ntu_positions,
     slow_clip,
 )
-
-CMU_LI = Path(__file__).resolve().parents[2] / 'shared' / 'data' / 'cmu_li'
 
 
 def test_joint_noise_has_the_stated_spread_and_freezes_joints():
@@ -77,12 +73,3 @@ def test_real_cmu_walk_is_a_person_walking_at_120_hz():
     assert 0.5 < np.median(speed) < 2.0       # m/s: a walk only at the true 120 Hz
 
 
-@pytest.mark.skipif(not CMU_LI.is_dir(), reason='needs ../shared/data/cmu_li')
-def test_default_model_data_hold_out_training_files_and_add_a_still_class():
-    data = cmu_li_positions_data(CMU_LI, tau=10, horizon=10, stride=8)
-    assert data.class_names[-1] == STILL and 'washwindow' not in data.class_names
-    assert 'washwindow' in data.description and 'walking_5' in data.description
-    assert data.layout == 'ntu-25' and data.representation == 'positions'
-    assert set(np.unique(data.train.labels)) == set(range(len(data.class_names)))
-    # Body frame: the newest observed root sits at the origin.
-    np.testing.assert_allclose(data.train.observed[:, -1, 0], 0.0, atol=1e-9)

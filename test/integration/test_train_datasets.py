@@ -1,12 +1,11 @@
 """`train` end to end on tiny H3.6M and NTU RGB+D folders written in the published layouts."""
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
-from test_h36m import write_frames
-from test_ntu import body_block
+from bag_helpers import REPO
+from dataset_files import body_block, write_frames
 
 from ngc_ros.cli.train import main
 from ngc_ros.data.ntu import NTU60_ACTIONS
@@ -123,7 +122,7 @@ def test_ntu_two_person_samples_train_on_both_bodies(tmp_path):
     assert set(data.train.labels.ravel()) == {49}
 
 
-PARAMS = Path(__file__).resolve().parents[1] / 'params'
+PARAMS = REPO / 'params'
 
 
 @pytest.mark.parametrize('recipe, writer, extra', [
@@ -153,3 +152,13 @@ def test_the_table_i_evaluation_runs_on_the_trained_checkpoint(tmp_path, capsys)
     # P002's sample never shows a body: it is reported, not scored (CS tests P003 only).
     assert 'CS' in captured.out and 'CV' in captured.out
     assert 'without a body' in captured.err
+
+
+def test_an_output_folder_under_a_regular_file_is_one_line_not_a_traceback(tmp_path, capsys):
+    write_ntu(tmp_path / 'ntu')
+    (tmp_path / 'file').write_text('not a folder')
+    code = main(['--data', 'ntu', '--data-dir', str(tmp_path / 'ntu'),
+                 '--out', str(tmp_path / 'file' / 'run'), *TINY_MODEL])
+    err = capsys.readouterr().err
+    assert code == 7 and 'train: error:' in err and 'Traceback' not in err
+    assert str(tmp_path / 'file') in err

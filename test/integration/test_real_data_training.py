@@ -4,17 +4,16 @@ This is the check that the defaults of an earlier version failed: with the
 velocity residual and the unit penalty the free-running decoder exploded
 (validation error 21.4 against 0.3 for zero velocity at 1000 ms).
 """
-from pathlib import Path
 
 import numpy as np
 import pytest
+from bag_helpers import CMU_LI, REPO
 
 from ngc_ros.cli.train import main
 from ngc_ros.model.runner import ModelRunner
 from ngc_ros.training.data_sources import cmu_li_data
 
-CMU_LI = Path(__file__).resolve().parents[2] / 'shared' / 'data' / 'cmu_li'
-RECIPE = Path(__file__).resolve().parents[1] / 'params' / 'train_cmu_table3.yaml'
+RECIPE = REPO / 'params' / 'train_cmu_table3.yaml'
 ACTIONS = 'basketball,jumping,walking'
 
 

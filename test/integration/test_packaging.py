@@ -6,8 +6,8 @@ import sys
 from pathlib import Path
 
 import pytest
+from bag_helpers import REPO
 
-REPO = Path(__file__).resolve().parents[1]
 EXECUTABLES = ('predictor', 'replay', 'record', 'convert', 'train', 'evaluate', 'bench', 'demo')
 VENV_BIN = Path(sys.executable).parent
 

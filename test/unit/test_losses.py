@@ -3,13 +3,12 @@ import math
 
 import pytest
 import torch
+from model_helpers import small_config
 
 from ngc_ros.model.config import NGCConfig
 from ngc_ros.model.crf import LinearChainCRF
 from ngc_ros.model.losses import prediction_loss, recognition_loss
 from ngc_ros.model.ngc import NGCNet
-
-from conftest import small_config
 
 
 def z_scored_target(seed: int = 0) -> torch.Tensor:

@@ -1,0 +1,30 @@
+"""Small model configs and checkpoint metadata for tests of both lanes."""
+from __future__ import annotations
+
+from ngc_ros.model.checkpoint import CheckpointMeta
+from ngc_ros.model.config import NGCConfig
+
+
+def chain_edges(num_joints: int) -> tuple[tuple[int, int], ...]:
+    """A simple chain skeleton: joint i's parent is i - 1."""
+    return tuple((i, i - 1) for i in range(1, num_joints))
+
+
+def small_config(**changes) -> NGCConfig:
+    """A paper-shaped config with a small joint count, for fast tests."""
+    values = dict(num_joints=5, tau=6, horizon=4, num_classes=3, lstm_layers=2,
+                  edges=chain_edges(5))
+    values.update(changes)
+    return NGCConfig(**values)
+
+
+def make_meta(config: NGCConfig, **changes) -> CheckpointMeta:
+    """Metadata with made-up names for a config."""
+    values = dict(config=config, layout='test-chain',
+                  joint_names=tuple(f'j{i}' for i in range(config.num_joints)),
+                  frame_period_s=0.04,
+                  class_names=tuple(f'c{i}' for i in range(config.num_classes)),
+                  norm_mean=(0.1, -0.2, 0.3), norm_std=(0.5, 0.5, 0.25),
+                  heading_joints=(0, 1, 2))
+    values.update(changes)
+    return CheckpointMeta(**values)

@@ -1,0 +1,75 @@
+"""The layers of DESIGN.md, pinned by a static import check of every module.
+
+Each module is parsed (ast, nothing imported or run; ``ngc_ros.layering``), and every
+``import`` and ``from ... import`` in it, at any depth, is checked against the rules:
+model, data, core and pipeline import no rclpy; the pipeline reaches ROS messages only
+through msg_adapters; msg_adapters imports no torch (nor ngc_ros); bags imports no node.
+"""
+
+import pytest
+
+from ngc_ros.layering import (
+    REPO,
+    RULES,
+    counts_table,
+    layer_graph,
+    layer_of,
+    modules_of,
+    violations,
+)
+
+
+@pytest.mark.parametrize(('package', 'forbidden', 'why'), RULES,
+                         ids=[rule[0] for rule in RULES])
+def test_layer_imports(package, forbidden, why):
+    found = {str(path.relative_to(REPO)): bad for path in modules_of(package)
+             if (bad := violations(path.read_text(), forbidden))}
+    assert found == {}, f'{why}: {found}'
+
+
+@pytest.mark.parametrize(('source', 'forbidden', 'expected'), [
+    ('import rclpy\n', ('rclpy',), ['rclpy']),
+    ('from rclpy.node import Node\n', ('rclpy',), ['rclpy.node', 'rclpy.node.Node']),
+    ('def f():\n    from geometry_msgs.msg import PoseArray\n', ('geometry_msgs',),
+     ['geometry_msgs.msg', 'geometry_msgs.msg.PoseArray']),
+    ('from ngc_ros import node\n', ('ngc_ros.node',), ['ngc_ros.node']),
+    ('import ngc_ros.node.worker as w\n', ('ngc_ros.node',), ['ngc_ros.node.worker']),
+    ('import rclpy_helpers\nfrom ngc_ros.nodes import x\n', ('rclpy', 'ngc_ros.node'), []),
+    ('from msg_adapters.topics import PoseArray\n', ('geometry_msgs', 'rclpy'), []),
+])
+def test_the_checker_finds_violations(source, forbidden, expected):
+    """The checker itself: it must be able to fail, and not on look-alike names."""
+    assert violations(source, forbidden) == expected
+
+
+def test_a_violating_module_fails_its_layer(tmp_path):
+    """A synthetic pipeline module that imports rclpy is caught by the pipeline's rule."""
+    module = tmp_path / 'bad_pipeline_module.py'
+    module.write_text('"""Violates the pipeline layer."""\nfrom rclpy.qos import QoSProfile\n')
+    [(_, forbidden, _)] = [rule for rule in RULES if rule[0] == 'ngc_ros.pipeline']
+    assert violations(module.read_text(), forbidden) == ['rclpy.qos', 'rclpy.qos.QoSProfile']
+
+
+def test_the_layer_graph_counts_a_tree_whose_imports_are_known(tmp_path):
+    """Modules, lines and layer edges of a small synthetic checkout, counted by hand."""
+    files = {
+        'ngc_ros/__init__.py': '',
+        'ngc_ros/model/net.py': 'import torch\nimport numpy\n',
+        'ngc_ros/core/step.py': 'from ngc_ros.model.net import x\n\n\n',
+        'ngc_ros/bags/replay.py': 'def f():\n    from ngc_ros.core import step\n'
+                                  'from ngc_ros.bags import other\n',
+        'ngc_ros/bags/other.py': 'import rclpy\n',
+        'msg_adapters/cdr.py': '"""no imports"""\n',
+    }
+    for name, text in files.items():
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / name).write_text(text)
+    graph = layer_graph(tmp_path)
+    assert dict(graph.modules) == {'model': 1, 'core': 1, 'bags': 2, 'msg_adapters': 1}
+    assert dict(graph.lines) == {'model': 2, 'core': 3, 'bags': 4, 'msg_adapters': 1}
+    assert dict(graph.edges) == {('model', 'torch'): 1, ('core', 'model'): 1,
+                                 ('bags', 'core'): 1, ('bags', 'rclpy'): 1}
+    table = counts_table(graph)
+    assert '| bags | 2 | 4 | core (1), rclpy (1) |' in table
+    assert '| **all** | 5 | 10 | |' in table
+    assert layer_of('ngc_ros.pipeline.tick') == 'pipeline' and layer_of('numpy') is None
