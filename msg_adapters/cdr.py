@@ -39,19 +39,23 @@ class CdrWriter:
         self._chunks: list[bytes] = []
         self._offset = 0  # bytes written after the encapsulation header
 
-    def put(self, data: bytes, alignment: int) -> None:
+    def put(self, data: bytes, alignment: int) -> int:
         """Append bytes already in CDR layout, padded to start at a multiple of ``alignment``.
 
         ``data`` is a run of fields packed by one little-endian ``struct`` (each at a
         multiple of its own size from the start) or another writer's :meth:`payload`;
         ``alignment`` is the largest alignment of the fields inside, and the first field
         must need that much, so that the run's layout is what CDR gives at this offset.
+        Returns where ``data`` starts, counted from the end of the encapsulation header
+        (what a :class:`CdrTemplate` needs to know of the fields it fills in later).
         """
         padding = -self._offset % alignment
         if padding:
             self._chunks.append(bytes(padding))
         self._chunks.append(data)
-        self._offset += padding + len(data)
+        start = self._offset + padding
+        self._offset = start + len(data)
+        return start
 
     def uint32(self, value: int) -> None:
         """A uint32 field, or the length of a sequence whose elements follow."""
@@ -72,18 +76,24 @@ class CdrWriter:
         for text in texts:
             self.string(text)
 
-    def float64s(self, values: np.ndarray) -> None:
+    def float64s(self, values: np.ndarray) -> int:
         """Consecutive float64 fields, e.g. a Pose, or the elements of a Point[] after its length.
 
-        An empty array writes nothing (no element, so no alignment either).
+        Returns where the first value starts (see :meth:`put`). An empty array writes
+        nothing (no element, so no alignment either) and returns the current offset.
         """
-        if values.size:
-            self.put(np.ascontiguousarray(values, dtype='<f8').tobytes(), 8)
+        if not values.size:
+            return self._offset
+        return self.put(np.ascontiguousarray(values, dtype='<f8').tobytes(), 8)
 
-    def header(self, stamp: Time, frame_id: str) -> None:
-        """A std_msgs/Header (``stamp`` from :func:`msg_adapters.stamps.stamp_from_ns`)."""
-        self.put(_INT32_UINT32.pack(stamp.sec, stamp.nanosec), 4)
+    def header(self, stamp: Time, frame_id: str) -> int:
+        """A std_msgs/Header (``stamp`` from :func:`msg_adapters.stamps.stamp_from_ns`).
+
+        Returns where its stamp starts (see :meth:`put`).
+        """
+        start = self.put(_INT32_UINT32.pack(stamp.sec, stamp.nanosec), 4)
         self.string(frame_id)
+        return start
 
     def duration(self, seconds: float) -> None:
         """A builtin_interfaces/Duration, rounded to the nanosecond like the message adapters."""
@@ -97,6 +107,52 @@ class CdrWriter:
     def data(self) -> bytes:
         """The serialised message, encapsulation header included."""
         return ENCAPSULATION + self.payload()
+
+
+class CdrTemplate:
+    """A serialised message with slots for its stamps and float64 values, filled per message.
+
+    The messages a publisher sends again and again (a trajectory, a marker array) differ
+    only in their header stamps and their coordinates: the strings, counts, durations and
+    constant fields, hence every offset and padding byte, stay the same while the frame
+    id, joint names and sizes do. A template is such a message written once by a
+    :class:`CdrWriter` (stamps and values zero); :meth:`fill` copies it and writes the
+    stamp into every ``stamp_offsets`` and the values into the float64 fields numbered
+    ``float64_slots``, with no Python object per field. The bytes are those the writer
+    gives for the same stamp and values.
+
+    Offsets count from the end of the encapsulation header, as :meth:`CdrWriter.put`
+    returns them; a float64 slot ``i`` is the field at offset ``8 * i``.
+    """
+
+    def __init__(self, writer: CdrWriter, stamp_offsets: list[int],
+                 float64_slots: np.ndarray) -> None:
+        self._data = writer.data()
+        self._stamp_offsets = [len(ENCAPSULATION) + offset for offset in stamp_offsets]
+        self._slots = np.asarray(float64_slots, dtype=np.intp).reshape(-1)
+        self._float64_count = (len(self._data) - len(ENCAPSULATION)) // 8
+
+    @property
+    def value_count(self) -> int:
+        """How many float64 values :meth:`fill` takes."""
+        return len(self._slots)
+
+    def fill(self, stamp: Time, values: np.ndarray) -> bytes:
+        """The message with ``stamp`` in every stamp field and ``values`` (any shape) in the slots.
+
+        Raises ValueError unless ``values`` holds exactly :attr:`value_count` numbers.
+        """
+        flat = np.asarray(values, dtype=np.float64).reshape(-1)
+        if flat.size != len(self._slots):
+            raise ValueError(f'the template takes {len(self._slots)} values, got {flat.size}')
+        buffer = bytearray(self._data)
+        for offset in self._stamp_offsets:
+            _INT32_UINT32.pack_into(buffer, offset, stamp.sec, stamp.nanosec)
+        if flat.size:
+            fields = np.frombuffer(buffer, dtype='<f8', count=self._float64_count,
+                                   offset=len(ENCAPSULATION))
+            fields[self._slots] = flat
+        return bytes(buffer)
 
 
 class CdrFormatError(ValueError):

@@ -13,6 +13,7 @@ stamp of the newest input frame (not future stamps, so that TF lookups for the
 marker frame succeed) and a lifetime so they expire if the node stops.
 """
 
+import functools
 import struct
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -22,7 +23,7 @@ from builtin_interfaces.msg import Duration, Time
 from rclpy.serialization import deserialize_message
 from visualization_msgs.msg import Marker, MarkerArray
 
-from msg_adapters.cdr import CdrWriter
+from msg_adapters.cdr import CdrTemplate, CdrWriter
 from msg_adapters.stamps import duration_from_seconds, stamp_from_ns
 from msg_adapters.xyz import as_xyz_array
 
@@ -60,29 +61,48 @@ def skeleton_markers_cdr(
     """
     motion = as_xyz_array(future, ('H', 'N'), 'future')
     bones = _bone_indices(edges, motion.shape[1])
-    body_ns = f'{style.namespace}/body_{body_id}'
-    lines = []  # (namespace, id, bone ends (2E, 3), rgba)
+    lines = [motion[:, bones]]  # bone ends (2E, 3) per line marker, in marker order
     if observed is not None:
         now = as_xyz_array(observed, ('N',), 'observed')
         if now.shape[0] != motion.shape[1]:
             raise ValueError(f'observed has {now.shape[0]} joints, future {motion.shape[1]}')
-        lines.append((f'{body_ns}/observed', 0, now[bones],
-                      (*style.observed_rgb, style.nearest_alpha)))
-    alphas = np.linspace(style.nearest_alpha, style.farthest_alpha, len(motion))
-    lines.extend((f'{body_ns}/predicted', k, step[bones], (*style.predicted_rgb, alpha))
-                 for k, (step, alpha) in enumerate(zip(motion, alphas, strict=True)))
+        lines.insert(0, now[None, bones])
+    template = _markers_template(frame_id, body_id, style, len(bones), len(motion),
+                                 observed is not None)
+    return template.fill(stamp_from_ns(stamp_ns), np.concatenate(lines))
+
+
+@functools.lru_cache(maxsize=64)
+def _markers_template(frame_id: str, body_id: int, style: SkeletonMarkerStyle, ends: int,
+                      horizon: int, with_observed: bool) -> CdrTemplate:
+    """The marker array at stamp 0 with every bone end at the origin, and where they go.
+
+    ``ends`` is the number of bone ends per line list (twice the bones); every marker's
+    header is a stamp slot, and the slots of the line lists' points follow marker order.
+    """
+    body_ns = f'{style.namespace}/body_{body_id}'
+    lines = []  # (namespace, id, rgba) of each line list
+    if with_observed:
+        lines.append((f'{body_ns}/observed', 0, (*style.observed_rgb, style.nearest_alpha)))
+    alphas = np.linspace(style.nearest_alpha, style.farthest_alpha, horizon)
+    lines.extend((f'{body_ns}/predicted', k, (*style.predicted_rgb, alpha))
+                 for k, alpha in enumerate(alphas))
     header = CdrWriter()  # one header for all markers, serialised once
-    header.header(stamp_from_ns(stamp_ns), frame_id)
+    header.header(Time(), frame_id)
     shared = header.payload()
     lifetime = duration_from_seconds(style.lifetime_s)
+    origins = np.zeros((ends, 3))
     writer = CdrWriter()
     writer.uint32(1 + len(lines))
-    _write_marker(writer, shared, body_ns, 0, Marker.ARROW, Marker.DELETEALL, 0.0, _NO_COLOR,
-                  Duration(), _NO_POINTS)
-    for namespace, marker_id, ends, rgba in lines:
-        _write_marker(writer, shared, namespace, marker_id, Marker.LINE_LIST, Marker.ADD,
-                      style.line_width_m, rgba, lifetime, ends)
-    return writer.data()
+    stamps = [_write_marker(writer, shared, body_ns, 0, Marker.ARROW, Marker.DELETEALL, 0.0,
+                            _NO_COLOR, Duration(), _NO_POINTS)[0]]
+    slots = []
+    for namespace, marker_id, rgba in lines:
+        stamp, points = _write_marker(writer, shared, namespace, marker_id, Marker.LINE_LIST,
+                                      Marker.ADD, style.line_width_m, rgba, lifetime, origins)
+        stamps.append(stamp)
+        slots.append(points // 8 + np.arange(origins.size))
+    return CdrTemplate(writer, stamps, np.concatenate(slots) if slots else np.empty(0))
 
 
 def skeleton_markers(
@@ -147,16 +167,20 @@ _EMPTY_MARKER_TAIL = _empty_marker_tail()  # no field above 4-byte alignment: fi
 
 def _write_marker(writer: CdrWriter, header: bytes, namespace: str, marker_id: int,
                   marker_type: int, action: int, line_width_m: float,
-                  rgba: tuple[float, ...], lifetime: Duration, points: np.ndarray) -> None:
+                  rgba: tuple[float, ...], lifetime: Duration, points: np.ndarray
+                  ) -> tuple[int, int]:
     """Append one Marker at the identity pose, ``header`` a serialised std_msgs/Header.
 
     ``points`` is (K, 3); the fields not named here stay empty, as in ``Marker()``.
+    Returns where its header (stamp first) and its first point start (see
+    :meth:`CdrWriter.put`).
     """
-    writer.put(header, 4)
+    stamp = writer.put(header, 4)
     writer.string(namespace)
     writer.put(_ID_TYPE_ACTION.pack(marker_id, marker_type, action), 4)
     writer.put(_POSE_TO_FRAME_LOCKED.pack(*_IDENTITY_POSE, line_width_m, 0.0, 0.0, *rgba,
                                           lifetime.sec, lifetime.nanosec, False), 8)
     writer.uint32(len(points))
-    writer.float64s(points)
+    first_point = writer.float64s(points)
     writer.put(_EMPTY_MARKER_TAIL, 4)
+    return stamp, first_point

@@ -10,14 +10,16 @@ bytes: rclpy builds ~750 objects to deserialise one 10-step, 25-joint trajectory
 an order of magnitude slower than reading the bytes (docs/benchmark.md).
 """
 
+import functools
 from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
+from builtin_interfaces.msg import Time
 from rclpy.serialization import deserialize_message
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
-from msg_adapters.cdr import CdrReader, CdrWriter
+from msg_adapters.cdr import CdrReader, CdrTemplate, CdrWriter
 from msg_adapters.stamps import header_fields, seconds_from_duration, stamp_from_ns
 from msg_adapters.xyz import as_xyz_array, xyz_from_points
 
@@ -48,6 +50,10 @@ def trajectory_cdr(
     The wire form, written straight from the array (see :mod:`msg_adapters.cdr`):
     what the node publishes and a bag stores. Raises ValueError if the shape is
     wrong, ``len(joint_names) != N`` or ``dt_s`` is not a positive finite number.
+
+    Everything but the stamp and the translations comes from a template kept per frame
+    id, joint names, horizon and ``dt_s`` (:func:`_trajectory_template`), so a message
+    costs one copy of the template and one array assignment.
     """
     xyz = as_xyz_array(future, ('H', 'N'), 'future')
     horizon, joint_count = xyz.shape[:2]
@@ -58,20 +64,34 @@ def trajectory_cdr(
             f'{len(joint_names)} joint names given for {joint_count} joints in future')
     if not (np.isfinite(dt_s) and dt_s > 0):
         raise ValueError(f'dt_s must be a positive finite number of seconds, got {dt_s}')
-    transforms = np.zeros((horizon, joint_count, 7))  # translation xyz, rotation xyzw
-    transforms[..., :3] = xyz
-    transforms[..., 6] = 1.0
+    template = _trajectory_template(frame_id, tuple(joint_names), horizon, float(dt_s))
+    return template.fill(stamp_from_ns(stamp_ns), xyz)
+
+
+@functools.lru_cache(maxsize=64)
+def _trajectory_template(frame_id: str, joint_names: tuple[str, ...], horizon: int,
+                         dt_s: float) -> CdrTemplate:
+    """The trajectory message at stamp 0 with zero translations, and where those go.
+
+    Each point's transforms are (translation xyz, rotation xyzw) float64 runs; the
+    slots are the translations', point by point, joint by joint, x y z.
+    """
+    joint_count = len(joint_names)
+    transforms = np.zeros((joint_count, 7))  # translation xyz, rotation xyzw
+    transforms[:, 6] = 1.0
+    translation = np.arange(joint_count)[:, None] * 7 + np.arange(3)  # slots within a point
     writer = CdrWriter()
-    writer.header(stamp_from_ns(stamp_ns), frame_id)
-    writer.strings(tuple(joint_names))
+    stamp = writer.header(Time(), frame_id)
+    writer.strings(joint_names)
     writer.uint32(horizon)
-    for k, step in enumerate(transforms):
+    slots = []
+    for k in range(horizon):
         writer.uint32(joint_count)
-        writer.float64s(step)
+        slots.append(writer.float64s(transforms) // 8 + translation)
         writer.uint32(0)  # no velocities
         writer.uint32(0)  # no accelerations
         writer.duration((k + 1) * dt_s)
-    return writer.data()
+    return CdrTemplate(writer, [stamp], np.stack(slots))
 
 
 def trajectory_from_motion(

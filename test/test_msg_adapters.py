@@ -15,12 +15,12 @@ from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point, Transform, Twist, Vector3
 from rclpy.serialization import deserialize_message, serialize_message
-from std_msgs.msg import ColorRGBA, Float32MultiArray, MultiArrayDimension
+from std_msgs.msg import ColorRGBA, Float32MultiArray, MultiArrayDimension, String
 from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 from visualization_msgs.msg import Marker, MarkerArray
 
 from msg_adapters import action, body_tracking, diagnostics, markers, skeleton, stamps, trajectory
-from msg_adapters.cdr import CdrFormatError, CdrWriter
+from msg_adapters.cdr import CdrFormatError, CdrTemplate, CdrWriter
 from msg_adapters.stamps import NS_PER_S
 from ngc_ros.bags.message_types import serialize
 from ngc_ros.data.k4abt import K4ABT_JOINT_NAMES
@@ -175,13 +175,7 @@ class TestTrajectory:
                                                            joints, dt_s):
         future = rng.normal(size=(horizon, joints, 3))
         names = [f'j{i}' * (i % 3 + 1) for i in range(joints)]
-        expected = MultiDOFJointTrajectory(
-            header=stamps.make_header(STAMP_NS, frame_id), joint_names=names, points=[
-                MultiDOFJointTrajectoryPoint(
-                    transforms=[Transform(translation=Vector3(x=x, y=y, z=z))
-                                for x, y, z in step],
-                    time_from_start=stamps.duration_from_seconds((k + 1) * dt_s))
-                for k, step in enumerate(future.tolist())])
+        expected = trajectory_built_by_rclpy(future, STAMP_NS, frame_id, names, dt_s)
         data = trajectory.trajectory_cdr(future, STAMP_NS, frame_id, names, dt_s)
         assert data == serialize(expected)
         assert deserialize_message(data, MultiDOFJointTrajectory) == through_wire(expected)
@@ -468,3 +462,103 @@ def test_a_stamp_with_nanoseconds_past_a_second_is_marked_invalid(nanosec, valid
     for marker in markers_msg.markers:
         marker.header.stamp = Time(sec=5, nanosec=nanosec)
     assert body_tracking.bodies_from_marker_array(markers_msg, 3).bodies[0].stamp_valid is valid
+
+
+# The output encoders that fill cached CDR templates (`trajectory_cdr`,
+# `skeleton_markers_cdr`: one template per frame id, names, sizes and style; only the
+# stamp and the coordinates are written per call) and write the small messages straight
+# from the values (`label_cdr`, `scores_cdr`) give rclpy's own bytes message after
+# message: over runs of calls that reuse a template with other stamps and values (NaN,
+# infinities, -0.0, subnormals), other frame ids (long ones too) and empty bone lists,
+# so that a value left over from an earlier call would show.
+
+LONG_FRAME = 'sensor/' + 'k' * 301
+FRAMES = ['', 'w', 'camera_l', LONG_FRAME]
+STAMPS_NS = [1, 1_700_000_000_123_456_789, stamps.MAX_STAMP_NS - 10**9]
+ODD_VALUES = np.array([np.nan, np.inf, -np.inf, -0.0, 1e-310, 1e300])
+
+
+def values(rng: np.random.Generator, shape: tuple[int, ...]) -> np.ndarray:
+    """Normal coordinates with NaN, infinities, -0.0 and subnormals strewn in."""
+    out = rng.normal(size=shape)
+    flat = out.reshape(-1)
+    flat[rng.choice(flat.size, size=min(flat.size, len(ODD_VALUES)), replace=False)] = \
+        ODD_VALUES[:min(flat.size, len(ODD_VALUES))]
+    return out
+
+
+def trajectory_built_by_rclpy(future, stamp_ns, frame_id, names, dt_s):
+    """The trajectory of the topic contract as rclpy objects, field by field."""
+    return MultiDOFJointTrajectory(
+        header=stamps.make_header(stamp_ns, frame_id), joint_names=names, points=[
+            MultiDOFJointTrajectoryPoint(
+                transforms=[Transform(translation=Vector3(x=x, y=y, z=z)) for x, y, z in step],
+                time_from_start=stamps.duration_from_seconds((k + 1) * dt_s))
+            for k, step in enumerate(future.tolist())])
+
+
+def test_trajectories_reusing_a_template_are_rclpys():
+    rng = np.random.default_rng(3)
+    names = [f'joint_{i}' * (i % 4 + 1) for i in range(25)]
+    for call in range(12):
+        frame_id, stamp_ns = FRAMES[call % len(FRAMES)], STAMPS_NS[call % len(STAMPS_NS)]
+        future = values(rng, (10, 25, 3))
+        data = trajectory.trajectory_cdr(future, stamp_ns, frame_id, names, 0.04)
+        expected = trajectory_built_by_rclpy(future, stamp_ns, frame_id, names, 0.04)
+        assert data == serialize(expected)
+        assert len(data) == len(serialize_message(expected))
+        back = deserialize_message(data, MultiDOFJointTrajectory)
+        assert (back.header.stamp, back.header.frame_id) == (expected.header.stamp, frame_id)
+        read = trajectory.motion_from_trajectory_cdr(data)
+        np.testing.assert_array_equal(read.future, future)  # NaN where NaN, -0.0 kept
+        assert np.signbit(read.future).tolist() == np.signbit(future).tolist()
+
+
+def test_markers_reusing_a_template_are_rclpys():
+    rng = np.random.default_rng(4)
+    style = markers.SkeletonMarkerStyle(lifetime_s=0.3)
+    for call in range(12):
+        frame_id, stamp_ns = FRAMES[call % len(FRAMES)], STAMPS_NS[call % len(STAMPS_NS)]
+        edges = [] if call % 5 == 4 else [(1, 0), (2, 1), (3, 1), (4, 3)]
+        observed = None if call % 3 == 2 else values(rng, (5, 3))
+        future = values(rng, (4, 5, 3))
+        data = markers.skeleton_markers_cdr(future, observed, edges, stamp_ns, frame_id,
+                                            call % 2 * 9, style)
+        expected = reference_markers(future, observed, edges, frame_id,
+                                     f'ngc/body_{call % 2 * 9}', style)
+        for marker in expected.markers:
+            marker.header.stamp = stamps.stamp_from_ns(stamp_ns)
+        assert data == serialize(expected)
+        back = deserialize_message(data, MarkerArray)
+        assert [m.header.stamp for m in back.markers] == [m.header.stamp
+                                                           for m in expected.markers]
+
+
+@pytest.mark.parametrize('label', ['', 'walking', 'ü-ß', 'x' * 1000])
+def test_label_is_rclpys(label):
+    data = action.label_cdr(label)
+    assert data == serialize_message(action.label_message(label))
+    assert deserialize_message(data, String).data == label
+
+
+@pytest.mark.parametrize('scores', [np.array([0.1, 0.7, 0.2]), np.array([1.0]),
+                                    np.array([np.nan, -0.0, np.inf, 1e-45]),
+                                    np.arange(41, dtype=np.int64), np.float32([0.5] * 8)])
+def test_scores_are_rclpys(scores):
+    data = action.scores_cdr(scores)
+    assert data == serialize(action.scores_message(scores))
+    back = action.scores_from_message(deserialize_message(data, Float32MultiArray))
+    np.testing.assert_array_equal(back, scores.astype(np.float32))
+
+
+def test_bad_scores_raise_as_the_message_does():
+    with pytest.raises(ValueError, match='non-empty 1-D numeric'):
+        action.scores_cdr(np.zeros(0))
+
+
+def test_a_template_takes_exactly_its_values():
+    writer = CdrWriter()
+    start = writer.float64s(np.zeros(3))
+    template = CdrTemplate(writer, [], np.arange(3) + start // 8)
+    with pytest.raises(ValueError, match='takes 3 values, got 2'):
+        template.fill(stamps.stamp_from_ns(1), np.zeros(2))

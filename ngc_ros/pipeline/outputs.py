@@ -15,7 +15,7 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
-from msg_adapters.action import label_message, scores_message
+from msg_adapters.action import label_cdr, scores_cdr
 from msg_adapters.markers import SkeletonMarkerStyle, skeleton_markers_cdr
 from msg_adapters.topics import Float32MultiArray, MarkerArray, MultiDOFJointTrajectory, String
 from msg_adapters.trajectory import trajectory_cdr
@@ -56,9 +56,9 @@ class OutputTopics:
 class OutputMessage(NamedTuple):
     """One message to publish: its topic, type and content.
 
-    ``payload`` is the serialised CDR (the large trajectory and marker arrays,
-    written straight from numpy) or an rclpy message object (the small ones);
-    rclpy's ``Publisher.publish`` and ``BagWriter.write`` take either.
+    ``payload`` is the serialised CDR, written straight from numpy (every output of a
+    prediction) or an rclpy message object; rclpy's ``Publisher.publish`` and
+    ``BagWriter.write`` take either.
     """
 
     topic: str
@@ -91,8 +91,8 @@ class PredictionOutputs:
         topics = self.topics.of_body(p.body_id)
         yield OutputMessage(*topics[0], trajectory_cdr(p.future, p.stamp_ns, p.frame_id,
                                                        p.joint_names, p.dt_s))
-        yield OutputMessage(*topics[1], label_message(p.label))
-        yield OutputMessage(*topics[2], scores_message(p.scores))
+        yield OutputMessage(*topics[1], label_cdr(p.label))
+        yield OutputMessage(*topics[2], scores_cdr(p.scores))
         if self.topics.markers is not None:
             yield OutputMessage(*topics[3], skeleton_markers_cdr(
                 p.future, p.observed[-1], self.edges, p.stamp_ns, p.frame_id, p.body_id,
