@@ -91,6 +91,8 @@ def test_replay_throughput_counts_the_bag(ntu_model, tmp_path):
     assert result.bag_s == pytest.approx(20.0, abs=0.05)
     assert 0 < result.loop_s < result.wall_s
     assert result.loop_frames_per_s > result.frames_per_s > 0 and result.realtime_factor > 0
+    assert 0 < result.network_s < result.loop_s
+    assert result.message_frames_per_s > result.loop_frames_per_s
 
 
 def test_training_throughput_times_the_second_epoch(tmp_path):

@@ -172,8 +172,10 @@ class OfflineReplay:
     def complete(self) -> None:
         """Run the queued ticks' windows through the network and write their outputs."""
         ticks = [item for _, item in self._queue if isinstance(item, PendingTick)]
+        start = time.perf_counter()  # for the summary only: the output never sees it
         outputs = iter(infer_plans(self.pipeline.core.runner, [t.plan for t in ticks],
                                    self.batch_size))
+        self.summary.network_s += time.perf_counter() - start
         for now, item in self._queue:
             self._now_s = now / 1e9
             if isinstance(item, str):

@@ -44,6 +44,8 @@ class ReplaySummary:
     error_m: np.ndarray = field(default_factory=lambda: np.zeros(0))
     error_counts: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     wall_s: float = 0.0
+    network_s: float = 0.0
+    """Wall time of the network calls within `wall_s` (the rest is the message work)."""
 
     def _seen(self, stamp_ns: int) -> None:
         self.first_ns = stamp_ns if self.first_ns is None else self.first_ns

@@ -1,8 +1,9 @@
 """Offline replay throughput: the node's pipeline driven by a bag as fast as it goes.
 
 `run_offline_replay` is timed as a user runs it (decode, core, output messages, output
-bag): the whole call, loading the model included, and its message loop alone (the
-summary's own clock), after one untimed warm-up replay (the first call of a process
+bag): the whole call, loading the model included, its message loop alone (the
+summary's own clock) and, within the loop, its network calls (so the message work is
+the loop less those), after one untimed warm-up replay (the first call of a process
 also loads message type support and the like, ~1.5 s here). It runs once with one tick
 per network call (the live node's numbers bit for bit) and once batched (the default),
 each on ``threads`` threads. The network's own throughput at 64 windows per call beside
@@ -46,6 +47,9 @@ class ReplayResult:
     wall_s: float
     #: The message loop alone (without loading the model and opening the bags).
     loop_s: float
+    #: The network calls within the loop; the rest is decoding, resampling, encoding
+    #: and writing.
+    network_s: float
 
     @property
     def frames_per_s(self) -> float:
@@ -61,6 +65,11 @@ class ReplayResult:
     def loop_frames_per_s(self) -> float:
         """Input frames per second of the message loop."""
         return self.frames / self.loop_s
+
+    @property
+    def message_frames_per_s(self) -> float:
+        """Input frames per second of the message loop without its network calls."""
+        return self.frames / (self.loop_s - self.network_s)
 
 
 def synthetic_bag(path: Path) -> Path:
@@ -83,7 +92,8 @@ def measure_replay(bag: Path, model: Path, workdir: Path, batch_size: int = DEFA
                                      progress=False, batch_size=batch_size)
     wall_s = time.perf_counter() - start
     return ReplayResult(str(bag), batch_size, threads, summary.frames, summary.ticks,
-                        (summary.last_ns - summary.first_ns) / 1e9, wall_s, summary.wall_s)
+                        (summary.last_ns - summary.first_ns) / 1e9, wall_s, summary.wall_s,
+                        summary.network_s)
 
 
 def replay_grid(bag: Path, model: Path, workdir: Path) -> list[ReplayResult]:

@@ -108,7 +108,10 @@ def replay_rows(results: list[ReplayResult], batched_windows_per_s: float,
                      f'{bag}: {r.frames} frames, {r.bag_s:.1f} s; {batching}',
                      f'{r.frames_per_s:.0f} frames/s = {r.realtime_factor:.1f}x real time '
                      f'({r.wall_s:.2f} s); message loop alone {r.loop_frames_per_s:.0f} '
-                     f'frames/s = {r.bag_s / r.loop_s:.1f}x real time{vs}'))
+                     f'frames/s = {r.bag_s / r.loop_s:.1f}x real time{vs}; of the loop, '
+                     f'network {1e3 * r.network_s:.0f} ms, messages (decode, resample, '
+                     f'encode, write) {1e3 * (r.loop_s - r.network_s):.0f} ms = '
+                     f'{r.message_frames_per_s:.0f} frames/s'))
     rows.append((f'network alone, {batch} windows per call (1 thread)', 'same model',
                  f'{batched_windows_per_s:.0f} windows/s = '
                  f'{batched_windows_per_s / STREAM_HZ:.0f}x a {STREAM_HZ:g} Hz stream'
