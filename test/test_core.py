@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from ngc_ros.core.body_frame import body_frame
+from ngc_ros.core.body_frame import body_frame, cross3
 from ngc_ros.core.frame_buffer import window_times
 from ngc_ros.core.predictor_core import CoreConfig, Frame, PredictorCore, infer_plans
 from ngc_ros.data.interpolation import interpolate_frames
@@ -136,6 +136,16 @@ def test_body_frame_puts_the_hips_on_the_y_axis():
     assert np.allclose(local[1], [0.0, 0.1, 0.0]) and np.allclose(local[2], [0.0, -0.1, 0.0])
     assert np.allclose(frame.to_world(local), window[0])
     assert np.linalg.det(frame.rotation) == pytest.approx(1.0)
+
+
+def test_cross3_is_np_cross_bit_for_bit():
+    rng = np.random.default_rng(5)
+    scales = 10.0 ** rng.integers(-8, 8, size=(2000, 2, 1))
+    pairs = rng.normal(size=(2000, 2, 3)) * scales
+    pairs[::2, 1] = (0.0, 0.0, 1.0)  # the gravity axis, as the body frame crosses it
+    pairs[1, 0] = (-0.0, np.inf, np.nan)
+    for a, b in pairs:
+        assert cross3(a, b).tobytes() == np.cross(a, b).tobytes()
 
 
 def test_bodies_are_buffered_separately_and_batched_steps_match_single_steps(core):

@@ -31,6 +31,17 @@ class BodyFrame:
         return points @ self.rotation + self.origin
 
 
+def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.cross`` of two 3-vectors, bit for bit, without its ~20 us of array set-up.
+
+    The same products and differences, each rounded once, in the same order
+    (``a1 b2 - a2 b1``, ...), on Python floats; the core computes one per tick.
+    """
+    a0, a1, a2 = a.tolist()
+    b0, b1, b2 = b.tolist()
+    return np.array((a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0))
+
+
 def up_vector(up_axis: str) -> np.ndarray:
     """Unit vector of a named gravity axis."""
     if up_axis not in AXES:
@@ -62,7 +73,7 @@ def body_frame(window: np.ndarray, heading_joints: tuple[int, int, int], up_axis
         norm = np.linalg.norm(lateral)
         if norm > 1e-6:
             lateral = lateral / norm
-            rotation = np.stack((np.cross(lateral, up), lateral, up))
+            rotation = np.stack((cross3(lateral, up), lateral, up))
     return BodyFrame(origin=newest[root].astype(np.float64).copy(), rotation=rotation)
 
 
