@@ -12,6 +12,11 @@ and a bag stores as it is. Equal inputs give equal bytes.
 Alignment follows CDR: a primitive of size s starts at a multiple of s counted
 from the end of the 4-byte encapsulation header.
 
+:class:`CdrTemplate` is a message written once by a :class:`CdrWriter` whose stamps
+and float64 coordinates are filled in per message (the node and offline replay send
+one trajectory and one marker array per prediction that differ from the previous
+ones only there): one copy and one array assignment instead of a call per field.
+
 :class:`CdrReader` is the other direction for the messages read in bulk (input
 PoseArrays in offline replay, predicted trajectories when bags are compared or a
 Python consumer reads them): numpy views of the bytes instead of one rclpy object
