@@ -12,7 +12,8 @@ Submodules:
     body_tracking  Azure Kinect body-tracking MarkerArray <-> frames per body
     diagnostics    diagnostic_msgs DiagnosticArray / DiagnosticStatus
     xyz            shared shape checks and Point <-> array conversion
-    cdr            CDR writer (zero-padded, for the large output messages) and reader
-                   (input PoseArrays and trajectories straight from their bytes)
+    cdr            CDR writer (zero-padded), templates (CdrTemplate: one serialised
+                   message, stamps and float64 slots filled per message) and reader
+                   (input PoseArrays, node and replay, and trajectories from their bytes)
     topics         message class of each contract topic, topic-name check, QoS profiles
 """

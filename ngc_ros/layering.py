@@ -20,6 +20,17 @@ REPO = Path(__file__).resolve().parents[1]
 ROS_MESSAGE_PACKAGES = ('builtin_interfaces', 'diagnostic_msgs', 'geometry_msgs',
                         'rcl_interfaces', 'rosgraph_msgs', 'std_msgs', 'trajectory_msgs',
                         'visualization_msgs')
+#: The layers from the bottom up as far as the one-way rules go: each may import only
+#: those before it (msg_adapters, beside them, has its own rule).
+_STACK = ('model', 'data', 'core', 'pipeline', 'node', 'bags', 'training', 'evaluation',
+          'bench', 'cli')
+
+
+def _above(layer: str) -> tuple[str, ...]:
+    """The ngc_ros layers above ``layer`` in _STACK, which it must not import."""
+    return tuple(f'ngc_ros.{name}' for name in _STACK[_STACK.index(layer) + 1:])
+
+
 #: (package whose modules are checked, imported modules it must not use, why).
 RULES: tuple[tuple[str, tuple[str, ...], str], ...] = (
     ('ngc_ros.model', ('rclpy', *ROS_MESSAGE_PACKAGES), 'the model is torch only'),
@@ -29,6 +40,13 @@ RULES: tuple[tuple[str, tuple[str, ...], str], ...] = (
      'the pipeline is ROS-free: messages only through msg_adapters'),
     ('msg_adapters', ('torch', 'ngc_ros'), 'adapters convert messages, no model'),
     ('ngc_ros.bags', ('ngc_ros.node',), 'bags run the pipeline, not the node'),
+    # Nothing imports upwards: the lower layers know none of the layers that use them.
+    ('ngc_ros.model', _above('model'), 'the model is the bottom layer'),
+    ('ngc_ros.data', _above('data'), 'data is below every other layer'),
+    ('ngc_ros.core', _above('core'), 'the core knows only model and data'),
+    ('ngc_ros.pipeline', _above('pipeline'), 'the pipeline knows no shell, bag or CLI'),
+    ('ngc_ros.node', ('ngc_ros.bags', 'ngc_ros.cli', 'ngc_ros.bench', 'ngc_ros.training',
+                      'ngc_ros.evaluation'), 'the node is a thin shell on the pipeline'),
 )
 #: Every layer (the second part of a module name under ngc_ros, or msg_adapters)
 #: and the outside libraries the picture shows.

@@ -6,7 +6,7 @@
 # beside each line and in docs/paper_tables.md.
 data: cmu-li
 seed: 0
-torch_threads: 1          # one thread per run: two runs (NGC, "Without NGC") share 2 cores
+torch_threads: 1          # training: torch CPU threads (not the node's deprecated parameter)
 tau: 10                   # 400 ms observed (the paper's input length of Table II)
 horizon: 25               # 1000 ms at 40 ms per frame
 window_stride: 2          # dense windows: every 2nd frame of every training file

@@ -12,7 +12,7 @@ out: runs/default
 export: ngc_ros/resources/default_model.pt
 storage: float16        # float16 weights: the file stays under 16 MB
 seed: 0
-torch_threads: 1
+torch_threads: 1          # training: torch CPU threads (not the node's deprecated parameter)
 tau: 10                 # 400 ms observed
 horizon: 10             # 400 ms predicted (1000 ms: 2.5x the decoder steps, see README)
 window_stride: 2

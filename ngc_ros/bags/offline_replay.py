@@ -57,7 +57,7 @@ from ngc_ros.bags.qos import DEFAULT_OFFERED_QOS, offered_qos_of
 from ngc_ros.bags.reader import BagMessage, BagReader, SalvagingReader
 from ngc_ros.bags.replay_summary import ReplaySummary, print_summary
 from ngc_ros.bags.writer import BagWriter
-from ngc_ros.core.predictor_core import PredictorCore, infer_plans
+from ngc_ros.core.predictor_core import PredictorCore
 from ngc_ros.core.thread_pools import compute_threads
 from ngc_ros.pipeline.contract import DEFAULT_BATCH_SIZE, GROUND_TRUTH_TOPIC, NODE_NAME
 from ngc_ros.pipeline.diagnostics import DiagnosticsReporter
@@ -173,8 +173,7 @@ class OfflineReplay:
         """Run the queued ticks' windows through the network and write their outputs."""
         ticks = [item for _, item in self._queue if isinstance(item, PendingTick)]
         start = time.perf_counter()  # for the summary only: the output never sees it
-        outputs = iter(infer_plans(self.pipeline.core.runner, [t.plan for t in ticks],
-                                   self.batch_size))
+        outputs = iter(self.pipeline.infer(ticks, self.batch_size))
         self.summary.network_s += time.perf_counter() - start
         for now, item in self._queue:
             self._now_s = now / 1e9

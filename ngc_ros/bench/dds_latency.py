@@ -37,10 +37,11 @@ from msg_adapters.topics import qos_profile
 from ngc_ros.bench.proc_stats import ProcessSample, cpu_percent, sample_process
 from ngc_ros.bench.shapes import skeleton_motion
 from ngc_ros.model.checkpoint import read_checkpoint
+from ngc_ros.pipeline.contract import PREDICTED_MOTION_TOPIC, SKELETON_TOPIC
 from ngc_ros.pipeline.diagnostics import Percentiles, percentiles
 
-INPUT_TOPIC = '/human/skeleton'
-OUTPUT_TOPIC = '/human/predicted_motion'
+INPUT_TOPIC = SKELETON_TOPIC
+OUTPUT_TOPIC = PREDICTED_MOTION_TOPIC
 FRAME_ID = 'camera'
 START_TIMEOUT_S = 60.0
 WARMUP_S = 3.0

@@ -10,7 +10,7 @@ non-finite number are withheld and counted, never returned.
 Which API to call: :meth:`PredictionPipeline.tick` (what the node calls) is
 :meth:`~PredictionPipeline.begin` (push the frames, prepare the step), one inference
 and :meth:`~PredictionPipeline.end`; offline replay calls ``begin`` for many messages,
-infers their windows together (:func:`ngc_ros.core.predictor_core.infer_plans`) and
+infers their windows together (:meth:`~PredictionPipeline.infer`) and
 ends them in order. ``PredictorCore.step`` / ``step_many`` are the bare core's one-shot
 equivalent, without counters, warnings or latency, for scripts, benchmarks and tests.
 
@@ -96,7 +96,13 @@ class PredictionPipeline:
         pending = self.begin(inputs)
         if pending is None:
             return []
-        return self.end(pending, infer_plans(self.core.runner, [pending.plan])[0])
+        return self.end(pending, self.infer([pending])[0])
+
+    def infer(self, pendings: list[PendingTick], batch_size: int | None = None
+              ) -> list[Inference | None]:
+        """One network pass over the windows of ``pendings`` (``batch_size`` windows a call
+        at most; None: all at once): one output per pending tick, in order, for ``end``."""
+        return infer_plans(self.core.runner, [pending.plan for pending in pendings], batch_size)
 
     def begin(self, inputs: Iterable[DecodedInput]) -> PendingTick | None:
         """``tick`` up to the network: push the frames, prepare the step (None: no new frame)."""

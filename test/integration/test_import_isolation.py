@@ -6,7 +6,7 @@ import pytest
 
 
 @pytest.mark.parametrize(('modules', 'forbidden'), [
-    ('action, body_tracking, diagnostics, markers, skeleton, stamps, topics, trajectory, xyz',
+    ('action, body_tracking, cdr, diagnostics, markers, skeleton, stamps, topics, trajectory, xyz',
      ('torch', 'ngc_ros')),
 ])
 def test_layering(modules, forbidden):

@@ -132,7 +132,7 @@ def checkpoint(tmp_path_factory) -> Path:
     return make_checkpoint(tmp_path_factory.mktemp('model') / 'ntu.pt', 'ntu-25')
 
 
-class TestCoreSetup:
+class TestBuildCore:
     def test_builds_the_core_of_the_checkpoint(self, checkpoint):
         core = build_core(PredictorParameters(model_path=str(checkpoint), tau=TAU))
         assert (core.tau, core.horizon, core.input_joints) == (TAU, HORIZON, 25)

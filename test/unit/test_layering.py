@@ -46,7 +46,7 @@ def test_a_violating_module_fails_its_layer(tmp_path):
     """A synthetic pipeline module that imports rclpy is caught by the pipeline's rule."""
     module = tmp_path / 'bad_pipeline_module.py'
     module.write_text('"""Violates the pipeline layer."""\nfrom rclpy.qos import QoSProfile\n')
-    [(_, forbidden, _)] = [rule for rule in RULES if rule[0] == 'ngc_ros.pipeline']
+    forbidden = next(rule[1] for rule in RULES if rule[0] == 'ngc_ros.pipeline')
     assert violations(module.read_text(), forbidden) == ['rclpy.qos', 'rclpy.qos.QoSProfile']
 
 
@@ -73,3 +73,17 @@ def test_the_layer_graph_counts_a_tree_whose_imports_are_known(tmp_path):
     assert '| bags | 2 | 4 | core (1), rclpy (1) |' in table
     assert '| **all** | 5 | 10 | |' in table
     assert layer_of('ngc_ros.pipeline.tick') == 'pipeline' and layer_of('numpy') is None
+
+
+@pytest.mark.parametrize(('package', 'source', 'expected'), [
+    ('ngc_ros.core', 'from ngc_ros.pipeline.tick import PredictionPipeline\n',
+     ['ngc_ros.pipeline.tick', 'ngc_ros.pipeline.tick.PredictionPipeline']),
+    ('ngc_ros.model', 'import ngc_ros.data.windows\n', ['ngc_ros.data.windows']),
+    ('ngc_ros.pipeline', 'def f():\n    from ngc_ros.node import worker\n',
+     ['ngc_ros.node', 'ngc_ros.node.worker']),
+    ('ngc_ros.core', 'from ngc_ros.model.runner import ModelRunner\n', []),
+])
+def test_no_layer_imports_a_layer_above_it(package, source, expected):
+    found = sorted({name for rule in RULES if rule[0] == package
+                    for name in violations(source, rule[1])})
+    assert found == expected
