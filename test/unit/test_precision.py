@@ -26,9 +26,10 @@ REDUCED = [p for p in PRECISIONS if p != 'float32']
 #: Stated tolerances against float32 on the held-out CMU windows (default model), metres:
 #: (largest coordinate difference, mean coordinate difference). Measured on an Intel Xeon
 #: with AMX and VNNI, shipped model (epoch 5): bfloat16 6.6 mm / 0.023 mm, int8 48 mm /
-#: 0.106 mm (99.9 % of coordinates within 1.8 and 8.2 mm; the earlier epoch-6 export:
-#: 2.2 / 0.011 and 11.7 / 0.075 mm). The largest difference is one coordinate of one
-#: window far out in the tail; the issue's goals, checked below, are on the mean error.
+#: 0.106 mm (99.9 % of coordinates within 1.8 and 8.2 mm; the epoch-6 export before it
+#: had 3.1 and 29.5 mm largest, the model before that 2.2 / 0.011 and 11.7 / 0.075 mm).
+#: The largest difference is one coordinate of one window far out in the tail; the
+#: issue's goals, checked below, are on the mean error and the labels.
 TOLERANCE_M = {'bfloat16': (0.01, 0.0001), 'int8': (0.06, 0.0005)}
 
 
