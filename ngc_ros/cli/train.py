@@ -37,6 +37,7 @@ from ngc_ros.training.trainer import (
     Trainer,
     TrainSettings,
     best_epoch,
+    check_selection,
     with_training_record,
 )
 from ngc_ros.training.window_dataset import displacement_scale, expmap_stats, window_stats
@@ -125,9 +126,7 @@ def resolve(args: argparse.Namespace) -> dict:
     if settings['storage'] not in STORAGES:
         raise ValueError(f"storage must be one of {', '.join(STORAGES)} "
                          f"(got {settings['storage']!r})")
-    if settings['select_by'] not in SELECTION_CRITERIA:
-        raise ValueError(f"select_by must be one of {', '.join(SELECTION_CRITERIA)} "
-                         f"(got {settings['select_by']!r})")
+    check_selection(settings['select_by'])
     return settings
 
 

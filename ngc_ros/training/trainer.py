@@ -70,12 +70,17 @@ class TrainSettings:
     zero_velocity_start: bool = True
 
 
-def best_epoch(rows: list[dict[str, float]], criterion: str = 'val_error') -> int:
-    """The 1-based epoch whose ``criterion`` column is lowest (the latest among ties)."""
+def check_selection(criterion: str) -> str:
+    """``criterion`` if it is one of SELECTION_CRITERIA, else a ValueError saying which are."""
     if criterion not in SELECTION_CRITERIA:
         raise ValueError(f"select_by must be one of {', '.join(SELECTION_CRITERIA)} "
                          f'(got {criterion!r})')
-    values = [row[criterion] for row in rows]
+    return criterion
+
+
+def best_epoch(rows: list[dict[str, float]], criterion: str = 'val_error') -> int:
+    """The 1-based epoch whose ``criterion`` column is lowest (the latest among ties)."""
+    values = [row[check_selection(criterion)] for row in rows]
     return max(i for i, v in enumerate(values, 1) if v <= min(values))
 
 
@@ -106,6 +111,7 @@ class Trainer:
     def __init__(self, meta: CheckpointMeta, train: WindowSet, val: WindowSet,
                  settings: TrainSettings) -> None:
         self.meta, self.settings = meta, settings
+        check_selection(settings.select_by)    # before any epoch, not after the first
         self.out = Path(settings.out_dir)
         self.group: ProcessGroup = init_process_group(settings.device)
         self.device = pick_device(settings.device, self.group)
