@@ -73,17 +73,22 @@ def test_best_epoch_picks_the_lowest_value_of_the_chosen_column_latest_on_ties()
 
 
 def test_selection_by_the_joint_loss_keeps_that_epoch_and_every_epoch_on_request(tmp_path):
-    trainer = make_trainer(tmp_path, epochs=4, select_by='val_total', keep_epochs=True)
+    # Seed 1, 5 epochs: the joint loss is lowest at epoch 4, the error at epoch 5 (the last),
+    # so a best.pt that ignored the criterion would be another file.
+    trainer = make_trainer(tmp_path, epochs=5, seed=1, select_by='val_total', keep_epochs=True)
     rows = trainer.run()
     chosen = best_epoch(rows, 'val_total')
+    assert chosen != best_epoch(rows, 'val_error') and chosen != len(rows)
     kept = sorted(p.name for p in tmp_path.glob('epoch_*.pt'))
-    assert kept == [epoch_checkpoint_name(e) for e in range(1, 5)] == [
-        'epoch_001.pt', 'epoch_002.pt', 'epoch_003.pt', 'epoch_004.pt']
-    # best.pt is the kept file of the chosen epoch, and the last kept file is model.pt.
+    assert kept == [epoch_checkpoint_name(e) for e in range(1, 6)] == [
+        'epoch_001.pt', 'epoch_002.pt', 'epoch_003.pt', 'epoch_004.pt', 'epoch_005.pt']
+    # best.pt is the kept file of the chosen epoch, not the latest; the last kept is model.pt.
+    best = _weights(tmp_path / 'best.pt')
     assert all(torch.equal(a, b) for a, b in zip(
-        _weights(tmp_path / 'best.pt').values(),
-        _weights(tmp_path / epoch_checkpoint_name(chosen)).values(), strict=True))
-    for name in ('model.pt', epoch_checkpoint_name(4)):
+        best.values(), _weights(tmp_path / epoch_checkpoint_name(chosen)).values(), strict=True))
+    assert not all(torch.equal(a, b) for a, b in zip(
+        best.values(), _weights(tmp_path / 'model.pt').values(), strict=True))
+    for name in ('model.pt', epoch_checkpoint_name(5)):
         model, _ = load_model(tmp_path / name)
         trainer.model.load_state_dict(model.state_dict())
         assert trainer.evaluate()['val_total'] == pytest.approx(rows[-1]['val_total'], rel=1e-6)
