@@ -2,7 +2,7 @@
 
 Every failure a user can cause with a bad path or a bad bag is a `BagError`; the
 command-line tools print its message (no traceback) and exit with its `exit_code`
-(a dataset file's `ngc_ros.data.datasets.DatasetError` is printed alike, see
+(a dataset file's `ngc_ros.data.errors.DatasetError` is printed alike, see
 `exit_code_of`):
 
 ==========  =====================================================================
@@ -26,7 +26,7 @@ import sys
 from collections.abc import Callable, Mapping
 from pathlib import Path
 
-from ngc_ros.data.datasets import DatasetError, DatasetNotFoundError
+from ngc_ros.data.errors import DatasetError, DatasetNotFoundError
 
 
 class BagError(Exception):

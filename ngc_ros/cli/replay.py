@@ -27,10 +27,8 @@ from ngc_ros.bags.errors import exit_on_bag_error
 from ngc_ros.bags.live import PlaybackSettings, play_live
 from ngc_ros.bags.reader import BagReader
 from ngc_ros.bags.writer import BagWriter
+from ngc_ros.model.precision_names import PRECISIONS
 from ngc_ros.pipeline.contract import DEFAULT_BATCH_SIZE, NODE_OUTPUT_TOPICS
-
-#: ngc_ros.model.precision.PRECISIONS, spelt out: live playback must not import torch.
-PRECISION_CHOICES = ('float32', 'bfloat16', 'int8')
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -59,7 +57,7 @@ def build_parser() -> argparse.ArgumentParser:
     offline.add_argument('--batch-size', type=int, default=DEFAULT_BATCH_SIZE, metavar='N',
                          help='ticks per network call (default: %(default)s; 1 = bit-identical '
                               'to the live node)')
-    offline.add_argument('--precision', choices=PRECISION_CHOICES,
+    offline.add_argument('--precision', choices=PRECISIONS,
                          help="inference precision (default: the params file's, float32); "
                               'bfloat16 and int8 batch replays faster where the CPU has them')
     offline.add_argument('--no-progress', action='store_true', help='no progress bar')

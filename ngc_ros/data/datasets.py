@@ -26,6 +26,11 @@ import numpy as np
 
 from ngc_ros.data import cmu_li, h36m, ntu
 from ngc_ros.data.cmu_clips import CLIP_LABELS, load_clip
+from ngc_ros.data.errors import (
+    DatasetFormatError,
+    DatasetNotFoundError,
+    UnknownDatasetError,
+)
 from ngc_ros.data.expmap_skeletons import H36M_SKELETON, forward_kinematics
 from ngc_ros.data.kinematics import y_up_to_z_up
 from ngc_ros.data.layouts import get_layout, joint_mapping, remap
@@ -34,22 +39,6 @@ from ngc_ros.data.layouts import get_layout, joint_mapping, remap
 H36M_FPS = 50.0
 NTU_FPS = 30.0
 NTU_MAX_BODIES = 2
-
-
-class DatasetError(Exception):
-    """A dataset name or file cannot be used; the message says which and why."""
-
-
-class UnknownDatasetError(DatasetError, ValueError):
-    """The name is neither a dataset of :data:`DATASETS` nor one of their aliases."""
-
-
-class DatasetNotFoundError(DatasetError, FileNotFoundError):
-    """The recording does not exist, or a file it needs beside it (an AMC's ``.asf``)."""
-
-
-class DatasetFormatError(DatasetError, ValueError):
-    """The file is not a recording of the dataset, or its joints cannot be mapped."""
 
 
 @dataclass(frozen=True)

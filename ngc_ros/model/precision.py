@@ -36,8 +36,8 @@ from torch.nn import functional
 
 from ngc_ros.model.fast_inference import FusedNGC
 from ngc_ros.model.numpy_lstm import NumpyLSTM
+from ngc_ros.model.precision_names import PRECISIONS
 
-PRECISIONS = ('float32', 'bfloat16', 'int8')
 #: Rows from which a product runs in the reduced-precision kernel (below: numpy float32
 #: on the rounded or dequantised weights).
 MIN_ROWS = 8

@@ -22,7 +22,7 @@ import yaml
 
 from msg_adapters.topics import QOS_NAMES, is_topic_name
 from ngc_ros.core.frame_convention import HANDEDNESS, UP_AXES
-from ngc_ros.model.precision import PRECISIONS
+from ngc_ros.model.precision_names import PRECISIONS
 from ngc_ros.pipeline.contract import (
     ACTION_SCORES_TOPIC,
     ACTION_TOPIC,

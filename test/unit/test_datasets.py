@@ -20,13 +20,11 @@ from ngc_ros.data.cmu_clips import default_cmu_dir
 from ngc_ros.data.datasets import (
     ALIASES,
     DATASETS,
-    DatasetFormatError,
-    DatasetNotFoundError,
-    UnknownDatasetError,
     dataset,
     load_motion,
     names,
 )
+from ngc_ros.data.errors import DatasetFormatError, DatasetNotFoundError, UnknownDatasetError
 from ngc_ros.data.expmap_skeletons import CMU_LI_SKELETON, H36M_SKELETON
 
 CMU = default_cmu_dir()

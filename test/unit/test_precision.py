@@ -5,7 +5,7 @@ import pytest
 import torch
 from model_helpers import make_meta, small_config
 
-from ngc_ros.cli.replay import PRECISION_CHOICES, build_parser
+from ngc_ros.cli.replay import build_parser
 from ngc_ros.data.cmu_clips import default_cmu_dir
 from ngc_ros.model.fast_inference import FusedNGC
 from ngc_ros.model.ngc import NGCNet
@@ -142,6 +142,8 @@ def test_precision_is_a_node_parameter_and_a_replay_flag():
     assert PredictorParameters(precision='int8').problems() == []
     (problem,) = PredictorParameters(precision='half').problems()
     assert problem.startswith('precision must be one of')
-    assert PRECISION_CHOICES == PRECISIONS
-    args = build_parser().parse_args(['bag', '--output', 'out', '--precision', 'bfloat16'])
-    assert args.precision == 'bfloat16'
+    for name in PRECISIONS:
+        args = build_parser().parse_args(['bag', '--output', 'out', '--precision', name])
+        assert args.precision == name
+    with pytest.raises(SystemExit):
+        build_parser().parse_args(['bag', '--output', 'out', '--precision', 'half'])
