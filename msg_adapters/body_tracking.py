@@ -31,10 +31,6 @@ from msg_adapters.stamps import (
 )
 from msg_adapters.xyz import as_xyz_array, points_from_xyz
 
-#: Joints per body in the Azure Kinect driver's markers (the K4ABT skeleton, whose
-#: names are data: ngc_ros.data.k4abt; this package imports nothing of ngc_ros).
-AZURE_KINECT_JOINTS = 32
-
 MARKER_IDS_PER_BODY = 100
 _INT32_MAX = 2**31 - 1
 
@@ -70,9 +66,12 @@ class BodyFrames:
     issues: tuple[BodyIssue, ...]
 
 
-def bodies_from_marker_array(msg: MarkerArray,
-                             joint_count: int = AZURE_KINECT_JOINTS) -> BodyFrames:
+def bodies_from_marker_array(msg: MarkerArray, joint_count: int) -> BodyFrames:
     """Return each complete body of a body-tracking array as (joint_count, 3) joints.
+
+    ``joint_count`` is the tracker's skeleton size (the Azure Kinect driver's K4ABT
+    skeleton: ``len(ngc_ros.data.k4abt.K4ABT_JOINT_NAMES)``, which the caller knows:
+    this package imports nothing of ngc_ros).
 
     Raises ValueError unless 1 <= joint_count <= 100 (the id scheme's room).
     """

@@ -3,9 +3,9 @@
 Pure data in the data layer: the layout registry builds 'k4abt-32' from it. The
 order is the SDK's ``k4abt_joint_id_t`` order, which the Azure Kinect ROS driver
 uses as the joint index in marker ids (``body_id * 100 + joint index``). The
-joint count is these names' length; ``msg_adapters.body_tracking`` (which imports
-nothing of ngc_ros) states it once more as ``AZURE_KINECT_JOINTS``, its default
-for reading markers, and a test pins the two equal.
+joint count is these names' length, the one place it is stated: callers of
+``msg_adapters.body_tracking.bodies_from_marker_array`` (which imports nothing of
+ngc_ros) pass it.
 """
 
 K4ABT_JOINT_NAMES: tuple[str, ...] = (

@@ -23,6 +23,8 @@ from msg_adapters.stamps import NS_PER_S
 from ngc_ros.bags.message_types import serialize
 from ngc_ros.data.k4abt import K4ABT_JOINT_NAMES
 
+K4ABT = len(K4ABT_JOINT_NAMES)
+
 STAMP_NS = 1_700_000_123_456_789_012 // 1000  # an ordinary wall-clock stamp in 2023
 FRAME = 'depth_camera_link'
 
@@ -318,7 +320,7 @@ class TestBodyTracking:
     def test_round_trip(self, bodies):
         msg = through_wire(self.marker_array(bodies))
         assert sorted(m.id for m in msg.markers) == [*range(32), *range(300, 332)]
-        result = body_tracking.bodies_from_marker_array(msg)
+        result = body_tracking.bodies_from_marker_array(msg, K4ABT)
         assert result.issues == ()
         assert sorted(result.bodies) == [0, 3]
         for body_id, joints in bodies.items():
@@ -329,13 +331,13 @@ class TestBodyTracking:
     def test_control_markers_are_skipped(self, bodies):
         msg = self.marker_array(bodies)
         msg.markers.insert(0, Marker(action=Marker.DELETEALL))
-        result = body_tracking.bodies_from_marker_array(through_wire(msg))
+        result = body_tracking.bodies_from_marker_array(through_wire(msg), K4ABT)
         assert sorted(result.bodies) == [0, 3] and result.issues == ()
 
     def test_missing_joint_is_reported(self, bodies):
         msg = self.marker_array(bodies)
         msg.markers = [m for m in msg.markers if m.id != 305]
-        result = body_tracking.bodies_from_marker_array(through_wire(msg))
+        result = body_tracking.bodies_from_marker_array(through_wire(msg), K4ABT)
         assert sorted(result.bodies) == [0]
         assert result.issues == (body_tracking.BodyIssue(3, body_tracking.MISSING_JOINTS, (5,)),)
         assert result.issues[0].describe() == 'body 3: missing joints (joints [5])'
@@ -343,7 +345,7 @@ class TestBodyTracking:
     def test_duplicate_joint_is_reported(self, bodies):
         msg = self.marker_array(bodies)
         msg.markers.append(msg.markers[7])
-        result = body_tracking.bodies_from_marker_array(through_wire(msg))
+        result = body_tracking.bodies_from_marker_array(through_wire(msg), K4ABT)
         assert sorted(result.bodies) == [3]
         assert result.issues == (
             body_tracking.BodyIssue(0, body_tracking.DUPLICATE_JOINTS, (7,)),)
@@ -351,7 +353,7 @@ class TestBodyTracking:
     def test_joint_out_of_range_is_reported(self, bodies):
         msg = self.marker_array(bodies)
         msg.markers.append(Marker(header=msg.markers[0].header, id=340, action=Marker.ADD))
-        result = body_tracking.bodies_from_marker_array(through_wire(msg))
+        result = body_tracking.bodies_from_marker_array(through_wire(msg), K4ABT)
         assert sorted(result.bodies) == [0]
         assert result.issues == (
             body_tracking.BodyIssue(3, body_tracking.JOINT_OUT_OF_RANGE, (40,)),)
@@ -359,14 +361,14 @@ class TestBodyTracking:
     def test_mixed_headers_are_reported(self, bodies):
         msg = self.marker_array(bodies)
         msg.markers[3].header.stamp = stamps.stamp_from_ns(STAMP_NS + 1)
-        result = body_tracking.bodies_from_marker_array(through_wire(msg))
+        result = body_tracking.bodies_from_marker_array(through_wire(msg), K4ABT)
         assert sorted(result.bodies) == [3]
         assert result.issues == (body_tracking.BodyIssue(0, body_tracking.MIXED_HEADERS),)
 
     def test_negative_id_is_reported(self, bodies):
         msg = self.marker_array(bodies)
         msg.markers.append(Marker(header=msg.markers[0].header, id=-5, action=Marker.ADD))
-        result = body_tracking.bodies_from_marker_array(through_wire(msg))
+        result = body_tracking.bodies_from_marker_array(through_wire(msg), K4ABT)
         assert sorted(result.bodies) == [0, 3]
         assert [issue.reason for issue in result.issues] == [body_tracking.NEGATIVE_ID]
 
@@ -383,7 +385,6 @@ class TestBodyTracking:
             body_tracking.bodies_from_marker_array(MarkerArray(), joint_count)
 
     def test_k4abt_joint_names(self):
-        assert body_tracking.AZURE_KINECT_JOINTS == len(K4ABT_JOINT_NAMES)
         assert len(set(K4ABT_JOINT_NAMES)) == len(K4ABT_JOINT_NAMES) == 32
         assert K4ABT_JOINT_NAMES[:4] == ('PELVIS', 'SPINE_NAVEL', 'SPINE_CHEST', 'NECK')
         assert K4ABT_JOINT_NAMES.index('HEAD') == 26
