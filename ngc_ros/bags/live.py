@@ -33,6 +33,7 @@ way to end.
 
 from __future__ import annotations
 
+import os
 import signal
 import subprocess
 import sys
@@ -292,10 +293,13 @@ _ENTRY_POINT = 'import sys; from ngc_ros.cli.predictor import main; sys.exit(mai
 
 
 class NodeProcess:
-    """A running predictor node; a context manager that stops it on exit."""
+    """A running predictor node; a context manager that stops it on exit.
+
+    ``env`` adds to this process's environment (e.g. its own ``ROS_DOMAIN_ID``).
+    """
 
     def __init__(self, params_file: Path | None, overrides: dict[str, str],
-                 log_path: Path) -> None:
+                 log_path: Path, env: dict[str, str] | None = None) -> None:
         command = [sys.executable, '-c', _ENTRY_POINT, '--ros-args']
         if params_file is not None:
             command += ['--params-file', str(params_file)]
@@ -305,7 +309,13 @@ class NodeProcess:
         self.log_path = log_path
         log_path.parent.mkdir(parents=True, exist_ok=True)
         self._log = log_path.open('w')
-        self._process = subprocess.Popen(command, stdout=self._log, stderr=subprocess.STDOUT)
+        self._process = subprocess.Popen(command, stdout=self._log, stderr=subprocess.STDOUT,
+                                         env={**os.environ, **(env or {})})
+
+    @property
+    def pid(self) -> int:
+        """The node's process id (for sampling its CPU time and memory)."""
+        return self._process.pid
 
     def __enter__(self) -> NodeProcess:
         return self

@@ -13,9 +13,6 @@ confined to this machine and one domain id.
 from __future__ import annotations
 
 import os
-import signal
-import subprocess
-import sys
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -34,6 +31,7 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory
 from msg_adapters.cdr import CdrReader
 from msg_adapters.skeleton import pose_array_from_joints
 from msg_adapters.topics import qos_profile
+from ngc_ros.bags.live import NodeProcess
 from ngc_ros.bench.proc_stats import ProcessSample, cpu_percent, sample_process
 from ngc_ros.bench.shapes import skeleton_motion
 from ngc_ros.model.checkpoint import read_checkpoint
@@ -64,36 +62,15 @@ class DdsResult:
     rss_end_mb: float
 
 
-def predictor_executable() -> Path:
-    """The ``predictor`` console script beside this Python interpreter."""
-    path = Path(sys.executable).with_name('predictor')
-    if not path.is_file():
-        raise FileNotFoundError(f'{path} missing: install the package (pip install -e .)')
-    return path
-
-
 @contextmanager
-def predictor_process(model: Path, workdir: Path, domain_id: int) -> Iterator[subprocess.Popen]:
+def predictor_process(model: Path, workdir: Path, domain_id: int) -> Iterator[NodeProcess]:
     """The predictor node on ``model`` with otherwise default parameters; stopped on exit."""
     params = workdir / 'bench_predictor.yaml'
     params.write_text(yaml.safe_dump({'predictor': {'ros__parameters': {
         'model_path': str(model)}}}))
-    env = {**os.environ, 'ROS_DOMAIN_ID': str(domain_id),
-           'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
-    with (workdir / 'bench_predictor.log').open('w') as log:
-        process = subprocess.Popen(
-            [str(predictor_executable()), '--ros-args', '--params-file', str(params)],
-            stdout=log, stderr=subprocess.STDOUT, env=env)
-    try:
-        yield process
-    finally:
-        if process.poll() is None:
-            process.send_signal(signal.SIGINT)
-            try:
-                process.wait(20)
-            except subprocess.TimeoutExpired:
-                process.kill()
-                process.wait()
+    env = {'ROS_DOMAIN_ID': str(domain_id), 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
+    with NodeProcess(params, {}, workdir / 'bench_predictor.log', env) as node:
+        yield node
 
 
 class _Client:
@@ -172,14 +149,13 @@ def measure_dds(model: Path, workdir: Path, rates_hz: list[float], seconds: floa
     rclpy.init(context=context, domain_id=domain_id)
     client = _Client(context)
     try:
-        with predictor_process(model, workdir, domain_id) as process:
+        with predictor_process(model, workdir, domain_id) as node:
             deadline = time.monotonic() + START_TIMEOUT_S
             while not client.connected():
-                if process.poll() is not None or time.monotonic() > deadline:
-                    log = (workdir / 'bench_predictor.log').read_text()
-                    raise RuntimeError(f'the predictor did not come up:\n{log}')
+                if not node.alive() or time.monotonic() > deadline:
+                    raise RuntimeError(f'the predictor did not come up:\n{node.log_tail(100)}')
                 client.spin_until(time.monotonic() + 0.1)
-            return [_run_rate(client, process.pid, skeleton_motion(joints, rate), rate, seconds)
+            return [_run_rate(client, node.pid, skeleton_motion(joints, rate), rate, seconds)
                     for rate in rates_hz]
     finally:
         client.close()
