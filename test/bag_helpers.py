@@ -24,6 +24,13 @@ LABEL_TOPIC = '/human/action/ground_truth'
 STRING_TYPE = 'std_msgs/msg/String'
 START_NS = 1_700_000_000_000_000_000
 PERIOD_NS = 33_333_333
+#: The bundled bags (bags/) with the node parameters each needs beside the defaults.
+BUNDLED_BAGS = {
+    'demo_walk': {},
+    'bad_input': {},
+    'two_bodies': dict(input_type='body_markers', input_topic='/body_tracking_data',
+                       input_layout='ntu-25'),
+}
 
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ['ROS_DOMAIN_ID'] = str(101 + os.getpid() % 100)

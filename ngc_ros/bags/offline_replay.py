@@ -25,6 +25,13 @@ also completed before each diagnostics report, so every report sees the state a
 one-by-one replay would. ``batch_size`` 1 infers each tick alone and reproduces the
 live node's numbers bit for bit; larger batches change them at float32 rounding only
 (matrix products group their sums differently; test/integration/test_replay_batched.py bounds it).
+With ``workers`` > 1 the network calls run in forked processes
+(:mod:`ngc_ros.bags.replay_workers`) while this process decodes and pushes the next
+messages; the groups are closed at the same messages, so every call gets the same
+windows, and the outputs and reports are written in message order once the calls ahead
+of them are answered: the output bag is the one-process bag, byte for byte. A report
+due while calls are in flight is written later with what ``begin`` had counted when it
+fell due (`ngc_ros.pipeline.tick.deferred_state`).
 Input PoseArrays are read straight from their CDR bytes (the same values as
 deserialising them, which the tests check on the bundled bags).
 """
@@ -33,8 +40,9 @@ from __future__ import annotations
 
 import sys
 import time
-from collections import Counter
+from collections import Counter, deque
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -56,11 +64,18 @@ from ngc_ros.bags.prediction_error import PredictionErrors
 from ngc_ros.bags.qos import DEFAULT_OFFERED_QOS, offered_qos_of
 from ngc_ros.bags.reader import BagMessage, BagReader, SalvagingReader
 from ngc_ros.bags.replay_summary import ReplaySummary, print_summary
+from ngc_ros.bags.replay_workers import (
+    InlineNetwork,
+    Network,
+    Result,
+    network_closed,
+    replay_network,
+)
 from ngc_ros.bags.writer import BagWriter
 from ngc_ros.core.predictor_core import PredictorCore
 from ngc_ros.core.thread_pools import compute_threads
 from ngc_ros.pipeline.contract import DEFAULT_BATCH_SIZE, GROUND_TRUTH_TOPIC, NODE_NAME
-from ngc_ros.pipeline.diagnostics import DiagnosticsReporter
+from ngc_ros.pipeline.diagnostics import DiagnosticsReporter, PipelineState
 from ngc_ros.pipeline.inputs import DecodedInput, InputDecoder, input_decoder
 from ngc_ros.pipeline.outputs import PredictionOutputs
 from ngc_ros.pipeline.parameters import (
@@ -70,7 +85,13 @@ from ngc_ros.pipeline.parameters import (
     read_params_file,
 )
 from ngc_ros.pipeline.throttled_log import ThrottledWarnings
-from ngc_ros.pipeline.tick import PendingTick, PredictionPipeline, build_core
+from ngc_ros.pipeline.tick import (
+    PendingTick,
+    PredictionPipeline,
+    build_core,
+    deferred_state,
+    snapshot,
+)
 
 UNDECODABLE = 'undecodable_messages'  # throttle key: the diagnostics counter's name
 T = TypeVar('T')
@@ -111,11 +132,29 @@ def _core(params: PredictorParameters) -> PredictorCore:
         raise ConfigurationError(str(err)) from None
 
 
+@dataclass
+class _DueReport:
+    """A diagnostics report that fell due, with the state ``begin`` had left by then."""
+
+    at_report: PipelineState
+
+
+#: One queued message: (bag time, truth label | begun tick | None for a frame that
+#: brought no new step | a report due at that time).
+QueueItem = tuple[int, 'str | PendingTick | _DueReport | None']
+
+
 class OfflineReplay:
-    """Feeds bag messages through the predictor's pipeline and writes its outputs."""
+    """Feeds bag messages through the predictor's pipeline and writes its outputs.
+
+    ``network`` runs the ticks' windows (default: here, at once); a `WorkerNetwork`
+    computes them in other processes while later messages are decoded and pushed, and
+    the outputs are written in message order all the same.
+    """
 
     def __init__(self, params: PredictorParameters, core: PredictorCore, decoder: InputDecoder,
-                 writer: BagWriter, batch_size: int = DEFAULT_BATCH_SIZE) -> None:
+                 writer: BagWriter, batch_size: int = DEFAULT_BATCH_SIZE,
+                 network: Network | None = None) -> None:
         if batch_size < 1:
             raise ConfigurationError(f'batch_size must be >= 1 (got {batch_size})')
         self.params = params
@@ -129,6 +168,7 @@ class OfflineReplay:
         self.outputs = PredictionOutputs.from_parameters(params, meta.edges)
         self.writer = writer
         self.batch_size = batch_size
+        self.network = network or InlineNetwork(core.runner)
         self._offered = [offered_qos_of(qos_profile(params.output_qos, params.qos_depth))]
         self.errors = PredictionErrors(meta.horizon, params.max_gap_s)
         self.summary = ReplaySummary(
@@ -136,10 +176,11 @@ class OfflineReplay:
             class_names=meta.class_names, layout=meta.layout)
         self._reporter: DiagnosticsReporter | None = None
         self._next_report_ns = 0
-        #: Messages taken in but not yet completed, in order: (bag time, truth label or
-        #: the begun tick, None for a frame that brought no new step).
-        self._queue: list[tuple[int, str | PendingTick | None]] = []
+        #: The open group: messages taken in since the last group was closed, in order.
+        self._queue: list[QueueItem] = []
         self._queued_windows = 0
+        #: Closed groups, oldest first, with their network answers (None: no windows).
+        self._closed: deque[tuple[list[QueueItem], Result | None]] = deque()
 
     def feed(self, message: BagMessage) -> None:
         """One input message: diagnostics due by its time, then one pipeline tick on it.
@@ -159,37 +200,71 @@ class OfflineReplay:
         if problem is not None:
             inputs = DecodedInput([], undecodable=problem)
         if self._reporter is None or self._next_report_ns <= now:
-            self.complete()
+            self._close_group()
             self._report_until(now)
-        self._now_s = now / 1e9  # complete() above moved it to the queued messages' times
+        self._now_s = now / 1e9  # ending ticks above moved it to the queued messages' times
         pending = self.pipeline.begin([inputs])
         self._queue.append((now, pending))
         if pending is not None:
             self._queued_windows += len(pending.plan.windows)
             if self._queued_windows >= self.batch_size:
-                self.complete()
+                self._close_group()
 
     def complete(self) -> None:
-        """Run the queued ticks' windows through the network and write their outputs."""
-        ticks = [item for _, item in self._queue if isinstance(item, PendingTick)]
+        """Run every queued tick's windows through the network and write all outputs."""
+        self._close_group()
+        self._drain(0)
+
+    def _close_group(self) -> None:
+        """Hand the open group's windows to the network; end groups the network is done with.
+
+        Groups close at the same messages whatever the network, so each network call
+        gets the same windows: a worker pool changes when outputs are written, not them.
+        """
+        if not self._queue:
+            return
+        windows = [item.plan.windows for _, item in self._queue if isinstance(item, PendingTick)]
         start = time.perf_counter()  # for the summary only: the output never sees it
-        outputs = iter(self.pipeline.infer(ticks, self.batch_size))
+        result = self.network.submit(windows, self.batch_size) if windows else None
         self.summary.network_s += time.perf_counter() - start
-        for now, item in self._queue:
+        self._closed.append((self._queue, result))
+        self._queue, self._queued_windows = [], 0
+        self._drain(self.network.in_flight)
+
+    def _drain(self, in_flight: int) -> None:
+        """End the closed groups in order while more than ``in_flight`` await the network
+        or the oldest is answered; a due report is written when it is the oldest."""
+        while self._closed:
+            items, result = self._closed[0]
+            waiting = sum(r is not None for _, r in self._closed)
+            if result is not None and waiting <= in_flight and not result.ready():
+                return
+            self._closed.popleft()
+            self._end_group(items, result)
+
+    def _end_group(self, items: list[QueueItem], result: Result | None) -> None:
+        """Write a closed group's outputs, truth labels and reports in message order."""
+        start = time.perf_counter()
+        outputs = iter(result.get() if result is not None else ())
+        self.summary.network_s += time.perf_counter() - start
+        for now, item in items:
             self._now_s = now / 1e9
             if isinstance(item, str):
                 self.summary.note_truth(now, item)
-                continue
-            self.summary.note_frame(now)
-            if item is None:
-                continue
-            for prediction in self.pipeline.end(item, next(outputs)):
-                for topic, msg_type, payload in self.outputs.messages(prediction):
-                    self._write(topic, type_name_of(msg_type), now, payload, self._offered)
-                self.errors.add(prediction)
-                self.summary.note_prediction(now, prediction.body_id, prediction.label)
-        self._queue.clear()
-        self._queued_windows = 0
+            elif isinstance(item, _DueReport):
+                self._write_report(now, item)
+            else:
+                self.summary.note_frame(now)
+                if item is not None:
+                    self._write_predictions(now, self.pipeline.end(item, next(outputs)))
+
+    def _write_predictions(self, now: int, predictions: list) -> None:
+        """Write one tick's output messages at bag time ``now`` and score them."""
+        for prediction in predictions:
+            for topic, msg_type, payload in self.outputs.messages(prediction):
+                self._write(topic, type_name_of(msg_type), now, payload, self._offered)
+            self.errors.add(prediction)
+            self.summary.note_prediction(now, prediction.body_id, prediction.label)
 
     def _input_of(self, message: BagMessage) -> DecodedInput:
         """The decoded frames of an input message, from its bytes where the decoder can."""
@@ -222,20 +297,30 @@ class OfflineReplay:
         self.writer.write(topic, log_time_ns, payload)
 
     def _report_until(self, now_ns: int) -> None:
-        """Write every diagnostics report due (at `diagnostics_rate_hz`) up to `now_ns`."""
+        """Queue every diagnostics report due (at `diagnostics_rate_hz`) up to `now_ns`.
+
+        Each is written once the ticks before it have ended, with what ``begin`` had
+        counted when it fell due (`deferred_state`): the bytes of a one-by-one replay.
+        """
         period_ns = int(1e9 / self.params.diagnostics_rate_hz)
         if self._reporter is None:
             self._reporter = DiagnosticsReporter(
                 f'/{NODE_NAME}: human motion prediction', self.params.input_topic, now_ns / 1e9)
             self._next_report_ns = now_ns + period_ns
-        pipeline = self.pipeline
         while self._next_report_ns <= now_ns:
-            status = self._reporter.report(self._next_report_ns / 1e9, self.summary.frames,
-                                           pipeline.core, pipeline.latency, pipeline.counters)
-            array = diagnostic_array([status], self._next_report_ns)
-            self._write(self.params.diagnostics_topic, type_name_of(array),
-                        self._next_report_ns, array, [DEFAULT_OFFERED_QOS])
+            due = _DueReport(snapshot(self.pipeline.state()))
+            self._closed.append(([(self._next_report_ns, due)], None))
             self._next_report_ns += period_ns
+        self._drain(self.network.in_flight)
+
+    def _write_report(self, due_ns: int, due: _DueReport) -> None:
+        """Write one diagnostics report due at bag time ``due_ns``."""
+        state = deferred_state(due.at_report, self.pipeline.state())
+        status = self._reporter.report(due_ns / 1e9, self.summary.frames, state,
+                                       self.pipeline.latency)
+        array = diagnostic_array([status], due_ns)
+        self._write(self.params.diagnostics_topic, type_name_of(array), due_ns, array,
+                    [DEFAULT_OFFERED_QOS])
 
     def finish(self) -> ReplaySummary:
         """Complete the queued ticks; the summary, with the counters and errors filled in."""
@@ -253,10 +338,12 @@ class OfflineReplay:
 def run_offline_replay(bag: str | Path, output: str | Path, params: PredictorParameters, *,
                        overwrite: bool = False, progress: bool = True,
                        batch_size: int = DEFAULT_BATCH_SIZE,
-                       salvage: bool = False) -> ReplaySummary:
+                       salvage: bool = False, workers: int = 1) -> ReplaySummary:
     """Replay `bag` into `output` with the node parameters `params`; print the summary.
 
     ``batch_size`` ticks share one network call (1: the live node's numbers bit for bit).
+    ``workers`` > 1 runs the network calls in that many forked processes beside the
+    message work; the output bag is the same, byte for byte, as with one.
 
     A damaged input bag is replayed up to the damage, the output finalised and the
     summary printed before its `BagCorruptError` is raised. With ``salvage`` every
@@ -270,12 +357,18 @@ def run_offline_replay(bag: str | Path, output: str | Path, params: PredictorPar
     custom = {'ngc_ros.replay_of': Path(bag).name,
               'ngc_ros.model': Path(params.model_path).name or 'embedded default model'}
     damage: BagCorruptError | None = None
-    with compute_threads(params.inference_threads or 1):
+    if workers < 1:
+        raise ConfigurationError(f'workers must be >= 1 (got {workers})')
+    threads = params.inference_threads or 1
+    with compute_threads(threads):
         core = _core(params)
         decoder = input_decoder(params.input_type, core.input_joints)
         info = reader.require_topic(params.input_topic, type_name_of(decoder.msg_type))
-        with BagWriter(output, overwrite=overwrite, custom_data=custom) as writer:
-            replay = OfflineReplay(params, core, decoder, writer, batch_size)
+        # Forked before the writer opens and the progress bar starts its thread.
+        network = replay_network(core.runner, workers, threads)
+        with network_closed(network), \
+                BagWriter(output, overwrite=overwrite, custom_data=custom) as writer:
+            replay = OfflineReplay(params, core, decoder, writer, batch_size, network)
             start = time.perf_counter()
             bar = tqdm(total=info.message_count, unit='frame', disable=not progress,
                        desc='replay', leave=False)

@@ -394,29 +394,38 @@ def infer_plans(runner: ModelRunner, plans: list[StepPlan],
     together). Batching more changes the outputs at float32 rounding only (matrix
     products group their sums differently).
     """
-    outputs: list[Inference | None] = [None] * len(plans)
+    return infer_window_lists(runner, [plan.windows for plan in plans], batch_size)
+
+
+def infer_window_lists(runner: ModelRunner, window_lists: list[list[np.ndarray]],
+                       batch_size: int | None = None) -> list[Inference | None]:
+    """`infer_plans` on the plans' windows alone (what a worker process is sent).
+
+    One output per list, None for an empty one; the same calls, so the same bits.
+    """
+    outputs: list[Inference | None] = [None] * len(window_lists)
     group: list[int] = []
-    windows = 0  # in the group so far
-    for index, plan in enumerate(plans):
-        if not plan.windows:
+    count = 0  # windows in the group so far
+    for index, windows in enumerate(window_lists):
+        if not windows:
             continue
-        if group and batch_size is not None and windows + len(plan.windows) > batch_size:
-            _infer_group(runner, plans, group, outputs)
-            group, windows = [], 0
+        if group and batch_size is not None and count + len(windows) > batch_size:
+            _infer_group(runner, window_lists, group, outputs)
+            group, count = [], 0
         group.append(index)
-        windows += len(plan.windows)
+        count += len(windows)
     if group:
-        _infer_group(runner, plans, group, outputs)
+        _infer_group(runner, window_lists, group, outputs)
     return outputs
 
 
-def _infer_group(runner: ModelRunner, plans: list[StepPlan], group: list[int],
+def _infer_group(runner: ModelRunner, window_lists: list[list[np.ndarray]], group: list[int],
                  outputs: list[Inference | None]) -> None:
-    """One network call for the windows of ``plans[i]``, i in ``group``; split the output."""
-    out = runner.infer(np.stack([w for i in group for w in plans[i].windows]))
+    """One network call for the windows of ``window_lists[i]``, i in ``group``; split it."""
+    out = runner.infer(np.stack([w for i in group for w in window_lists[i]]))
     start = 0
     for i in group:
-        end = start + len(plans[i].windows)
+        end = start + len(window_lists[i])
         outputs[i] = Inference(out.future[start:end], out.label_path[start:end],
                                out.scores[start:end])
         start = end

@@ -126,8 +126,7 @@ class PredictorNode(Node):
 
     def _publish_diagnostics(self) -> None:
         status = self._reporter.report(time.monotonic(), self._inbox.messages_received,
-                                       self._pipeline.core, self._pipeline.latency,
-                                       self._pipeline.counters)
+                                       self._pipeline.state(), self._pipeline.latency)
         self._diagnostics_pub.publish(
             diagnostic_array([status], self.get_clock().now().nanoseconds))
 

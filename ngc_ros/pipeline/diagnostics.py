@@ -21,6 +21,8 @@ the previous report, WARN when any frame was rejected, a buffer reset or overflo
 a body or a message left out or an output withheld, else OK.
 """
 
+from __future__ import annotations
+
 from collections import Counter, deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -30,7 +32,7 @@ import numpy as np
 from msg_adapters.body_tracking import BODY_ISSUE_REASONS
 from msg_adapters.diagnostics import ERROR, OK, WARN, diagnostic_status
 from msg_adapters.topics import DiagnosticStatus
-from ngc_ros.core.predictor_core import REJECT_REASONS, RESET_REASONS, PredictorCore
+from ngc_ros.core.predictor_core import REJECT_REASONS, RESET_REASONS, CoreStats, PredictorCore
 
 
 @dataclass(frozen=True)
@@ -84,6 +86,21 @@ class PipelineCounters:
     warnings: int = 0
 
 
+@dataclass
+class PipelineState:
+    """What one diagnostics report reads: the core's and the pipeline's counters, the fills."""
+
+    stats: CoreStats
+    counters: PipelineCounters
+    #: Body id -> how much of its observation window is buffered (0..1).
+    fills: dict[int, float]
+
+    @classmethod
+    def of(cls, core: PredictorCore, counters: PipelineCounters) -> PipelineState:
+        """The live state (the counters themselves, not copies) with the fills as of now."""
+        return cls(core.stats, counters, {body: core.fill(body) for body in core.bodies()})
+
+
 class DiagnosticsReporter:
     """Builds one status per call, with rates and levels relative to the previous call."""
 
@@ -95,10 +112,10 @@ class DiagnosticsReporter:
         self._previous_troubles = 0
         self._previous_errors = 0
 
-    def report(self, now_s: float, messages_received: int, core: PredictorCore,
-               latency: LatencyWindow, counters: PipelineCounters) -> DiagnosticStatus:
+    def report(self, now_s: float, messages_received: int, state: PipelineState,
+               latency: LatencyWindow) -> DiagnosticStatus:
         """Return the status at monotonic time ``now_s`` (seconds)."""
-        stats = core.stats
+        stats, counters = state.stats, state.counters
         elapsed = max(now_s - self._previous_s, 1e-9)
         rate_hz = (messages_received - self._previous_messages) / elapsed
         troubles = (sum(stats.rejected.values()) + sum(stats.resets.values())
@@ -129,7 +146,7 @@ class DiagnosticsReporter:
             'bodies_evicted': stats.evicted_bodies,
             'internal_errors': counters.internal_errors,
             'warnings': counters.warnings,
-            **{f'buffer_fill_body_{body}': f'{core.fill(body):.2f}' for body in core.bodies()},
+            **{f'buffer_fill_body_{body}': f'{fill:.2f}' for body, fill in state.fills.items()},
         }
         if new_errors:
             level, message = ERROR, (f'{new_errors} ticks failed since the last report '

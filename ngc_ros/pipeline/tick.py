@@ -21,6 +21,8 @@ counter it adds to (``rejected_<reason>``, ``resets_<reason>``, ``body_issue_<re
 (:class:`ngc_ros.pipeline.throttled_log.ThrottledWarnings`).
 """
 
+import copy
+import dataclasses
 import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
@@ -36,7 +38,7 @@ from ngc_ros.core.predictor_core import (
     infer_plans,
 )
 from ngc_ros.model.runner import Inference, ModelRunner
-from ngc_ros.pipeline.diagnostics import LatencyWindow, PipelineCounters
+from ngc_ros.pipeline.diagnostics import LatencyWindow, PipelineCounters, PipelineState
 from ngc_ros.pipeline.inputs import DecodedInput
 from ngc_ros.pipeline.parameters import PredictorParameters, StartupError
 
@@ -116,12 +118,17 @@ class PredictionPipeline:
         """The rest of ``tick`` from the network's output for the pending step's windows.
 
         With a clock, a step that predicted adds its time since ``begin`` prepared it to
-        ``latency``.
+        ``latency``. It counts only inferences, skipped frames and withheld non-finite
+        outputs (with their warnings): :func:`deferred_state` relies on it.
         """
         predictions = self.core.finish(pending.plan, out)
         if pending.prepared_s is not None and any(p is not None for p in predictions):
             self.latency.add(self._clock() - pending.prepared_s)
         return self._publishable(pending, predictions)
+
+    def state(self) -> PipelineState:
+        """What a diagnostics report reads now (live counters, not copies)."""
+        return PipelineState.of(self.core, self.counters)
 
     def _push(self, inputs: Iterable[DecodedInput]) -> dict[int, int]:
         """Push all frames; return {body_id: frames accepted}."""
@@ -182,3 +189,30 @@ class PredictionPipeline:
 def _is_finite(prediction: Prediction) -> bool:
     """Whether every published number of a prediction is finite."""
     return bool(np.isfinite(prediction.future).all() and np.isfinite(prediction.scores).all())
+
+
+def snapshot(state: PipelineState) -> PipelineState:
+    """A copy of ``state`` that later ticks do not change (for :func:`deferred_state`)."""
+    return copy.deepcopy(state)
+
+
+def deferred_state(at_report: PipelineState, now: PipelineState) -> PipelineState:
+    """The state a report would have read had its ticks been ended when it was due.
+
+    For a caller that begins ticks past a report before ending the ticks ahead of it
+    (offline replay with its network calls in flight): ``at_report`` is a
+    :func:`snapshot` taken when the report was due, ``now`` the state once every tick
+    begun before it, and none after it, has ended. What ``begin`` counts (frames pushed,
+    rejected, reset, dropped; bodies and messages left out; the buffer fills, and the
+    warnings about them) is taken from ``at_report``; what ``end`` counts (inferences,
+    skipped frames, withheld non-finite outputs and their warnings) and the node's
+    internal errors from ``now``.
+    """
+    stats = dataclasses.replace(at_report.stats, inferences=now.stats.inferences)
+    begin_warnings = at_report.counters.warnings - at_report.counters.non_finite_outputs
+    counters = dataclasses.replace(
+        at_report.counters, skipped_frames=now.counters.skipped_frames,
+        non_finite_outputs=now.counters.non_finite_outputs,
+        internal_errors=now.counters.internal_errors,
+        warnings=begin_warnings + now.counters.non_finite_outputs)
+    return PipelineState(stats, counters, at_report.fills)

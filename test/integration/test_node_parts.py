@@ -311,7 +311,7 @@ class TestPredictionPipeline:
         assert reasons == ['body_issue_missing_joints', 'resets_stamp_repeat',
                            'rejected_stamp_zero']
         status = DiagnosticsReporter('predictor', 'input', 0.0).report(
-            1.0, 1, pipeline.core, pipeline.latency, pipeline.counters)
+            1.0, 1, pipeline.state(), pipeline.latency)
         values = {kv.key: kv.value for kv in status.values}
         assert [values[reason] for reason in reasons] == ['1', '1', '1']
 

@@ -13,6 +13,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+from bag_helpers import BUNDLED_BAGS as BAGS
 from bag_helpers import REPO, SKELETON_TOPIC
 
 from msg_adapters.cdr import CdrFormatError
@@ -33,12 +34,6 @@ from ngc_ros.pipeline.tick import PredictionPipeline, build_core
 #: Largest difference accepted between batched and one-by-one predictions, metres
 #: (float32 carries ~7 digits; the outputs are metres of order 1).
 TOLERANCE_M = 1e-5
-BAGS = {
-    'demo_walk': {},
-    'bad_input': {},
-    'two_bodies': dict(input_type='body_markers', input_topic='/body_tracking_data',
-                       input_layout='ntu-25'),
-}
 
 
 def _replays(tmp_path, bag, sizes):
