@@ -104,12 +104,14 @@ def replay_rows(results: list[ReplayResult], batched_windows_per_s: float,
         bag = r.bag.rstrip('/').rsplit('/', 1)[-1]
         batching = ('1 tick per network call (= live node, bit for bit)' if r.batch_size == 1
                     else f'{r.batch_size} ticks per network call')
-        rows.append((f'offline replay (run_offline_replay, {_threads(r.threads)})',
+        workers = '' if r.workers == 1 else f', network in {r.workers} worker processes'
+        network = 'network' if r.workers == 1 else 'waiting for the workers'
+        rows.append((f'offline replay (run_offline_replay, {_threads(r.threads)}{workers})',
                      f'{bag}: {r.frames} frames, {r.bag_s:.1f} s; {batching}',
                      f'{r.frames_per_s:.0f} frames/s = {r.realtime_factor:.1f}x real time '
                      f'({r.wall_s:.2f} s); message loop alone {r.loop_frames_per_s:.0f} '
                      f'frames/s = {r.bag_s / r.loop_s:.1f}x real time{vs}; of the loop, '
-                     f'network {1e3 * r.network_s:.0f} ms, messages (decode, resample, '
+                     f'{network} {1e3 * r.network_s:.0f} ms, messages (decode, resample, '
                      f'encode, write) {1e3 * (r.loop_s - r.network_s):.0f} ms = '
                      f'{r.message_frames_per_s:.0f} frames/s'))
     rows.append((f'network alone, {batch} windows per call (1 thread)', 'same model',

@@ -29,6 +29,9 @@ def test_replay_throughput_counts_the_bag(ntu_model, tmp_path):
     assert result.loop_frames_per_s > result.frames_per_s > 0 and result.realtime_factor > 0
     assert 0 < result.network_s < result.loop_s
     assert result.message_frames_per_s > result.loop_frames_per_s
+    two = measure_replay(bag, ntu_model, tmp_path, workers=2)
+    assert (two.workers, two.frames, two.ticks) == (2, result.frames, result.ticks)
+    assert 0 <= two.network_s < two.loop_s < two.wall_s
 
 
 def test_training_throughput_times_the_second_epoch(tmp_path):
