@@ -78,6 +78,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--metric', choices=tuple(METRICS), default='euler',
                         help='error written to the table and JSON (default: euler, the '
                              "paper's MAE)")
+    parser.add_argument('--split', choices=('test', 'validation'), default='test',
+                        help='cmu-li: validation = the same protocol on the training files '
+                             'that training holds out (one per action), to compare settings '
+                             'without the test files (default: test)')
     parser.add_argument('--json', type=Path, metavar='OUT', help='also write the results here')
     parser.add_argument('--markdown', type=Path, metavar='OUT',
                         help="motion: also write markdown tables here, with the paper's "
@@ -112,14 +116,27 @@ def _motion_actions(args: argparse.Namespace) -> tuple[str, ...]:
         return tuple(a.strip() for a in args.actions.split(',') if a.strip())
     if discover is None:
         return known
-    present, absent = discover(args.data_dir, known)
+    present, absent = discover(args.data_dir, known, **_split(args))
     if absent:
-        print(f'evaluate: skipped (no test files in {args.data_dir}): {", ".join(absent)}',
-              file=sys.stderr)
+        print(f'evaluate: skipped (no {args.split} files in {args.data_dir}): '
+              f'{", ".join(absent)}', file=sys.stderr)
     if not present:
-        raise ValueError(f'{args.data_dir}: no {args.dataset} test files (expected '
+        raise ValueError(f'{args.data_dir}: no {args.dataset} {args.split} files (expected '
                          f'{_evaluation(args).files})')
     return present
+
+
+def _split(args: argparse.Namespace) -> dict[str, str]:
+    """The ``split`` keyword for the protocol: none for the test split, which all have."""
+    if args.split == 'test':
+        return {}
+    if args.split not in _evaluation(args).splits:
+        with_split = [n for n in _EVALUATED if args.split in DATASETS[n].evaluation.splits]
+        raise ValueError(f'--split {args.split} applies to --dataset {" or ".join(with_split)}')
+    if args.confusion is not None or args.markdown is not None:
+        raise ValueError(f'--confusion and --markdown score the test files, not --split '
+                         f'{args.split}')
+    return {'split': args.split}
 
 
 def _run_motion(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
@@ -129,7 +146,7 @@ def _run_motion(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
     predictors = [_motion_predictor(model) for model in args.model]
     actions = _motion_actions(args)
     target_length = TARGET_LENGTHS[args.horizon or evaluation.horizon]
-    results = [evaluate(predictor, args.data_dir, actions, target_length)
+    results = [evaluate(predictor, args.data_dir, actions, target_length, **_split(args))
                for predictor in predictors]
     title = f'{args.dataset}: {METRICS[args.metric]}'
     table = format_motion_table([(r.model, r.table(args.metric)) for r in results],
@@ -141,6 +158,7 @@ def _run_motion(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
         args.markdown.write_text(format_markdown_comparison(results, args.metric, published))
     records = [motion_record(r, args.metric) for r in results]
     record = records[0] if len(records) == 1 else {'runs': records}
+    record['split'] = args.split
     text = f'{title}\n\n{table}'
     if args.confusion is not None:
         recognition, summary = _run_recognition(args, evaluation)
@@ -232,6 +250,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     run = {'motion': _run_motion, 'recognition': _run_ntu,
            'tracker': _run_tracker}[_evaluation(args).kind]
     try:
+        if args.split != 'test':
+            _split(args)  # refuses a split this dataset's benchmark does not score
         table, record = run(args)
         if args.json is not None:
             args.json.write_text(json.dumps(record, indent=2) + '\n')

@@ -39,6 +39,10 @@ from ngc_ros.data.motion_text import (
 ACTIONS = ('basketball', 'basketball_signal', 'directing_traffic', 'jumping', 'running',
            'soccer', 'walking', 'washwindow')
 SPLITS = ('train', 'test')
+#: The training files held out for validation, as a split of their own (`split_paths`).
+VALIDATION = 'validation'
+#: What ``evaluate --split`` scores.
+EVALUATION_SPLITS = ('test', VALIDATION)
 VALUES_PER_FRAME = CMU_LI_SKELETON.values_per_frame
 DOWNSAMPLE = 2
 #: The true rate of the stored frames (see the module docstring).
@@ -65,6 +69,23 @@ def recording_paths(data_dir: Path | str, split: str, action: str) -> list[tuple
     return found
 
 
+def split_paths(data_dir: Path | str, split: str, action: str) -> list[tuple[int, Path]]:
+    """``recording_paths`` of ``train``, ``test`` or ``validation``.
+
+    ``validation`` is the training file that training holds out for an action
+    (:func:`validation_numbers`): with the test protocol on it, settings are compared
+    without the test files. An action with one training file has none.
+    """
+    if split != VALIDATION:
+        return recording_paths(data_dir, split, action)
+    found = recording_paths(data_dir, 'train', action)
+    held_out = validation_numbers((action, n) for n, _ in found).get(action)
+    if held_out is None:
+        raise MissingMotionFileError(f'{Path(data_dir) / "train" / action}: one training '
+                                     'file only, none held out for validation')
+    return [(n, path) for n, path in found if n == held_out]
+
+
 def available_actions(data_dir: Path | str, split: str,
                       actions: Iterable[str] = ACTIONS) -> tuple[tuple[str, ...], tuple[str, ...]]:
     """``(present, absent)``: which of ``actions`` have at least one file in ``split``.
@@ -77,7 +98,7 @@ def available_actions(data_dir: Path | str, split: str,
     present, absent = [], []
     for action in actions:
         try:
-            recording_paths(data_dir, split, action)
+            split_paths(data_dir, split, action)
             present.append(action)
         except MissingMotionFileError:
             absent.append(action)
@@ -100,11 +121,12 @@ def read_recording(path: Path | str) -> np.ndarray:
 
 def load_cmu_li(data_dir: Path | str, split: str, actions: Iterable[str] = ACTIONS,
                 downsample: int = DOWNSAMPLE) -> dict[RecordingKey, np.ndarray]:
-    """Load one split keyed by ``(action, n)``, each ``(T, 117)`` after downsampling."""
+    """Load one split (``train``, ``test``, ``validation``: `split_paths`) keyed by
+    ``(action, n)``, each ``(T, 117)`` after downsampling."""
     actions = check_names(actions, ACTIONS, 'CMU action')
     return {
         (action, n): downsample_frames(read_recording(path), downsample)
-        for action in actions for n, path in recording_paths(data_dir, split, action)
+        for action in actions for n, path in split_paths(data_dir, split, action)
     }
 
 

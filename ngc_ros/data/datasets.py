@@ -88,10 +88,10 @@ def _read_ntu(path: Path) -> DatasetMotion:
     return DatasetMotion(joints, NTU_FPS, 'ntu-25', ntu.action_name(sample.action), path)
 
 
-def _cmu_li_test_actions(data_dir: Path, known: tuple[str, ...]
+def _cmu_li_test_actions(data_dir: Path, known: tuple[str, ...], split: str = 'test'
                          ) -> tuple[tuple[str, ...], tuple[str, ...]]:
-    """(present, absent) of ``known`` in the test split: the release lacks some actions."""
-    return cmu_li.available_actions(data_dir, 'test', known)
+    """(present, absent) of ``known`` in an evaluation split: the release lacks some."""
+    return cmu_li.available_actions(data_dir, split, known)
 
 
 def _imported(reference: str) -> Callable[..., Any]:
@@ -147,6 +147,9 @@ class Evaluation:
     recognition: str | None = None
     """motion: ``(runner, data_dir) -> RecognitionResults`` of a checkpoint on the test
     files (``evaluate --confusion``)."""
+    splits: tuple[str, ...] = ('test',)
+    """motion: the splits ``evaluate --split`` scores; beside ``test``, ``validation`` (the
+    files training holds out), given to ``protocol`` and ``test_actions`` as ``split``."""
 
     def function(self, part: str = 'protocol') -> Callable[..., Any]:
         """The function named by field ``part`` (protocol, published, recognition), imported."""
@@ -187,7 +190,8 @@ DATASETS: dict[str, Dataset] = {entry.name: entry for entry in (
         Evaluation('motion', 'DIR/test/{action}/{action}_N.txt',
                    'ngc_ros.evaluation.motion:evaluate_cmu', 'long',
                    _cmu_li_test_actions, 'ngc_ros.evaluation.published:published_rows',
-                   'ngc_ros.evaluation.cmu_recognition:evaluate_cmu_recognition'),
+                   'ngc_ros.evaluation.cmu_recognition:evaluate_cmu_recognition',
+                   cmu_li.EVALUATION_SPLITS),
         aliases=('cmu',)),
     Dataset(
         'cmu-li-positions', 'the cmu-li files as ntu-25 joint positions at 120 Hz, seen '

@@ -95,10 +95,15 @@ def evaluate_h36m(predictor: MotionPredictor, data_dir: Path | str,
 
 
 def evaluate_cmu(predictor: MotionPredictor, data_dir: Path | str,
-                 actions: Iterable[str] = cmu_li.ACTIONS, target_length: int = 25) -> MotionResults:
-    """Mao et al.'s protocol on Li et al.'s test files: eight sequences per file."""
+                 actions: Iterable[str] = cmu_li.ACTIONS, target_length: int = 25,
+                 split: str = 'test') -> MotionResults:
+    """Mao et al.'s protocol on Li et al.'s test files: eight sequences per file.
+
+    ``split='validation'``: the same protocol on the training files training holds out
+    (one per action), to choose settings without looking at the test files.
+    """
     actions = tuple(actions)
-    recordings = cmu_li.load_cmu_li(data_dir, 'test', actions)
+    recordings = cmu_li.load_cmu_li(data_dir, split, actions)
     sequences = {a: cmu_sequences(recordings, a, target_length) for a in actions}
     return evaluate_sequences(predictor, sequences, CMU_LI_SKELETON, 'cmu')
 

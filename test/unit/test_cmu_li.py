@@ -121,3 +121,16 @@ def test_training_data_never_reads_the_test_split_and_holds_out_a_training_file(
     labels = dict(zip(data.train.observed[:, 0, 0, 0].astype(int), data.train.labels[:, 0],
                       strict=True))
     assert labels[10 + ids['soccer']] == data.class_names.index('soccer')
+
+
+def test_the_validation_split_is_the_held_out_training_file(tmp_path):
+    """evaluate --split validation reads what training holds out, and nothing else."""
+    write_partial_release(tmp_path)
+    assert cmu_li.available_actions(tmp_path, cmu_li.VALIDATION) == (
+        ('jumping', 'walking'), tuple(a for a in cmu_li.ACTIONS if a not in ('jumping', 'walking')))
+    data = cmu_li.load_cmu_li(tmp_path, cmu_li.VALIDATION, ['jumping', 'walking'])
+    assert list(data) == [('jumping', 3), ('walking', 2)]
+    ids = {name: cmu_li.ACTIONS.index(name) for name in ('jumping', 'walking')}
+    assert data[('jumping', 3)][0, 0] == 30 + ids['jumping']
+    with pytest.raises(MissingMotionFileError, match='one training file only'):
+        cmu_li.load_cmu_li(tmp_path, cmu_li.VALIDATION, ['soccer'])

@@ -180,6 +180,27 @@ def test_cmu_benchmark_draws_eight_sequences_per_file(cmu_dir):
     np.testing.assert_allclose([row[ms] for ms in results.horizons_ms], expected, rtol=1e-6)
 
 
+def test_cmu_validation_split_is_the_protocol_on_the_held_out_training_file(cmu_dir, capsys):
+    """--split validation: the same eight draws, on train/walking_2 only (training's
+    held-out file); the test files are not read."""
+    (cmu_dir / 'test').rename(cmu_dir / 'train')
+    results = evaluate_cmu(ZeroVelocity(), cmu_dir, ['walking'], 25, split='validation')
+    k = np.array([1, 3, 7, 9, 13, 24])
+    expected = np.mean([theta(CMU_C[2], s + 50 + k) - theta(CMU_C[2], s + 49)
+                        for s in CMU_STARTS[2]], axis=0)
+    row = results.table('euler')['walking']
+    np.testing.assert_allclose([row[ms] for ms in results.horizons_ms], expected, rtol=1e-6)
+    assert main(['--dataset', 'cmu-li', '--data-dir', str(cmu_dir), '--split', 'validation',
+                 '--model', 'zero-velocity']) == 0
+    assert 'skipped (no validation files' in capsys.readouterr().err
+    assert main(['--dataset', 'cmu-li', '--data-dir', str(cmu_dir), '--model',
+                 'zero-velocity']) == 2
+    assert 'no cmu-li test files' in capsys.readouterr().err
+    assert main(['--dataset', 'h36m', '--data-dir', str(cmu_dir), '--split', 'validation',
+                 '--model', 'zero-velocity']) == 2
+    assert '--split validation applies to --dataset cmu-li' in capsys.readouterr().err
+
+
 def test_short_recordings_and_bad_predictions_are_reported(tmp_path):
     with pytest.raises(SequenceTooShortError, match=r'subaction 1 \(166 frames'):
         h36m_start_indices(166, 300)
