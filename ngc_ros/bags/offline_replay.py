@@ -25,7 +25,7 @@ also completed before each diagnostics report, so every report sees the state a
 one-by-one replay would. ``batch_size`` 1 infers each tick alone and reproduces the
 live node's numbers bit for bit; larger batches change them at float32 rounding only
 (matrix products group their sums differently; test/integration/test_replay_batched.py bounds it).
-With ``workers`` > 1 the network calls run in forked processes
+With ``workers`` >= 1 the network calls run in that many forked processes
 (:mod:`ngc_ros.bags.replay_workers`) while this process decodes and pushes the next
 messages; the groups are closed at the same messages, so every call gets the same
 windows, and the outputs and reports are written in message order once the calls ahead
@@ -338,12 +338,12 @@ class OfflineReplay:
 def run_offline_replay(bag: str | Path, output: str | Path, params: PredictorParameters, *,
                        overwrite: bool = False, progress: bool = True,
                        batch_size: int = DEFAULT_BATCH_SIZE,
-                       salvage: bool = False, workers: int = 1) -> ReplaySummary:
+                       salvage: bool = False, workers: int = 0) -> ReplaySummary:
     """Replay `bag` into `output` with the node parameters `params`; print the summary.
 
     ``batch_size`` ticks share one network call (1: the live node's numbers bit for bit).
-    ``workers`` > 1 runs the network calls in that many forked processes beside the
-    message work; the output bag is the same, byte for byte, as with one.
+    ``workers`` >= 1 runs the network calls in that many forked processes beside the
+    message work (0: in this process); the output bag is the same bytes either way.
 
     A damaged input bag is replayed up to the damage, the output finalised and the
     summary printed before its `BagCorruptError` is raised. With ``salvage`` every
@@ -357,8 +357,8 @@ def run_offline_replay(bag: str | Path, output: str | Path, params: PredictorPar
     custom = {'ngc_ros.replay_of': Path(bag).name,
               'ngc_ros.model': Path(params.model_path).name or 'embedded default model'}
     damage: BagCorruptError | None = None
-    if workers < 1:
-        raise ConfigurationError(f'workers must be >= 1 (got {workers})')
+    if workers < 0:
+        raise ConfigurationError(f'workers must be >= 0 (got {workers})')
     threads = params.inference_threads or 1
     with compute_threads(threads):
         core = _core(params)

@@ -10,26 +10,26 @@ same model with the same thread count in either case, so the outputs are the sam
 whichever network, and however many workers, ran it.
 
 Workers are forked, not spawned: a fresh interpreter would spend seconds importing torch
-and loading the checkpoint, longer than a whole replay of a short bag. The pool is
-created before replay starts any thread of its own (the progress bar's monitor), so the
-fork copies no lock held by another thread.
+and loading the checkpoint, longer than a whole replay of a short bag. They are forked
+before replay starts any thread of its own (the progress bar's monitor), so the fork
+copies no lock held by another thread. An error in a worker is raised in replay with
+the worker's traceback.
 """
 
 from __future__ import annotations
 
 import multiprocessing
+import traceback
 from collections.abc import Iterator
 from contextlib import contextmanager
+from multiprocessing.connection import Connection
 from typing import Protocol
 
 import numpy as np
 
 from ngc_ros.core.predictor_core import infer_window_lists
-from ngc_ros.core.thread_pools import limit_blas_threads
+from ngc_ros.core.thread_pools import compute_threads
 from ngc_ros.model.runner import Inference, ModelRunner
-
-#: The runner a forked worker inherits (set in the parent just before the fork).
-_WORKER_RUNNER: ModelRunner | None = None
 
 
 class Result(Protocol):
@@ -83,44 +83,95 @@ class InlineNetwork:
         pass
 
 
-def _infer_in_worker(window_lists: list[list[np.ndarray]], batch_size: int
-                     ) -> list[Inference | None]:
-    """The worker's side of `WorkerNetwork.submit`."""
-    return infer_window_lists(_WORKER_RUNNER, window_lists, batch_size)
+class WorkerFailed(RuntimeError):
+    """A worker process raised; the message carries its traceback."""
 
 
-def _start_worker(threads: int) -> None:
-    """Give the forked worker the parent's thread counts (torch's come with the fork)."""
-    limit_blas_threads(threads)
+def _serve(runner: ModelRunner, threads: int, connection: Connection) -> None:
+    """A worker's loop: window lists in, outputs (or the error) out, until told to stop."""
+    # Set again in the child: an OpenMP team the parent ever ran with more threads does
+    # not survive the fork, and a parallel region sized for it would wait for it forever.
+    with compute_threads(threads):
+        while (request := connection.recv()) is not None:
+            window_lists, batch_size = request
+            try:
+                connection.send((True, infer_window_lists(runner, window_lists, batch_size)))
+            except Exception:  # noqa: BLE001 - handed to replay, which raises it
+                connection.send((False, traceback.format_exc()))
+    connection.close()
+
+
+class _Pending:
+    """The answer of one worker to one group; the worker answers its groups in order."""
+
+    def __init__(self, connection: Connection) -> None:
+        self._connection = connection
+        self._outputs: list[Inference | None] | None = None
+
+    def ready(self) -> bool:
+        return self._outputs is not None or self._connection.poll()
+
+    def get(self) -> list[Inference | None]:
+        if self._outputs is None:
+            ok, payload = self._connection.recv()
+            if not ok:
+                raise WorkerFailed(f'a replay worker failed:\n{payload}')
+            self._outputs = payload
+        return self._outputs
 
 
 class WorkerNetwork:
-    """Calls in ``workers`` forked processes; up to ``workers`` groups in flight."""
+    """Calls in ``workers`` forked processes, handed out in turn, up to two groups in
+    flight per worker (one computing, one queued, so that no worker waits on replay).
+
+    Each worker has its own pipe, written and read by replay's own thread only (no
+    helper threads competing with it for the interpreter), and replay takes the
+    answers in the order it submitted the groups.
+    """
 
     def __init__(self, runner: ModelRunner, workers: int, threads: int) -> None:
-        global _WORKER_RUNNER
-        if workers < 2:
-            raise ValueError(f'a worker pool needs at least 2 workers (got {workers})')
-        self.in_flight = workers
-        _WORKER_RUNNER = runner  # kept while the pool lives: a replaced worker forks anew
-        self._pool = multiprocessing.get_context('fork').Pool(workers, _start_worker,
-                                                              (threads,))
+        if workers < 1:
+            raise ValueError(f'a worker pool needs at least 1 worker (got {workers})')
+        self.in_flight = 2 * workers
+        context = multiprocessing.get_context('fork')
+        self._connections: list[Connection] = []
+        self._processes = []
+        for _ in range(workers):
+            ours, theirs = context.Pipe()
+            process = context.Process(target=_serve, args=(runner, threads, theirs),
+                                      daemon=True)
+            process.start()
+            theirs.close()
+            self._connections.append(ours)
+            self._processes.append(process)
+        self._next = 0
 
     def submit(self, window_lists: list[list[np.ndarray]], batch_size: int) -> Result:
-        return self._pool.apply_async(_infer_in_worker, (window_lists, batch_size))
+        connection = self._connections[self._next]
+        self._next = (self._next + 1) % len(self._connections)
+        connection.send((window_lists, batch_size))
+        return _Pending(connection)
 
     def close(self) -> None:
-        global _WORKER_RUNNER
-        self._pool.close()
-        self._pool.join()
-        _WORKER_RUNNER = None
+        for connection in self._connections:
+            try:
+                connection.send(None)
+            except OSError:  # the worker is gone already
+                pass
+        for process in self._processes:
+            process.join(timeout=10)
+            if process.is_alive():
+                process.kill()
+                process.join()
+        for connection in self._connections:
+            connection.close()
 
 
 def replay_network(runner: ModelRunner, workers: int, threads: int) -> Network:
-    """`InlineNetwork` for 1 worker, else a `WorkerNetwork` of ``workers`` processes."""
-    if workers < 1:
-        raise ValueError(f'workers must be >= 1 (got {workers})')
-    return InlineNetwork(runner) if workers == 1 else WorkerNetwork(runner, workers, threads)
+    """`InlineNetwork` for 0 workers, else a `WorkerNetwork` of ``workers`` processes."""
+    if workers < 0:
+        raise ValueError(f'workers must be >= 0 (got {workers})')
+    return InlineNetwork(runner) if workers == 0 else WorkerNetwork(runner, workers, threads)
 
 
 @contextmanager

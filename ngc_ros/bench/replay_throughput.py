@@ -6,8 +6,9 @@ summary's own clock) and, within the loop, its network calls (so the message wor
 the loop less those), after one untimed warm-up replay (the first call of a process
 also loads message type support and the like, ~1.5 s here). It runs once with one tick
 per network call (the live node's numbers bit for bit) and once batched (the default),
-each on ``threads`` threads, and batched with the network calls in two worker processes
-(``replay --workers 2``; there the loop's network time is the time it waited for them).
+each on ``threads`` threads, and batched with the network calls in one and in two worker
+processes (``replay --workers N``; there the loop's network time is the time it waited
+for them).
 The network's own throughput at 64 windows per call beside them bounds what any
 one-process replay of this model can reach.
 """
@@ -43,7 +44,7 @@ class ReplayResult:
     bag: str
     batch_size: int
     threads: int
-    #: Processes running the network calls (1: the replaying process itself).
+    #: Processes running the network calls (0: the replaying process itself).
     workers: int
     frames: int
     ticks: int
@@ -86,7 +87,7 @@ def synthetic_bag(path: Path) -> Path:
 
 
 def measure_replay(bag: Path, model: Path, workdir: Path, batch_size: int = DEFAULT_BATCH_SIZE,
-                   threads: int = 1, precision: str = 'float32', workers: int = 1
+                   threads: int = 1, precision: str = 'float32', workers: int = 0
                    ) -> ReplayResult:
     """Replay ``bag`` through ``model`` into a scratch bag; its printed summary is dropped."""
     params = dataclasses.replace(load_parameters(None, str(model)), inference_threads=threads,
@@ -102,12 +103,12 @@ def measure_replay(bag: Path, model: Path, workdir: Path, batch_size: int = DEFA
 
 
 def replay_grid(bag: Path, model: Path, workdir: Path) -> list[ReplayResult]:
-    """One-by-one and batched replays on 1 and 2 threads, and batched with 2 workers,
-    after an untimed warm-up."""
+    """One-by-one and batched replays on 1 and 2 threads, and batched with 1 and 2 worker
+    processes, after an untimed warm-up."""
     measure_replay(bag, model, workdir)
     return [*(measure_replay(bag, model, workdir, batch_size, threads)
               for threads in (1, 2) for batch_size in (1, DEFAULT_BATCH_SIZE)),
-            measure_replay(bag, model, workdir, workers=2)]
+            *(measure_replay(bag, model, workdir, workers=workers) for workers in (1, 2))]
 
 
 def batched_windows_per_s(model: Path, batch: int = 64, repeats: int = 5) -> float:

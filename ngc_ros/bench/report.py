@@ -104,8 +104,9 @@ def replay_rows(results: list[ReplayResult], batched_windows_per_s: float,
         bag = r.bag.rstrip('/').rsplit('/', 1)[-1]
         batching = ('1 tick per network call (= live node, bit for bit)' if r.batch_size == 1
                     else f'{r.batch_size} ticks per network call')
-        workers = '' if r.workers == 1 else f', network in {r.workers} worker processes'
-        network = 'network' if r.workers == 1 else 'waiting for the workers'
+        workers = '' if not r.workers else \
+            f', network in {r.workers} worker process{"es" if r.workers > 1 else ""}'
+        network = 'network' if not r.workers else 'waiting for the workers'
         rows.append((f'offline replay (run_offline_replay, {_threads(r.threads)}{workers})',
                      f'{bag}: {r.frames} frames, {r.bag_s:.1f} s; {batching}',
                      f'{r.frames_per_s:.0f} frames/s = {r.realtime_factor:.1f}x real time '

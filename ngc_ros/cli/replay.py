@@ -7,9 +7,9 @@ bag, model, parameters and batch size) and a summary is printed: frames, ticks, 
 frames per reason, the action timeline, the prediction error against the bag's own later
 frames per horizon, and the throughput. `--batch-size` ticks share one network call
 (default 32); `--batch-size 1` gives the live node's numbers bit for bit, larger batches
-differ from them at float32 rounding only (below 1e-5 m). `--workers 2` runs the network
-calls in two forked processes while this one decodes, pushes and writes (the same output
-bytes as one process: use it where a second core is free).
+differ from them at float32 rounding only (below 1e-5 m). `--workers 1` runs the network
+calls in a forked process while this one decodes, pushes and writes (the same output
+bytes as without: use it where a second core is free).
 
 Live (`--live`): the bag is published onto DDS in real time (or `--rate` times faster)
 with /clock for nodes running with use_sim_time; `--record OUT_BAG` records the node's
@@ -59,9 +59,10 @@ def build_parser() -> argparse.ArgumentParser:
     offline.add_argument('--batch-size', type=int, default=DEFAULT_BATCH_SIZE, metavar='N',
                          help='ticks per network call (default: %(default)s; 1 = bit-identical '
                               'to the live node)')
-    offline.add_argument('--workers', type=int, default=1, metavar='N',
+    offline.add_argument('--workers', type=int, default=0, metavar='N',
                          help='processes running the network calls beside this one '
-                              '(default 1: all in this process); the output is the same')
+                              '(default 0: all in this one; 1 where a second core is free); '
+                              'the output is the same')
     offline.add_argument('--precision', choices=PRECISIONS,
                          help="inference precision (default: the params file's, float32); "
                               'bfloat16 and int8 batch replays faster where the CPU has them')

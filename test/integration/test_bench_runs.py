@@ -29,8 +29,8 @@ def test_replay_throughput_counts_the_bag(ntu_model, tmp_path):
     assert result.loop_frames_per_s > result.frames_per_s > 0 and result.realtime_factor > 0
     assert 0 < result.network_s < result.loop_s
     assert result.message_frames_per_s > result.loop_frames_per_s
-    two = measure_replay(bag, ntu_model, tmp_path, workers=2)
-    assert (two.workers, two.frames, two.ticks) == (2, result.frames, result.ticks)
+    two = measure_replay(bag, ntu_model, tmp_path, workers=1)
+    assert (two.workers, two.frames, two.ticks) == (1, result.frames, result.ticks)
     assert 0 <= two.network_s < two.loop_s < two.wall_s
 
 
@@ -50,7 +50,7 @@ def test_bench_cli_prints_one_table(ntu_model, tmp_path, capsys):
     lines = out.strip().splitlines()
     assert lines[:2] == ['| measurement | configuration | result |', '|---|---|---|']
     assert all(line.startswith('| ') and line.endswith(' |') for line in lines[2:])
-    assert out.count('| offline replay (') == 4  # one-by-one and batched, 1 and 2 threads
+    assert out.count('| offline replay (') == 6  # 1 and 2 threads; batched with 1 and 2 workers
     for needle in ('| machine | CPU |', 'torch', 'rclpy', '--quick',
                    'N 25, τ 10, H 10, 1 thread, plain', 'N 25, τ 10, H 10, 1 thread, fused',
                    'offline replay', 'sequences/s',
@@ -64,7 +64,7 @@ def test_bench_cli_prints_one_table(ntu_model, tmp_path, capsys):
                                                            '| network alone', '| training',
                                                            '| held-out', '| precision on'))]
     precisions = supported_precisions()
-    assert len(measured) == 3 + 4 + 1 + 1 + 4 + len(precisions)
+    assert len(measured) == 3 + 6 + 1 + 1 + 4 + len(precisions)
     assert precisions[0] == 'float32'
     assert [out.index(f'| {p} | p50 ') for p in precisions] == sorted(
         out.index(f'| {p} | p50 ') for p in precisions)  # side by side, float32 first
