@@ -7,9 +7,9 @@ bag, model, parameters and batch size) and a summary is printed: frames, ticks, 
 frames per reason, the action timeline, the prediction error against the bag's own later
 frames per horizon, and the throughput. `--batch-size` ticks share one network call
 (default 32); `--batch-size 1` gives the live node's numbers bit for bit, larger batches
-differ from them at float32 rounding only (below 1e-5 m). `--workers 1` runs the network
-calls in a forked process while this one decodes, pushes and writes (the same output
-bytes as without: use it where a second core is free).
+differ from them at float32 rounding only (below 1e-5 m). `--workers N` runs the network
+calls in N forked processes while this one decodes, pushes and writes (the same output
+bytes as without; on an idle 2-core machine `--workers 2` was fastest).
 
 Live (`--live`): the bag is published onto DDS in real time (or `--rate` times faster)
 with /clock for nodes running with use_sim_time; `--record OUT_BAG` records the node's
@@ -61,7 +61,7 @@ def build_parser() -> argparse.ArgumentParser:
                               'to the live node)')
     offline.add_argument('--workers', type=int, default=0, metavar='N',
                          help='processes running the network calls beside this one '
-                              '(default 0: all in this one; 1 where a second core is free); '
+                              '(default 0: all in this one; 2 on an idle 2-core machine); '
                               'the output is the same')
     offline.add_argument('--precision', choices=PRECISIONS,
                          help="inference precision (default: the params file's, float32); "
