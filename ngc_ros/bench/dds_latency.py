@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 import rclpy
 import yaml
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
@@ -35,7 +36,7 @@ from ngc_ros.bags.live import NodeProcess
 from ngc_ros.bench.proc_stats import ProcessSample, cpu_percent, sample_process
 from ngc_ros.bench.shapes import skeleton_motion
 from ngc_ros.model.checkpoint import read_checkpoint
-from ngc_ros.pipeline.contract import PREDICTED_MOTION_TOPIC, SKELETON_TOPIC
+from ngc_ros.pipeline.contract import DIAGNOSTICS_TOPIC, PREDICTED_MOTION_TOPIC, SKELETON_TOPIC
 from ngc_ros.pipeline.diagnostics import Percentiles, percentiles
 
 INPUT_TOPIC = SKELETON_TOPIC
@@ -60,6 +61,10 @@ class DdsResult:
     cpu_end_pct: float
     rss_start_mb: float
     rss_end_mb: float
+    #: The node's own tick latency (p50, p99 ms) over its last ticks, from its
+    #: /diagnostics at the end of the run (None if no report came): what DDS adds is
+    #: the end-to-end figure less this.
+    node_tick_ms: tuple[float, float] | None = None
 
 
 @contextmanager
@@ -87,10 +92,26 @@ class _Client:
         # transport's, not this process's building of 250 Transform objects.
         self.node.create_subscription(MultiDOFJointTrajectory, OUTPUT_TOPIC, self._on_output,
                                       qos_profile('reliable', 100), raw=True)
+        #: The values of the node's latest diagnostics report.
+        self.diagnostics: dict[str, str] = {}
+        self.node.create_subscription(DiagnosticArray, DIAGNOSTICS_TOPIC, self._on_diagnostics,
+                                      10)
 
     def _on_output(self, data: bytes) -> None:
         now_ns = time.time_ns()
         self.latencies_s.append((now_ns - CdrReader(data).stamp_ns()) / 1e9)
+
+    def _on_diagnostics(self, msg: DiagnosticArray) -> None:
+        for status in msg.status:
+            self.diagnostics = {kv.key: kv.value for kv in status.values}
+
+    def node_tick_ms(self) -> tuple[float, float] | None:
+        """(p50, p99) of the node's tick latency in its latest report, if it had any."""
+        try:
+            return (float(self.diagnostics['inference_latency_p50_ms']),
+                    float(self.diagnostics['inference_latency_p99_ms']))
+        except (KeyError, ValueError):  # no report yet, or 'n/a' before the first tick
+            return None
 
     def connected(self) -> bool:
         """Whether the node subscribes to the input and publishes the output."""
@@ -132,12 +153,14 @@ def _run_rate(client: _Client, pid: int, motion: np.ndarray, rate_hz: float,
     samples.append(sample_process(pid))
     sent += client.play(motion, rate_hz, window)
     samples.append(sample_process(pid))
-    client.spin_until(time.monotonic() + 0.5)
+    client.diagnostics.clear()
+    client.spin_until(time.monotonic() + 1.5)  # the next 1 Hz report, with the last ticks
     if not client.latencies_s:
         raise RuntimeError(f'no prediction came back at {rate_hz:g} Hz')
     return DdsResult(rate_hz, seconds, sent, len(client.latencies_s),
                      percentiles(client.latencies_s), cpu_percent(samples[0], samples[1]),
-                     cpu_percent(samples[2], samples[3]), samples[0].rss_mb, samples[3].rss_mb)
+                     cpu_percent(samples[2], samples[3]), samples[0].rss_mb, samples[3].rss_mb,
+                     client.node_tick_ms())
 
 
 def measure_dds(model: Path, workdir: Path, rates_hz: list[float], seconds: float,

@@ -82,7 +82,16 @@ def dds_rows(results: list[DdsResult], floor: Floor | None = None) -> list[Row]:
              f'{_latency(r.latency)}{_vs_floor(r.latency, floor)} · {r.received} of '
              f'{r.sent} frames answered · node CPU '
              f'{r.cpu_start_pct:.0f} % → {r.cpu_end_pct:.0f} % of a core, RSS '
-             f'{r.rss_start_mb:.0f} → {r.rss_end_mb:.0f} MB') for r in results]
+             f'{r.rss_start_mb:.0f} → {r.rss_end_mb:.0f} MB{_node_tick(r)}') for r in results]
+
+
+def _node_tick(result: DdsResult) -> str:
+    """The node's own tick latency beside the end-to-end figure, if it reported one."""
+    if result.node_tick_ms is None:
+        return ''
+    p50, p99 = result.node_tick_ms
+    return (f' · of it, the node\'s own tick (its /diagnostics, last ticks) p50 {p50:.2f} / '
+            f'p99 {p99:.2f} ms')
 
 
 def replay_rows(results: list[ReplayResult], batched_windows_per_s: float,

@@ -16,6 +16,8 @@ def test_dds_latency_against_the_real_node(ntu_model, tmp_path):
     (result,) = measure_dds(ntu_model, tmp_path, [30.0], seconds=4.0, domain_id=DOMAIN_ID)
     assert result.sent == 120 and 0 < result.received <= result.sent
     assert result.latency.count == result.received and result.latency.p50_ms > 0
+    p50, p99 = result.node_tick_ms  # the node's own figure, from its /diagnostics
+    assert 0 < p50 <= p99 and p50 < result.latency.p50_ms
     assert result.rss_start_mb > 50 and result.rss_end_mb > 50
     assert result.cpu_start_pct > 0 and result.cpu_end_pct > 0
 
