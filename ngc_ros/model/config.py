@@ -86,6 +86,9 @@ class NGCConfig:
     learning_rate: float = 1e-3
     lr_decay: float = 0.1
     lr_step_epochs: int = 10
+    #: Adam's L2 weight decay; not in the paper (0: its plain Adam). For runs that
+    #: overfit a small training set (README "choices").
+    weight_decay: float = 0.0
     batch_size: int = 16
     epochs: int = 100
     teacher_forcing_decay: float = 0.995   # p = p0 beta^epoch
@@ -115,6 +118,8 @@ class NGCConfig:
         if not 0.0 <= self.teacher_forcing_start <= 1.0:
             problems.append(f'teacher_forcing_start must lie in [0, 1] '
                             f'(got {self.teacher_forcing_start})')
+        if not self.weight_decay >= 0:
+            problems.append(f'weight_decay must be >= 0 (got {self.weight_decay})')
         if not self.displacement_scale > 0:
             problems.append(f'displacement_scale must be > 0 (got {self.displacement_scale})')
         if self.tau < 2:

@@ -131,7 +131,8 @@ class Trainer:
         if settings.zero_velocity_start:
             nn.init.zeros_(self.model.motion_decoder.output.weight)
             nn.init.zeros_(self.model.motion_decoder.output.bias)
-        self.optimizer = torch.optim.Adam(self.model.parameters(), lr=config.learning_rate)
+        self.optimizer = torch.optim.Adam(self.model.parameters(), lr=config.learning_rate,
+                                          weight_decay=config.weight_decay)
         self.scheduler = torch.optim.lr_scheduler.StepLR(
             self.optimizer, step_size=config.lr_step_epochs, gamma=config.lr_decay)
         self.shuffle = torch.Generator().manual_seed(settings.seed)

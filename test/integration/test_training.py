@@ -144,8 +144,20 @@ def test_resume_refuses_a_missing_state_or_another_configuration(tmp_path):
     ({'action_dims_per_joint': (8, -1)}, 'action_dims_per_joint values must all be >= 1'),
     ({'teacher_forcing_decay': 0.0}, r'teacher_forcing_decay must lie in \(0, 1\]'),
     ({'teacher_forcing_decay': 1.01}, r'teacher_forcing_decay must lie in \(0, 1\]'),
+    ({'weight_decay': -1e-4}, 'weight_decay must be >= 0'),
 ])
 def test_the_config_refuses_values_that_cannot_train(change, message):
     with pytest.raises(ValueError, match=message):
         small_config(**change)
     assert small_config(teacher_forcing_decay=1.0, action_kernel=5).action_kernel == 5
+
+
+def test_weight_decay_reaches_adam_and_shrinks_the_weights(tmp_path):
+    """Two otherwise identical one-epoch runs: with decay the weights end up smaller."""
+    norms = {}
+    for decay in (0.0, 0.5):
+        trainer = make_trainer(tmp_path / str(decay), epochs=1, weight_decay=decay)
+        assert trainer.optimizer.param_groups[0]['weight_decay'] == decay
+        trainer.run()
+        norms[decay] = sum(float(p.detach().norm()) for p in trainer.model.parameters())
+    assert norms[0.5] < 0.9 * norms[0.0]
