@@ -12,8 +12,9 @@ whichever network, and however many workers, ran it.
 Workers are forked, not spawned: a fresh interpreter would spend seconds importing torch
 and loading the checkpoint, longer than a whole replay of a short bag. They are forked
 before replay starts any thread of its own (the progress bar's monitor), so the fork
-copies no lock held by another thread. An error in a worker is raised in replay with
-the worker's traceback.
+copies no lock held by another Python thread; the numeric libraries' own thread pools
+do not survive a fork, so each worker sets its thread counts again before its first
+call. An error in a worker is raised in replay with the worker's traceback.
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ from ngc_ros.model.runner import Inference, ModelRunner
 
 
 class Result(Protocol):
-    """A group's answer, now or later (``multiprocessing``'s AsyncResult has this shape)."""
+    """A group's answer: there already (in this process) or later (from a worker)."""
 
     def ready(self) -> bool:
         """Whether ``get`` would return at once."""
