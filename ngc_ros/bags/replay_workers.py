@@ -170,8 +170,6 @@ class WorkerNetwork:
 
 def replay_network(runner: ModelRunner, workers: int, threads: int) -> Network:
     """`InlineNetwork` for 0 workers, else a `WorkerNetwork` of ``workers`` processes."""
-    if workers < 0:
-        raise ValueError(f'workers must be >= 0 (got {workers})')
     return InlineNetwork(runner) if workers == 0 else WorkerNetwork(runner, workers, threads)
 
 

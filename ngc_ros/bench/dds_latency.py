@@ -30,6 +30,7 @@ from rclpy.node import Node
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from msg_adapters.cdr import CdrReader
+from msg_adapters.diagnostics import array_statuses
 from msg_adapters.skeleton import pose_array_from_joints
 from msg_adapters.topics import qos_profile
 from ngc_ros.bags.live import NodeProcess
@@ -102,8 +103,8 @@ class _Client:
         self.latencies_s.append((now_ns - CdrReader(data).stamp_ns()) / 1e9)
 
     def _on_diagnostics(self, msg: DiagnosticArray) -> None:
-        for status in msg.status:
-            self.diagnostics = {kv.key: kv.value for kv in status.values}
+        for status in array_statuses(msg)[1]:
+            self.diagnostics = status.values
 
     def node_tick_ms(self) -> tuple[float, float] | None:
         """(p50, p99) of the node's tick latency in its latest report, if it had any."""

@@ -29,6 +29,9 @@ from ngc_ros.evaluation.report import (
 from ngc_ros.evaluation.sequences import TARGET_LENGTHS
 
 _EVALUATED = names(evaluated=True)
+#: Every split some benchmark scores (``--split``), test first.
+_SPLITS = tuple(dict.fromkeys(split for name in _EVALUATED
+                              for split in DATASETS[name].evaluation.splits))
 
 _EPILOG = f"""\
 datasets (the files each benchmark reads):
@@ -78,7 +81,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--metric', choices=tuple(METRICS), default='euler',
                         help='error written to the table and JSON (default: euler, the '
                              "paper's MAE)")
-    parser.add_argument('--split', choices=('test', 'validation'), default='test',
+    parser.add_argument('--split', choices=_SPLITS, default='test',
                         help='cmu-li: validation = the same protocol on the training files '
                              'that training holds out (one per action), to compare settings '
                              'without the test files (default: test)')
@@ -109,14 +112,14 @@ def _checkpoint_path(model: str) -> Path:
     return path
 
 
-def _motion_actions(args: argparse.Namespace) -> tuple[str, ...]:
+def _motion_actions(args: argparse.Namespace, split: dict[str, str]) -> tuple[str, ...]:
     """The requested actions, or every one the test split has (skipped ones are reported)."""
     known, discover = dataset(args.dataset).actions, _evaluation(args).test_actions
     if args.actions is not None:
         return tuple(a.strip() for a in args.actions.split(',') if a.strip())
     if discover is None:
         return known
-    present, absent = discover(args.data_dir, known, **_split(args))
+    present, absent = discover(args.data_dir, known, **split)
     if absent:
         print(f'evaluate: skipped (no {args.split} files in {args.data_dir}): '
               f'{", ".join(absent)}', file=sys.stderr)
@@ -144,9 +147,10 @@ def _run_motion(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
     evaluation = _evaluation(args)
     evaluate = evaluation.function()
     predictors = [_motion_predictor(model) for model in args.model]
-    actions = _motion_actions(args)
+    split = _split(args)
+    actions = _motion_actions(args, split)
     target_length = TARGET_LENGTHS[args.horizon or evaluation.horizon]
-    results = [evaluate(predictor, args.data_dir, actions, target_length, **_split(args))
+    results = [evaluate(predictor, args.data_dir, actions, target_length, **split)
                for predictor in predictors]
     title = f'{args.dataset}: {METRICS[args.metric]}'
     table = format_motion_table([(r.model, r.table(args.metric)) for r in results],
