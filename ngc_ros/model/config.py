@@ -81,6 +81,11 @@ class NGCConfig:
     unit_penalty: bool = False
     unit_penalty_weight: float = 0.1
     crf_l2: float = 1e-4            # alpha of eq. 16
+    #: The prediction loss counts joints (coordinate triples) from this index on. 0 =
+    #: every joint (the paper says nothing); 2 for exp-map data leaves out the root
+    #: position and the global rotation, which the literature's angle benchmarks zero
+    #: before scoring (README "choices").
+    loss_from_joint: int = 0
 
     # Optimisation (section IV-A).
     learning_rate: float = 1e-3
@@ -127,6 +132,9 @@ class NGCConfig:
         if self.baseline_gate and self.tau < 3:
             problems.append(f'baseline_gate needs tau >= 3 for second differences '
                             f'(got {self.tau})')
+        if not 0 <= self.loss_from_joint < self.num_joints:
+            problems.append(f'loss_from_joint must lie in 0..{self.num_joints - 1} '
+                            f'(got {self.loss_from_joint})')
         if self.adjacency not in ADJACENCY_MODES:
             problems.append(f'adjacency must be one of {ADJACENCY_MODES} (got {self.adjacency!r})')
         if not 0.0 <= self.loss_lambda <= 1.0:

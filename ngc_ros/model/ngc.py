@@ -64,7 +64,9 @@ class NGCNet(nn.Module):
         pred = None
         if out.future is not None:
             weight = c.unit_penalty_weight if c.unit_penalty else 0.0
-            pred = prediction_loss(out.future, future, c.huber_delta, weight)
+            scored = slice(c.loss_from_joint, None)
+            pred = prediction_loss(out.future[:, :, scored], future[:, :, scored],
+                                   c.huber_delta, weight)
         rec = None
         if out.emissions is not None:
             rec = recognition_loss(self.action_decoder.crf, out.emissions, labels, c.crf_l2)

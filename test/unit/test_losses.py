@@ -65,3 +65,31 @@ def test_recognition_loss_adds_the_l2_term_once():
         plain = float(crf.negative_log_likelihood(emissions, labels))
         total = float(recognition_loss(crf, emissions, labels, 0.5))
     assert total == pytest.approx(plain + 0.25 * (9 * 1.0 + 3 * 4.0))
+
+
+def test_loss_from_joint_leaves_the_first_joints_out_of_the_prediction_loss():
+    """With loss_from_joint = 2 the model's prediction loss is eq. 15 over joints 2.. only:
+    a target changed in joints 0-1 (exp-maps' root position and global rotation) costs
+    nothing more, one changed in joint 2 does, and the value is the Huber of that slice."""
+    torch.manual_seed(0)
+    config = small_config(tau=10, num_classes=4).replace(loss_from_joint=2)
+    model = NGCNet(config).eval()
+    observed, future = torch.randn(3, 10, 5, 3), torch.randn(3, 4, 5, 3)
+    labels = torch.zeros(3, 10, dtype=torch.long)
+    with torch.no_grad():
+        predicted = model(observed).future
+        base = float(model.loss(observed, future, labels).prediction)
+        global_moved = future.clone()
+        global_moved[:, :, :2] += 5.0
+        local_moved = future.clone()
+        local_moved[:, :, 2] += 5.0
+        assert float(model.loss(observed, global_moved, labels).prediction) == base
+        assert float(model.loss(observed, local_moved, labels).prediction) > base + 1.0
+    expected = prediction_loss(predicted[:, :, 2:], future[:, :, 2:], config.huber_delta)
+    assert base == pytest.approx(float(expected), rel=1e-6)
+
+
+@pytest.mark.parametrize('value', [-1, 5])
+def test_loss_from_joint_must_leave_a_joint_to_score(value):
+    with pytest.raises(ValueError, match='loss_from_joint must lie in 0..4'):
+        small_config().replace(loss_from_joint=value)
