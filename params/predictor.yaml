@@ -17,6 +17,9 @@ predictor:
                               # AMX) and int8 (AVX2) run the Bi-LSTM in reduced precision,
                               # outputs within ~1 % of float32; a CPU without the feature
                               # stops start-up (exit 1) naming it
+    device: cpu               # cpu (the fused path) | cuda | cuda:N | auto (a GPU when torch sees
+                              # one): on a GPU the plain torch network runs there in float32;
+                              # a missing GPU stops start-up (exit 1). Untested on a GPU yet.
 
     # --- input ---
     input_topic: /human/skeleton

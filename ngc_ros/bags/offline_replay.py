@@ -362,6 +362,11 @@ def run_offline_replay(bag: str | Path, output: str | Path, params: PredictorPar
     threads = params.inference_threads or 1
     with compute_threads(threads):
         core = _core(params)
+        if workers and core.runner.device.type != 'cpu':
+            raise ConfigurationError(
+                f'workers={workers} with device {params.device}: the worker processes are '
+                'forked after the model is loaded, which CUDA does not survive; replay on '
+                'a GPU in one process (workers 0)')
         decoder = input_decoder(params.input_type, core.input_joints)
         info = reader.require_topic(params.input_topic, type_name_of(decoder.msg_type))
         # Forked before the writer opens and the progress bar starts its thread.

@@ -8,6 +8,10 @@ import sys
 from importlib import metadata
 from pathlib import Path
 
+import torch
+
+from ngc_ros.model.devices import inference_device
+
 LIBRARIES = ('torch', 'numpy', 'rclpy')
 
 
@@ -34,8 +38,9 @@ def load_row(when: str) -> tuple[str, str]:
             ', '.join(f'{v:.2f}' for v in os.getloadavg()))
 
 
-def machine_rows(argv: list[str]) -> list[tuple[str, str]]:
-    """(field, value) rows describing this run, the load at its start included."""
+def machine_rows(argv: list[str], device: str = 'cpu') -> list[tuple[str, str]]:
+    """(field, value) rows describing this run, the load at its start included, and the
+    GPU by name when ``device`` is one."""
     usable = len(os.sched_getaffinity(0)) if hasattr(os, 'sched_getaffinity') else os.cpu_count()
     rows = [('CPU', cpu_model()),
             ('cores', f'{os.cpu_count()} logical, {usable} usable by this process'),
@@ -43,4 +48,7 @@ def machine_rows(argv: list[str]) -> list[tuple[str, str]]:
             ('python', platform.python_version())]
     rows += [(name, _version(name)) for name in LIBRARIES]
     rows.append(('command', shlex.join([sys.argv[0], *argv])))
+    target = inference_device(device)
+    if target.type == 'cuda':
+        rows.append(('GPU', torch.cuda.get_device_name(target)))
     return rows

@@ -29,6 +29,7 @@ from ngc_ros.bags.offline_replay import load_parameters, run_offline_replay
 from ngc_ros.bench.shapes import BASE_LAYOUT, skeleton_motion
 from ngc_ros.core.thread_pools import compute_threads
 from ngc_ros.data.datasets import DatasetMotion
+from ngc_ros.model.devices import inference_device
 from ngc_ros.model.runner import ModelRunner
 from ngc_ros.pipeline.contract import DEFAULT_BATCH_SIZE
 
@@ -55,6 +56,8 @@ class ReplayResult:
     #: The network calls within the loop; the rest is decoding, resampling, encoding
     #: and writing.
     network_s: float
+    #: Where the network ran ('cpu', or the GPU's torch device name).
+    device: str = 'cpu'
 
     @property
     def frames_per_s(self) -> float:
@@ -87,11 +90,11 @@ def synthetic_bag(path: Path) -> Path:
 
 
 def measure_replay(bag: Path, model: Path, workdir: Path, batch_size: int = DEFAULT_BATCH_SIZE,
-                   threads: int = 1, precision: str = 'float32', workers: int = 0
-                   ) -> ReplayResult:
+                   threads: int = 1, precision: str = 'float32', workers: int = 0,
+                   device: str = 'cpu') -> ReplayResult:
     """Replay ``bag`` through ``model`` into a scratch bag; its printed summary is dropped."""
     params = dataclasses.replace(load_parameters(None, str(model)), inference_threads=threads,
-                                 precision=precision)
+                                 precision=precision, device=device)
     start = time.perf_counter()
     with redirect_stdout(io.StringIO()):
         summary = run_offline_replay(bag, workdir / 'replay_output', params, overwrite=True,
@@ -99,21 +102,27 @@ def measure_replay(bag: Path, model: Path, workdir: Path, batch_size: int = DEFA
     wall_s = time.perf_counter() - start
     return ReplayResult(str(bag), batch_size, threads, workers, summary.frames, summary.ticks,
                         (summary.last_ns - summary.first_ns) / 1e9, wall_s, summary.wall_s,
-                        summary.network_s)
+                        summary.network_s, str(inference_device(device)))
 
 
-def replay_grid(bag: Path, model: Path, workdir: Path) -> list[ReplayResult]:
+def replay_grid(bag: Path, model: Path, workdir: Path, device: str = 'cpu'
+                ) -> list[ReplayResult]:
     """One-by-one and batched replays on 1 and 2 threads, and batched with 1 and 2 worker
-    processes, after an untimed warm-up."""
-    measure_replay(bag, model, workdir)
+    processes, after an untimed warm-up; on a GPU one-by-one and batched, in one process."""
+    measure_replay(bag, model, workdir, device=device)
+    if inference_device(device).type != 'cpu':
+        return [measure_replay(bag, model, workdir, batch_size, device=device)
+                for batch_size in (1, DEFAULT_BATCH_SIZE)]
     return [*(measure_replay(bag, model, workdir, batch_size, threads)
               for threads in (1, 2) for batch_size in (1, DEFAULT_BATCH_SIZE)),
             *(measure_replay(bag, model, workdir, workers=workers) for workers in (1, 2))]
 
 
-def batched_windows_per_s(model: Path, batch: int = 64, repeats: int = 5) -> float:
-    """Windows per second of the network alone at ``batch`` windows per call, 1 thread."""
-    runner = ModelRunner.from_checkpoint(model)
+def batched_windows_per_s(model: Path, batch: int = 64, repeats: int = 5,
+                          device: str = 'cpu') -> float:
+    """Windows per second of the network alone at ``batch`` windows per call, 1 CPU thread
+    (on a GPU: the call's wall time, the copies to and from the device included)."""
+    runner = ModelRunner.from_checkpoint(model, device=device)
     c = runner.meta.config
     windows = np.random.default_rng(0).normal(scale=0.3, size=(batch, c.tau, c.num_joints, 3))
     with compute_threads(1):

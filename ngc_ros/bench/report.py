@@ -100,11 +100,13 @@ def replay_rows(results: list[ReplayResult], batched_windows_per_s: float,
 
     ``floors`` by batch size: each replay is set against ticks x the floor per window at
     its batch size (one tick per call: batch 1), the network alone against ``batch``'s.
+    The floors are the CPU's: a replay whose network ran on a GPU gets none.
     """
     floors = floors or {}
+    device = results[0].device if results else 'cpu'
     rows = []
     for r in results:
-        floor = floors.get(r.batch_size)
+        floor = floors.get(r.batch_size) if r.device == 'cpu' else None
         vs = ''
         if floor is not None:
             floor_s = r.ticks * floor.ms_per_window / 1e3
@@ -116,7 +118,8 @@ def replay_rows(results: list[ReplayResult], batched_windows_per_s: float,
         workers = '' if not r.workers else \
             f', network in {r.workers} worker process{"es" if r.workers > 1 else ""}'
         network = 'network' if not r.workers else 'waiting for the workers'
-        rows.append((f'offline replay (run_offline_replay, {_threads(r.threads)}{workers})',
+        where = _threads(r.threads) if r.device == 'cpu' else f'network on {r.device}'
+        rows.append((f'offline replay (run_offline_replay, {where}{workers})',
                      f'{bag}: {r.frames} frames, {r.bag_s:.1f} s; {batching}',
                      f'{r.frames_per_s:.0f} frames/s = {r.realtime_factor:.1f}x real time '
                      f'({r.wall_s:.2f} s); message loop alone {r.loop_frames_per_s:.0f} '
@@ -124,10 +127,13 @@ def replay_rows(results: list[ReplayResult], batched_windows_per_s: float,
                      f'{network} {1e3 * r.network_s:.0f} ms, messages (decode, resample, '
                      f'encode, write) {1e3 * (r.loop_s - r.network_s):.0f} ms = '
                      f'{r.message_frames_per_s:.0f} frames/s'))
-    rows.append((f'network alone, {batch} windows per call (1 thread)', 'same model',
+    on_cpu = device == 'cpu'
+    rows.append((f'network alone, {batch} windows per call '
+                 f'({"1 thread" if on_cpu else "on " + device})', 'same model',
                  f'{batched_windows_per_s:.0f} windows/s = '
                  f'{batched_windows_per_s / STREAM_HZ:.0f}x a {STREAM_HZ:g} Hz stream'
-                 f'{_throughput_vs_floor(1 / batched_windows_per_s, floors.get(batch))}'))
+                 + (_throughput_vs_floor(1 / batched_windows_per_s, floors.get(batch))
+                    if on_cpu else '')))
     return rows
 
 
@@ -143,13 +149,14 @@ def training_rows(result: TrainingResult, floor: Floor | None = None) -> list[Ro
     """
     r = result
     vs = ''
-    if floor is not None:
+    if floor is not None and r.device == 'cpu':
         per_window_ms = 3 * floor.ms_per_window
         vs = (f' = {1e3 / r.sequences_per_s / per_window_ms:.2f}x floor (3 x the forward '
               f'products at batch {floor.batch}, 1 thread: {per_window_ms:.3f} ms per window)')
     return [('training (Trainer, one epoch after a warm-up epoch)',
              f'N {r.num_joints}, τ {r.tau}, H {r.horizon}, batch {r.batch_size}, '
-             f'{r.threads} threads, {r.windows} windows',
+             f'{_threads(r.threads) if r.device == "cpu" else "on " + r.device}, '
+             f'{r.windows} windows',
              f'{r.sequences_per_s:.1f} sequences/s{vs}')]
 
 

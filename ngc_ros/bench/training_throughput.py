@@ -15,6 +15,7 @@ import numpy as np
 from ngc_ros.bench.shapes import bench_meta, skeleton_motion
 from ngc_ros.core.thread_pools import compute_threads
 from ngc_ros.data.windows import WindowSet, sliding_windows
+from ngc_ros.model.devices import inference_device
 from ngc_ros.training.trainer import Trainer, TrainSettings
 
 VALIDATION_WINDOWS = 16
@@ -31,6 +32,8 @@ class TrainingResult:
     threads: int
     windows: int
     epoch_s: float
+    #: Where the Trainer ran ('cpu', or the GPU's torch device name).
+    device: str = 'cpu'
 
     @property
     def sequences_per_s(self) -> float:
@@ -39,8 +42,8 @@ class TrainingResult:
 
 
 def measure_training(workdir: Path, windows: int, threads: int = 2, num_joints: int = 25,
-                     tau: int = 10, horizon: int = 10) -> TrainingResult:
-    """Two epochs of ``windows`` training windows; the second one is timed."""
+                     tau: int = 10, horizon: int = 10, device: str = 'cpu') -> TrainingResult:
+    """Two epochs of ``windows`` training windows on ``device``; the second one is timed."""
     meta = bench_meta(num_joints, tau, horizon)
     motion = skeleton_motion(num_joints, 1.0 / meta.frame_period_s)
     labels = np.zeros(len(motion), np.int64)
@@ -50,8 +53,8 @@ def measure_training(workdir: Path, windows: int, threads: int = 2, num_joints: 
     train, val = (WindowSet(data.observed[part], data.future[part], data.labels[part])
                   for part in (slice(0, windows), slice(windows, windows + VALIDATION_WINDOWS)))
     settings = TrainSettings(out_dir=workdir / 'training_throughput', torch_threads=threads,
-                             progress=False)
+                             progress=False, device=device)
     with compute_threads(threads):
         rows = Trainer(meta, train, val, settings).run(epochs=2)
     return TrainingResult(num_joints, tau, horizon, meta.config.batch_size, threads, windows,
-                          rows[-1]['seconds'])
+                          rows[-1]['seconds'], str(inference_device(device)))

@@ -66,6 +66,8 @@ from ngc_ros.bench.training_throughput import measure_training
 from ngc_ros.data.cmu_clips import default_cmu_dir
 from ngc_ros.model.checkpoint import CheckpointError
 from ngc_ros.model.config import NGCConfig
+from ngc_ros.model.device_names import DEVICE_HELP, device_name
+from ngc_ros.model.devices import DeviceUnavailable, inference_device
 from ngc_ros.model.numpy_lstm import input_projection_library
 from ngc_ros.model.precision import supported_precisions
 from ngc_ros.model.runner import ModelRunner, default_model_path
@@ -133,6 +135,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help='batched calls per precision in the precision section')
     parser.add_argument('--precision-replays', type=int, default=3,
                         help='replays of the bag per precision, in turns (the median counts)')
+    parser.add_argument('--device', type=device_name, default='cpu', metavar='DEVICE',
+                        help=f'where replay and training run: {DEVICE_HELP} (the other '
+                             'sections are the CPU\'s)')
     parser.add_argument('--floor-repeats', type=int, default=50,
                         help='passes of the network\'s products per floor (the best counts)')
     return parser
@@ -175,11 +180,12 @@ def run(args: argparse.Namespace, model: Path, workdir: Path) -> list[report.Row
         bag = args.bag if args.bag.exists() else synthetic_bag(workdir / 'synthetic_bag')
         _progress(f'offline replay of {bag}')
         rows += report.replay_rows(
-            replay_grid(bag, model, workdir), batched_windows_per_s(model, DEFAULT_BATCH_SIZE),
+            replay_grid(bag, model, workdir, args.device),
+            batched_windows_per_s(model, DEFAULT_BATCH_SIZE, device=args.device),
             DEFAULT_BATCH_SIZE, {b: floors.get(config, b) for b in (1, DEFAULT_BATCH_SIZE)})
     if 'training' in args.sections:
         _progress('training throughput')
-        result = measure_training(workdir, args.training_windows)
+        result = measure_training(workdir, args.training_windows, device=args.device)
         training_config = bench_meta(result.num_joints, result.tau, result.horizon).config
         rows += report.training_rows(result, floors.get(training_config, result.batch_size))
     if 'precision' in args.sections:
@@ -237,13 +243,14 @@ def main(argv: list[str] | None = None) -> int:
     if args.quick:
         _quick(args)
     torch.set_num_threads(1)
-    header = report.machine_table_rows(machine_rows(argv))
     try:
         model = args.model or default_model_path()
         ModelRunner.from_checkpoint(model)
-    except CheckpointError as error:
+        inference_device(args.device)
+    except (CheckpointError, DeviceUnavailable) as error:
         print(f'bench: {error}', file=sys.stderr)
         return 2
+    header = report.machine_table_rows(machine_rows(argv, args.device))
     with tempfile.TemporaryDirectory(prefix='ngc_bench_') as workdir:
         rows = run(args, Path(model), Path(workdir))
     footer = report.machine_table_rows([load_row('end')])

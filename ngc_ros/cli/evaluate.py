@@ -27,6 +27,7 @@ from ngc_ros.evaluation.report import (
     motion_record,
 )
 from ngc_ros.evaluation.sequences import TARGET_LENGTHS
+from ngc_ros.model.device_names import DEVICE_HELP, device_name
 
 _EVALUATED = names(evaluated=True)
 #: Every split some benchmark scores (``--split``), test first.
@@ -85,6 +86,8 @@ def build_parser() -> argparse.ArgumentParser:
                         help='cmu-li: validation = the same protocol on the training files '
                              'that training holds out (one per action), to compare settings '
                              'without the test files (default: test)')
+    parser.add_argument('--device', type=device_name, default='cpu', metavar='DEVICE',
+                        help=f'where the checkpoints run: {DEVICE_HELP}')
     parser.add_argument('--json', type=Path, metavar='OUT', help='also write the results here')
     parser.add_argument('--markdown', type=Path, metavar='OUT',
                         help="motion: also write markdown tables here, with the paper's "
@@ -96,11 +99,11 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _motion_predictor(model: str) -> MotionPredictor:
-    """A baseline by name, else the checkpoint at that path."""
+def _motion_predictor(model: str, device: str) -> MotionPredictor:
+    """A baseline by name, else the checkpoint at that path, run on ``device``."""
     if model in BASELINES:
         return BASELINES[model]()
-    return CheckpointPredictor(load_runner(_checkpoint_path(model)), Path(model).stem)
+    return CheckpointPredictor(load_runner(_checkpoint_path(model), device), Path(model).stem)
 
 
 def _checkpoint_path(model: str) -> Path:
@@ -146,7 +149,7 @@ def _run_motion(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
     """Evaluate a motion dataset; return the printed table and the JSON record."""
     evaluation = _evaluation(args)
     evaluate = evaluation.function()
-    predictors = [_motion_predictor(model) for model in args.model]
+    predictors = [_motion_predictor(model, args.device) for model in args.model]
     split = _split(args)
     actions = _motion_actions(args, split)
     target_length = TARGET_LENGTHS[args.horizon or evaluation.horizon]
@@ -182,7 +185,7 @@ def _run_recognition(args: argparse.Namespace, evaluation: Evaluation
         raise ValueError('--confusion needs a checkpoint among --model')
     name = Path(checkpoints[0]).stem
     results = evaluation.function('recognition')(
-        load_runner(_checkpoint_path(checkpoints[0])), args.data_dir)
+        load_runner(_checkpoint_path(checkpoints[0]), args.device), args.data_dir)
     plot_confusion(results, args.confusion, f'{name} on the {args.dataset} test files')
     files = ', '.join(f'{f} -> {c}' for f, c in results.sequences.items())
     unscored = (f'; not scored (no such class): {", ".join(results.unscored_actions)}'
@@ -202,7 +205,8 @@ def _run_ntu(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
     (model,) = args.model
     if model in BASELINES:
         raise ValueError(f'{model} predicts motion only; NTU recognition needs a checkpoint')
-    classifier = CheckpointClassifier(load_runner(_checkpoint_path(model)), Path(model).stem)
+    classifier = CheckpointClassifier(load_runner(_checkpoint_path(model), args.device),
+                                      Path(model).stem)
     results = _evaluation(args).function()(classifier, args.data_dir, classifier.tau)
     for protocol, result in results.items():
         if result.without_body:
@@ -225,7 +229,7 @@ def _run_tracker(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
         raise ValueError(f'{args.dataset}: give one position checkpoint, or "default" for the '
                          'embedded model (the baselines are scored beside it)')
     (model,) = args.model
-    runner = load_runner(None if model == 'default' else _checkpoint_path(model))
+    runner = load_runner(None if model == 'default' else _checkpoint_path(model), args.device)
     if runner.meta.representation != 'positions':
         raise ValueError(f'{model}: {args.dataset} scores position models; this one uses '
                          f'{runner.meta.representation!r} (use --dataset cmu-li)')

@@ -29,6 +29,7 @@ from ngc_ros.bags.errors import exit_on_bag_error
 from ngc_ros.bags.live import PlaybackSettings, play_live
 from ngc_ros.bags.reader import BagReader
 from ngc_ros.bags.writer import BagWriter
+from ngc_ros.model.device_names import DEVICE_HELP, device_name
 from ngc_ros.model.precision_names import PRECISIONS
 from ngc_ros.pipeline.contract import DEFAULT_BATCH_SIZE, NODE_OUTPUT_TOPICS
 
@@ -66,6 +67,9 @@ def build_parser() -> argparse.ArgumentParser:
     offline.add_argument('--precision', choices=PRECISIONS,
                          help="inference precision (default: the params file's, float32); "
                               'bfloat16 and int8 batch replays faster where the CPU has them')
+    offline.add_argument('--device', type=device_name, metavar='DEVICE',
+                         help=f"where the network runs: {DEVICE_HELP}; overrides the params "
+                              "file's device (a GPU: one process, no --workers)")
     offline.add_argument('--no-progress', action='store_true', help='no progress bar')
     offline.add_argument('--salvage', action='store_true',
                          help='read a damaged bag chunk by chunk: replay every message it '
@@ -127,6 +131,8 @@ def _replay_offline(args: argparse.Namespace) -> int:
     params = load_parameters(args.params_file, args.model)
     if args.precision:
         params = dataclasses.replace(params, precision=args.precision)
+    if args.device:
+        params = dataclasses.replace(params, device=args.device)
     run_offline_replay(args.bag, args.output, params,
                        overwrite=args.overwrite, progress=not args.no_progress,
                        batch_size=args.batch_size, salvage=args.salvage,

@@ -18,12 +18,12 @@ class CheckpointMismatchError(ValueError):
     """A checkpoint cannot run the requested protocol (representation, tau, horizon)."""
 
 
-def load_runner(path: Path | str | None) -> Any:
-    """``ModelRunner.from_checkpoint(path)`` (None = the embedded default model); torch is
-    imported only here."""
+def load_runner(path: Path | str | None, device: str = 'cpu') -> Any:
+    """``ModelRunner.from_checkpoint(path, device=device)`` (None = the embedded default
+    model); torch is imported only here."""
     from ngc_ros.model.runner import ModelRunner
 
-    return ModelRunner.from_checkpoint(None if path is None else Path(path))
+    return ModelRunner.from_checkpoint(None if path is None else Path(path), device=device)
 
 
 class CheckpointPredictor:

@@ -14,6 +14,7 @@ import numpy as np
 import torch
 
 from ngc_ros.model.checkpoint import CheckpointError, CheckpointMeta, load_model
+from ngc_ros.model.devices import inference_device
 from ngc_ros.model.fast_inference import FusedNGC
 from ngc_ros.model.ngc import NGCNet
 from ngc_ros.model.precision import check_precision, reduced_precision
@@ -43,15 +44,28 @@ class ModelRunner:
     """Runs one NGC network on observed windows given as numpy arrays."""
 
     def __init__(self, model: NGCNet, meta: CheckpointMeta, fused: bool = False,
-                 precision: str = 'float32', cpu_flags: frozenset[str] | None = None) -> None:
+                 precision: str = 'float32', cpu_flags: frozenset[str] | None = None,
+                 device: str = 'cpu') -> None:
         """Run ``model``; ``fused`` runs the fused path on a snapshot of its weights taken now.
 
         The fused path gives the same outputs (see fast_inference) faster; it is off here
         by default because a model handed in may still train and the snapshot would not
         follow it. A loaded checkpoint is frozen: :meth:`from_checkpoint` fuses by default.
+
+        ``device`` other than the CPU ('cuda', 'cuda:N', 'auto' finding a GPU) moves the
+        model there and runs the plain torch network on it (the fused path and the
+        reduced precisions are the CPU's); a device that is not there is refused with
+        `DeviceUnavailable`.
         """
         check_precision(precision, cpu_flags)
-        self.model = model.eval()
+        #: Where the network runs; inputs go there and outputs come back as numpy.
+        self.device = inference_device(device)
+        on_gpu = self.device.type != 'cpu'
+        if on_gpu and (fused or precision != 'float32'):
+            raise ValueError(f'device {device}: the fused path and precision {precision} '
+                             'run on the CPU only; on a GPU run the plain float32 network '
+                             '(fused=False, precision float32)')
+        self.model = model.eval().to(self.device)
         self.meta = meta
         #: The fused network (a snapshot of the weights), None on the plain path.
         self.fused = FusedNGC(self.model) if fused else None
@@ -64,8 +78,10 @@ class ModelRunner:
         if self.fused is not None:
             self.fused = reduced_precision(self.fused, precision, cpu_flags)
         shape = (-1, 3) if len(meta.norm_mean) == meta.config.pose_size else (3,)
-        self._mean = torch.tensor(meta.norm_mean, dtype=torch.float32).reshape(shape)
-        self._std = torch.tensor(meta.norm_std, dtype=torch.float32).reshape(shape)
+        self._mean = torch.tensor(meta.norm_mean, dtype=torch.float32,
+                                  device=self.device).reshape(shape)
+        self._std = torch.tensor(meta.norm_std, dtype=torch.float32,
+                                 device=self.device).reshape(shape)
         #: torch CPU threads for inference (0 = torch's default). Applied in whichever
         #: thread calls infer(): OpenMP keeps the count per thread, and a worker thread
         #: left at the default of one thread per core fights the node's other threads
@@ -76,10 +92,12 @@ class ModelRunner:
 
     @classmethod
     def from_checkpoint(cls, path: str | Path | None = None, fused: bool = True,
-                        precision: str = 'float32') -> ModelRunner:
-        """Load a checkpoint (None = the embedded default model), fused path by default."""
+                        precision: str = 'float32', device: str = 'cpu') -> ModelRunner:
+        """Load a checkpoint (None = the embedded default model): on the CPU the fused
+        path by default, on a GPU (``device``) the plain network there."""
         model, meta = load_model(default_model_path() if path is None else path)
-        return cls(model, meta, fused, precision)
+        on_cpu = inference_device(device).type == 'cpu'
+        return cls(model, meta, fused and on_cpu, precision, device=device)
 
     def _apply_threads(self) -> None:
         """torch's thread count in this thread: ``threads``, or one on the fused path."""
@@ -94,7 +112,7 @@ class ModelRunner:
             x = x[None]
         if x.shape[1:] != (c.tau, c.num_joints, 3):
             raise ValueError(f'observed must be (B, {c.tau}, {c.num_joints}, 3), got {x.shape}')
-        return (torch.from_numpy(x) - self._mean) / self._std
+        return (torch.from_numpy(x).to(self.device) - self._mean) / self._std
 
     @torch.inference_mode()
     def infer(self, observed: np.ndarray, recognise: bool = True) -> Inference:
@@ -107,7 +125,7 @@ class ModelRunner:
         else:
             out = self.model(x, recognise=recognise)
             future, emissions = out.future, out.emissions
-        future = (future * self._std + self._mean).double().numpy()
+        future = (future * self._std + self._mean).double().cpu().numpy()
         if emissions is None:
             b = future.shape[0]
             return Inference(future, np.zeros((b, 0), np.int64), np.zeros((b, 0)))
@@ -116,7 +134,7 @@ class ModelRunner:
         crf = self.model.action_decoder.crf
         path, _ = crf.viterbi(emissions)
         scores = crf.last_frame_marginals(emissions)
-        return Inference(future, path.numpy(), scores.double().numpy())
+        return Inference(future, path.cpu().numpy(), scores.double().cpu().numpy())
 
     def predict(self, observed: np.ndarray) -> np.ndarray:
         """Future frames only, (B, H, N, 3)."""

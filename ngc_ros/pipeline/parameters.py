@@ -22,6 +22,7 @@ import yaml
 
 from msg_adapters.topics import QOS_NAMES, is_topic_name
 from ngc_ros.core.frame_convention import HANDEDNESS, UP_AXES
+from ngc_ros.model.device_names import DEVICE_HELP, is_device_name
 from ngc_ros.model.precision_names import PRECISIONS
 from ngc_ros.pipeline.contract import (
     ACTION_SCORES_TOPIC,
@@ -90,6 +91,9 @@ class PredictorParameters:
     precision: str = _param('float32', f'inference precision, one of {PRECISIONS}; bfloat16 '
                             'and int8 run the Bi-LSTM in reduced precision where the CPU '
                             'has the feature (refused at start-up otherwise)')
+    device: str = _param('cpu', f'where the network runs: {DEVICE_HELP}; a GPU runs the '
+                         'plain torch network in float32 (a missing one is refused at '
+                         'start-up)')
 
     def problems(self) -> list[str]:
         """Return what is wrong with these values (empty when they are usable)."""
@@ -110,6 +114,7 @@ class PredictorParameters:
             (self.horizon >= 0, 'horizon', 'must be >= 0'),
             (self.inference_threads >= 0, 'inference_threads', 'must be >= 0'),
             (self.precision in PRECISIONS, 'precision', f'must be one of {PRECISIONS}'),
+            (is_device_name(self.device), 'device', f'must be {DEVICE_HELP}'),
             (all(alias.count(':') == 1 for alias in self.joint_aliases), 'joint_aliases',
              "entries must look like 'input_joint:model_joint'"),
         ]

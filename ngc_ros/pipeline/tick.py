@@ -53,7 +53,7 @@ def build_core(params: PredictorParameters) -> PredictorCore:
     model = params.model_path or 'the embedded default model'
     try:
         runner = ModelRunner.from_checkpoint(params.model_path or None,
-                                             precision=params.precision)
+                                             precision=params.precision, device=params.device)
         runner.threads = params.inference_threads
         runner.meta.check_matches(tau=params.tau, horizon=params.horizon)
         return PredictorCore(runner, CoreConfig(

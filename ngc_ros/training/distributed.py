@@ -12,6 +12,8 @@ import numpy as np
 import torch
 import torch.distributed as dist
 
+from ngc_ros.model.devices import resolve_device
+
 
 @dataclass(frozen=True)
 class ProcessGroup:
@@ -30,13 +32,6 @@ class ProcessGroup:
     def distributed(self) -> bool:
         """More than one process."""
         return self.world_size > 1
-
-
-def resolve_device(requested: str) -> str:
-    """'auto' -> 'cuda' when a GPU is visible, else 'cpu'; anything else unchanged."""
-    if requested == 'auto':
-        return 'cuda' if torch.cuda.is_available() else 'cpu'
-    return requested
 
 
 def init_process_group(device: str) -> ProcessGroup:

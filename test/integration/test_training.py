@@ -25,13 +25,25 @@ def sine_windows(samples: int, seed: int) -> WindowSet:
 
 
 def make_trainer(out_dir, epochs=4, resume=False, seed=3, lr_step=3, select_by='val_error',
-                 keep_epochs=False, **changes):
+                 keep_epochs=False, device='cpu', **changes):
     config = small_config(batch_size=8, epochs=epochs, learning_rate=5e-3, unit_penalty=False,
                           lr_step_epochs=lr_step, **changes)
-    settings = TrainSettings(out_dir=out_dir, seed=seed, device='cpu', resume=resume,
+    settings = TrainSettings(out_dir=out_dir, seed=seed, device=device, resume=resume,
                              progress=False, select_by=select_by, keep_epochs=keep_epochs)
     return Trainer(make_meta(config, norm_mean=(0.0, 0.0, 0.0), norm_std=(1.0, 1.0, 1.0)),
                    sine_windows(192, 0), sine_windows(32, 1), settings)
+
+
+@pytest.mark.skipif(not torch.cuda.is_available(), reason='torch sees no CUDA GPU (untested here)')
+def test_training_on_the_gpu_follows_the_cpu_within_tolerance(tmp_path):
+    """Two epochs from the same seed on both devices: the same losses to float tolerance."""
+    rows = {}
+    for device in ('cpu', 'cuda'):
+        torch.manual_seed(0)
+        rows[device] = make_trainer(tmp_path / device, epochs=2, device=device).run()
+    for cpu, gpu in zip(rows['cpu'], rows['cuda'], strict=True):
+        for key in ('train_total', 'val_pred', 'val_error'):
+            assert gpu[key] == pytest.approx(cpu[key], rel=1e-3), key
 
 
 def test_a_short_run_lowers_the_loss_and_writes_every_artefact(tmp_path):

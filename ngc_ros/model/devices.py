@@ -1,0 +1,39 @@
+"""Which torch device a model runs on, refused clearly when it is not there.
+
+Inference on the CPU takes the fused numpy path (:mod:`ngc_ros.model.fast_inference`);
+on a GPU the plain torch network runs there, batch and all, and only its outputs come
+back to the host. Training resolves 'auto' the same way.
+"""
+from __future__ import annotations
+
+import torch
+
+from ngc_ros.model.device_names import DEVICE_HELP, is_device_name
+
+
+class DeviceUnavailable(ValueError):
+    """The requested device does not exist on this machine or in this torch build."""
+
+
+def resolve_device(requested: str) -> str:
+    """'auto' -> 'cuda' when torch sees a GPU, else 'cpu'; any other name unchanged."""
+    if requested == 'auto':
+        return 'cuda' if torch.cuda.is_available() else 'cpu'
+    return requested
+
+
+def inference_device(requested: str) -> torch.device:
+    """The torch device for ``requested`` (see :data:`DEVICE_HELP`), checked to exist."""
+    if not is_device_name(requested):
+        raise ValueError(f'device must be {DEVICE_HELP} (got {requested!r})')
+    device = torch.device(resolve_device(requested))
+    if device.type == 'cuda':
+        if not torch.cuda.is_available():
+            raise DeviceUnavailable(
+                f'device {requested!r}: torch {torch.__version__} sees no CUDA GPU '
+                '(a CPU-only build, or no GPU on this machine); use device cpu')
+        count = torch.cuda.device_count()
+        if device.index is not None and device.index >= count:
+            raise DeviceUnavailable(f'device {requested!r}: torch sees {count} CUDA GPU(s), '
+                                    f'numbered 0..{count - 1}')
+    return device
