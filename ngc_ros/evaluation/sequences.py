@@ -15,8 +15,10 @@ CMU (the scheme of Mao et al. 2019 on Li et al.'s test files, which the NGC
 paper's CMU table compares with): every test file of an action, 25 fps, a fresh
 ``RandomState(1234567890)`` per file drawing eight ``idx = randint(0, T - 75)``
 (fixed 50 + 25 frames); each observes ``idx .. idx + 49`` and is scored on the
-following frames. Li et al.'s own code differs: it draws all eight sequences
-of an action from ``{action}_1.txt`` with ``randint(0, T - 50 - target)``.
+following frames. Li et al.'s own code (which scored the Res-sup row) draws all
+eight sequences of an action from ``{action}_1.txt`` with one such generator and
+``randint(0, T - 50 - target)``: with the public release's one test file per action
+and 25 predicted frames, the same eight sequences.
 
 Horizons: predicted frame ``i`` (0-based) lies ``40 (i + 1)`` ms after the last
 observed frame, and the reported 80, 160, 320, 400, 560, 1000 ms are indices
