@@ -86,6 +86,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--window-stride', type=int,
                         help=f'frames between training window starts (default: '
                              f'{_default_strides()})')
+    parser.add_argument('--phases', type=int,
+                        help='cmu-li: 2 also trains on the odd frames of the 2x downsampling, '
+                             'a second view of every training file (default 1: the even '
+                             'frames, as the literature; validation keeps those)')
     parser.add_argument('--synthetic', type=int,
                         help='cmu-clips: synthetic labelled sequences added to training')
     parser.add_argument('--export', type=Path, help='also write the final model here')
@@ -137,7 +141,8 @@ def load_data(settings: dict) -> TrainingData:
     return dataset(settings['data']).training.build(Path(settings['data_dir']), tau, horizon, {
         'actions': tuple(settings['actions'].split(',')) if settings.get('actions') else None,
         'stride': settings.get('window_stride') or None, 'protocol': settings['protocol'],
-        'seed': settings['seed'], 'synthetic_count': settings['synthetic']})
+        'seed': settings['seed'], 'synthetic_count': settings['synthetic'],
+        'phases': settings.get('phases')})
 
 
 def make_meta(settings: dict, data: TrainingData, argv: list[str]) -> CheckpointMeta:

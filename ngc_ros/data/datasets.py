@@ -105,7 +105,8 @@ class Training:
     """How ``train`` builds windows: ``windows(data_dir, tau, horizon, **options)``.
 
     ``options`` names the settings the builder takes, of ``actions``, ``stride``,
-    ``protocol``, ``seed`` and ``synthetic_count``; the others do not apply to it.
+    ``phases``, ``protocol``, ``seed`` and ``synthetic_count``; the others do not apply
+    to it.
     """
 
     windows: str
@@ -185,7 +186,7 @@ DATASETS: dict[str, Dataset] = {entry.name: entry for entry in (
     Dataset(
         'cmu-li', "CMU Mocap exp-maps (Li et al.'s release, 117 values/frame)",
         'DIR/{train,test}/{action}/{action}_N.txt', ('.txt',), _read_cmu_li,
-        Training('ngc_ros.training.data_sources:cmu_li_data', ('actions', 'stride')),
+        Training('ngc_ros.training.data_sources:cmu_li_data', ('actions', 'stride', 'phases')),
         cmu_li.ACTIONS,
         Evaluation('motion', 'DIR/test/{action}/{action}_N.txt',
                    'ngc_ros.evaluation.motion:evaluate_cmu', 'long',

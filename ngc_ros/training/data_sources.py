@@ -89,14 +89,22 @@ def h36m_data(data_dir: Path, tau: int, horizon: int, actions: tuple[str, ...] |
 
 
 def cmu_li_data(data_dir: Path, tau: int, horizon: int, actions: tuple[str, ...] | None = None,
-                stride: int = 1) -> TrainingData:
+                stride: int = 1, phases: int = 1) -> TrainingData:
     """CMU (Li et al.) exp-maps from the train split only; the test split is never read.
 
     Validation (the choice of epochs and settings) uses the highest-numbered
     training file of every action that has two or more, so the test files that
     Table III reports stay unseen. Actions without training files are skipped
     and named in the description; the classes are the actions that train.
+
+    ``phases`` 2 trains on both halves of the stored frames' 2x downsampling (the
+    literature's even frames, and the odd ones as a second view of every training
+    file); validation keeps the even frames only, as the test protocol scores them.
     """
+    from ngc_ros.data.cmu_li import DOWNSAMPLE
+    if not 1 <= phases <= DOWNSAMPLE:
+        raise ValueError(f'phases must be 1..{DOWNSAMPLE} (the downsampling has {DOWNSAMPLE})'
+                         f', got {phases}')
     from ngc_ros.data import cmu_li
     from ngc_ros.data.expmap_skeletons import CMU_LI_SKELETON
     requested = tuple(actions or cmu_li.ACTIONS)
@@ -106,11 +114,13 @@ def cmu_li_data(data_dir: Path, tau: int, horizon: int, actions: tuple[str, ...]
                                 'training files (expected train/{action}/{action}_N.txt)')
     # The literature scores CMU horizons at 40 ms per frame after the 2x downsampling.
     fps = 25.0
-    recordings = cmu_li.load_cmu_li(data_dir, 'train', present)
+    recordings = cmu_li.load_cmu_li(data_dir, 'train', present, downsample=1)
     held_out = cmu_li.validation_numbers(recordings)
     parts: tuple[dict, dict] = ({}, {})
-    for key, frames in recordings.items():
-        parts[held_out.get(key[0]) == key[1]][key] = frames
+    for (action, n), frames in recordings.items():
+        validating = held_out.get(action) == n
+        for phase in range(1 if validating else phases):
+            parts[validating][action, n, phase] = frames[phase::DOWNSAMPLE]
     names = ('root_position',) + CMU_LI_SKELETON.joint_names
     windows = [windows_for(_expmap_clips(part, present, fps, lambda key: key[0]), tau,
                            horizon, 1 / fps, (0, 0, 0), False, 1, step)
@@ -120,8 +130,8 @@ def cmu_li_data(data_dir: Path, tau: int, horizon: int, actions: tuple[str, ...]
     return TrainingData(windows[0], windows[1], 'cmu-li-expmap-39', names,
                         expmap_edges(CMU_LI_SKELETON.parents), present, 1 / fps, 'expmap',
                         (0, 0, 0), False, f'CMU (Li et al.) exp-maps from {data_dir}, train '
-                        f'split, window stride {stride}, validation files {validation}'
-                        f'{skipped}')
+                        f'split, window stride {stride}, {phases} downsampling phase(s), '
+                        f'validation files {validation}{skipped}')
 
 
 def random_subject_split(paths: list[Path], seed: int) -> tuple[list[Path], list[Path]]:

@@ -134,3 +134,26 @@ def test_the_validation_split_is_the_held_out_training_file(tmp_path):
     assert data[('jumping', 3)][0, 0] == 30 + ids['jumping']
     with pytest.raises(MissingMotionFileError, match='one training file only'):
         cmu_li.load_cmu_li(tmp_path, cmu_li.VALIDATION, ['soccer'])
+
+
+@pytest.mark.parametrize('phases', [1, 2])
+def test_a_second_phase_adds_the_odd_frames_to_training_only(tmp_path, phases):
+    """Root y = the stored frame index: every window steps 2 stored frames; phase 2 adds
+    windows of odd frames to training, validation keeps the even ones."""
+    from ngc_ros.training.data_sources import cmu_li_data
+    write_partial_release(tmp_path)
+    for path in tmp_path.glob('train/*/*.txt'):
+        frames = np.loadtxt(path, delimiter=',')
+        frames[:, 1] = np.arange(len(frames))
+        write_frames(path, frames)
+    data = cmu_li_data(tmp_path, tau=4, horizon=3, stride=2, phases=phases)
+    for windows in (data.train, data.val):
+        stored = np.concatenate((windows.observed, windows.future), axis=1)[:, :, 0, 1]
+        np.testing.assert_allclose(np.diff(stored, axis=1), 2.0, atol=1e-9)
+    starts = np.rint(data.train.observed[:, 0, 0, 1]).astype(int)
+    assert set(starts % 2) == set(range(phases))
+    assert set(np.rint(data.val.observed[:, 0, 0, 1]).astype(int) % 2) == {0}
+    assert len(data.train) == phases * 4 * 17 and len(data.val) == 2 * 34
+    assert f'{phases} downsampling phase(s)' in data.description
+    with pytest.raises(ValueError, match='phases must be 1..2'):
+        cmu_li_data(tmp_path, tau=4, horizon=3, phases=3)
