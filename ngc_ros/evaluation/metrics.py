@@ -1,8 +1,8 @@
 """Error measures of the motion-prediction literature, per predicted frame.
 
 Both take predictions and ground truth as ``(B, H, D)`` exp-map frames (root
-position, then one exp-map per joint) and return the mean over the ``B``
-sequences for each of the ``H`` frames.
+position, then one exp-map per joint) and return each sequence's error at each of
+the ``H`` frames, ``(B, H)``; the benchmarks report the mean over the ``B`` sequences.
 """
 from __future__ import annotations
 
@@ -56,25 +56,25 @@ def used_euler_dims(target_euler: np.ndarray) -> np.ndarray:
 
 
 def euler_angle_error(predicted: np.ndarray, target: np.ndarray) -> np.ndarray:
-    """Martinez et al.'s mean angle error in Euler space, ``(H,)`` radians.
+    """Martinez et al.'s angle error in Euler space, ``(B, H)`` radians.
 
     Per sequence and frame: the Euclidean norm, over :func:`used_euler_dims`,
-    of the difference of Euler channels; then the mean over sequences.
+    of the difference of Euler channels (the benchmarks average it over sequences).
     """
     predicted, target = _check_pair(predicted, target)
     pred_euler, gt_euler = euler_channels(predicted), euler_channels(target)
     used = used_euler_dims(gt_euler)[:, None, :]
     squared = np.where(used, (pred_euler - gt_euler) ** 2, 0.0)
-    return np.sqrt(squared.sum(axis=-1)).mean(axis=0)
+    return np.sqrt(squared.sum(axis=-1))
 
 
 def mean_joint_position_error(predicted: np.ndarray, target: np.ndarray,
                               skeleton: ExpmapSkeleton) -> np.ndarray:
-    """Mean per-joint position error ``(H,)`` in the skeleton's units (mm for H3.6M).
+    """Mean per-joint position error ``(B, H)`` in the skeleton's units (mm for H3.6M).
 
     Both sequences go through forward kinematics with the global values
     zeroed (as Mao et al. do); the Euclidean joint distances are averaged over
-    all joints and sequences.
+    all joints (the benchmarks average over sequences too).
     """
     predicted, target = _check_pair(predicted, target)
     pred, gt = predicted.copy(), target.copy()
@@ -82,4 +82,4 @@ def mean_joint_position_error(predicted: np.ndarray, target: np.ndarray,
     gt[..., :GLOBAL_VALUES] = 0.0
     distances = np.linalg.norm(
         forward_kinematics(skeleton, pred) - forward_kinematics(skeleton, gt), axis=-1)
-    return distances.mean(axis=(0, 2))
+    return distances.mean(axis=2)

@@ -7,7 +7,7 @@ predicted from their 50 observed frames and scored with both measures of
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -36,6 +36,8 @@ METRICS = {
 
 #: Per action, per horizon (ms): the error.
 ErrorTable = dict[str, dict[int, float]]
+#: Per action, per sequence (in the protocol's order), per horizon (ms): the error.
+SequenceTable = dict[str, list[dict[int, float]]]
 
 
 @dataclass(frozen=True)
@@ -46,6 +48,11 @@ class MotionResults:
     model: str
     horizons_ms: tuple[int, ...]
     errors: dict[str, ErrorTable]
+    #: Per metric, each sequence's errors, whose mean over sequences is ``errors``:
+    #: one outlier (e.g. an angle through gimbal lock) can carry an action's mean.
+    sequence_errors: dict[str, SequenceTable] = field(default_factory=dict)
+    #: Per action, where each sequence comes from: (recording key, first observed frame).
+    origins: dict[str, tuple] = field(default_factory=dict)
 
     def table(self, metric: str) -> ErrorTable:
         """Per-action errors of one metric (a key of :data:`METRICS`)."""
@@ -72,17 +79,22 @@ def evaluate_sequences(predictor: MotionPredictor,
     target_length = next(iter(sequences.values())).target.shape[1]
     horizons = horizons_within(target_length)
     errors: dict[str, ErrorTable] = {metric: {} for metric in METRICS}
+    per_sequence: dict[str, SequenceTable] = {metric: {} for metric in METRICS}
     for action, seqs in sequences.items():
         predicted = np.asarray(predictor.predict(seqs.observed, target_length))
         if predicted.shape != seqs.target.shape:
             raise PredictionShapeError(
                 f'{predictor.name} returned shape {predicted.shape} for {action}; expected '
                 f'{seqs.target.shape} (sequences, frames, values per frame)')
-        per_frame = {'euler': euler_angle_error(predicted, seqs.target),
-                     'mpjpe': mean_joint_position_error(predicted, seqs.target, skeleton)}
-        for metric, curve in per_frame.items():
-            errors[metric][action] = {ms: float(curve[horizon_frame(ms)]) for ms in horizons}
-    return MotionResults(dataset, predictor.name, horizons, errors)
+        curves = {'euler': euler_angle_error(predicted, seqs.target),
+                  'mpjpe': mean_joint_position_error(predicted, seqs.target, skeleton)}
+        for metric, curve in curves.items():
+            mean = curve.mean(axis=0)
+            errors[metric][action] = {ms: float(mean[horizon_frame(ms)]) for ms in horizons}
+            per_sequence[metric][action] = [{ms: float(row[horizon_frame(ms)])
+                                             for ms in horizons} for row in curve]
+    return MotionResults(dataset, predictor.name, horizons, errors, per_sequence,
+                         {action: seqs.origins for action, seqs in sequences.items()})
 
 
 def evaluate_h36m(predictor: MotionPredictor, data_dir: Path | str,

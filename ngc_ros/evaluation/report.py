@@ -68,6 +68,10 @@ def motion_record(results: MotionResults, metric: str) -> dict[str, Any]:
         'horizons_ms': list(results.horizons_ms),
         'results': {action: by_ms(row) for action, row in results.table(metric).items()},
         'average': by_ms(results.average(metric)),
+        'sequences': {
+            action: [{'recording': list(key), 'start': start, 'errors': by_ms(row)}
+                     for (key, start), row in zip(results.origins[action], rows, strict=True)]
+            for action, rows in results.sequence_errors.get(metric, {}).items()},
     }
 
 

@@ -140,15 +140,16 @@ def test_zero_velocity_errors_match_hand_computation(h36m_dir):
     seqs = h36m_sequences(h36m.load_h36m(h36m_dir, [5], ['walking']), 'walking', 10)
     predicted = ZeroVelocity().predict(seqs.observed, 10)
     k = np.arange(10)
-    np.testing.assert_allclose(euler_angle_error(predicted, seqs.target),
-                               h36m_zero_velocity_euler(k), rtol=1e-6)
+    per_sequence = euler_angle_error(predicted, seqs.target)
+    assert per_sequence.shape == (8, 10)
+    np.testing.assert_allclose(per_sequence.mean(axis=0), h36m_zero_velocity_euler(k), rtol=1e-6)
     # Only the right leg moves: the knee at radius RIGHT_THIGH from the hip, the
     # ankle and both toe joints at RIGHT_THIGH + RIGHT_SHIN; averaged over 32 joints.
     deltas = np.array([theta(H36M_C[i % 2 + 1], s + 50 + k) - theta(H36M_C[i % 2 + 1], s + 49)
                        for i, s in enumerate(H36M_STARTS)])
     chords = 2 * np.sin(deltas / 2) * (RIGHT_THIGH + 3 * (RIGHT_THIGH + RIGHT_SHIN)) / 32
     np.testing.assert_allclose(mean_joint_position_error(predicted, seqs.target, H36M_SKELETON),
-                               chords.mean(axis=0), rtol=1e-6)
+                               chords, rtol=1e-6)
 
 
 def test_h36m_long_term_benchmark(h36m_dir):
@@ -346,9 +347,16 @@ def test_cli_feeds_an_expmap_checkpoint_the_last_tau_frames(h36m_dir, tmp_path):
     seqs = h36m_sequences(h36m.load_h36m(h36m_dir, [5], ['walking']), 'walking', 10)
     future = ModelRunner.from_checkpoint(path).predict(
         seqs.observed[:, -10:].reshape(8, 10, 33, 3)).reshape(8, 10, 99)
-    expected = euler_angle_error(future, seqs.target)[[1, 3, 7, 9]]
+    per_sequence = euler_angle_error(future, seqs.target)[:, [1, 3, 7, 9]]
     row = record['results']['walking']
-    np.testing.assert_allclose([row[str(ms)] for ms in (80, 160, 320, 400)], expected, rtol=1e-9)
+    np.testing.assert_allclose([row[str(ms)] for ms in (80, 160, 320, 400)],
+                               per_sequence.mean(axis=0), rtol=1e-9)
+    # Each of the eight sequences, with where it starts, as the mean is made of.
+    sequences = record['sequences']['walking']
+    assert [s['start'] for s in sequences] == list(H36M_STARTS)
+    assert [s['recording'] for s in sequences] == [[5, 'walking', i % 2 + 1] for i in range(8)]
+    np.testing.assert_allclose([[s['errors'][str(ms)] for ms in (80, 160, 320, 400)]
+                                for s in sequences], per_sequence, rtol=1e-9)
 
 
 def test_cli_refuses_checkpoints_that_do_not_fit_the_protocol(h36m_dir, tmp_path, capsys):
