@@ -74,6 +74,7 @@ from ngc_ros.bags.replay_workers import (
 from ngc_ros.bags.writer import BagWriter
 from ngc_ros.core.predictor_core import PredictorCore
 from ngc_ros.core.thread_pools import compute_threads
+from ngc_ros.model.devices import inference_device
 from ngc_ros.pipeline.contract import DEFAULT_BATCH_SIZE, GROUND_TRUTH_TOPIC, NODE_NAME
 from ngc_ros.pipeline.diagnostics import DiagnosticsReporter, PipelineState
 from ngc_ros.pipeline.inputs import DecodedInput, InputDecoder, input_decoder
@@ -129,6 +130,15 @@ def _core(params: PredictorParameters) -> PredictorCore:
     try:
         return build_core(params)
     except StartupError as err:
+        raise ConfigurationError(str(err)) from None
+
+
+def _on_gpu(params: PredictorParameters) -> bool:
+    """Whether ``params.device`` puts the network on a GPU; a missing one is a
+    `ConfigurationError`, as at start-up."""
+    try:
+        return inference_device(params.device).type != 'cpu'
+    except ValueError as err:  # DeviceUnavailable, or a name the schema let through
         raise ConfigurationError(str(err)) from None
 
 
@@ -359,14 +369,14 @@ def run_offline_replay(bag: str | Path, output: str | Path, params: PredictorPar
     damage: BagCorruptError | None = None
     if workers < 0:
         raise ConfigurationError(f'workers must be >= 0 (got {workers})')
+    if workers and _on_gpu(params):
+        raise ConfigurationError(
+            f'workers={workers} with device {params.device}: the worker processes are '
+            'forked after the model is loaded, which CUDA does not survive; replay on '
+            'a GPU in one process (workers 0)')
     threads = params.inference_threads or 1
     with compute_threads(threads):
         core = _core(params)
-        if workers and core.runner.device.type != 'cpu':
-            raise ConfigurationError(
-                f'workers={workers} with device {params.device}: the worker processes are '
-                'forked after the model is loaded, which CUDA does not survive; replay on '
-                'a GPU in one process (workers 0)')
         decoder = input_decoder(params.input_type, core.input_joints)
         info = reader.require_topic(params.input_topic, type_name_of(decoder.msg_type))
         # Forked before the writer opens and the progress bar starts its thread.

@@ -118,7 +118,7 @@ def replay_rows(results: list[ReplayResult], batched_windows_per_s: float,
         workers = '' if not r.workers else \
             f', network in {r.workers} worker process{"es" if r.workers > 1 else ""}'
         network = 'network' if not r.workers else 'waiting for the workers'
-        where = _threads(r.threads) if r.device == 'cpu' else f'network on {r.device}'
+        where = _where(r.threads, r.device)
         rows.append((f'offline replay (run_offline_replay, {where}{workers})',
                      f'{bag}: {r.frames} frames, {r.bag_s:.1f} s; {batching}',
                      f'{r.frames_per_s:.0f} frames/s = {r.realtime_factor:.1f}x real time '
@@ -127,18 +127,22 @@ def replay_rows(results: list[ReplayResult], batched_windows_per_s: float,
                      f'{network} {1e3 * r.network_s:.0f} ms, messages (decode, resample, '
                      f'encode, write) {1e3 * (r.loop_s - r.network_s):.0f} ms = '
                      f'{r.message_frames_per_s:.0f} frames/s'))
-    on_cpu = device == 'cpu'
-    rows.append((f'network alone, {batch} windows per call '
-                 f'({"1 thread" if on_cpu else "on " + device})', 'same model',
+    rows.append((f'network alone, {batch} windows per call ({_where(1, device)})',
+                 'same model',
                  f'{batched_windows_per_s:.0f} windows/s = '
                  f'{batched_windows_per_s / STREAM_HZ:.0f}x a {STREAM_HZ:g} Hz stream'
                  + (_throughput_vs_floor(1 / batched_windows_per_s, floors.get(batch))
-                    if on_cpu else '')))
+                    if device == 'cpu' else '')))
     return rows
 
 
 def _threads(count: int) -> str:
     return f'{count} thread' + ('s' if count > 1 else '')
+
+
+def _where(threads: int, device: str) -> str:
+    """'N threads' on the CPU, 'on cuda:0' on a GPU (whose floors are not the CPU's)."""
+    return _threads(threads) if device == 'cpu' else f'on {device}'
 
 
 def training_rows(result: TrainingResult, floor: Floor | None = None) -> list[Row]:
@@ -155,7 +159,7 @@ def training_rows(result: TrainingResult, floor: Floor | None = None) -> list[Ro
               f'products at batch {floor.batch}, 1 thread: {per_window_ms:.3f} ms per window)')
     return [('training (Trainer, one epoch after a warm-up epoch)',
              f'N {r.num_joints}, τ {r.tau}, H {r.horizon}, batch {r.batch_size}, '
-             f'{_threads(r.threads) if r.device == "cpu" else "on " + r.device}, '
+             f'{_where(r.threads, r.device)}, '
              f'{r.windows} windows',
              f'{r.sequences_per_s:.1f} sequences/s{vs}')]
 

@@ -136,8 +136,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--precision-replays', type=int, default=3,
                         help='replays of the bag per precision, in turns (the median counts)')
     parser.add_argument('--device', type=device_name, default='cpu', metavar='DEVICE',
-                        help=f'where replay and training run: {DEVICE_HELP} (the other '
-                             'sections are the CPU\'s)')
+                        help=f'where replay and training run: {DEVICE_HELP}; default cpu '
+                             '(the other sections are the CPU\'s)')
     parser.add_argument('--floor-repeats', type=int, default=50,
                         help='passes of the network\'s products per floor (the best counts)')
     return parser

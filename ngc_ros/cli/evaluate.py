@@ -87,7 +87,7 @@ def build_parser() -> argparse.ArgumentParser:
                              'that training holds out (one per action), to compare settings '
                              'without the test files (default: test)')
     parser.add_argument('--device', type=device_name, default='cpu', metavar='DEVICE',
-                        help=f'where the checkpoints run: {DEVICE_HELP}')
+                        help=f'where the checkpoints run: {DEVICE_HELP} (default cpu)')
     parser.add_argument('--json', type=Path, metavar='OUT', help='also write the results here')
     parser.add_argument('--markdown', type=Path, metavar='OUT',
                         help="motion: also write markdown tables here, with the paper's "

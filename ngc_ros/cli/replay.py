@@ -69,7 +69,7 @@ def build_parser() -> argparse.ArgumentParser:
                               'bfloat16 and int8 batch replays faster where the CPU has them')
     offline.add_argument('--device', type=device_name, metavar='DEVICE',
                          help=f"where the network runs: {DEVICE_HELP}; overrides the params "
-                              "file's device (a GPU: one process, no --workers)")
+                              "file's device (default cpu; a GPU: one process, no --workers)")
     offline.add_argument('--no-progress', action='store_true', help='no progress bar')
     offline.add_argument('--salvage', action='store_true',
                          help='read a damaged bag chunk by chunk: replay every message it '

@@ -28,6 +28,8 @@ from ngc_ros.model.checkpoint import (
     save_checkpoint,
 )
 from ngc_ros.model.config import NGCConfig
+from ngc_ros.model.device_names import device_name
+from ngc_ros.model.devices import inference_device
 from ngc_ros.model.runner import ModelRunner
 from ngc_ros.training.data_sources import TrainingData
 from ngc_ros.training.heldout import compare_on_windows, format_comparison
@@ -77,7 +79,9 @@ def build_parser() -> argparse.ArgumentParser:
                         'loss.png)')
     parser.add_argument('--resume', action='store_true', help='continue from OUT/state.pt')
     parser.add_argument('--seed', type=int, help='random seed (default 0)')
-    parser.add_argument('--device', help="'auto' (default), 'cpu', 'cuda'")
+    parser.add_argument('--device', type=device_name,
+                        help="'auto' (default: a GPU when torch sees one), 'cpu', 'cuda' or "
+                             "'cuda:N'")
     parser.add_argument('--torch-threads', type=int, help='CPU threads (0 = torch default)')
     parser.add_argument('--actions', help='comma-separated subset of actions (' + ', '.join(
         name for name, entry in DATASETS.items() if 'actions' in entry.training.options) + ')')
@@ -131,6 +135,7 @@ def resolve(args: argparse.Namespace) -> dict:
         raise ValueError(f"storage must be one of {', '.join(STORAGES)} "
                          f"(got {settings['storage']!r})")
     check_selection(settings['select_by'])
+    inference_device(settings['device'])  # a missing GPU: refused before any data is read
     return settings
 
 
@@ -138,7 +143,10 @@ def load_data(settings: dict) -> TrainingData:
     """The windows of the dataset named by ``settings['data']``, built by its registry entry."""
     defaults = NGCConfig()
     tau, horizon = settings.get('tau', defaults.tau), settings.get('horizon', defaults.horizon)
-    return dataset(settings['data']).training.build(Path(settings['data_dir']), tau, horizon, {
+    training = dataset(settings['data']).training
+    if settings.get('phases') is not None and 'phases' not in training.options:
+        raise ValueError(f"--phases applies to cmu-li only, not to {settings['data']}")
+    return training.build(Path(settings['data_dir']), tau, horizon, {
         'actions': tuple(settings['actions'].split(',')) if settings.get('actions') else None,
         'stride': settings.get('window_stride') or None, 'protocol': settings['protocol'],
         'seed': settings['seed'], 'synthetic_count': settings['synthetic'],
@@ -148,6 +156,9 @@ def load_data(settings: dict) -> TrainingData:
 def make_meta(settings: dict, data: TrainingData, argv: list[str]) -> CheckpointMeta:
     """Checkpoint metadata: config sized to the data, statistics, provenance."""
     hyper = {f.name: settings[f.name] for f in TUNABLE if f.name in settings}
+    if hyper.get('loss_from_joint') and data.representation != 'expmap':
+        raise ValueError('loss_from_joint leaves exp-maps\' global values out of the loss; '
+                         f'on {data.representation} it would leave joints untrained')
     stats = (expmap_stats(data.train) if data.representation == 'expmap'
              else window_stats(data.train))
     if hyper.get('displacement_scale') == 0:   # 0 = measure it on the training data

@@ -6,7 +6,7 @@ predicted from their 50 observed frames and scored with both measures of
 """
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Hashable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -52,7 +52,7 @@ class MotionResults:
     #: one outlier (e.g. an angle through gimbal lock) can carry an action's mean.
     sequence_errors: dict[str, SequenceTable] = field(default_factory=dict)
     #: Per action, where each sequence comes from: (recording key, first observed frame).
-    origins: dict[str, tuple] = field(default_factory=dict)
+    origins: dict[str, tuple[tuple[Hashable, int], ...]] = field(default_factory=dict)
 
     def table(self, metric: str) -> ErrorTable:
         """Per-action errors of one metric (a key of :data:`METRICS`)."""

@@ -11,7 +11,7 @@ import re
 
 #: 'cpu' (the fused numpy path), 'cuda' or 'cuda:N' (the plain torch network on that
 #: GPU), 'auto' (the first GPU when torch sees one, else the CPU).
-DEVICE_HELP = "'cpu' (default), 'cuda', 'cuda:N' or 'auto' (a GPU when torch sees one)"
+DEVICE_HELP = "'cpu', 'cuda', 'cuda:N' or 'auto' (a GPU when torch sees one)"
 
 _DEVICE = re.compile(r'cpu|auto|cuda(:\d+)?')
 

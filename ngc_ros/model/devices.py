@@ -6,6 +6,9 @@ back to the host. Training resolves 'auto' the same way.
 """
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
+
 import torch
 
 from ngc_ros.model.device_names import DEVICE_HELP, is_device_name
@@ -37,3 +40,14 @@ def inference_device(requested: str) -> torch.device:
             raise DeviceUnavailable(f'device {requested!r}: torch sees {count} CUDA GPU(s), '
                                     f'numbered 0..{count - 1}')
     return device
+
+
+@contextmanager
+def strict_float32(device: torch.device) -> Iterator[None]:
+    """float32 arithmetic on ``device`` for the block: on a GPU, cuDNN (the LSTMs) would
+    otherwise be free to use TF32, ~1e-3 off float32; on the CPU nothing changes."""
+    if device.type == 'cuda':
+        with torch.backends.cudnn.flags(enabled=True, allow_tf32=False):
+            yield
+    else:
+        yield

@@ -14,7 +14,7 @@ import numpy as np
 import torch
 
 from ngc_ros.model.checkpoint import CheckpointError, CheckpointMeta, load_model
-from ngc_ros.model.devices import inference_device
+from ngc_ros.model.devices import inference_device, strict_float32
 from ngc_ros.model.fast_inference import FusedNGC
 from ngc_ros.model.ngc import NGCNet
 from ngc_ros.model.precision import check_precision, reduced_precision
@@ -52,19 +52,22 @@ class ModelRunner:
         by default because a model handed in may still train and the snapshot would not
         follow it. A loaded checkpoint is frozen: :meth:`from_checkpoint` fuses by default.
 
-        ``device`` other than the CPU ('cuda', 'cuda:N', 'auto' finding a GPU) moves the
-        model there and runs the plain torch network on it (the fused path and the
-        reduced precisions are the CPU's); a device that is not there is refused with
+        ``device`` other than the CPU ('cuda', 'cuda:N', 'auto' finding a GPU) moves
+        ``model`` itself there (``Module.to`` works in place) and runs the plain torch
+        network on it in float32, TF32 off (the fused path and the reduced precisions
+        are the CPU's and are refused there); a device that is not there is refused with
         `DeviceUnavailable`.
         """
-        check_precision(precision, cpu_flags)
         #: Where the network runs; inputs go there and outputs come back as numpy.
         self.device = inference_device(device)
-        on_gpu = self.device.type != 'cpu'
-        if on_gpu and (fused or precision != 'float32'):
-            raise ValueError(f'device {device}: the fused path and precision {precision} '
-                             'run on the CPU only; on a GPU run the plain float32 network '
-                             '(fused=False, precision float32)')
+        if self.device.type != 'cpu':
+            if fused:
+                raise ValueError(f'device {device}: the fused path runs on the CPU only; on '
+                                 'a GPU the plain network runs (fused=False)')
+            if precision != 'float32':
+                raise ValueError(f'device {device}: precision {precision} runs on the CPU '
+                                 'only; on a GPU the network runs in float32')
+        check_precision(precision, cpu_flags)
         self.model = model.eval().to(self.device)
         self.meta = meta
         #: The fused network (a snapshot of the weights), None on the plain path.
@@ -94,8 +97,11 @@ class ModelRunner:
     def from_checkpoint(cls, path: str | Path | None = None, fused: bool = True,
                         precision: str = 'float32', device: str = 'cpu') -> ModelRunner:
         """Load a checkpoint (None = the embedded default model): on the CPU the fused
-        path by default, on a GPU (``device``) the plain network there."""
+        path by default, on a GPU (``device``) the plain network there. ``device`` 'auto'
+        with a reduced ``precision`` means the CPU (the precisions are the CPU's)."""
         model, meta = load_model(default_model_path() if path is None else path)
+        if device == 'auto' and precision != 'float32':
+            device = 'cpu'
         on_cpu = inference_device(device).type == 'cpu'
         return cls(model, meta, fused and on_cpu, precision, device=device)
 
@@ -123,7 +129,8 @@ class ModelRunner:
         if self.fused is not None:
             future, emissions = self.fused(x, recognise)
         else:
-            out = self.model(x, recognise=recognise)
+            with strict_float32(self.device):
+                out = self.model(x, recognise=recognise)
             future, emissions = out.future, out.emissions
         future = (future * self._std + self._mean).double().cpu().numpy()
         if emissions is None:

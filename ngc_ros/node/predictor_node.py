@@ -81,7 +81,8 @@ class PredictorNode(Node):
             f'{len(meta.class_names)} classes; {params.input_type} input on '
             f'{params.input_topic} ({params.input_layout or meta.layout}, up {params.up_axis}, '
             f'{params.handedness}-handed'
-            f'{"; synthesised: " + ", ".join(made) if made else ""}), tick {params.tick_mode}')
+            f'{"; synthesised: " + ", ".join(made) if made else ""}), tick {params.tick_mode}, '
+            f'network on {core.runner.device}')
 
     def stop_callbacks(self, timeout_s: float = 5.0) -> bool:
         """Skip new callbacks and wait for running ones (call before destroy_node)."""

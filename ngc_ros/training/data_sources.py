@@ -101,11 +101,10 @@ def cmu_li_data(data_dir: Path, tau: int, horizon: int, actions: tuple[str, ...]
     literature's even frames, and the odd ones as a second view of every training
     file); validation keeps the even frames only, as the test protocol scores them.
     """
-    from ngc_ros.data.cmu_li import DOWNSAMPLE
-    if not 1 <= phases <= DOWNSAMPLE:
-        raise ValueError(f'phases must be 1..{DOWNSAMPLE} (the downsampling has {DOWNSAMPLE})'
-                         f', got {phases}')
     from ngc_ros.data import cmu_li
+    if not 1 <= phases <= cmu_li.DOWNSAMPLE:
+        raise ValueError(f'phases must be 1..{cmu_li.DOWNSAMPLE} (the downsampling has '
+                         f'{cmu_li.DOWNSAMPLE}), got {phases}')
     from ngc_ros.data.expmap_skeletons import CMU_LI_SKELETON
     requested = tuple(actions or cmu_li.ACTIONS)
     present, absent = cmu_li.available_actions(data_dir, 'train', requested)
@@ -120,7 +119,7 @@ def cmu_li_data(data_dir: Path, tau: int, horizon: int, actions: tuple[str, ...]
     for (action, n), frames in recordings.items():
         validating = held_out.get(action) == n
         for phase in range(1 if validating else phases):
-            parts[validating][action, n, phase] = frames[phase::DOWNSAMPLE]
+            parts[validating][action, n, phase] = frames[phase::cmu_li.DOWNSAMPLE]
     names = ('root_position',) + CMU_LI_SKELETON.joint_names
     windows = [windows_for(_expmap_clips(part, present, fps, lambda key: key[0]), tau,
                            horizon, 1 / fps, (0, 0, 0), False, 1, step)

@@ -12,7 +12,7 @@ import numpy as np
 import torch
 import torch.distributed as dist
 
-from ngc_ros.model.devices import resolve_device
+from ngc_ros.model.devices import inference_device, resolve_device
 
 
 @dataclass(frozen=True)
@@ -53,11 +53,12 @@ def init_process_group(device: str) -> ProcessGroup:
 
 
 def pick_device(requested: str, group: ProcessGroup) -> torch.device:
-    """'auto' -> this process's GPU when there is one, else the CPU."""
-    requested = resolve_device(requested)
-    if requested == 'cuda':
+    """'auto' -> this process's GPU when there is one, else the CPU; a device that is not
+    there is refused (`DeviceUnavailable`) before any data is loaded onto it."""
+    device = inference_device(requested)
+    if device.type == 'cuda' and device.index is None:
         return torch.device('cuda', group.local_rank)
-    return torch.device(requested)
+    return device
 
 
 def average(value: float, group: ProcessGroup, device: torch.device) -> float:

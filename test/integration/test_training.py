@@ -36,11 +36,17 @@ def make_trainer(out_dir, epochs=4, resume=False, seed=3, lr_step=3, select_by='
 
 @pytest.mark.skipif(not torch.cuda.is_available(), reason='torch sees no CUDA GPU (untested here)')
 def test_training_on_the_gpu_follows_the_cpu_within_tolerance(tmp_path):
-    """Two epochs from the same seed on both devices: the same losses to float tolerance."""
+    """Two epochs from the same seed on both devices: the same losses to float tolerance.
+
+    Free-running (no teacher-forcing coins, which each device's generator would draw
+    differently) and cuDNN without TF32, so that both devices compute in float32."""
     rows = {}
     for device in ('cpu', 'cuda'):
         torch.manual_seed(0)
-        rows[device] = make_trainer(tmp_path / device, epochs=2, device=device).run()
+        trainer = make_trainer(tmp_path / device, epochs=2, device=device,
+                               teacher_forcing_start=0.0)
+        with torch.backends.cudnn.flags(enabled=True, allow_tf32=False):
+            rows[device] = trainer.run()
     for cpu, gpu in zip(rows['cpu'], rows['cuda'], strict=True):
         for key in ('train_total', 'val_pred', 'val_error'):
             assert gpu[key] == pytest.approx(cpu[key], rel=1e-3), key

@@ -1,6 +1,6 @@
-"""The device path: names checked without torch, a missing GPU refused in one line at every
-entry (runner, node parameters, replay, evaluate, bench), and, where torch sees a GPU, the
-network there equal to the CPU's within float tolerance."""
+"""The device path: names checked before torch is asked, a missing GPU refused in one line
+at every entry (runner, node start-up, replay, evaluate, bench, train), and, where torch
+sees a GPU, the network there equal to the CPU's within float tolerance."""
 import dataclasses
 
 import numpy as np
@@ -9,8 +9,14 @@ import torch
 from bag_helpers import CMU_LI, REPO
 from model_helpers import make_meta, small_config
 
+from ngc_ros.bags import offline_replay
+from ngc_ros.bags.errors import ConfigurationError
 from ngc_ros.bags.offline_replay import load_parameters
-from ngc_ros.cli import bench, evaluate
+from ngc_ros.bench.replay_throughput import ReplayResult
+from ngc_ros.bench.report import replay_rows, training_rows
+from ngc_ros.bench.roofline import Floor
+from ngc_ros.bench.training_throughput import TrainingResult
+from ngc_ros.cli import bench, evaluate, train
 from ngc_ros.cli.replay import build_parser
 from ngc_ros.model.device_names import device_name, is_device_name
 from ngc_ros.model.devices import DeviceUnavailable, inference_device, resolve_device
@@ -49,8 +55,7 @@ def test_auto_is_a_gpu_exactly_when_torch_sees_one():
 
 
 @without_gpu
-@pytest.mark.skipif(not CMU_LI.is_dir(), reason='needs ../shared/data/cmu_li')
-def test_a_missing_gpu_is_refused_in_one_line_everywhere(capsys):
+def test_a_missing_gpu_is_refused_in_one_line_at_start_up(capsys):
     with pytest.raises(DeviceUnavailable, match='sees no CUDA GPU'):
         inference_device('cuda')
     config = small_config()
@@ -58,24 +63,62 @@ def test_a_missing_gpu_is_refused_in_one_line_everywhere(capsys):
         ModelRunner(NGCNet(config), make_meta(config), device='cuda:0')
     with pytest.raises(StartupError, match="device 'cuda'.*sees no CUDA GPU"):
         build_core(dataclasses.replace(load_parameters(), device='cuda'))
-    capsys.readouterr()
+    assert bench.main(['--sections', 'training', '--device', 'cuda']) == 2
+    assert 'sees no CUDA GPU' in capsys.readouterr().err
+    # train refuses before it reads any data (there is none at 'nowhere').
+    assert train.main(['--data', 'cmu-li', '--data-dir', 'nowhere', '--out', 'unused',
+                       '--device', 'cuda']) == 2
+    assert 'sees no CUDA GPU' in capsys.readouterr().err
+
+
+@without_gpu
+@pytest.mark.skipif(not CMU_LI.is_dir(), reason='needs ../shared/data/cmu_li')
+def test_evaluate_refuses_a_missing_gpu(capsys):
     assert evaluate.main(['--dataset', 'cmu-li', '--data-dir', str(CMU_LI), '--model',
                           str(REPO / 'models' / 'cmu_table3_gate_only.pt'),
                           '--device', 'cuda']) == 2
     assert 'sees no CUDA GPU' in capsys.readouterr().err
-    assert bench.main(['--sections', 'training', '--device', 'cuda']) == 2
-    assert 'sees no CUDA GPU' in capsys.readouterr().err
 
 
-def test_on_the_cpu_nothing_changes():
-    """device 'cpu' (the default) is the fused path it always was, the same outputs."""
+def test_replay_workers_are_refused_on_a_gpu_before_the_model_loads(tmp_path, monkeypatch):
+    """Forked workers and CUDA do not mix: refused before anything loads (the device is
+    taken for a GPU here, whether or not one is there, and loading would fail the test)."""
+    monkeypatch.setattr(offline_replay, 'inference_device', lambda name: torch.device('cuda'))
+    monkeypatch.setattr(offline_replay, '_core', lambda params: pytest.fail('model loaded'))
+    params = dataclasses.replace(load_parameters(), device='cuda')
+    with pytest.raises(ConfigurationError, match='workers=2 with device cuda'):
+        offline_replay.run_offline_replay(REPO / 'bags' / 'demo_walk', tmp_path / 'out',
+                                          params, progress=False, workers=2)
+
+
+def test_the_cpu_is_the_default_and_keeps_the_fused_path():
+    assert PredictorParameters().device == 'cpu'
     runner = ModelRunner.from_checkpoint()
-    explicit = ModelRunner.from_checkpoint(device='cpu')
-    assert runner.device == explicit.device == torch.device('cpu')
-    assert explicit.fused is not None
-    c = runner.meta.config
-    windows = np.random.default_rng(1).normal(scale=0.3, size=(3, c.tau, c.num_joints, 3))
-    np.testing.assert_array_equal(runner.infer(windows).future, explicit.infer(windows).future)
+    assert runner.device == torch.device('cpu') and runner.fused is not None
+    if not HAS_GPU:  # 'auto' without a GPU: the CPU's fused path, not the plain network
+        assert ModelRunner.from_checkpoint(device='auto').fused is not None
+    # 'auto' with a reduced precision means the CPU, where the precisions are.
+    assert ModelRunner.from_checkpoint(precision='int8', device='auto').device.type == 'cpu'
+
+
+def test_gpu_rows_name_the_device_and_set_no_cpu_floor():
+    """bench's rows for a replay and a training run on a GPU name it and set no CPU floor
+    against it; the CPU's rows keep their thread counts and floors."""
+    floor = Floor(small_config(), 1, 0.001, 1_000_000, {})
+
+    def rows_for(device):
+        replay = ReplayResult('bags/x', 1, 1, 0, 30, 30, 1.0, 0.5, 0.4, 0.1, device)
+        return replay_rows([replay], 100.0, 1, {1: floor})
+
+    (gpu, gpu_alone), (cpu, cpu_alone) = rows_for('cuda:0'), rows_for('cpu')
+    assert 'on cuda:0' in gpu[0] and 'floor' not in gpu[2]
+    assert 'on cuda:0' in gpu_alone[0] and 'floor' not in gpu_alone[2]
+    assert '1 thread' in cpu[0] and 'x floor' in cpu[2] and 'floor' in cpu_alone[2]
+    ((_, config, value),) = training_rows(TrainingResult(25, 10, 10, 16, 2, 480, 2.0, 'cuda:0'),
+                                          floor)
+    assert 'on cuda:0' in config and 'floor' not in value
+    ((_, config, value),) = training_rows(TrainingResult(25, 10, 10, 16, 2, 480, 2.0), floor)
+    assert '2 threads' in config and 'floor' in value
 
 
 @needs_gpu
@@ -94,5 +137,7 @@ def test_the_gpu_network_equals_the_cpu_one_within_float_tolerance():
 @needs_gpu
 def test_the_gpu_refuses_the_cpu_only_paths():
     config = small_config()
-    with pytest.raises(ValueError, match='CPU only'):
+    with pytest.raises(ValueError, match='fused path runs on the CPU only'):
         ModelRunner(NGCNet(config), make_meta(config), fused=True, device='cuda')
+    with pytest.raises(ValueError, match='precision int8 runs on the CPU only'):
+        ModelRunner(NGCNet(config), make_meta(config), precision='int8', device='cuda')
