@@ -41,7 +41,8 @@ from __future__ import annotations
 import sys
 import time
 from collections import Counter, deque
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypeVar
@@ -206,14 +207,16 @@ class OfflineReplay:
             if problem is None:
                 self._queue.append((now, label))
             return
-        inputs, problem = self._decoded(message, self._input_of)
+        with self._timed('decode'):
+            inputs, problem = self._decoded(message, self._input_of)
         if problem is not None:
             inputs = DecodedInput([], undecodable=problem)
         if self._reporter is None or self._next_report_ns <= now:
             self._close_group()
             self._report_until(now)
         self._now_s = now / 1e9  # ending ticks above moved it to the queued messages' times
-        pending = self.pipeline.begin([inputs])
+        with self._timed('push and prepare'):
+            pending = self.pipeline.begin([inputs])
         self._queue.append((now, pending))
         if pending is not None:
             self._queued_windows += len(pending.plan.windows)
@@ -266,13 +269,25 @@ class OfflineReplay:
             else:
                 self.summary.note_frame(now)
                 if item is not None:
-                    self._write_predictions(now, self.pipeline.end(item, next(outputs)))
+                    with self._timed('finish'):
+                        predictions = self.pipeline.end(item, next(outputs))
+                    self._write_predictions(now, predictions)
+
+    @contextmanager
+    def _timed(self, stage: str) -> Iterator[None]:
+        """Add the block's wall time to the summary's ``stage_s[stage]`` (never to the bag)."""
+        start = time.perf_counter()
+        yield
+        self.summary.stage_s[stage] += time.perf_counter() - start
 
     def _write_predictions(self, now: int, predictions: list) -> None:
         """Write one tick's output messages at bag time ``now`` and score them."""
         for prediction in predictions:
-            for topic, msg_type, payload in self.outputs.messages(prediction):
-                self._write(topic, type_name_of(msg_type), now, payload, self._offered)
+            with self._timed('encode'):
+                messages = list(self.outputs.messages(prediction))
+            with self._timed('write'):
+                for topic, msg_type, payload in messages:
+                    self._write(topic, type_name_of(msg_type), now, payload, self._offered)
             self.errors.add(prediction)
             self.summary.note_prediction(now, prediction.body_id, prediction.label)
 

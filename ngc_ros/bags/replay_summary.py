@@ -14,6 +14,11 @@ from pathlib import Path
 
 import numpy as np
 
+#: The message work's stages, in the order a message meets them: its payload decoded,
+#: its frames pushed and the window prepared (``begin``), the tick ended from the
+#: network's answer (``end``), the output messages encoded, and written to the bag.
+STAGES = ('decode', 'push and prepare', 'finish', 'encode', 'write')
+
 #: Horizons the paper's tables report (ms); the summary shows the nearest steps.
 PAPER_HORIZONS_MS = (80, 160, 320, 400, 560, 1000)
 ALL_HORIZONS_UP_TO = 8
@@ -46,6 +51,9 @@ class ReplaySummary:
     wall_s: float = 0.0
     network_s: float = 0.0
     """Wall time of the network calls within `wall_s` (the rest is the message work)."""
+    stage_s: Counter = field(default_factory=Counter)
+    """Wall time of the message work's stages (:data:`STAGES`) within `wall_s`; what
+    neither they nor the network account for is reading the bag and the loop itself."""
 
     def _seen(self, stamp_ns: int) -> None:
         self.first_ns = stamp_ns if self.first_ns is None else self.first_ns

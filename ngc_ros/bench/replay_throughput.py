@@ -58,6 +58,8 @@ class ReplayResult:
     network_s: float
     #: Where the network ran ('cpu', or the GPU's torch device name).
     device: str = 'cpu'
+    #: Seconds of each stage of the message work (`ngc_ros.bags.replay_summary.STAGES`).
+    stage_s: dict[str, float] = dataclasses.field(default_factory=dict)
 
     @property
     def frames_per_s(self) -> float:
@@ -102,7 +104,8 @@ def measure_replay(bag: Path, model: Path, workdir: Path, batch_size: int = DEFA
     wall_s = time.perf_counter() - start
     return ReplayResult(str(bag), batch_size, threads, workers, summary.frames, summary.ticks,
                         (summary.last_ns - summary.first_ns) / 1e9, wall_s, summary.wall_s,
-                        summary.network_s, str(inference_device(device)))
+                        summary.network_s, str(inference_device(device)),
+                        dict(summary.stage_s))
 
 
 def replay_grid(bag: Path, model: Path, workdir: Path, device: str = 'cpu'

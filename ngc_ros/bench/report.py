@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ngc_ros.bags.replay_summary import STAGES
 from ngc_ros.bench.comparison import PredictorRow
 from ngc_ros.bench.core_ticks import TickResult
 from ngc_ros.bench.dds_latency import DdsResult
@@ -126,7 +127,7 @@ def replay_rows(results: list[ReplayResult], batched_windows_per_s: float,
                      f'frames/s = {r.bag_s / r.loop_s:.1f}x real time{vs}; of the loop, '
                      f'{network} {1e3 * r.network_s:.0f} ms, messages (decode, resample, '
                      f'encode, write) {1e3 * (r.loop_s - r.network_s):.0f} ms = '
-                     f'{r.message_frames_per_s:.0f} frames/s'))
+                     f'{r.message_frames_per_s:.0f} frames/s{_stages(r)}'))
     rows.append((f'network alone, {batch} windows per call ({_where(1, device)})',
                  'same model',
                  f'{batched_windows_per_s:.0f} windows/s = '
@@ -134,6 +135,16 @@ def replay_rows(results: list[ReplayResult], batched_windows_per_s: float,
                  + (_throughput_vs_floor(1 / batched_windows_per_s, floors.get(batch))
                     if device == 'cpu' else '')))
     return rows
+
+
+def _stages(result: ReplayResult) -> str:
+    """' (µs per frame: decode 31, push and prepare 135, ...)', the stages of the message
+    work in the order a message meets them; empty when the replay timed none."""
+    if not result.stage_s or not result.frames:
+        return ''
+    parts = ', '.join(f'{stage} {1e6 * result.stage_s[stage] / result.frames:.0f}'
+                      for stage in STAGES if stage in result.stage_s)
+    return f' (µs per frame: {parts})'
 
 
 def _threads(count: int) -> str:

@@ -114,6 +114,7 @@ def test_gpu_rows_name_the_device_and_set_no_cpu_floor():
     assert 'on cuda:0' in gpu[0] and 'floor' not in gpu[2]
     assert 'on cuda:0' in gpu_alone[0] and 'floor' not in gpu_alone[2]
     assert '1 thread' in cpu[0] and 'x floor' in cpu[2] and 'floor' in cpu_alone[2]
+    assert 'µs per frame' not in cpu[2]  # a replay that timed no stages shows none
     ((_, config, value),) = training_rows(TrainingResult(25, 10, 10, 16, 2, 480, 2.0, 'cuda:0'),
                                           floor)
     assert 'on cuda:0' in config and 'floor' not in value

@@ -21,6 +21,7 @@ from ngc_ros.bags.message_types import serialize
 from ngc_ros.bags.offline_replay import load_parameters, run_offline_replay
 from ngc_ros.bags.output_comparison import predicted_motions
 from ngc_ros.bags.reader import BagReader
+from ngc_ros.bags.replay_summary import STAGES
 from ngc_ros.bags.writer import BagWriter
 from ngc_ros.cli.replay import main as replay
 from ngc_ros.core.predictor_core import Frame
@@ -295,3 +296,11 @@ def test_deprecated_torch_threads_sets_inference_threads_and_warns(tmp_path, cap
 def test_missing_checkpoint(files, capsys, tmp_path):
     code, err = _replay_error(files, capsys, files[1], '--model', str(tmp_path / 'none.pt'))
     assert code == 6 and 'none.pt' in err
+
+
+def test_the_message_work_is_timed_by_stage(replayed):
+    """Every stage ran and took time; together they fit in the loop beside the network."""
+    summary = replayed[1]
+    assert set(summary.stage_s) == set(STAGES)
+    assert all(seconds > 0 for seconds in summary.stage_s.values())
+    assert sum(summary.stage_s.values()) + summary.network_s <= summary.wall_s
