@@ -86,6 +86,11 @@ def build_parser() -> argparse.ArgumentParser:
                         help='cmu-li: validation = the same protocol on the training files '
                              'that training holds out (one per action), to compare settings '
                              'without the test files (default: test)')
+    parser.add_argument('--dense', action='store_true',
+                        help='cmu-li: every 10th sequence of every file instead of the '
+                             "literature's eight per file (not the published protocol: "
+                             'its numbers are not comparable with the tables, but tell '
+                             'settings apart that eight draws cannot)')
     parser.add_argument('--device', type=device_name, default='cpu', metavar='DEVICE',
                         help=f'where the checkpoints run: {DEVICE_HELP} (default cpu)')
     parser.add_argument('--json', type=Path, metavar='OUT', help='also write the results here')
@@ -132,6 +137,20 @@ def _motion_actions(args: argparse.Namespace, split: dict[str, str]) -> tuple[st
     return present
 
 
+def _protocol_options(args: argparse.Namespace) -> dict[str, Any]:
+    """The protocol's keywords: ``split`` (`_split`) and ``dense`` where asked for."""
+    options: dict[str, Any] = dict(_split(args))
+    if args.dense:
+        if not _evaluation(args).dense:
+            dense = [n for n in _EVALUATED if DATASETS[n].evaluation.dense]
+            raise ValueError(f'--dense applies to --dataset {" or ".join(dense)}')
+        if args.confusion is not None or args.markdown is not None:
+            raise ValueError('--markdown and --confusion set the published protocol beside '
+                             'the paper, not --dense')
+        options['dense'] = True
+    return options
+
+
 def _split(args: argparse.Namespace) -> dict[str, str]:
     """The ``split`` keyword for the protocol: none for the test split, which all have."""
     if args.split == 'test':
@@ -153,9 +172,12 @@ def _run_motion(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
     split = _split(args)
     actions = _motion_actions(args, split)
     target_length = TARGET_LENGTHS[args.horizon or evaluation.horizon]
-    results = [evaluate(predictor, args.data_dir, actions, target_length, **split)
+    options = _protocol_options(args)
+    results = [evaluate(predictor, args.data_dir, actions, target_length, **options)
                for predictor in predictors]
-    title = f'{args.dataset}: {METRICS[args.metric]}'
+    title = f'{args.dataset}: {METRICS[args.metric]}' + (
+        ', every 10th sequence of every file (--dense: not the published protocol)'
+        if args.dense else '')
     table = format_motion_table([(r.model, r.table(args.metric)) for r in results],
                                 results[0].horizons_ms)
     if args.markdown is not None:
@@ -166,6 +188,7 @@ def _run_motion(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
     records = [motion_record(r, args.metric) for r in results]
     record = records[0] if len(records) == 1 else {'runs': records}
     record['split'] = args.split
+    record['dense'] = bool(args.dense)
     text = f'{title}\n\n{table}'
     if args.confusion is not None:
         recognition, summary = _run_recognition(args, evaluation)
@@ -258,8 +281,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     run = {'motion': _run_motion, 'recognition': _run_ntu,
            'tracker': _run_tracker}[_evaluation(args).kind]
     try:
-        if args.split != 'test':
-            _split(args)  # refuses a split this dataset's benchmark does not score
+        if args.split != 'test' or args.dense:
+            _protocol_options(args)  # refuses a split or --dense the benchmark does not take
         table, record = run(args)
         if args.json is not None:
             args.json.write_text(json.dumps(record, indent=2) + '\n')

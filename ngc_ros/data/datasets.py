@@ -151,6 +151,9 @@ class Evaluation:
     splits: tuple[str, ...] = ('test',)
     """motion: the splits ``evaluate --split`` scores; beside ``test``, ``validation`` (the
     files training holds out), given to ``protocol`` and ``test_actions`` as ``split``."""
+    dense: bool = False
+    """motion: whether ``protocol`` takes ``dense=True`` (``evaluate --dense``: every 10th
+    sequence of every file instead of the published draws)."""
 
     def function(self, part: str = 'protocol') -> Callable[..., Any]:
         """The function named by field ``part`` (protocol, published, recognition), imported."""
@@ -192,7 +195,7 @@ DATASETS: dict[str, Dataset] = {entry.name: entry for entry in (
                    'ngc_ros.evaluation.motion:evaluate_cmu', 'long',
                    _cmu_li_test_actions, 'ngc_ros.evaluation.published:published_rows',
                    'ngc_ros.evaluation.cmu_recognition:evaluate_cmu_recognition',
-                   cmu_li.EVALUATION_SPLITS),
+                   cmu_li.EVALUATION_SPLITS, dense=True),
         aliases=('cmu',)),
     Dataset(
         'cmu-li-positions', 'the cmu-li files as ntu-25 joint positions at 120 Hz, seen '

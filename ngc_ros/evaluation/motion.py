@@ -22,6 +22,7 @@ from ngc_ros.evaluation.metrics import (
 from ngc_ros.evaluation.predictors import MotionPredictor
 from ngc_ros.evaluation.sequences import (
     EvaluationSequences,
+    cmu_dense_sequences,
     cmu_sequences,
     h36m_sequences,
     horizon_frame,
@@ -108,14 +109,18 @@ def evaluate_h36m(predictor: MotionPredictor, data_dir: Path | str,
 
 def evaluate_cmu(predictor: MotionPredictor, data_dir: Path | str,
                  actions: Iterable[str] = cmu_li.ACTIONS, target_length: int = 25,
-                 split: str = 'test') -> MotionResults:
+                 split: str = 'test', dense: bool = False) -> MotionResults:
     """Mao et al.'s protocol on Li et al.'s test files: eight sequences per file.
 
     ``split='validation'``: the same protocol on the training files training holds out
-    (one per action), to choose settings without looking at the test files.
+    (one per action), to choose settings without looking at the test files. ``dense``:
+    every 10th sequence of every file instead (:func:`cmu_dense_sequences`; not the
+    published protocol).
     """
     actions = tuple(actions)
     recordings = cmu_li.load_cmu_li(data_dir, split, actions)
-    sequences = {a: cmu_sequences(recordings, a, target_length) for a in actions}
-    return evaluate_sequences(predictor, sequences, CMU_LI_SKELETON, 'cmu')
+    cut = cmu_dense_sequences if dense else cmu_sequences
+    sequences = {a: cut(recordings, a, target_length) for a in actions}
+    return evaluate_sequences(predictor, sequences, CMU_LI_SKELETON,
+                              'cmu (dense)' if dense else 'cmu')
 

@@ -45,6 +45,8 @@ H36M_MIN_START = 16
 H36M_RESERVED = 150
 #: CMU (Mao et al.): frames reserved after the start.
 CMU_RESERVED = 75
+#: Frames between the starts of the dense sequences (not a published protocol).
+DENSE_STRIDE = 10
 
 
 class SequenceTooShortError(ValueError):
@@ -146,4 +148,26 @@ def cmu_sequences(recordings: Mapping[tuple[str, int], np.ndarray], action: str,
             starts += [(key, idx) for idx in cmu_start_indices(len(recordings[key]))]
         except SequenceTooShortError as error:
             raise SequenceTooShortError(f'{key[0]}_{key[1]}.txt: {error}') from None
+    return _cut(recordings, starts, target_length)
+
+
+def cmu_dense_sequences(recordings: Mapping[tuple[str, int], np.ndarray], action: str,
+                        target_length: int, stride: int = DENSE_STRIDE) -> EvaluationSequences:
+    """Every ``stride``-th sequence of every file of ``action``: 50 observed frames and
+    ``target_length`` scored, starting at 0, stride, 2 stride, ... while they fit.
+
+    Not the literature's protocol (eight draws per file, :func:`cmu_sequences`) and not
+    comparable with its tables: tens of sequences per file instead of eight, so that
+    settings can be told apart by differences the eight draws cannot resolve.
+    """
+    if stride < 1:
+        raise ValueError(f'stride must be >= 1, got {stride}')
+    keys = sorted(key for key in recordings if key[0] == action)
+    if not keys:
+        raise ValueError(f'no CMU recordings of {action!r} were loaded')
+    span = SOURCE_LENGTH + target_length
+    starts = [(key, start) for key in keys
+              for start in range(0, len(recordings[key]) - span + 1, stride)]
+    if not starts:
+        raise SequenceTooShortError(f'{action}: no file holds {span} frames')
     return _cut(recordings, starts, target_length)

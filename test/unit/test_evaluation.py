@@ -202,6 +202,33 @@ def test_cmu_validation_split_is_the_protocol_on_the_held_out_training_file(cmu_
     assert '--split validation applies to --dataset cmu-li' in capsys.readouterr().err
 
 
+def test_dense_cmu_sequences_start_every_tenth_frame_of_every_file(cmu_dir, capsys):
+    """--dense: starts 0, 10, 20, ... while 75 frames fit, in every file; zero velocity's
+    error is the mean over exactly those sequences (the downsampled files hold 120 and
+    100 frames: starts 0..40 and 0..20)."""
+    results = evaluate_cmu(ZeroVelocity(), cmu_dir, ['walking'], 25, dense=True)
+    starts = {1: range(0, 46, 10), 2: range(0, 26, 10)}
+    assert results.origins['walking'] == tuple(
+        (('walking', n), s) for n, file_starts in starts.items() for s in file_starts)
+    k = np.array([1, 3, 7, 9, 13, 24])
+    expected = np.mean([theta(CMU_C[n], s + 50 + k) - theta(CMU_C[n], s + 49)
+                        for n, file_starts in starts.items() for s in file_starts], axis=0)
+    row = results.table('euler')['walking']
+    np.testing.assert_allclose([row[ms] for ms in results.horizons_ms], expected, rtol=1e-6)
+    assert results.dataset == 'cmu (dense)'
+    out = cmu_dir / 'dense.json'
+    assert main(['--dataset', 'cmu-li', '--data-dir', str(cmu_dir), '--model',
+                 'zero-velocity', '--dense', '--json', str(out)]) == 0
+    assert 'not the published protocol' in capsys.readouterr().out
+    assert json.loads(out.read_text())['dense'] is True
+    for refused, message in ((['--markdown', str(cmu_dir / 't.md')], 'not --dense'),
+                             (['--dataset', 'h36m'], '--dense applies to --dataset cmu-li')):
+        args = ['--dataset', 'cmu-li', '--data-dir', str(cmu_dir), '--model',
+                'zero-velocity', '--dense', *refused]
+        assert main(args) == 2
+        assert message in capsys.readouterr().err
+
+
 def test_short_recordings_and_bad_predictions_are_reported(tmp_path):
     with pytest.raises(SequenceTooShortError, match=r'subaction 1 \(166 frames'):
         h36m_start_indices(166, 300)
