@@ -67,6 +67,13 @@ class NGCConfig:
     #: default model's choice: a tracker's still, noisy and clean streams each need a
     #: different one of the three, and the statistics tell them apart).
     baseline_gate: bool = False
+    #: True (with ``baseline_gate``) = constant acceleration, x_tau + k v + k(k+1)/2 a
+    #: with a = x_tau - 2 x_(tau-1) + x_(tau-2), joins the mixture as its last
+    #: prediction: on clean motion a damped extrapolation of the acceleration beats
+    #: constant velocity at the first steps, on a tracker's noise it is far worse, and
+    #: the gate's weights on it and on constant velocity set the damping per window
+    #: and step (not in the paper).
+    acceleration_expert: bool = False
     # Action decoder: Res-CNN tau -> 64 -> tau; temporal convs N*8 -> N*16.
     semantic_channels: int = 64
     action_dims_per_joint: tuple[int, int] = (8, 16)
@@ -132,6 +139,9 @@ class NGCConfig:
         if self.baseline_gate and self.tau < 3:
             problems.append(f'baseline_gate needs tau >= 3 for second differences '
                             f'(got {self.tau})')
+        if self.acceleration_expert and not self.baseline_gate:
+            problems.append('acceleration_expert is a prediction of the baseline_gate '
+                            'mixture: set baseline_gate too')
         if not 0 <= self.loss_from_joint < self.num_joints:
             problems.append(f'loss_from_joint must lie in 0..{self.num_joints - 1} '
                             f'(got {self.loss_from_joint})')

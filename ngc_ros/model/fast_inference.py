@@ -135,6 +135,7 @@ class FusedNGC:
         self.displacement_scale = decoder.scale
         self.velocity_residual = decoder.velocity_residual
         self.skip = None if decoder.skip is None else decoder.skip.detach().numpy().copy()
+        self.acceleration = decoder.acceleration
         self.gate = (None if decoder.gate is None else
                      (decoder.gate.detach().numpy().copy(),
                       decoder.gate_bias.detach().numpy().copy()))
@@ -286,6 +287,9 @@ class FusedNGC:
                  + weights[..., 2:3] * constant_velocity)
         if self.skip is not None:
             mixed += weights[..., 3:4] * (last + self._linear(observed))
+        if self.acceleration:
+            accel = last - 2 * observed[:, -2] + observed[:, -3]
+            mixed += weights[..., -1:] * (constant_velocity + steps * (steps + 1) / 2 * accel)
         return mixed.astype(np.float32, copy=False)
 
     def _linear(self, observed: np.ndarray) -> np.ndarray:

@@ -15,7 +15,7 @@ observed window, x_(k) += sum_t W[k, t] (x_t - x_tau) (:func:`linear_skip`): the
 decoder then models what such a filter misses. With ``baseline_gate`` the decoder's
 frames are mixed per window and step with the window mean and constant velocity (and,
 with ``linear_skip``, x_tau + the filter as a fourth prediction instead of the sum;
-:func:`gated_baselines`).
+with ``acceleration_expert``, constant acceleration as the last; :func:`gated_baselines`).
 """
 from __future__ import annotations
 
@@ -48,8 +48,10 @@ class MotionDecoder(nn.Module):
         self.skip = (nn.Parameter(torch.zeros(config.horizon, config.tau))
                      if config.linear_skip else None)
         # Per step: logits = gate @ [log E1, log E2] + bias over (decoder, mean, constant
-        # velocity[, linear filter]); zero gates start every window at the same mixture.
-        experts = 4 if config.linear_skip else 3
+        # velocity[, linear filter][, constant acceleration]); zero gates start every
+        # window at the same mixture.
+        self.acceleration = config.acceleration_expert
+        experts = 3 + int(config.linear_skip) + int(config.acceleration_expert)
         self.gate = (nn.Parameter(torch.zeros(config.horizon, experts, 2))
                      if config.baseline_gate else None)
         self.gate_bias = (nn.Parameter(torch.zeros(config.horizon, experts))
@@ -91,7 +93,7 @@ class MotionDecoder(nn.Module):
         future = torch.stack(outputs, dim=1).reshape(b, horizon, n, 3)
         if self.gate is not None:
             return gated_baselines(future, observed, self.gate, self.gate_bias, self.scale,
-                                   self.skip)
+                                   self.skip, self.acceleration)
         if self.skip is not None:
             future = future + linear_skip(self.skip, observed)
         return future
@@ -126,14 +128,17 @@ def motion_statistics(observed: torch.Tensor, scale: float = 1.0) -> torch.Tenso
 
 def gated_baselines(future: torch.Tensor, observed: torch.Tensor, gate: torch.Tensor,
                     bias: torch.Tensor, scale: float = 1.0,
-                    linear: torch.Tensor | None = None) -> torch.Tensor:
-    """w0 future_k + w1 mean(X) + w2 (x_tau + k v) [+ w3 (x_tau + L_k)], w = softmax(g (G f + b)).
+                    linear: torch.Tensor | None = None, acceleration: bool = False
+                    ) -> torch.Tensor:
+    """w0 future_k + w1 mean(X) + w2 (x_tau + k v) [+ w3 (x_tau + L_k)] [+ wE-1 (x_tau + k v
+    + k(k+1)/2 a)], w = softmax(g (G f + b)).
 
     ``future`` (B, H, N, 3), ``observed`` (B, tau, N, 3), ``gate`` (H, E, 2), ``bias``
     (H, E); f = :func:`motion_statistics` at ``scale``, v = x_tau - x_(tau-1), k
     counts from 1 and g = :data:`GATE_GAIN`. With ``linear`` (H, tau) weights a fourth
-    prediction (E = 4) is the learned linear filter of the window, L_k =
-    :func:`linear_skip`.
+    prediction is the learned linear filter of the window, L_k = :func:`linear_skip`;
+    with ``acceleration`` the last is constant acceleration, a = x_tau - 2 x_(tau-1) +
+    x_(tau-2) (the frame k steps on from x_tau under a constant second difference).
     """
     horizon = future.shape[1]
     stats = motion_statistics(observed, scale)
@@ -145,6 +150,10 @@ def gated_baselines(future: torch.Tensor, observed: torch.Tensor, gate: torch.Te
     held = observed.mean(dim=1, keepdim=True)
     mixed = (weights[:, :, 0] * future + weights[:, :, 1] * held
              + weights[:, :, 2] * constant_velocity)
-    if linear is None:
-        return mixed
-    return mixed + weights[:, :, 3] * (last + linear_skip(linear, observed))
+    if linear is not None:
+        mixed = mixed + weights[:, :, 3] * (last + linear_skip(linear, observed))
+    if acceleration:
+        accel = last - 2 * observed[:, -2:-1] + observed[:, -3:-2]
+        ramp = (steps * (steps + 1) / 2)[None, :, None, None]
+        mixed = mixed + weights[:, :, -1] * (constant_velocity + ramp * accel)
+    return mixed

@@ -49,6 +49,8 @@ CONFIGS = {
     'linear skip of the window': dict(linear_skip=True, displacement_scale=0.2),
     'baseline gate, with the skip': dict(baseline_gate=True, linear_skip=True),
     'baseline gate': dict(baseline_gate=True, displacement_scale=0.3),
+    'baseline gate, with constant acceleration': dict(baseline_gate=True,
+                                                      acceleration_expert=True),
     'full graph, unscaled attention': dict(adjacency='full', scaled_attention=False),
     'learnable graph, odd sizes': dict(adjacency='learnable', qk_gcn_dims=(5, 2),
                                        value_gcn_dims=(6, 3), tc_channels=7, action_kernel=5),

@@ -219,6 +219,29 @@ def test_with_the_linear_skip_the_gate_mixes_in_the_filter_as_a_fourth_predictio
     assert not torch.allclose(future, last[:, None] + velocity[:, None])
 
 
+def test_the_acceleration_expert_is_the_last_prediction_of_the_mixture():
+    """x_k = ... + w_last (x_tau + k v + k(k+1)/2 a), a = x_tau - 2 x_(tau-1) + x_(tau-2)."""
+    torch.manual_seed(11)
+    model = NGCNet(small_config(baseline_gate=True, linear_skip=True,
+                                acceleration_expert=True)).eval()
+    decoder = model.motion_decoder
+    assert decoder.gate.shape == (4, 5, 2)
+    observed = torch.randn(2, 6, 5, 3)
+    last, previous, before = observed[:, -1], observed[:, -2], observed[:, -3]
+    with torch.no_grad():
+        decoder.gate_bias.copy_(torch.tensor([-10.0, -10.0, -10.0, -10.0, 10.0]).expand(4, 5))
+        future = model(observed).future   # the gate picks constant acceleration alone
+        decoder.gate_bias.copy_(torch.tensor([-10.0, -10.0, 10.0, -10.0, 10.0]).expand(4, 5))
+        halfway = model(observed).future  # half constant velocity: half the acceleration
+    for k in range(1, 5):
+        velocity_part = last + k * (last - previous)
+        accel_part = k * (k + 1) / 2 * (last - 2 * previous + before)
+        assert torch.allclose(future[:, k - 1], velocity_part + accel_part, atol=1e-4)
+        assert torch.allclose(halfway[:, k - 1], velocity_part + accel_part / 2, atol=1e-4)
+    with pytest.raises(ValueError, match='acceleration_expert .* set baseline_gate too'):
+        small_config(acceleration_expert=True)
+
+
 def test_the_gate_statistics_tell_a_still_noisy_pose_from_smooth_motion():
     """White noise: mean d2x^2 / mean dx^2 = 3; smooth motion: far below 1."""
     generator = torch.Generator().manual_seed(8)
