@@ -22,8 +22,9 @@ displacement_scale: 0   # 0 = measure the RMS frame displacement on the training
 teacher_forcing_start: 0.0   # free-running decoder in training, as at inference
 linear_skip: true       # a learned linear filter of the window added to each frame (README)
 baseline_gate: true     # per window and step: decoder / window mean / constant velocity
+acceleration_expert: true  # ... / constant acceleration: the gate sets its damping (README)
 epochs: 8
 select_by: val_total    # export the epoch of lowest eq. 18 joint loss (prediction + lambda x
-                        # recognition) on the validation files: epoch 5 of 8 here
+                        # recognition) on the validation files: epoch 6 of 8 here
 keep_epochs: true       # every epoch kept as runs/default/epoch_NNN.pt, to compare afterwards
 lr_step_epochs: 10      # the paper's x0.1 every 10 epochs

@@ -80,6 +80,6 @@ def test_table3_actions_score_as_in_li_et_al(training_statistics, action):
         predicted = np.asarray(predictor.predict(seqs.observed, TARGET))
         ours = euler_angle_error(predicted, seqs.target)
         theirs = np.stack([_li_error(o, p, t, mean, ignored)
-                           for o, p, t in zip(seqs.observed, predicted, seqs.target)])
+                           for o, p, t in zip(seqs.observed, predicted, seqs.target, strict=True)])
         np.testing.assert_allclose(ours, theirs, atol=1e-4)
         assert theirs.mean(axis=0)[-1] > 0.5  # moving motion: a real error, not zeros

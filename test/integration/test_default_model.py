@@ -73,15 +73,8 @@ def test_a_person_standing_still_is_predicted_better_than_by_standing_still(resu
 
 
 @pytest.mark.skipif(not CMU_LI.is_dir(), reason='needs ../shared/data/cmu_li')
-def test_on_clean_mocap_it_beats_constant_velocity_from_80_ms_on(results):
-    for result in (r for r in results if r.condition == 'clean'):
-        assert np.all(result.errors['NGC'][1:] < result.errors['constant-velocity'][1:]), result
-
-
-@pytest.mark.skipif(not CMU_LI.is_dir(), reason='needs ../shared/data/cmu_li')
-@pytest.mark.xfail(strict=True, reason='known gap (README): at 40 ms on the clean CMU test '
-                   'files constant velocity is 0.1 mm better (11.0 vs 11.1 mm); strict, so '
-                   'the day a model closes it this test says so')
-def test_the_goal_not_yet_reached(results):
+def test_on_clean_mocap_it_beats_constant_velocity_at_every_horizon(results):
+    """40 ms included: constant velocity's best horizon, where the mixture's constant
+    acceleration (damped by the gate) is what gets ahead of it."""
     for result in (r for r in results if r.condition == 'clean'):
         assert np.all(result.errors['NGC'] < result.errors['constant-velocity']), result
