@@ -59,13 +59,14 @@ class NGCConfig:
     #: prediction of the mixture, x_tau + the filter (constant velocity, constant
     #: acceleration and the window mean are all settings of W).
     linear_skip: bool = False
-    #: True = every predicted frame k is a softmax mixture of three predictions: the
+    #: True = every predicted frame k is a softmax mixture of predictions: the
     #: decoder's, the window mean (a held pose) and constant velocity (and the linear
-    #: filter with ``linear_skip``), with weights from the window's log mean squared
-    #: first and second frame differences (its motion and its noise), one gate
-    #: (predictions x 2) and bias per step k (not in the paper; the
-    #: default model's choice: a tracker's still, noisy and clean streams each need a
-    #: different one of the three, and the statistics tell them apart).
+    #: filter with ``linear_skip``, constant acceleration with ``acceleration_expert``),
+    #: with weights from the window's log mean squared first and second frame
+    #: differences (its motion and its noise), one gate (predictions x 2) and bias per
+    #: step k (not in the paper; the default model's choice: a tracker's still, noisy
+    #: and clean streams each need a different one of them, and the statistics tell
+    #: them apart).
     baseline_gate: bool = False
     #: True (with ``baseline_gate``) = constant acceleration, x_tau + k v + k(k+1)/2 a
     #: with a = x_tau - 2 x_(tau-1) + x_(tau-2), joins the mixture as its last

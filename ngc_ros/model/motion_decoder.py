@@ -107,7 +107,7 @@ def linear_skip(weights: torch.Tensor, observed: torch.Tensor) -> torch.Tensor:
 #: Added to the mean squares before the log: far below any tracker's noise (normalised units).
 GATE_EPS = 1e-8
 #: The gate's logits are GATE_GAIN (G f + b): under Adam a parameter moves ~lr per step,
-#: and a switch between the three predictions needs logit gaps of ~5, which at gain 1
+#: and a switch between the predictions needs logit gaps of ~5, which at gain 1
 #: took 5 epochs, while the decoder had begun to overfit.
 GATE_GAIN = 10.0
 

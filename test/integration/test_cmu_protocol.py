@@ -5,22 +5,28 @@ Martinez et al. metric used here in two steps: values whose std over the whole
 training data is below 1e-4 are replaced by the training mean in both ground truth
 and prediction, and a value is scored when its ground-truth std over all 75 frames
 (50 observed + 25 predicted) exceeds 1e-4, not over the 25 scored ones. Written
-here independently (Rodrigues' formula and the Euler decomposition per frame, as
-their code does), it must give our numbers on the real files: then our Table III
-rows, including the jumping sequence whose thumb flips, are scored as theirs were.
+here independently of ``ngc_ros.evaluation.metrics`` (Rodrigues' formula and the
+Euler decomposition per frame, as their evaluation describes), it must give our
+numbers on the real files: then our Table III rows, including the jumping sequence
+whose thumb flips, are scored as theirs were.
 """
 import numpy as np
 import pytest
-from bag_helpers import CMU_LI
+from bag_helpers import CMU_LI, REPO
 
 from ngc_ros.data import cmu_li
+from ngc_ros.evaluation.checkpoint import CheckpointPredictor
 from ngc_ros.evaluation.metrics import euler_angle_error
-from ngc_ros.evaluation.predictors import ConstantVelocity, ZeroVelocity
-from ngc_ros.evaluation.sequences import cmu_sequences
+from ngc_ros.evaluation.predictors import ConstantVelocity, MotionPredictor, ZeroVelocity
+from ngc_ros.evaluation.sequences import EvaluationSequences, cmu_sequences
+from ngc_ros.model.runner import ModelRunner
 
 pytestmark = pytest.mark.skipif(not CMU_LI.is_dir(), reason='needs ../shared/data/cmu_li')
 CONSTANT_STD = 1e-4
 TARGET = 25
+#: The gated Table III checkpoint (committed): it predicts every value, the constant
+#: ones too (up to 0.015 off their training mean), so Li et al.'s replacement matters.
+TABLE3_CHECKPOINT = REPO / 'models' / 'cmu_table3_gate_only.pt'
 
 
 def _rotation(r: np.ndarray) -> np.ndarray:
@@ -43,6 +49,7 @@ def _euler(rotation: np.ndarray) -> np.ndarray:
 
 
 def _euler_frames(frames: np.ndarray) -> np.ndarray:
+    """(T, D) exp-map frames with every triple (the root position's too) as Euler angles."""
     out = frames.copy()
     for t in range(len(frames)):
         for k in range(0, frames.shape[1], 3):
@@ -63,7 +70,9 @@ def _li_error(observed: np.ndarray, predicted: np.ndarray, target: np.ndarray,
 
 
 @pytest.fixture(scope='module')
-def training_statistics():
+def training_statistics() -> tuple[np.ndarray, np.ndarray]:
+    """Mean and "constant" mask of every value over all stored training frames (their
+    loader takes the statistics before it keeps every second frame)."""
     present, _ = cmu_li.available_actions(CMU_LI, 'train')
     frames = np.concatenate([cmu_li.read_recording(path) for action in present
                              for _, path in cmu_li.recording_paths(CMU_LI, 'train', action)])
@@ -71,15 +80,26 @@ def training_statistics():
     return frames.mean(axis=0), std < CONSTANT_STD
 
 
+def _both_errors(predictor: MotionPredictor, seqs: EvaluationSequences, mean: np.ndarray,
+                 ignored: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(ours, Li et al.'s) per-sequence, per-frame errors of one predictor, (8, 25) each."""
+    predicted = np.asarray(predictor.predict(seqs.observed, TARGET))
+    theirs = np.stack([_li_error(o, p, t, mean, ignored)
+                       for o, p, t in zip(seqs.observed, predicted, seqs.target, strict=True)])
+    return euler_angle_error(predicted, seqs.target), theirs
+
+
 @pytest.mark.parametrize('action', ['basketball', 'jumping'])
 def test_table3_actions_score_as_in_li_et_al(training_statistics, action):
     mean, ignored = training_statistics
-    assert 20 < ignored.sum() < 60  # values that never move in training (DOF-less axes)
+    assert ignored.sum() == 47  # values that never move in training (DOF-less axes)
     seqs = cmu_sequences(cmu_li.load_cmu_li(CMU_LI, 'test', [action]), action, TARGET)
     for predictor in (ZeroVelocity(), ConstantVelocity()):
-        predicted = np.asarray(predictor.predict(seqs.observed, TARGET))
-        ours = euler_angle_error(predicted, seqs.target)
-        theirs = np.stack([_li_error(o, p, t, mean, ignored)
-                           for o, p, t in zip(seqs.observed, predicted, seqs.target, strict=True)])
+        ours, theirs = _both_errors(predictor, seqs, mean, ignored)
         np.testing.assert_allclose(ours, theirs, atol=1e-4)
         assert theirs.mean(axis=0)[-1] > 0.5  # moving motion: a real error, not zeros
+    # A network's constant values are not exactly constant; the mean replacement then
+    # moves the error by at most ~0.002 rad (measured), far below the table's 0.01.
+    model = CheckpointPredictor(ModelRunner.from_checkpoint(TABLE3_CHECKPOINT), 'gated')
+    ours, theirs = _both_errors(model, seqs, mean, ignored)
+    np.testing.assert_allclose(ours.mean(axis=0), theirs.mean(axis=0), atol=5e-3)

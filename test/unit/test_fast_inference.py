@@ -51,6 +51,8 @@ CONFIGS = {
     'baseline gate': dict(baseline_gate=True, displacement_scale=0.3),
     'baseline gate, with constant acceleration': dict(baseline_gate=True,
                                                       acceleration_expert=True),
+    'baseline gate, skip and constant acceleration (the default model)': dict(
+        baseline_gate=True, linear_skip=True, acceleration_expert=True),
     'full graph, unscaled attention': dict(adjacency='full', scaled_attention=False),
     'learnable graph, odd sizes': dict(adjacency='learnable', qk_gcn_dims=(5, 2),
                                        value_gcn_dims=(6, 3), tc_channels=7, action_kernel=5),

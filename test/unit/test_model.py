@@ -229,6 +229,7 @@ def test_the_acceleration_expert_is_the_last_prediction_of_the_mixture():
     observed = torch.randn(2, 6, 5, 3)
     last, previous, before = observed[:, -1], observed[:, -2], observed[:, -3]
     with torch.no_grad():
+        decoder.gate.zero_()  # the bias alone picks the predictions
         decoder.gate_bias.copy_(torch.tensor([-10.0, -10.0, -10.0, -10.0, 10.0]).expand(4, 5))
         future = model(observed).future   # the gate picks constant acceleration alone
         decoder.gate_bias.copy_(torch.tensor([-10.0, -10.0, 10.0, -10.0, 10.0]).expand(4, 5))
@@ -238,6 +239,9 @@ def test_the_acceleration_expert_is_the_last_prediction_of_the_mixture():
         accel_part = k * (k + 1) / 2 * (last - 2 * previous + before)
         assert torch.allclose(future[:, k - 1], velocity_part + accel_part, atol=1e-4)
         assert torch.allclose(halfway[:, k - 1], velocity_part + accel_part / 2, atol=1e-4)
+
+
+def test_constant_acceleration_without_the_gate_is_refused():
     with pytest.raises(ValueError, match='acceleration_expert .* set baseline_gate too'):
         small_config(acceleration_expert=True)
 
