@@ -133,15 +133,22 @@ def h36m_sequences(recordings: Mapping[tuple[int, str, int], np.ndarray], action
     return _cut(recordings, [(keys[sub], idx) for sub, idx in draws], target_length)
 
 
+def _action_keys(recordings: Mapping[tuple[str, int], np.ndarray], action: str
+                 ) -> list[tuple[str, int]]:
+    """The loaded CMU recordings of ``action``, by increasing file number."""
+    keys = sorted(key for key in recordings if key[0] == action)
+    if not keys:
+        raise ValueError(f'no CMU recordings of {action!r} were loaded')
+    return keys
+
+
 def cmu_sequences(recordings: Mapping[tuple[str, int], np.ndarray], action: str,
                   target_length: int) -> EvaluationSequences:
     """Eight CMU test sequences per test file of ``action`` (files by increasing number)."""
     if not 1 <= target_length <= CMU_RESERVED - SOURCE_LENGTH:
         raise ValueError(f'CMU target length must be 1..{CMU_RESERVED - SOURCE_LENGTH}, '
                          f'got {target_length}')
-    keys = sorted(key for key in recordings if key[0] == action)
-    if not keys:
-        raise ValueError(f'no CMU test recordings of {action!r} were loaded')
+    keys = _action_keys(recordings, action)
     starts = []
     for key in keys:
         try:
@@ -162,9 +169,7 @@ def cmu_dense_sequences(recordings: Mapping[tuple[str, int], np.ndarray], action
     """
     if stride < 1:
         raise ValueError(f'stride must be >= 1, got {stride}')
-    keys = sorted(key for key in recordings if key[0] == action)
-    if not keys:
-        raise ValueError(f'no CMU recordings of {action!r} were loaded')
+    keys = _action_keys(recordings, action)
     span = SOURCE_LENGTH + target_length
     starts = [(key, start) for key in keys
               for start in range(0, len(recordings[key]) - span + 1, stride)]
