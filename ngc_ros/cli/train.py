@@ -94,6 +94,12 @@ def build_parser() -> argparse.ArgumentParser:
                         help='cmu-li: 2 also trains on the odd frames of the 2x downsampling, '
                              'a second view of every training file (default 1: the even '
                              'frames, as the literature; validation keeps those)')
+    parser.add_argument('--refit', action=argparse.BooleanOptionalAction,
+                        help='cmu-li, h36m: the final fit, once settings and the epoch count '
+                             'were chosen on the held-out data: train on those too (every '
+                             'training file; S11 with the other five) for --epochs and '
+                             'export the last epoch (validation then measures seen data and '
+                             'chooses nothing)')
     parser.add_argument('--synthetic', type=int,
                         help='cmu-clips: synthetic labelled sequences added to training')
     parser.add_argument('--export', type=Path, help='also write the final model here')
@@ -144,13 +150,16 @@ def load_data(settings: dict) -> TrainingData:
     defaults = NGCConfig()
     tau, horizon = settings.get('tau', defaults.tau), settings.get('horizon', defaults.horizon)
     training = dataset(settings['data']).training
-    if settings.get('phases') is not None and 'phases' not in training.options:
-        raise ValueError(f"--phases applies to cmu-li only, not to {settings['data']}")
+    for option, flag in (('phases', '--phases'), ('refit', '--refit')):
+        if settings.get(option) not in (None, False) and option not in training.options:
+            applies = ', '.join(name for name, entry in DATASETS.items()
+                                if option in entry.training.options)
+            raise ValueError(f"{flag} applies to {applies} only, not to {settings['data']}")
     return training.build(Path(settings['data_dir']), tau, horizon, {
         'actions': tuple(settings['actions'].split(',')) if settings.get('actions') else None,
         'stride': settings.get('window_stride') or None, 'protocol': settings['protocol'],
         'seed': settings['seed'], 'synthetic_count': settings['synthetic'],
-        'phases': settings.get('phases')})
+        'phases': settings.get('phases'), 'refit': settings.get('refit')})
 
 
 def make_meta(settings: dict, data: TrainingData, argv: list[str]) -> CheckpointMeta:
@@ -194,21 +203,27 @@ def run(argv: list[str]) -> int:
         return 0
     minutes = (time.perf_counter() - start) / 60
     out = Path(settings['out'])
-    chosen_epoch = best_epoch(rows, settings['select_by'])
+    refit = bool(settings.get('refit'))
     # Early stopping: the best epoch by select_by (a run resumed from a state written
-    # before best.pt existed falls back to its latest epoch).
-    chosen = out / BEST_CHECKPOINT if (out / BEST_CHECKPOINT).is_file() else out / 'model.pt'
+    # before best.pt existed falls back to its latest epoch). A refit has seen its
+    # validation data, so it keeps the epoch count it was given: the last epoch.
+    chosen_epoch = len(rows) if refit else best_epoch(rows, settings['select_by'])
+    chosen = (out / BEST_CHECKPOINT if (out / BEST_CHECKPOINT).is_file() and not refit
+              else out / 'model.pt')
+    selected_by = 'last epoch (refit)' if refit else settings['select_by']
     model, meta = load_model(chosen)
     runner = ModelRunner(model, meta)
     results = compare_on_windows('NGC', runner.predict, data.val)
     table = format_comparison(results, meta.frame_period_s,
                               *((1000.0, 'mm') if meta.representation == 'positions'
                                 else (1.0, 'data units')))
-    print(f'\nheld-out validation windows ({len(data.val)}), {chosen.name} of {len(rows)} '
-          f"epochs (lowest {settings['select_by']}: epoch {chosen_epoch}):")
+    seen, how = (('validation windows, also trained on', selected_by) if refit
+                 else ('held-out validation windows', f'lowest {selected_by}'))
+    print(f'\n{seen} ({len(data.val)}), {chosen.name} of {len(rows)} epochs '
+          f'({how}: epoch {chosen_epoch}):')
     print(table)
     summary = {'epochs': len(rows), 'checkpoint': chosen.name, 'best_epoch': chosen_epoch,
-               'select_by': settings['select_by'],
+               'select_by': selected_by,
                'val_accuracy': rows[chosen_epoch - 1]['val_accuracy'],
                'horizons_ms': [round((k + 1) * meta.frame_period_s * 1000)
                                for k in range(meta.horizon)],
@@ -218,7 +233,7 @@ def run(argv: list[str]) -> int:
         unit = 'm' if meta.representation == 'positions' else 'exp-map units'
         final = with_training_record(
             meta, epochs_run=len(rows), exported=chosen.name,
-            selected_by=settings['select_by'], selected_epoch=chosen_epoch,
+            selected_by=selected_by, selected_epoch=chosen_epoch,
             train_minutes_this_run=round(minutes, 1),
             heldout_mean_joint_error={k: [round(float(e), 5) for e in v]
                                       for k, v in results.items()},

@@ -105,8 +105,8 @@ class Training:
     """How ``train`` builds windows: ``windows(data_dir, tau, horizon, **options)``.
 
     ``options`` names the settings the builder takes, of ``actions``, ``stride``,
-    ``phases``, ``protocol``, ``seed`` and ``synthetic_count``; the others do not apply
-    to it.
+    ``phases``, ``refit``, ``protocol``, ``seed`` and ``synthetic_count``; the others do
+    not apply to it.
     """
 
     windows: str
@@ -183,13 +183,14 @@ DATASETS: dict[str, Dataset] = {entry.name: entry for entry in (
     Dataset(
         'h36m', "Human3.6M exp-maps (Martinez et al.'s release, 99 values/frame)",
         'DIR/S{subject}/{action}_{1,2}.txt', ('.txt',), _read_h36m,
-        Training('ngc_ros.training.data_sources:h36m_data', ('actions', 'stride')),
+        Training('ngc_ros.training.data_sources:h36m_data', ('actions', 'stride', 'refit')),
         h36m.ACTIONS, Evaluation('motion', 'DIR/S5/{action}_{1,2}.txt',
                                   'ngc_ros.evaluation.motion:evaluate_h36m', 'short')),
     Dataset(
         'cmu-li', "CMU Mocap exp-maps (Li et al.'s release, 117 values/frame)",
         'DIR/{train,test}/{action}/{action}_N.txt', ('.txt',), _read_cmu_li,
-        Training('ngc_ros.training.data_sources:cmu_li_data', ('actions', 'stride', 'phases')),
+        Training('ngc_ros.training.data_sources:cmu_li_data',
+                 ('actions', 'stride', 'phases', 'refit')),
         cmu_li.ACTIONS,
         Evaluation('motion', 'DIR/test/{action}/{action}_N.txt',
                    'ngc_ros.evaluation.motion:evaluate_cmu', 'long',

@@ -16,6 +16,9 @@ from ngc_ros.data.layouts import Layout, get_layout
 from ngc_ros.data.windows import WindowSet
 from ngc_ros.training.clip_windows import LabelledClip, clip_windows
 
+#: What a refit run's description adds: its validation data are among its training data.
+REFIT_NOTE = ' (refit: also trained on, so validation chooses nothing)'
+
 
 @dataclass
 class TrainingData:
@@ -67,8 +70,13 @@ def _expmap_clips(recordings: dict, actions: tuple[str, ...], fps: float,
 
 
 def h36m_data(data_dir: Path, tau: int, horizon: int, actions: tuple[str, ...] | None = None,
-              stride: int = 5) -> TrainingData:
-    """H3.6M exp-maps at 25 fps: train S1, S6, S7, S8, S9; validate on S11 (S5 is the test)."""
+              stride: int = 5, refit: bool = False) -> TrainingData:
+    """H3.6M exp-maps at 25 fps: train S1, S6, S7, S8, S9; validate on S11 (S5 is the test).
+
+    ``refit`` trains on S11 too (all six training subjects, as Martinez et al.): the
+    final fit once the epoch count was chosen on S11, whose validation columns then
+    measure seen data.
+    """
     from ngc_ros.data import h36m
     from ngc_ros.data.expmap_skeletons import H36M_SKELETON
     actions = tuple(actions or h36m.ACTIONS)
@@ -78,18 +86,19 @@ def h36m_data(data_dir: Path, tau: int, horizon: int, actions: tuple[str, ...] |
         recordings = h36m.load_h36m(data_dir, subjects, actions)
         return _expmap_clips(recordings, actions, fps, lambda key: key[1])
 
-    train_subjects = h36m.train_subjects(hold_out_validation=True)
+    train_subjects = h36m.train_subjects(hold_out_validation=not refit)
     names = ('root_position',) + H36M_SKELETON.joint_names
     windows = [windows_for(load(subjects), tau, horizon, 1 / fps, (0, 0, 0), False, 1, stride)
                for subjects in (train_subjects, (h36m.VALIDATION_SUBJECT,))]
     return TrainingData(windows[0], windows[1], 'h36m-expmap-33', names,
                         expmap_edges(H36M_SKELETON.parents), actions, 1 / fps, 'expmap',
                         (0, 0, 0), False, f'H3.6M exp-maps from {data_dir}, subjects '
-                        f'{train_subjects}, validation S{h36m.VALIDATION_SUBJECT}')
+                        f'{train_subjects}, validation S{h36m.VALIDATION_SUBJECT}'
+                        f'{REFIT_NOTE if refit else ""}')
 
 
 def cmu_li_data(data_dir: Path, tau: int, horizon: int, actions: tuple[str, ...] | None = None,
-                stride: int = 1, phases: int = 1) -> TrainingData:
+                stride: int = 1, phases: int = 1, refit: bool = False) -> TrainingData:
     """CMU (Li et al.) exp-maps from the train split only; the test split is never read.
 
     Validation (the choice of epochs and settings) uses the highest-numbered
@@ -100,6 +109,10 @@ def cmu_li_data(data_dir: Path, tau: int, horizon: int, actions: tuple[str, ...]
     ``phases`` 2 trains on both halves of the stored frames' 2x downsampling (the
     literature's even frames, and the odd ones as a second view of every training
     file); validation keeps the even frames only, as the test protocol scores them.
+
+    ``refit`` trains on the held-out files too (every training file, as the
+    literature's final models): the final fit once settings and the epoch count were
+    chosen on them, whose validation columns then measure seen data.
     """
     from ngc_ros.data import cmu_li
     if not 1 <= phases <= cmu_li.DOWNSAMPLE:
@@ -118,8 +131,11 @@ def cmu_li_data(data_dir: Path, tau: int, horizon: int, actions: tuple[str, ...]
     parts: tuple[dict, dict] = ({}, {})
     for (action, n), frames in recordings.items():
         validating = held_out.get(action) == n
-        for phase in range(1 if validating else phases):
-            parts[validating][action, n, phase] = frames[phase::cmu_li.DOWNSAMPLE]
+        if validating:
+            parts[1][action, n, 0] = frames[::cmu_li.DOWNSAMPLE]
+        if refit or not validating:
+            for phase in range(phases):
+                parts[0][action, n, phase] = frames[phase::cmu_li.DOWNSAMPLE]
     names = ('root_position',) + CMU_LI_SKELETON.joint_names
     windows = [windows_for(_expmap_clips(part, present, fps, lambda key: key[0]), tau,
                            horizon, 1 / fps, (0, 0, 0), False, 1, step)
@@ -130,7 +146,8 @@ def cmu_li_data(data_dir: Path, tau: int, horizon: int, actions: tuple[str, ...]
                         expmap_edges(CMU_LI_SKELETON.parents), present, 1 / fps, 'expmap',
                         (0, 0, 0), False, f'CMU (Li et al.) exp-maps from {data_dir}, train '
                         f'split, window stride {stride}, {phases} downsampling phase(s), '
-                        f'validation files {validation}{skipped}')
+                        f'validation files {validation}{REFIT_NOTE if refit else ""}'
+                        f'{skipped}')
 
 
 def random_subject_split(paths: list[Path], seed: int) -> tuple[list[Path], list[Path]]:

@@ -54,6 +54,40 @@ def test_h36m_trains_on_exp_maps_with_per_joint_statistics(tmp_path):
     assert len(final.training['heldout_mean_joint_error']['NGC']) == 2
 
 
+def test_an_h36m_refit_trains_on_s11_too_and_exports_its_last_epoch(tmp_path, capsys):
+    """The final fit: S11 joins the five training subjects (Martinez et al.'s six), and
+    the exported model is the last epoch, not one chosen on data it has seen."""
+    from ngc_ros.training.data_sources import h36m_data
+    root = tmp_path / 'h36m'
+    write_h36m(root)
+    held = h36m_data(root, tau=4, horizon=2, actions=('walking', 'eating'))
+    refit = h36m_data(root, tau=4, horizon=2, actions=('walking', 'eating'), refit=True)
+    assert 'subjects (1, 6, 7, 8, 9, 11)' in refit.description
+    assert 'subjects (1, 6, 7, 8, 9),' in held.description
+    assert len(refit.train) == len(held.train) + len(held.val)
+    np.testing.assert_array_equal(refit.val.observed, held.val.observed)
+    out, export = tmp_path / 'run', tmp_path / 'final.pt'
+    args = ['--data', 'h36m', '--data-dir', str(root), '--actions', 'walking,eating',
+            *TINY_MODEL, '--epochs', '2']
+    assert main([*args, '--out', str(out), '--export', str(export), '--refit']) == 0
+    assert 'also trained on' in capsys.readouterr().out
+    _, final = read_checkpoint(export)
+    record = final.training
+    assert record['train_windows'] == len(refit.train)
+    assert (record['exported'], record['selected_epoch']) == ('model.pt', 2)
+    assert record['selected_by'] == 'last epoch (refit)'
+    last, _ = read_checkpoint(out / 'model.pt')
+    exported, _ = read_checkpoint(export)
+    assert all(torch.equal(last[k], exported[k]) for k in last)
+
+
+def test_refit_is_refused_where_nothing_is_held_out(tmp_path, capsys):
+    write_ntu(tmp_path / 'ntu')
+    assert main(['--data', 'ntu', '--data-dir', str(tmp_path / 'ntu'),
+                 '--out', str(tmp_path / 'run'), '--refit', *TINY_MODEL]) == 2
+    assert '--refit applies to h36m, cmu-li only, not to ntu' in capsys.readouterr().err
+
+
 NTU_FRAMES = 12
 
 

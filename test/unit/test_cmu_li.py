@@ -123,6 +123,25 @@ def test_training_data_never_reads_the_test_split_and_holds_out_a_training_file(
     assert labels[10 + ids['soccer']] == data.class_names.index('soccer')
 
 
+@pytest.mark.parametrize('phases', [1, 2])
+def test_a_refit_also_trains_on_the_held_out_files_and_says_so(tmp_path, phases):
+    """The final fit: every training file trains (the held-out ones with all phases),
+    the validation windows stay the same even-frame windows, and the description
+    says they were trained on."""
+    from ngc_ros.training.data_sources import cmu_li_data
+    write_partial_release(tmp_path)
+    held = cmu_li_data(tmp_path, tau=4, horizon=3, stride=2, phases=phases)
+    refit = cmu_li_data(tmp_path, tau=4, horizon=3, stride=2, phases=phases, refit=True)
+    ids = {name: cmu_li.ACTIONS.index(name) for name in refit.class_names}
+    root_x = lambda windows: set(np.unique(windows.observed[:, :, 0, 0]).astype(int))  # noqa: E731
+    assert root_x(refit.train) == root_x(held.train) | {30 + ids['jumping'], 20 + ids['walking']}
+    assert len(refit.train) == phases * 6 * 17
+    np.testing.assert_array_equal(refit.val.observed, held.val.observed)
+    np.testing.assert_array_equal(refit.val.future, held.val.future)
+    assert 'refit: also trained on' in refit.description
+    assert 'refit:' not in held.description
+
+
 def test_the_validation_split_is_the_held_out_training_file(tmp_path):
     """evaluate --split validation reads what training holds out, and nothing else."""
     write_partial_release(tmp_path)
