@@ -170,6 +170,7 @@ def _run_motion(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
     evaluate = evaluation.function()
     predictors = [_motion_predictor(model, args.device) for model in args.model]
     split = _split(args)
+    _warn_if_refit(args, predictors)
     actions = _motion_actions(args, split)
     target_length = TARGET_LENGTHS[args.horizon or evaluation.horizon]
     options = _protocol_options(args)
@@ -195,6 +196,18 @@ def _run_motion(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
         record['recognition'] = recognition
         text += '\n\n' + summary
     return text, record
+
+
+def _warn_if_refit(args: argparse.Namespace, predictors: Sequence[MotionPredictor]) -> None:
+    """Say so when a checkpoint scored off the test split was trained on that split."""
+    if args.split == 'test':
+        return
+    for predictor in predictors:
+        if isinstance(predictor, CheckpointPredictor) and predictor.runner.meta.training.get(
+                'refit'):
+            print(f'evaluate: warning: {predictor.name} was refit on the held-out training '
+                  f'files (train --refit): its --split {args.split} numbers measure data it '
+                  'trained on', file=sys.stderr)
 
 
 def _run_recognition(args: argparse.Namespace, evaluation: Evaluation

@@ -183,7 +183,7 @@ def make_meta(settings: dict, data: TrainingData, argv: list[str]) -> Checkpoint
         canonical_heading=data.body_relative, heading_joints=data.heading_joints,
         training={'command': 'train ' + shlex.join(argv), 'data': data.description,
                   'seed': settings['seed'], 'train_windows': len(data.train),
-                  'val_windows': len(data.val)})
+                  'val_windows': len(data.val), 'refit': bool(settings.get('refit'))})
 
 
 def run(argv: list[str]) -> int:

@@ -73,7 +73,7 @@ def test_an_h36m_refit_trains_on_s11_too_and_exports_its_last_epoch(tmp_path, ca
     assert 'also trained on' in capsys.readouterr().out
     _, final = read_checkpoint(export)
     record = final.training
-    assert record['train_windows'] == len(refit.train)
+    assert record['train_windows'] == len(refit.train) and record['refit'] is True
     assert (record['exported'], record['selected_epoch']) == ('model.pt', 2)
     assert record['selected_by'] == 'last epoch (refit)'
     last, _ = read_checkpoint(out / 'model.pt')

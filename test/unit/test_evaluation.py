@@ -399,6 +399,22 @@ def test_cli_refuses_checkpoints_that_do_not_fit_the_protocol(h36m_dir, tmp_path
     assert 'trained on 39 triples per frame' in capsys.readouterr().err
 
 
+@pytest.mark.parametrize('refit', [True, False])
+def test_a_refit_checkpoint_scored_on_the_validation_split_is_flagged(cmu_dir, tmp_path,
+                                                                      capsys, refit):
+    """A refit trained on the held-out files: scoring it there is said to measure seen
+    data; a checkpoint that held them out is scored without a word."""
+    (cmu_dir / 'test').rename(cmu_dir / 'train')
+    path = save_tiny_model(
+        tmp_path / 'cmu.pt', config=dict(num_joints=39, tau=10, horizon=25, edges=()),
+        representation='expmap', root_relative=False, canonical_heading=False,
+        heading_joints=(0, 0, 0), training={'refit': refit})
+    assert main(['--dataset', 'cmu-li', '--data-dir', str(cmu_dir), '--split', 'validation',
+                 '--actions', 'walking', '--model', str(path)]) == 0
+    err = capsys.readouterr().err
+    assert ('cmu was refit on the held-out training files' in err) == refit
+
+
 def write_ntu_sample(path: Path, joints: np.ndarray) -> None:
     """One tracked body per frame in the NTU .skeleton text layout."""
     lines = [str(len(joints))]
