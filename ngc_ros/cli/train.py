@@ -141,6 +141,9 @@ def resolve(args: argparse.Namespace) -> dict:
         raise ValueError(f"storage must be one of {', '.join(STORAGES)} "
                          f"(got {settings['storage']!r})")
     check_selection(settings['select_by'])
+    if settings.get('refit') and settings['select_by'] != 'val_error':
+        raise ValueError('--refit exports the last epoch (its validation data trained): '
+                         f"select_by {settings['select_by']!r} does not apply")
     inference_device(settings['device'])  # a missing GPU: refused before any data is read
     return settings
 

@@ -81,11 +81,15 @@ def test_an_h36m_refit_trains_on_s11_too_and_exports_its_last_epoch(tmp_path, ca
     assert all(torch.equal(last[k], exported[k]) for k in last)
 
 
-def test_refit_is_refused_where_nothing_is_held_out(tmp_path, capsys):
+def test_refit_is_refused_where_nothing_is_held_out_or_an_epoch_would_be_chosen(tmp_path,
+                                                                                capsys):
     write_ntu(tmp_path / 'ntu')
-    assert main(['--data', 'ntu', '--data-dir', str(tmp_path / 'ntu'),
-                 '--out', str(tmp_path / 'run'), '--refit', *TINY_MODEL]) == 2
+    args = ['--data-dir', str(tmp_path / 'ntu'), '--out', str(tmp_path / 'run'), '--refit',
+            *TINY_MODEL]
+    assert main(['--data', 'ntu', *args]) == 2
     assert '--refit applies to h36m, cmu-li only, not to ntu' in capsys.readouterr().err
+    assert main(['--data', 'h36m', *args, '--select-by', 'val_total']) == 2
+    assert "select_by 'val_total' does not apply" in capsys.readouterr().err
 
 
 NTU_FRAMES = 12
