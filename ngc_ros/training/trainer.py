@@ -188,6 +188,12 @@ class Trainer:
             raise CheckpointError(f'{path}: was trained with another configuration; '
                                   'resume with the same flags (only --epochs may change) '
                                   'or start a new --out folder')
+        data = saved.training.get('data'), self.meta.training.get('data')
+        if data[0] != data[1]:
+            raise CheckpointError(f'{path}: was trained on other windows ({data[0]}; now '
+                                  f'{data[1]}); resume with the same data flags (--data-dir, '
+                                  '--window-stride, --phases, --refit ...) or start a new '
+                                  '--out folder')
         self.model.load_state_dict(state['model'])
         self.optimizer.load_state_dict(state['optimizer'])
         self.scheduler.load_state_dict(state['scheduler'])

@@ -25,12 +25,13 @@ def sine_windows(samples: int, seed: int) -> WindowSet:
 
 
 def make_trainer(out_dir, epochs=4, resume=False, seed=3, lr_step=3, select_by='val_error',
-                 keep_epochs=False, device='cpu', **changes):
+                 keep_epochs=False, device='cpu', data='sine windows', **changes):
     config = small_config(batch_size=8, epochs=epochs, learning_rate=5e-3, unit_penalty=False,
                           lr_step_epochs=lr_step, **changes)
     settings = TrainSettings(out_dir=out_dir, seed=seed, device=device, resume=resume,
                              progress=False, select_by=select_by, keep_epochs=keep_epochs)
-    return Trainer(make_meta(config, norm_mean=(0.0, 0.0, 0.0), norm_std=(1.0, 1.0, 1.0)),
+    return Trainer(make_meta(config, norm_mean=(0.0, 0.0, 0.0), norm_std=(1.0, 1.0, 1.0),
+                             training={'data': data}),
                    sine_windows(192, 0), sine_windows(32, 1), settings)
 
 
@@ -145,13 +146,16 @@ def test_same_seed_same_weights_and_resume_continues_exactly(tmp_path):
     assert load_model(tmp_path / 'd' / 'model.pt')[1].config.epochs == 4
 
 
-def test_resume_refuses_a_missing_state_or_another_configuration(tmp_path):
+def test_resume_refuses_a_missing_state_another_configuration_or_other_data(tmp_path):
     with pytest.raises(CheckpointError, match='no training state'):
         make_trainer(tmp_path / 'none', resume=True)
     make_trainer(tmp_path / 'x', epochs=1).run()
     for change in ({'loss_lambda': 0.5}, {'hidden_per_joint': 4}, {'lr_step': 2}):
         with pytest.raises(CheckpointError, match='another configuration'):
             make_trainer(tmp_path / 'x', epochs=9, resume=True, **change)
+    # The same configuration on other windows (e.g. --refit added): not a continuation.
+    with pytest.raises(CheckpointError, match=r'other windows \(sine windows; now refit\)'):
+        make_trainer(tmp_path / 'x', epochs=9, resume=True, data='refit')
 
 
 @pytest.mark.parametrize('change,message', [
