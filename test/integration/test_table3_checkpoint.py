@@ -2,8 +2,9 @@
 
 The checkpoints are in git (``models/``, int8 matrices, 10.5 MB each): the paper's
 recipe (``cmu_table3_ngc``) and the same recipe with the package's gated mixture
-(``cmu_table3_gate_only``); the recipes in docs/paper_tables.md write new ones there,
-which this test then holds to the rows.
+(``cmu_table3_gate_only``), each the final fit on every training file (``train
+--refit``); the recipes in docs/paper_tables.md write new ones there, which this test
+then holds to the rows.
 """
 import json
 
