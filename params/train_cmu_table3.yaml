@@ -1,6 +1,7 @@
 # Table III recipe (CMU Mocap of Li et al., exp-maps, 1000 ms horizon):
 #   train --config params/train_cmu_table3.yaml --data-dir ../shared/data/cmu_li --out runs/cmu
 #   train ... --resume --epochs 100          # continue a stopped or finished run
+#   train ... --refit --epochs E --out runs/cmu_refit   # the final fit, E = the best epoch
 # The paper's optimisation (Adam 1e-3, x0.1 every 10 epochs, batch 16) and
 # architecture; what the paper leaves open or where it is changed is said
 # beside each line and in docs/paper_tables.md.

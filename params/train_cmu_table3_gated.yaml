@@ -3,7 +3,9 @@
 # decoder, the window mean and constant velocity (baseline_gate: README "choices").
 # Reported beside the paper recipe's row in docs/paper_tables.md, never in its place.
 #   train --config params/train_cmu_table3_gated.yaml --data-dir ../shared/data/cmu_li \
-#       --out runs/cmu_gate_only --export models/cmu_table3_gate_only.pt
+#       --out runs/cmu_gate_only                 # held out: summary.json names the best epoch E
+#   train --config params/train_cmu_table3_gated.yaml --data-dir ../shared/data/cmu_li \
+#       --refit --epochs E --out runs/cmu_gated_refit --export models/cmu_table3_gate_only.pt
 data: cmu-li
 seed: 0
 torch_threads: 1          # training: torch CPU threads (not the node's deprecated parameter)

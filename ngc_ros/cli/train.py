@@ -154,7 +154,8 @@ def load_data(settings: dict) -> TrainingData:
     tau, horizon = settings.get('tau', defaults.tau), settings.get('horizon', defaults.horizon)
     training = dataset(settings['data']).training
     for option, flag in (('phases', '--phases'), ('refit', '--refit')):
-        if settings.get(option) not in (None, False) and option not in training.options:
+        given = settings.get(option)
+        if given is not None and given is not False and option not in training.options:
             applies = ', '.join(name for name, entry in DATASETS.items()
                                 if option in entry.training.options)
             raise ValueError(f"{flag} applies to {applies} only, not to {settings['data']}")
@@ -199,7 +200,8 @@ def run(argv: list[str]) -> int:
     trainer = Trainer(meta, data.train, data.val, TrainSettings(
         out_dir=settings['out'], seed=settings['seed'], device=settings['device'],
         resume=settings.get('resume', False), torch_threads=settings['torch_threads'],
-        select_by=settings['select_by'], keep_epochs=bool(settings['keep_epochs'])))
+        select_by=settings['select_by'], keep_epochs=bool(settings['keep_epochs']),
+        keep_best=not settings.get('refit')))
     start = time.perf_counter()
     rows = trainer.run()
     if not trainer.group.is_main:

@@ -64,6 +64,8 @@ class TrainSettings:
     progress: bool = True
     select_by: str = 'val_error'    # one of SELECTION_CRITERIA: which epoch best.pt holds
     keep_epochs: bool = False       # also write every epoch's checkpoint as epoch_NNN.pt
+    #: Write best.pt (off for a refit, whose validation data trained: nothing to choose).
+    keep_best: bool = True
     #: Start the motion decoder's output layer at zero, so that the untrained model
     #: predicts zero velocity (eq. 14: x_k = x_(k-1) + FC(h)) and training can only
     #: move it away from that baseline where the data pay for it.
@@ -167,7 +169,8 @@ class Trainer:
         # save_checkpoint copies each tensor to the CPU: the live model stays where it is.
         save_checkpoint(self.out / 'model.pt', self.model, self.meta,
                         self.settings.storage)
-        if self.rows and best_epoch(self.rows, self.settings.select_by) == len(self.rows):
+        if (self.settings.keep_best and self.rows
+                and best_epoch(self.rows, self.settings.select_by) == len(self.rows)):
             save_checkpoint(self.out / BEST_CHECKPOINT, self.model, self.meta,
                             self.settings.storage)
         if self.settings.keep_epochs:

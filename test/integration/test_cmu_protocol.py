@@ -25,7 +25,7 @@ pytestmark = pytest.mark.skipif(not CMU_LI.is_dir(), reason='needs ../shared/dat
 CONSTANT_STD = 1e-4
 TARGET = 25
 #: The gated Table III checkpoint (committed): it predicts every value, the constant
-#: ones too (up to 0.015 off their training mean), so Li et al.'s replacement matters.
+#: ones too (up to 0.018 off their training mean), so Li et al.'s replacement matters.
 TABLE3_CHECKPOINT = REPO / 'models' / 'cmu_table3_gate_only.pt'
 
 
@@ -99,7 +99,8 @@ def test_table3_actions_score_as_in_li_et_al(training_statistics, action):
         np.testing.assert_allclose(ours, theirs, atol=1e-4)
         assert theirs.mean(axis=0)[-1] > 0.5  # moving motion: a real error, not zeros
     # A network's constant values are not exactly constant; the mean replacement then
-    # moves the error by at most ~0.002 rad (measured), far below the table's 0.01.
+    # moves the error by at most ~0.002 rad (measured: the held-out gated checkpoint;
+    # 0.001 for its final fit, committed now), far below the table's 0.01.
     model = CheckpointPredictor(ModelRunner.from_checkpoint(TABLE3_CHECKPOINT), 'gated')
     ours, theirs = _both_errors(model, seqs, mean, ignored)
     np.testing.assert_allclose(ours.mean(axis=0), theirs.mean(axis=0), atol=5e-3)

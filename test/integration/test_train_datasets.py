@@ -71,6 +71,7 @@ def test_an_h36m_refit_trains_on_s11_too_and_exports_its_last_epoch(tmp_path, ca
             *TINY_MODEL, '--epochs', '2']
     assert main([*args, '--out', str(out), '--export', str(export), '--refit']) == 0
     assert 'also trained on' in capsys.readouterr().out
+    assert not (out / 'best.pt').exists()   # nothing was held out to choose an epoch on
     _, final = read_checkpoint(export)
     record = final.training
     assert record['train_windows'] == len(refit.train) and record['refit'] is True
@@ -90,6 +91,9 @@ def test_refit_is_refused_where_nothing_is_held_out_or_an_epoch_would_be_chosen(
     assert '--refit applies to h36m, cmu-li only, not to ntu' in capsys.readouterr().err
     assert main(['--data', 'h36m', *args, '--select-by', 'val_total']) == 2
     assert "select_by 'val_total' does not apply" in capsys.readouterr().err
+    assert main(['--data', 'h36m', *args[:-len(TINY_MODEL) - 1], '--phases', '0',
+                 *TINY_MODEL]) == 2   # --phases 0 is given, not absent: refused off cmu-li
+    assert '--phases applies to cmu-li only, not to h36m' in capsys.readouterr().err
 
 
 NTU_FRAMES = 12
