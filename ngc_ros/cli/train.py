@@ -193,6 +193,7 @@ def make_meta(settings: dict, data: TrainingData, argv: list[str]) -> Checkpoint
 def run(argv: list[str]) -> int:
     """Train, report held-out errors next to the baselines, optionally export."""
     settings = resolve(build_parser().parse_args(argv))
+    refit = bool(settings.get('refit'))
     data = load_data(settings)
     meta = make_meta(settings, data, argv)
     print(f'{data.description}: {len(data.train)} training / {len(data.val)} validation '
@@ -201,14 +202,13 @@ def run(argv: list[str]) -> int:
         out_dir=settings['out'], seed=settings['seed'], device=settings['device'],
         resume=settings.get('resume', False), torch_threads=settings['torch_threads'],
         select_by=settings['select_by'], keep_epochs=bool(settings['keep_epochs']),
-        keep_best=not settings.get('refit')))
+        keep_best=not refit))
     start = time.perf_counter()
     rows = trainer.run()
     if not trainer.group.is_main:
         return 0
     minutes = (time.perf_counter() - start) / 60
     out = Path(settings['out'])
-    refit = bool(settings.get('refit'))
     # Early stopping: the best epoch by select_by (a run resumed from a state written
     # before best.pt existed falls back to its latest epoch). A refit has seen its
     # validation data, so it keeps the epoch count it was given: the last epoch.
