@@ -104,6 +104,12 @@ predictor:
     # --- outputs ---
     # Body 0 (and all PoseArray input) publishes on these topics; body k != 0 on the same
     # topics suffixed /body_<k> (e.g. /human/action/body_3), with header.frame_id unchanged.
+    topic_preset: default     # default: the four topics below | rep155: REP-155 names instead,
+                              # body k's outputs under /humans/bodies/b<k>/ (predicted_motion,
+                              # action, action/scores, predicted_motion/markers), each body's
+                              # from its first prediction until it is lost, and the tracked
+                              # ids on /humans/bodies/tracked (std_msgs/String, 'b0,b3');
+                              # the four topics below must then stay at their defaults
     predicted_motion_topic: /human/predicted_motion   # trajectory_msgs/MultiDOFJointTrajectory
     action_topic: /human/action                       # std_msgs/String, filtered label
     action_scores_topic: /human/action/scores         # std_msgs/Float32MultiArray, dim 'class'

@@ -3,7 +3,7 @@
 Usage: ``predictor --ros-args --params-file params/predictor.yaml``. Exits 0
 after SIGINT or SIGTERM, 1 when the configuration does not fit (the reason is
 logged, e.g. a tau that differs from the checkpoint's), 2 for a malformed
-command line.
+command line. :func:`run_node` is shared with ``managed_predictor``.
 """
 
 import ngc_ros.cli.single_thread  # noqa: F401  (first: before numpy and torch load)
@@ -11,11 +11,13 @@ import ngc_ros.cli.single_thread  # noqa: F401  (first: before numpy and torch l
 # isort: split
 import argparse
 import sys
+from collections.abc import Callable
 from dataclasses import fields
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.logging import get_logger
+from rclpy.node import Node
 from rclpy.utilities import remove_ros_args
 
 from ngc_ros.node.predictor_node import PredictorNode
@@ -28,39 +30,49 @@ _DESCRIPTION = (
     'RViz markers and /diagnostics. Configure it with ROS parameters.')
 
 
-def _parser() -> argparse.ArgumentParser:
+def _parser(prog: str, description: str) -> argparse.ArgumentParser:
     """The command line: no options of its own; the help lists every ROS parameter."""
     lines = [f'  {spec.name} (default {spec.default!r}): {spec.metadata["doc"]}'
              for spec in fields(PredictorParameters)]
-    epilog = ('ROS parameters (node name "predictor"; see params/predictor.yaml):\n'
+    epilog = (f'ROS parameters (node name "{NODE_NAME}"; see params/predictor.yaml):\n'
               + '\n'.join(lines)
-              + '\n\nexample:\n  predictor --ros-args --params-file params/predictor.yaml'
-              '\n  predictor --ros-args -p model_path:=model.pt -p input_type:=body_markers')
-    return argparse.ArgumentParser(prog='predictor', description=_DESCRIPTION, epilog=epilog,
+              + f'\n\nexample:\n  {prog} --ros-args --params-file params/predictor.yaml'
+              f'\n  {prog} --ros-args -p model_path:=model.pt -p input_type:=body_markers')
+    return argparse.ArgumentParser(prog=prog, description=description, epilog=epilog,
                                    formatter_class=argparse.RawDescriptionHelpFormatter)
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run the node until shutdown; return the process exit code."""
+    return run_node(argv, 'predictor', _DESCRIPTION, PredictorNode)
+
+
+def run_node(argv: list[str] | None, prog: str, description: str,
+             make_node: Callable[[], Node]) -> int:
+    """Parse the command line, build the node and spin it until shutdown; the exit code.
+
+    ``make_node`` raises StartupError when the configuration does not fit (exit 1); the
+    node has ``stop_callbacks()``, called before it is destroyed.
+    """
     args = [NODE_NAME, *(sys.argv[1:] if argv is None else argv)]
     try:
-        _parser().parse_args(remove_ros_args(args)[1:])
+        _parser(prog, description).parse_args(remove_ros_args(args)[1:])
     except RuntimeError as error:  # rcl's RCLInvalidROSArgsError, e.g. a missing params file
-        print(f'predictor: invalid ROS arguments: {error}', file=sys.stderr)
+        print(f'{prog}: invalid ROS arguments: {error}', file=sys.stderr)
         return 2
     rclpy.init(args=args)
     try:
-        return _run()
+        return _run(make_node)
     except (KeyboardInterrupt, ExternalShutdownException):
         return 0  # SIGINT / SIGTERM (even during start-up): a normal way to stop
     finally:
         rclpy.try_shutdown()
 
 
-def _run() -> int:
+def _run(make_node: Callable[[], Node]) -> int:
     """Build the node and spin it; 1 if the configuration does not fit."""
     try:
-        node = PredictorNode()
+        node = make_node()
     except StartupError as error:
         get_logger(NODE_NAME).fatal(str(error))
         return 1

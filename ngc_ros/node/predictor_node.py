@@ -1,37 +1,22 @@
 """The predictor node: skeleton frames in, predicted motion and action out.
 
-The node is the ROS shell around one :class:`~ngc_ros.pipeline.tick.PredictionPipeline`:
-it declares the parameters, subscribes to the input, runs the pipeline's ``tick`` on
-the worker thread (:mod:`ngc_ros.node.worker`: inbox, worker, gate and what a failed
-tick does) and publishes the predictions and /diagnostics. Everything between decoded
-input and output messages is the pipeline's, shared with offline replay.
-
-Warnings are throttled per reason (:class:`ThrottledWarnings`), so a flood of one kind
-of bad input cannot hide another; the diagnostics count every one. After each tick
-the publishers of bodies the core has forgotten are destroyed.
+The node declares the parameters, builds the core (loads and checks the model) and
+predicts from start-up to shutdown through one
+:class:`~ngc_ros.node.active_predictor.ActivePredictor` (subscription, tick worker,
+publishers, diagnostics). Its managed twin, which does the same in lifecycle
+transitions, is :mod:`ngc_ros.node.managed_predictor_node`.
 """
-
-import time
-from collections.abc import Iterable
 
 from rclpy.context import Context
 from rclpy.node import Node
 
-from msg_adapters.cdr import CdrFormatError
-from msg_adapters.diagnostics import diagnostic_array
-from msg_adapters.topics import DiagnosticArray, qos_profile
+from ngc_ros.core.predictor_core import PredictorCore
 from ngc_ros.core.thread_pools import limit_blas_threads
+from ngc_ros.node.active_predictor import ActivePredictor
 from ngc_ros.node.parameters import declare_parameters
-from ngc_ros.node.prediction_publisher import PredictionPublisher
-from ngc_ros.node.worker import CallbackGate, FrameInbox, InternalErrorLog, TickWorker
 from ngc_ros.pipeline.contract import NODE_NAME
-from ngc_ros.pipeline.diagnostics import DiagnosticsReporter
-from ngc_ros.pipeline.inputs import DecodedInput, input_decoder
-from ngc_ros.pipeline.outputs import PredictionOutputs
-from ngc_ros.pipeline.throttled_log import ThrottledWarnings
-from ngc_ros.pipeline.tick import PredictionPipeline, build_core
-
-DIAGNOSTICS_DEPTH = 10
+from ngc_ros.pipeline.parameters import PredictorParameters
+from ngc_ros.pipeline.tick import build_core
 
 
 class PredictorNode(Node):
@@ -41,97 +26,29 @@ class PredictorNode(Node):
         """Start up in ``context`` (default: rclpy's global one), parameters from its args."""
         super().__init__(NODE_NAME, context=context)
         params = declare_parameters(self, self.get_logger().warning)
-        limit_blas_threads(params.inference_threads)  # the node owns its process
-        core = build_core(params)
-        meta = core.runner.meta
-        warnings = ThrottledWarnings(self.get_logger().warning, time.monotonic)
-        self._errors = InternalErrorLog(warnings.throttle, self.get_logger().error)
-        #: Bodies of the tick in progress: the ones to forget should it fail.
-        self._tick_bodies: set[int] = set()
-        self._pipeline = PredictionPipeline(core, warnings)
-        self._decoder = input_decoder(params.input_type, core.input_joints)
-        self._inbox = FrameInbox()
-        self._publisher = PredictionPublisher(
-            self, PredictionOutputs.from_parameters(params, meta.edges),
-            qos_profile(params.output_qos, params.qos_depth))
-        self._diagnostics_pub = self.create_publisher(
-            DiagnosticArray, params.diagnostics_topic, DIAGNOSTICS_DEPTH)
-        self._reporter = DiagnosticsReporter(
-            f'{self.get_fully_qualified_name()}: human motion prediction', params.input_topic,
-            time.monotonic())
+        core = configured_core(params)
+        self._active = ActivePredictor(self, params, core)
+        self.get_logger().info(configuration_summary(params, core))
 
-        self._gate = CallbackGate()
-        tick = self._gate.wrap(self._tick)
-        diagnostics = self._gate.wrap(self._publish_diagnostics)
-        # Diagnostics are wall-clock quantities: the worker reports on the steady clock.
-        self._worker = TickWorker(tick, diagnostics, 1.0 / params.diagnostics_rate_hz,
-                                  self._on_internal_error)
-        self._wake_per_frame = params.tick_mode == 'every_frame'
-        if not self._wake_per_frame:
-            self.create_timer(1.0 / params.tick_rate_hz, self._gate.wrap(self._worker.wake))
-        # A decoder that reads the serialised bytes gets them raw: no message object.
-        self._raw_input = self._decoder.decode_cdr is not None
-        self.create_subscription(
-            self._decoder.msg_type, params.input_topic, self._gate.wrap(self._on_input),
-            qos_profile(params.input_qos, params.qos_depth), raw=self._raw_input)
-        self._worker.start()
-        made = core.synthesised_joints
-        self.get_logger().info(
-            f'{meta.layout} model, tau {meta.tau}, horizon {meta.horizon}, '
+    def stop_callbacks(self, timeout_s: float = 5.0) -> bool:
+        """Skip new callbacks and wait for running ones (call before destroy_node)."""
+        return self._active.stop_callbacks(timeout_s)
+
+
+def configured_core(params: PredictorParameters) -> PredictorCore:
+    """The core ``params`` configure (the checkpoint loaded and checked), with this
+    process's BLAS threads set: the node owns its process. Raises StartupError."""
+    limit_blas_threads(params.inference_threads)
+    return build_core(params)
+
+
+def configuration_summary(params: PredictorParameters, core: PredictorCore) -> str:
+    """One log line: the model, the input and how it is mapped, the tick, the device."""
+    meta = core.runner.meta
+    made = core.synthesised_joints
+    return (f'{meta.layout} model, tau {meta.tau}, horizon {meta.horizon}, '
             f'{len(meta.class_names)} classes; {params.input_type} input on '
             f'{params.input_topic} ({params.input_layout or meta.layout}, up {params.up_axis}, '
             f'{params.handedness}-handed'
             f'{"; synthesised: " + ", ".join(made) if made else ""}), tick {params.tick_mode}, '
-            f'network on {core.runner.device}')
-
-    def stop_callbacks(self, timeout_s: float = 5.0) -> bool:
-        """Skip new callbacks and wait for running ones (call before destroy_node)."""
-        closed = self._gate.close(timeout_s)
-        return self._worker.stop(timeout_s) and closed
-
-    def _on_input(self, msg: object) -> None:
-        """Decode one input message and wake the worker: cheap, never blocks on the model.
-
-        Raw bytes that are not the message (DDS does not check them) go to the pipeline
-        as an undecodable input, to be counted and warned about there.
-        """
-        try:
-            decoded = (self._decoder.decode_cdr(msg) if self._raw_input
-                       else self._decoder.decode(msg))
-        except CdrFormatError as err:
-            decoded = DecodedInput([], undecodable=str(err))
-        self._inbox.put(decoded)
-        if self._wake_per_frame:
-            self._worker.wake()
-
-    def _tick(self) -> None:
-        """Run the pipeline on everything received since the last tick; publish the results.
-
-        Then drop the publishers of bodies the core forgot, so that trackers handing out
-        a new id per person do not leave the node with ever more topics.
-        """
-        inputs = self._inbox.drain()
-        self._tick_bodies = _bodies_of(inputs)
-        for prediction in self._pipeline.tick(inputs):
-            self._publisher.publish(prediction)
-        self._tick_bodies = set()
-        self._publisher.retain(self._pipeline.core.bodies())
-
-    def _on_internal_error(self, error: Exception) -> None:
-        """A tick or report raised: count it, forget the tick's bodies, log it (throttled)."""
-        bodies, self._tick_bodies = self._tick_bodies, set()
-        self._pipeline.counters.internal_errors += 1
-        for body_id in bodies:
-            self._pipeline.core.forget(body_id)
-        self._errors.report(error, bodies, time.monotonic())
-
-    def _publish_diagnostics(self) -> None:
-        status = self._reporter.report(time.monotonic(), self._inbox.messages_received,
-                                       self._pipeline.state(), self._pipeline.latency)
-        self._diagnostics_pub.publish(
-            diagnostic_array([status], self.get_clock().now().nanoseconds))
-
-
-def _bodies_of(inputs: Iterable[DecodedInput]) -> set[int]:
-    """Ids of the bodies that have a frame in ``inputs``."""
-    return {body_id for decoded in inputs for body_id, _ in decoded.frames}
+            f'network on {core.runner.device}, topics {params.topic_preset}')

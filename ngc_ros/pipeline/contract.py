@@ -18,6 +18,13 @@ DIAGNOSTICS_TOPIC = '/diagnostics'
 #: against it. The node never subscribes to it.
 GROUND_TRUTH_TOPIC = '/human/action/ground_truth'
 
+#: ``topic_preset`` values: ``default`` (the topics above; body k's suffixed ``/body_<k>``)
+#: or ``rep155`` (every body's outputs in its REP-155 namespace ``/humans/bodies/<id>/``).
+TOPIC_PRESETS = ('default', 'rep155')
+#: REP-155's namespace of the tracked bodies, and its topic listing their ids.
+REP155_BODIES = '/humans/bodies'
+REP155_TRACKED_TOPIC = f'{REP155_BODIES}/tracked'
+
 NODE_OUTPUT_TOPICS = (PREDICTED_MOTION_TOPIC, ACTION_TOPIC, ACTION_SCORES_TOPIC,
                       MARKERS_TOPIC, DIAGNOSTICS_TOPIC)
 """Everything the node publishes for body 0 with its default parameters."""

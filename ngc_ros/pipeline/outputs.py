@@ -9,18 +9,31 @@ suffixed ``/body_<k>``, e.g. ``/human/action/body_3``. Headers are unchanged:
 ``frame_id`` stays the input's sensor frame. RViz shows each body's markers with
 a display of its own, so a marker array's DELETEALL only clears that body's
 skeletons.
+
+With ``topic_preset: rep155`` every body, body 0 included, publishes in its REP-155
+namespace ``/humans/bodies/<id>/`` (id ``b<k>``: a topic-name token may not start with a
+digit), e.g. ``/humans/bodies/b3/action``; a body's topics exist from its first
+prediction until the core forgets it, and ``/humans/bodies/tracked`` lists the ids of
+the bodies whose topics exist (:mod:`msg_adapters.body_ids`).
 """
 
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 from msg_adapters.action import label_cdr, scores_cdr
+from msg_adapters.body_ids import body_ids_cdr
 from msg_adapters.markers import SkeletonMarkerStyle, skeleton_markers_cdr
 from msg_adapters.topics import Float32MultiArray, MarkerArray, MultiDOFJointTrajectory, String
 from msg_adapters.trajectory import trajectory_cdr
 from ngc_ros.core.predictor_core import Prediction
+from ngc_ros.pipeline.contract import REP155_BODIES, REP155_TRACKED_TOPIC
 from ngc_ros.pipeline.parameters import PredictorParameters
+
+#: The outputs' names inside a body's REP-155 namespace: the default topics' names
+#: below ``/human/``.
+REP155_OUTPUT_NAMES = ('predicted_motion', 'action', 'action/scores',
+                       'predicted_motion/markers')
 
 
 def body_topic(base: str, body_id: int) -> str:
@@ -28,21 +41,45 @@ def body_topic(base: str, body_id: int) -> str:
     return base if body_id == 0 else f'{base}/body_{body_id}'
 
 
+def rep155_body_id(body_id: int) -> str:
+    """Return the REP-155 id of body ``body_id`` (``b<k>``), its namespace's last token."""
+    return f'b{body_id}'
+
+
 @dataclass(frozen=True)
 class OutputTopics:
-    """Base topic names of body 0; ``markers`` is None when markers are off."""
+    """Base topic names of the outputs; ``markers`` is None when markers are off.
+
+    With ``rep155`` false the bases are body 0's topics (others suffixed, :func:`body_topic`);
+    with it, names inside each body's REP-155 namespace (:data:`REP155_OUTPUT_NAMES`).
+    """
 
     predicted_motion: str
     action: str
     action_scores: str
     markers: str | None
+    rep155: bool = False
 
     @classmethod
     def from_parameters(cls, params: PredictorParameters) -> 'OutputTopics':
-        """The output topics configured by the node parameters."""
+        """The output topics configured by the node parameters (and their preset)."""
+        if params.topic_preset == 'rep155':
+            motion, action, scores, markers = REP155_OUTPUT_NAMES
+            return cls(motion, action, scores, markers if params.publish_markers else None,
+                       rep155=True)
         return cls(params.predicted_motion_topic, params.action_topic,
                    params.action_scores_topic,
                    params.markers_topic if params.publish_markers else None)
+
+    @property
+    def permanent_bodies(self) -> tuple[int, ...]:
+        """Bodies whose topics exist from start-up: body 0, except under REP-155."""
+        return () if self.rep155 else (0,)
+
+    @property
+    def tracked(self) -> str | None:
+        """The topic listing the tracked bodies' ids (REP-155 only), else None."""
+        return REP155_TRACKED_TOPIC if self.rep155 else None
 
     def of_body(self, body_id: int) -> list[tuple[str, type]]:
         """(topic, message type) of every output of ``body_id``, in publication order."""
@@ -50,7 +87,12 @@ class OutputTopics:
                    (self.action_scores, Float32MultiArray)]
         if self.markers is not None:
             outputs.append((self.markers, MarkerArray))
-        return [(body_topic(base, body_id), msg_type) for base, msg_type in outputs]
+        return [(self._topic(base, body_id), msg_type) for base, msg_type in outputs]
+
+    def _topic(self, base: str, body_id: int) -> str:
+        if self.rep155:
+            return f'{REP155_BODIES}/{rep155_body_id(body_id)}/{base}'
+        return body_topic(base, body_id)
 
 
 class OutputMessage(NamedTuple):
@@ -80,6 +122,13 @@ class PredictionOutputs:
         """The outputs the node parameters configure, drawing the model's ``edges``."""
         return cls(OutputTopics.from_parameters(params), edges,
                    SkeletonMarkerStyle(lifetime_s=params.marker_lifetime_s))
+
+    def tracked_message(self, body_ids: Iterable[int]) -> OutputMessage | None:
+        """The message listing ``body_ids`` as tracked (REP-155 only; else None)."""
+        if self.topics.tracked is None:
+            return None
+        return OutputMessage(self.topics.tracked, String,
+                             body_ids_cdr([rep155_body_id(b) for b in sorted(body_ids)]))
 
     def messages(self, prediction: Prediction) -> Iterator[OutputMessage]:
         """Trajectory, label, scores and (if enabled) markers of one prediction, in order.

@@ -40,6 +40,7 @@ from ngc_ros.pipeline.contract import (
     NODE_NAME,
     PREDICTED_MOTION_TOPIC,
     SKELETON_TOPIC,
+    TOPIC_PRESETS,
 )
 from ngc_ros.pipeline.inputs import INPUT_TYPES
 
@@ -210,6 +211,12 @@ class PredictorParameters:
              'this much older than the newest (a less late or repeated stamp is dropped); '
              f'at least one frame period at {MAX_INPUT_RATE_HZ:g} Hz, at most an hour',
         within=Interval(1.0 / MAX_INPUT_RATE_HZ, 3600.0, 's'))
+    topic_preset: str = _param(
+        'default', f'output topic names, one of {TOPIC_PRESETS}: default = the four '
+                   "output topic parameters (body k's suffixed /body_<k>); rep155 = each "
+                   "body's outputs under /humans/bodies/b<k>/ and its id on "
+                   '/humans/bodies/tracked (the four output topic parameters then stay at '
+                   'their defaults)', check=_one_of(TOPIC_PRESETS))
     predicted_motion_topic: str = _param(PREDICTED_MOTION_TOPIC, 'trajectory output',
                                          check=_topic)
     action_topic: str = _param(ACTION_TOPIC, 'action label output', check=_topic)
@@ -267,7 +274,19 @@ class PredictorParameters:
         """What is wrong with these values, one line per parameter in declaration order
         (naming it, the value and what it must be); empty when they are all usable."""
         lines = (_problem_line(spec.name, getattr(self, spec.name)) for spec in fields(self))
-        return [line for line in lines if line is not None]
+        return [line for line in (*lines, self._preset_conflict()) if line is not None]
+
+    def _preset_conflict(self) -> str | None:
+        """The line naming the output topics set beside ``topic_preset: rep155``, which
+        names the outputs itself (a set name would be silently ignored); else None."""
+        if self.topic_preset != 'rep155':
+            return None
+        set_names = [name for name in _PRESET_TOPICS
+                     if getattr(self, name) != _SCHEMA[name].default]
+        if not set_names:
+            return None
+        return (f'topic_preset rep155 names the outputs itself: leave {", ".join(set_names)} '
+                'at the default (or use topic_preset default)')
 
     def alias_map(self) -> dict[str, str]:
         """Return joint_aliases as {input joint name: model joint name}."""
@@ -275,6 +294,9 @@ class PredictorParameters:
 
 
 _SCHEMA = {spec.name: spec for spec in fields(PredictorParameters)}
+#: The output topic parameters that ``topic_preset: rep155`` replaces.
+_PRESET_TOPICS = ('predicted_motion_topic', 'action_topic', 'action_scores_topic',
+                  'markers_topic')
 
 
 def _problem_line(name: str, value: Any) -> str | None:
@@ -289,13 +311,20 @@ def _problem_line(name: str, value: Any) -> str | None:
     return None if problem is None else f'{name} {problem} (got {value!r})'
 
 
-def runtime_refusal(changes: Mapping[str, Any]) -> str | None:
-    """Why the running node refuses to set ``changes`` ({name: value}); None when they
-    are all rclpy's own parameters (``use_sim_time``), which stay settable.
+#: Why a set of a parameter the node has read is refused (after the parameter's name).
+READ_ONCE = 'is read once at start-up: restart the node with the new value to change it'
 
-    Every predictor parameter is read once at start-up, so every set of one is refused;
-    a value the schema would not accept is refused with the schema's own line, as at
-    start-up, so that the user learns the range before restarting with it.
+
+def runtime_refusal(changes: Mapping[str, Any], read: str | None = READ_ONCE) -> str | None:
+    """Why the node refuses to set ``changes`` ({name: value}); None when it takes them
+    (rclpy's own parameters, ``use_sim_time``, always).
+
+    ``read`` says why a parameter the node has read (the plain node from start-up, a
+    managed one while configured) cannot be set, and every set of one is refused; None:
+    the node has not read them (a managed node unconfigured), a value is taken when the
+    schema accepts it. A value the schema would not accept is refused with the schema's
+    own line, as at start-up, so that the user learns the range before restarting or
+    configuring with it.
     """
     reasons = []
     for name, value in changes.items():
@@ -306,8 +335,8 @@ def runtime_refusal(changes: Mapping[str, Any]) -> str | None:
             line = _problem_line(target, _typed(target, value, _SCHEMA[target].default))
         except StartupError as error:
             line = str(error)
-        reasons.append(line or f'{name} is read once at start-up: restart the node with '
-                               'the new value to change it')
+        if line is not None or read is not None:
+            reasons.append(line or f'{name} {read}')
     return '; '.join(reasons) or None
 
 

@@ -92,19 +92,26 @@ def skeleton(joint_count: int, stamp_ns: int, body_id: int = 0) -> np.ndarray:
 
 
 class NodeProcess:
-    """The predictor started like a user does: console script plus a parameter file."""
+    """The predictor started like a user does: console script plus a parameter file.
 
-    def __init__(self, workdir: Path, parameters: dict) -> None:
-        if not PREDICTOR.is_file():
-            pytest.fail(f'{PREDICTOR} missing: run `pip install -e . --no-deps`')
+    ``executable`` is another console script of the package (``managed_predictor``),
+    ``namespace`` the node's (``/x``: it is then ``/x/predictor``).
+    """
+
+    def __init__(self, workdir: Path, parameters: dict, executable: Path = PREDICTOR,
+                 namespace: str = '') -> None:
+        if not executable.is_file():
+            pytest.fail(f'{executable} missing: run `pip install -e . --no-deps`')
         params_file = workdir / 'predictor.yaml'
-        params_file.write_text(yaml.safe_dump({'predictor': {'ros__parameters': parameters}}))
+        params_file.write_text(yaml.safe_dump({f'{namespace}/predictor' if namespace else
+                                                'predictor': {'ros__parameters': parameters}}))
+        ros_args = ('-r', f'__ns:={namespace}') if namespace else ()
         self.log_path = workdir / 'predictor.log'
         env = {**os.environ, 'ROS_DOMAIN_ID': str(DOMAIN_ID),
                'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST', 'PYTHONUNBUFFERED': '1'}
         with self.log_path.open('w') as log:
             self.process = subprocess.Popen(
-                [str(PREDICTOR), '--ros-args', '--params-file', str(params_file)],
+                [str(executable), '--ros-args', '--params-file', str(params_file), *ros_args],
                 stdout=log, stderr=subprocess.STDOUT, env=env)
 
     def log(self) -> str:

@@ -8,7 +8,8 @@ from pathlib import Path
 import pytest
 from bag_helpers import REPO
 
-EXECUTABLES = ('predictor', 'replay', 'record', 'convert', 'train', 'evaluate', 'bench', 'demo')
+EXECUTABLES = ('predictor', 'managed_predictor', 'replay', 'record', 'convert', 'train',
+               'evaluate', 'bench', 'demo')
 VENV_BIN = Path(sys.executable).parent
 
 

@@ -115,6 +115,22 @@ def test_replay_is_byte_identical(files, params, replayed):
         assert (again / name).read_bytes() == (output / name).read_bytes()
 
 
+def test_the_rep155_preset_writes_the_same_messages_in_body_0s_namespace(files, params,
+                                                                         replayed):
+    output, _ = replayed
+    renamed = files[2] / 'rep155' / 'predictions'
+    run_offline_replay(files[1], renamed, dataclasses.replace(params, topic_preset='rep155'),
+                       progress=False)
+    default, rep155 = BagReader(output), BagReader(renamed)
+    assert set(rep155.topics) == {DIAGNOSTICS_TOPIC, *(
+        f'/humans/bodies/b0/{name}' for name in ('predicted_motion', 'action', 'action/scores',
+                                                 'predicted_motion/markers'))}
+    for topic in (PREDICTED_MOTION_TOPIC, ACTION_TOPIC, ACTION_SCORES_TOPIC, MARKERS_TOPIC):
+        named = topic.replace('/human/', '/humans/bodies/b0/')
+        assert [m.data for m in rep155.messages([named])] == \
+            [m.data for m in default.messages([topic])], topic
+
+
 @pytest.fixture(scope='module')
 def core_predictions(files, params):
     """The predictions of a core built from the same parameters, fed the bag frame by frame."""
