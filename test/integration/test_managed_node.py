@@ -22,6 +22,7 @@ from test_node import (
     DOMAIN_ID,
     HORIZON,
     RESULTS,
+    STARTUP_TIMEOUT_S,
     TAU,
     NodeProcess,
     PosePlayer,
@@ -36,6 +37,7 @@ MANAGED_PREDICTOR = Path(sys.executable).with_name('managed_predictor')
 NAMESPACE = '/managed_test'
 NODE = f'{NAMESPACE}/predictor'
 OUTPUTS = (*RESULTS, 'diagnostics')
+ANSWER_TIMEOUT_S = 30.0
 
 
 @pytest.fixture(scope='module')
@@ -59,11 +61,13 @@ class Lifecycle:
         self._set = probe.node.create_client(SetParameters, f'{NODE}/set_parameters')
 
     def _call(self, client, request):
+        """The answer of ``client``'s service to ``request``; the first call waits for the
+        process to start (importing torch takes a while on a loaded machine)."""
         self.probe.spin_until(lambda: client.service_is_ready() or self.node.process.poll()
-                              is not None, f'the service {client.srv_name}')
+                              is not None, f'the service {client.srv_name}', STARTUP_TIMEOUT_S)
         assert self.node.process.poll() is None, self.node.log()
         future = client.call_async(request)
-        self.probe.spin_until(future.done, f'the answer of {client.srv_name}')
+        self.probe.spin_until(future.done, f'the answer of {client.srv_name}', ANSWER_TIMEOUT_S)
         return future.result()
 
     def state(self) -> str:
@@ -196,7 +200,7 @@ def test_the_plain_node_has_no_lifecycle(context, tmp_path):
     node = NodeProcess(tmp_path, pose_parameters(checkpoint, **probe.topic_parameters),
                        namespace=namespace)
     try:
-        probe.connect(node, ('motion',))
+        probe.connect(node, ('motion',), STARTUP_TIMEOUT_S)
         player = PosePlayer(probe, 25)
         player.play_until_output(TAU)
 

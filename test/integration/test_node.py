@@ -56,6 +56,7 @@ CLASS_NAMES = ('walk', 'wave', 'sit')
 SENSOR_FRAME = 'camera_link'
 STATUS_NAME = 'human motion prediction'
 TIMEOUT_S = 10.0
+STARTUP_TIMEOUT_S = 60.0  # a node process's start-up on a loaded machine
 DIAGNOSTICS_RATE_HZ = 5.0  # faster than the default 1 Hz, to keep the tests short
 
 INPUT_TOPIC = '/human/skeleton'
@@ -190,10 +191,13 @@ class Probe:
         while time.monotonic() < deadline:
             self.executor.spin_once(timeout_sec=0.005)
 
-    def connect(self, node: NodeProcess, outputs: tuple[str, ...]) -> None:
-        """Wait until the node's subscription and the given kinds of output are matched."""
+    def connect(self, node: NodeProcess, outputs: tuple[str, ...],
+                timeout_s: float = TIMEOUT_S) -> None:
+        """Wait until the node's subscription and the given kinds of output are matched;
+        ``timeout_s`` for the subscription (a process just started imports torch first)."""
         self.spin_until(lambda: self.input.get_subscription_count() >= 1 or
-                        node.process.poll() is not None, 'the node to subscribe to the input')
+                        node.process.poll() is not None, 'the node to subscribe to the input',
+                        timeout_s)
         assert node.process.poll() is None, node.log()
         for kind in outputs:
             subscription = self.subscriptions[kind]

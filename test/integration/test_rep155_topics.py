@@ -17,6 +17,7 @@ from test_node import (
     PERIOD_NS,
     RESULTS,
     SENSOR_FRAME,
+    STARTUP_TIMEOUT_S,
     NodeProcess,
     Probe,
     make_checkpoint,
@@ -71,7 +72,7 @@ def test_each_body_in_its_namespace_while_tracked(context, tmp_path):
         'diagnostics_topic': probe.topic_parameters['diagnostics_topic']})
     body_publishers = [s for key, s in probe.subscriptions.items() if '/' in key]
     try:
-        probe.connect(node, ('tracked', 'diagnostics'))
+        probe.connect(node, ('tracked', 'diagnostics'), STARTUP_TIMEOUT_S)
         probe.spin_until(lambda: probe.messages['tracked'], 'a tracked list')
         # Ticking, discovered, and no body seen yet: no body's namespace exists.
         assert tracked(probe)[-1] == []
