@@ -32,6 +32,7 @@ from test_node import (
 )
 
 from msg_adapters.trajectory import motion_from_trajectory
+from ngc_ros.cli.managed_predictor import main as managed_predictor_main
 
 MANAGED_PREDICTOR = Path(sys.executable).with_name('managed_predictor')
 NAMESPACE = '/managed_test'
@@ -213,3 +214,13 @@ def test_the_plain_node_has_no_lifecycle(context, tmp_path):
     finally:
         probe.close()
         assert node.stop() == 0, node.log()
+
+
+def test_the_command_line_is_the_predictors(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        managed_predictor_main(['--help'])
+    assert exit_info.value.code == 0
+    text = capsys.readouterr().out
+    assert text.startswith('usage: managed_predictor') and '  topic_preset (default ' in text
+    assert managed_predictor_main(['--ros-args', '--params-file', '/no/such/params.yaml']) == 2
+    assert 'managed_predictor: invalid ROS arguments' in capsys.readouterr().err
