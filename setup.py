@@ -8,7 +8,7 @@ PACKAGE = 'ngc_ros'
 # (executable name, module:function). Each is installed to lib/ngc_ros/ by
 # colcon (setup.cfg) and to the venv's bin/ by `pip install -e .`.
 EXECUTABLES = [
-    ('predictor', 'ngc_ros.cli.predictor:main'),
+    ('predictor', 'ngc_ros.cli.predictor_entry:main'),
     ('managed_predictor', 'ngc_ros.cli.managed_predictor:main'),
     ('replay', 'ngc_ros.cli.replay:main'),
     ('record', 'ngc_ros.cli.record:main'),
@@ -33,8 +33,12 @@ setup(
         *[(f'share/{PACKAGE}/{bag.rstrip("/")}', glob(f'{bag}*'))
           for bag in sorted(glob('bags/*/'))],
     ],
+    # torch, onnxruntime and onnx are pinned in requirements.txt (package.xml names their
+    # pip keys), not here: onnxruntime and onnxruntime-gpu are one module, and a
+    # requirement on the CPU wheel would pull it in over a GPU install.
     install_requires=['setuptools', 'numpy', 'pyyaml', 'tqdm', 'threadpoolctl'],
-    extras_require={'test': ['pytest']},
+    # ONNX Runtime on CUDA (device: cuda), in place of the CPU wheel: requirements-gpu.txt.
+    extras_require={'test': ['pytest'], 'gpu': ['onnxruntime-gpu==1.30.0']},
     zip_safe=True,
     maintainer='ngc_ros developers',
     maintainer_email='ngc-ros@example.org',

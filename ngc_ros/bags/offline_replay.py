@@ -38,6 +38,7 @@ deserialising them, which the tests check on the bundled bags).
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
 from collections import Counter, deque
@@ -292,10 +293,8 @@ class OfflineReplay:
             self.summary.note_prediction(now, prediction.body_id, prediction.label)
 
     def _input_of(self, message: BagMessage) -> DecodedInput:
-        """The decoded frames of an input message, from its bytes where the decoder can."""
-        if self.decoder.decode_cdr is not None:
-            return self.decoder.decode_cdr(message.data)
-        return self.decoder.decode(message.decode())
+        """The decoded frames of an input message, read from its bytes."""
+        return self.decoder.decode_cdr(message.data)
 
     def _decoded(self, message: BagMessage, decode: Callable[[BagMessage], T]
                  ) -> tuple[T | None, str | None]:
@@ -391,8 +390,9 @@ def run_offline_replay(bag: str | Path, output: str | Path, params: PredictorPar
             'a GPU in one process (workers 0)')
     threads = params.inference_threads or 1
     with compute_threads(threads):
-        core = _core(params)
-        decoder = input_decoder(params.input_type, core.input_joints)
+        core = _core(dataclasses.replace(params, inference_threads=threads))
+        decoder = input_decoder(params.input_type, core.input_joints,
+                                params.max_bodies_per_message)
         info = reader.require_topic(params.input_topic, type_name_of(decoder.msg_type))
         # Forked before the writer opens and the progress bar starts its thread.
         network = replay_network(core.runner, workers, threads)

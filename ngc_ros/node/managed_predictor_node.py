@@ -8,7 +8,8 @@ loaded and when the node predicts:
 transition     what the node does
 =============  =========================================================================
 (start-up)     declares the parameters (as the plain node; a set of a value the schema
-               accepts is taken while unconfigured), loads nothing: ``unconfigured``
+               accepts is taken while unconfigured, of a dynamic one while configured),
+               loads nothing: ``unconfigured``
 configure      reads and validates the parameters, loads and checks the checkpoint
                (what makes the plain node exit 1 fails the transition instead, logged
                with the same line, and the node stays ``unconfigured``)
@@ -28,15 +29,15 @@ from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackRet
 
 from ngc_ros.core.predictor_core import PredictorCore
 from ngc_ros.node.active_predictor import ActivePredictor
-from ngc_ros.node.parameters import AT_CONFIGURE_CONSTRAINT, declare_all, read_parameters
+from ngc_ros.node.parameters import declare_all, read_parameters
 from ngc_ros.node.predictor_node import configuration_summary, configured_core
 from ngc_ros.pipeline.contract import NODE_NAME
 from ngc_ros.pipeline.parameters import PredictorParameters, StartupError
 
 SUCCESS = TransitionCallbackReturn.SUCCESS
-#: Why a set is refused while configured (after the parameter's name).
-_READ_AT_CONFIGURE = ('is read at configure: deactivate and clean up the node, set it, then '
-                      'configure again')
+#: What a read-only parameter needs while the node is configured.
+_READ_AT_CONFIGURE = ('it is read at configure: deactivate and clean up the node, set it, '
+                      'then configure again')
 
 
 class ManagedPredictorNode(LifecycleNode):
@@ -48,8 +49,16 @@ class ManagedPredictorNode(LifecycleNode):
         super().__init__(NODE_NAME, context=context)
         self._configured: tuple[PredictorParameters, PredictorCore] | None = None
         self._active: ActivePredictor | None = None
-        declare_all(self, lambda: None if self._configured is None else _READ_AT_CONFIGURE,
-                    AT_CONFIGURE_CONSTRAINT)
+        declare_all(self, self._on_parameters,
+                    lambda: None if self._configured is None else _READ_AT_CONFIGURE)
+
+    def _on_parameters(self, params: PredictorParameters) -> None:
+        """A set was taken: while configured only a dynamic one (the schema refused the
+        rest), applied as the plain node applies it; unconfigured, read at configure."""
+        if self._configured is not None:
+            self._configured = params, self._configured[1]
+        if self._active is not None:
+            self._active.on_parameters(params)
 
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
         """Read the parameters and load the model; FAILURE (logged) if they do not fit."""

@@ -6,17 +6,20 @@ becomes one ROS parameter, and what rclpy read goes through the same
 A deprecated name is declared beside its successor, without a value of its own, so that
 rclpy takes it from the command line or a params file and the schema can warn.
 
-Every parameter is read once at start-up, so a later ``ros2 param set`` is refused
-rather than silently ignored. The refusal comes from the schema
-(:func:`~ngc_ros.pipeline.parameters.runtime_refusal`), through an on-set callback: a
-value out of range is named with its range, as at start-up. rclpy's ``read_only`` flag
-would refuse every set before any callback could see its value, so the descriptors say
-read-only in their ``additional_constraints`` instead; rclpy still refuses a value of
-the wrong type itself.
+The plain node: a parameter the schema marks read-only gets ``read_only`` in its
+descriptor, so rclpy refuses every set of it and ``ros2 param describe`` shows "Read
+only" (the description and ``additional_constraints`` give the reason). The others,
+which a user tunes while watching (the markers, the diagnostics rate, the label's
+threshold and hysteresis, the body cap per message), are checked by the same schema in
+an on-set callback (:func:`~ngc_ros.pipeline.parameters.runtime_refusal`: a value out of
+range is named with its range, as at start-up) and, once set, handed to the node as the
+whole validated parameter set. rclpy still refuses a value of the wrong type itself.
 
-A managed node (:mod:`ngc_ros.node.managed_predictor_node`) declares them the same way
-(:func:`declare_all`) but reads them at each configure (:func:`read_parameters`): while
-it is unconfigured a set of a value the schema accepts is taken, for the next configure.
+A managed node (:mod:`ngc_ros.node.managed_predictor_node`) reads them at each configure
+(:func:`read_parameters`): while it is unconfigured any value the schema accepts is
+taken, for the next configure, so no descriptor may carry rclpy's ``read_only`` flag
+(rclpy would refuse before any callback); the on-set callback refuses the read-only ones
+while it is configured, with what to do instead.
 """
 
 from collections.abc import Callable
@@ -29,57 +32,81 @@ from rclpy.parameter import Parameter
 
 from ngc_ros.pipeline.parameters import (
     DEPRECATED_NAMES,
-    READ_ONCE,
+    RESTART,
     PredictorParameters,
     StartupError,
     parameters_from_values,
+    read_only_reason,
     runtime_refusal,
 )
 
 _FLOAT_HINT = ' (write floating-point values with a decimal point, e.g. 30.0)'
 _STRING_HINT = (" (quote text that YAML reads as something else: a bare y, n, yes, no, on "
                 "or off is a boolean, e.g. write up_axis: 'y')")
-_READ_ONCE = 'read once at start-up: a set while the node runs is refused'
-#: The ``additional_constraints`` of a managed node's parameters.
-AT_CONFIGURE_CONSTRAINT = 'read at configure: settable while the node is unconfigured'
+_SETTABLE = 'settable at runtime, within the range the description gives'
+_AT_CONFIGURE = 'read at configure: settable while the node is unconfigured'
 
 
-def declare_parameters(node: Node, warn: Callable[[str], None]) -> PredictorParameters:
-    """Declare every parameter on ``node`` and return the validated values.
+def _descriptor(name: str, description: str, managed: bool) -> ParameterDescriptor:
+    """The descriptor of parameter ``name``: read-only (the reason), or settable."""
+    reason = read_only_reason(name)
+    if reason is None:
+        return ParameterDescriptor(description=description, additional_constraints=_SETTABLE)
+    if managed:
+        return ParameterDescriptor(description=description,
+                                   additional_constraints=f'{_AT_CONFIGURE} ({reason})')
+    return ParameterDescriptor(description=description, read_only=True,
+                               additional_constraints=f'read-only: {reason}')
+
+
+def declare_parameters(node: Node, warn: Callable[[str], None],
+                       on_change: Callable[[PredictorParameters], None]) -> PredictorParameters:
+    """Declare every parameter on ``node`` (a plain node) and return the validated values.
 
     ``warn`` is told of deprecated names in use. Raises StartupError naming every
-    invalid value. From then on the node refuses every set of these parameters with
-    the schema's reason.
+    invalid value. From then on a set of a settable parameter is validated by the
+    schema and, once rclpy has set it, ``on_change`` gets the new parameter set;
+    read-only ones are refused.
     """
-    declare_all(node)
+    declare_all(node, on_change)
     return read_parameters(node, warn)
 
 
-def declare_all(node: Node, read: Callable[[], str | None] = lambda: READ_ONCE,
-                constraint: str = _READ_ONCE) -> None:
+def declare_all(node: Node, on_change: Callable[[PredictorParameters], None],
+                locked: Callable[[], str | None] | None = None) -> None:
     """Declare every parameter (and deprecated name) on ``node`` with the values rclpy
-    was given, and refuse every set with ``read()``, why they cannot change now (after
-    the name); while it is None, only values the schema rejects. ``constraint`` is what
-    the descriptors say. Raises StartupError for a value of the wrong type."""
+    was given. Raises StartupError for a value of the wrong type.
+
+    ``locked`` None: a plain node (read-only parameters flagged for rclpy, every set of
+    them refused). Else a managed node: ``locked()`` is, at each set, what a read-only
+    parameter needs to change now (None while unconfigured: any value the schema takes).
+    After a set, ``on_change`` gets the whole validated parameter set.
+    """
+    managed = locked is not None
     schema = {spec.name: spec for spec in fields(PredictorParameters)}
     for spec in schema.values():
-        descriptor = ParameterDescriptor(description=spec.metadata['doc'],
-                                         additional_constraints=constraint)
         # An empty list has no type of its own: declare the string-array type explicitly.
         default = Parameter.Type.STRING_ARRAY if isinstance(spec.default, tuple) else spec.default
-        _declare(node, spec.name, default, descriptor, spec.default)
+        _declare(node, spec.name, default,
+                 _descriptor(spec.name, spec.metadata['doc'], managed), spec.default)
     for old, new in DEPRECATED_NAMES.items():
         default = schema[new].default
-        descriptor = ParameterDescriptor(description=f'deprecated: use {new}',
-                                         additional_constraints=constraint)
-        _declare(node, old, Parameter.Type.from_parameter_value(default), descriptor, default)
+        _declare(node, old, Parameter.Type.from_parameter_value(default),
+                 _descriptor(old, f'deprecated: use {new}', managed), default)
 
-    def refuse(changes: list[Parameter]) -> SetParametersResult:
-        """rclpy's on-set callback: the schema's reason, or success (``use_sim_time``)."""
-        reason = runtime_refusal({change.name: change.value for change in changes}, read())
-        return SetParametersResult(successful=reason is None, reason=reason or '')
+    def check(changes: list[Parameter]) -> SetParametersResult:
+        """rclpy's on-set callback: the schema's reason to refuse, if any."""
+        reason = runtime_refusal({change.name: change.value for change in changes},
+                                 RESTART if locked is None else locked())
+        return SetParametersResult(successful=not reason, reason=reason or '')
 
-    node.add_on_set_parameters_callback(refuse)
+    def applied(changes: list[Parameter]) -> None:
+        """rclpy's post-set callback: the new parameter set to the node."""
+        if any(c.name in schema or c.name in DEPRECATED_NAMES for c in changes):
+            on_change(read_parameters(node, lambda _: None))
+
+    node.add_on_set_parameters_callback(check)
+    node.add_post_set_parameters_callback(applied)
 
 
 def read_parameters(node: Node, warn: Callable[[str], None]) -> PredictorParameters:

@@ -6,6 +6,8 @@ with offline replay. The permanent bodies' publishers (body 0's, except under
 it first yields a prediction and destroyed by :meth:`retain` once the core has forgotten
 that body (created afresh should it come back). Under REP-155 :meth:`retain` also
 publishes the ids of the bodies whose publishers exist on ``/humans/bodies/tracked``.
+A runtime change of the outputs (``publish_markers``, ``marker_lifetime_s``) takes effect
+at the next prediction: a topic that was off gets its publisher then.
 
 The tick worker creates and destroys them while the executor thread waits on the
 node's waitables. A publisher's default QoS-event handlers are such waitables, and one
@@ -40,22 +42,24 @@ class PredictionPublisher:
         tracked = outputs.topics.tracked
         self._tracked = None if tracked is None else self._create([(tracked, String)])[tracked]
 
-    def _create(self, topics: list[tuple[str, type]],
-                events: PublisherEventCallbacks | None = None) -> dict[str, Publisher]:
-        """One publisher per (topic, message type); ``events`` as rclpy takes them."""
-        return {topic: self._node.create_publisher(msg_type, topic, self._qos,
-                                                   event_callbacks=events)
+    def _create(self, topics: list[tuple[str, type]]) -> dict[str, Publisher]:
+        """One publisher per (topic, message type), with rclpy's default event handlers."""
+        return {topic: self._node.create_publisher(msg_type, topic, self._qos)
                 for topic, msg_type in topics}
+
+    def reconfigure(self, outputs: PredictionOutputs) -> None:
+        """Publish the next predictions as ``outputs`` says (same topics, other options)."""
+        self._outputs = outputs
 
     def publish(self, prediction: Prediction) -> None:
         """Publish every output message of one prediction."""
         body_id = prediction.body_id
-        if body_id not in self._bodies:
-            self._bodies[body_id] = self._create(
-                self._outputs.topics.of_body(body_id),
-                PublisherEventCallbacks(use_default_callbacks=False))
-        publishers = self._bodies[body_id]
-        for topic, _, payload in self._outputs.messages(prediction):
+        publishers = self._bodies.setdefault(body_id, {})
+        for topic, msg_type, payload in self._outputs.messages(prediction):
+            if topic not in publishers:
+                publishers[topic] = self._node.create_publisher(
+                    msg_type, topic, self._qos,
+                    event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
             publishers[topic].publish(payload)
 
     def retain(self, live_bodies: Collection[int]) -> None:

@@ -25,7 +25,8 @@ class PredictorNode(Node):
     def __init__(self, context: Context | None = None) -> None:
         """Start up in ``context`` (default: rclpy's global one), parameters from its args."""
         super().__init__(NODE_NAME, context=context)
-        params = declare_parameters(self, self.get_logger().warning)
+        self._active: ActivePredictor | None = None
+        params = declare_parameters(self, self.get_logger().warning, self._on_parameters)
         core = configured_core(params)
         self._active = ActivePredictor(self, params, core)
         self.get_logger().info(configuration_summary(params, core))
@@ -33,6 +34,11 @@ class PredictorNode(Node):
     def stop_callbacks(self, timeout_s: float = 5.0) -> bool:
         """Skip new callbacks and wait for running ones (call before destroy_node)."""
         return self._active.stop_callbacks(timeout_s)
+
+    def _on_parameters(self, params: PredictorParameters) -> None:
+        """A runtime set was taken: the active predictor applies it."""
+        if self._active is not None:
+            self._active.on_parameters(params)
 
 
 def configured_core(params: PredictorParameters) -> PredictorCore:

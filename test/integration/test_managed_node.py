@@ -182,7 +182,8 @@ def test_a_failed_configure_is_fixed_by_a_set_and_configured_parameters_are_read
     assert lifecycle.transition('configure')
     assert lifecycle.state() == 'inactive'
     refused = lifecycle.set('tau', TAU)                    # configured: read, so refused
-    assert not refused.successful and 'tau is read at configure' in refused.reason
+    assert not refused.successful and 'tau is read-only' in refused.reason
+    assert 'read at configure' in refused.reason
 
 
 def test_sigint_while_active_exits_0(managed):

@@ -192,12 +192,12 @@ class Probe:
             self.executor.spin_once(timeout_sec=0.005)
 
     def connect(self, node: NodeProcess, outputs: tuple[str, ...],
-                timeout_s: float = TIMEOUT_S) -> None:
-        """Wait until the node's subscription and the given kinds of output are matched;
-        ``timeout_s`` for the subscription (a process just started imports torch first)."""
+                start_up_s: float = TIMEOUT_S) -> None:
+        """Wait until the node's subscription and the given kinds of output are matched
+        (its start-up may take ``start_up_s``)."""
         self.spin_until(lambda: self.input.get_subscription_count() >= 1 or
                         node.process.poll() is not None, 'the node to subscribe to the input',
-                        timeout_s)
+                        start_up_s)
         assert node.process.poll() is None, node.log()
         for kind in outputs:
             subscription = self.subscriptions[kind]
