@@ -10,7 +10,11 @@ seconds of imports and model loading as well as under load. Two phases:
    rclpy's own handlers, installed by ``rclpy.init``, shut the context down and chain to
    this one. The main thread then stops the ordinary way (the executor raises
    ``ExternalShutdownException``; a node under construction fails on the dead context,
-   or finishes and is never spun) and logs the line itself (:func:`stop_line`).
+   or finishes and is never spun) and logs the line itself (:func:`stop_line`). The
+   handler also calls what :func:`wake_on_stop` registered: the spin loop
+   (:func:`ngc_ros.cli.predictor.spin_until_stopped`) must end on the noted signal
+   alone, because rclpy's signal thread wakes the executors *before* it shuts the
+   contexts down, and an executor that looks in between waits again, for ever.
 
 Recording rather than raising means no ``KeyboardInterrupt`` lands in the middle of
 rclpy or torch, whatever the shell did with SIGINT (a background job of a
@@ -22,11 +26,14 @@ installs phase 1 before importing anything else.
 import signal
 import sys
 import time
+from collections.abc import Callable
 from types import FrameType
 
 #: The signals that stop the node.
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 _received: list[str] = []
+#: Called by the handler of :func:`note_signals` after each stop signal it notes.
+_wakers: list[Callable[[], None]] = []
 
 
 def exit_on_signals(node_name: str) -> None:
@@ -42,12 +49,31 @@ def exit_on_signals(node_name: str) -> None:
 
 
 def note_signals() -> None:
-    """Phase 2: a stop signal is only recorded (:func:`received`); rclpy stops the node."""
+    """Phase 2: a stop signal is only recorded (:func:`received`) and the registered
+    wakers called (:func:`wake_on_stop`); rclpy stops the node."""
     def note(signum: int, _frame: FrameType | None) -> None:
         _received.append(signal.Signals(signum).name)
+        for wake in tuple(_wakers):
+            wake()
 
     for signum in STOP_SIGNALS:
         signal.signal(signum, note)
+
+
+def wake_on_stop(wake: Callable[[], None]) -> Callable[[], None]:
+    """Call ``wake`` after each stop signal noted from now on; return what unregisters it.
+
+    Python runs the handler on the main thread, between two bytecodes of whatever that
+    thread runs, as soon as it runs Python again (after a wait in rclpy returns): ``wake``
+    must be quick, take no lock the main thread may hold, and not raise (triggering a
+    guard condition is all it should do).
+    """
+    _wakers.append(wake)
+
+    def forget() -> None:
+        if wake in _wakers:
+            _wakers.remove(wake)
+    return forget
 
 
 def received() -> str | None:

@@ -19,7 +19,8 @@ from collections.abc import Callable
 from dataclasses import fields
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.context import Context
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.logging import get_logger
 from rclpy.node import Node
 from rclpy.utilities import remove_ros_args
@@ -92,10 +93,7 @@ def _run(make_node: Callable[[], Node]) -> int:
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     try:
-        if not _stopping():  # a signal before rclpy's handlers: nothing shut the context
-            executor.spin()
-    except ExternalShutdownException:
-        pass
+        spin_until_stopped(executor, node)
     finally:
         node.stop_callbacks()
         executor.shutdown()
@@ -103,9 +101,46 @@ def _run(make_node: Callable[[], Node]) -> int:
     return _stopped(starting=False)
 
 
-def _stopping() -> bool:
-    """Whether a stop signal came or the context is already down."""
-    return clean_stop.received() is not None or not rclpy.ok()
+def spin_until_stopped(executor: Executor, node: Node) -> None:
+    """Spin ``executor`` (which runs ``node``) until a stop signal is noted or its context
+    shuts down; at once if either happened already (a signal before rclpy's handlers).
+
+    Not ``executor.spin()``, which ends only when it finds the context shut down right
+    after a wait: rclpy's signal thread first triggers the executors' SIGINT guard
+    conditions and only then shuts the contexts down, so an executor that wakes and looks
+    in between finds its context fine, has nothing to run and waits again, for ever (a
+    managed_predictor on a loaded machine hung so after SIGINT, its context shut down and
+    the signal noted). Here the noted signal ends the spin too: :mod:`clean_stop`'s
+    handler, which Python runs on this thread as soon as the wait returns, triggers a
+    guard condition of ``node``, whose (empty) callback makes ``spin_once`` return.
+
+    rclpy calls on a context that a signal has just shut down raise (creating the guard
+    condition, or the wait set of the next ``spin_once``): the stop, not an error.
+    """
+    context = executor.context
+    try:
+        stop_guard = node.create_guard_condition(lambda: None)
+    except Exception:
+        if _stopping(context):
+            return
+        raise
+    forget = clean_stop.wake_on_stop(stop_guard.trigger)
+    try:
+        while not _stopping(context):
+            executor.spin_once()
+    except ExternalShutdownException:
+        pass
+    except Exception:
+        if not _stopping(context):
+            raise
+    finally:
+        forget()
+        node.destroy_guard_condition(stop_guard)
+
+
+def _stopping(context: Context | None = None) -> bool:
+    """Whether a stop signal came or ``context`` (default: rclpy's global one) is down."""
+    return clean_stop.received() is not None or not rclpy.ok(context=context)
 
 
 def _stopped(starting: bool) -> int:

@@ -1,6 +1,9 @@
 """In-process tests of the predictor node's building blocks (no node process, no DDS traffic)."""
 
 import os
+import signal
+import threading
+import time
 from dataclasses import fields
 from pathlib import Path
 
@@ -11,6 +14,7 @@ import yaml
 from bag_helpers import REPO
 from geometry_msgs.msg import PoseArray
 from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.qos import ReliabilityPolicy
 from rclpy.serialization import deserialize_message
@@ -26,7 +30,9 @@ from msg_adapters.markers import SkeletonMarkerStyle, skeleton_markers
 from msg_adapters.skeleton import pose_array_from_joints
 from msg_adapters.topics import qos_profile
 from msg_adapters.trajectory import trajectory_from_motion
+from ngc_ros.cli import clean_stop
 from ngc_ros.cli.predictor import main as predictor_main
+from ngc_ros.cli.predictor import spin_until_stopped
 from ngc_ros.core.predictor_core import Frame
 from ngc_ros.data.layouts import get_layout
 from ngc_ros.node.parameters import declare_parameters
@@ -471,3 +477,50 @@ class TestCommandLine:
         with pytest.raises(SystemExit) as exit_info:
             predictor_main(['--bogus'])
         assert exit_info.value.code == 2
+
+
+def test_a_noted_stop_signal_ends_the_spin_while_the_context_is_still_up(monkeypatch):
+    """rclpy's signal thread wakes the executors *before* it shuts the contexts down; an
+    executor woken in between, the signal noted and the context still up, must stop
+    (``executor.spin()`` waited again, for ever: managed_predictor hung so after SIGINT).
+
+    That moment is made here: SIGINT to the main thread while it waits (Python's handler,
+    clean_stop's, runs once the wait returns), then one wake of the executor, as by
+    rclpy's guard condition, and no context shutdown; a watchdog shuts the context down
+    after 10 s so that a regression fails instead of hanging.
+    """
+    context = Context()
+    rclpy.init(context=context, domain_id=1 + (os.getpid() + 51) % 100)
+    node = rclpy.create_node('stop_test', context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    handlers = {signum: signal.getsignal(signum) for signum in clean_stop.STOP_SIGNALS}
+    monkeypatch.setattr(clean_stop, '_received', [])
+    spun = threading.Event()
+
+    def signal_then_wake() -> None:
+        time.sleep(0.3)  # the main thread is back in its wait
+        signal.pthread_kill(threading.main_thread().ident, signal.SIGINT)
+        executor.wake()
+        if not spun.wait(10.0):
+            context.shutdown()
+            executor.wake()
+
+    def start_in_the_spin() -> None:
+        start.cancel()
+        threading.Thread(target=signal_then_wake, daemon=True).start()
+
+    start = node.create_timer(0.01, start_in_the_spin)
+    clean_stop.note_signals()
+    try:
+        began = time.monotonic()
+        spin_until_stopped(executor, node)
+        spun.set()
+        assert context.ok(), 'the spin ended only when the watchdog shut the context down'
+        assert clean_stop.received() == 'SIGINT' and time.monotonic() - began < 5.0
+    finally:
+        for signum, handler in handlers.items():
+            signal.signal(signum, handler)
+        executor.shutdown()
+        node.destroy_node()
+        context.try_shutdown()
