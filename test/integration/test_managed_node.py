@@ -12,14 +12,11 @@ import sys
 from pathlib import Path
 
 import pytest
-import rclpy
 from geometry_msgs.msg import PoseArray
 from lifecycle_msgs.srv import ChangeState, GetState
 from rcl_interfaces.srv import SetParameters
-from rclpy.context import Context
 from rclpy.parameter import Parameter
 from test_node import (
-    DOMAIN_ID,
     HORIZON,
     RESULTS,
     STARTUP_TIMEOUT_S,
@@ -29,6 +26,7 @@ from test_node import (
     Probe,
     make_checkpoint,
     pose_parameters,
+    ros_context,  # noqa: F401  (the module's DDS context fixture)
 )
 
 from msg_adapters.trajectory import motion_from_trajectory
@@ -39,17 +37,6 @@ NAMESPACE = '/managed_test'
 NODE = f'{NAMESPACE}/predictor'
 OUTPUTS = (*RESULTS, 'diagnostics')
 ANSWER_TIMEOUT_S = 30.0
-
-
-@pytest.fixture(scope='module')
-def context():
-    with pytest.MonkeyPatch.context() as patch:
-        patch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-        patch.setenv('ROS_DOMAIN_ID', str(DOMAIN_ID))
-        context = Context()
-        rclpy.init(context=context, domain_id=DOMAIN_ID)
-        yield context
-        rclpy.shutdown(context=context)
 
 
 class Lifecycle:
@@ -100,10 +87,10 @@ def wait_unplugged(probe: Probe) -> None:
 
 
 @pytest.fixture
-def managed(context, tmp_path):
+def managed(ros_context, tmp_path):  # noqa: F811
     """A managed predictor on its own checkpoint (a file the test may delete), unconfigured."""
     checkpoint = make_checkpoint(tmp_path / 'model.pt', 'ntu-25')
-    probe = Probe(context, PoseArray, input_reliable=True, prefix=NAMESPACE)
+    probe = Probe(ros_context, PoseArray, input_reliable=True, prefix=NAMESPACE)
     node = NodeProcess(tmp_path, pose_parameters(checkpoint, **probe.topic_parameters),
                        MANAGED_PREDICTOR, NAMESPACE)
     try:
@@ -194,11 +181,11 @@ def test_sigint_while_active_exits_0(managed):
     assert lifecycle.node.stop(signal.SIGINT) == 0, lifecycle.node.log()
 
 
-def test_the_plain_node_has_no_lifecycle(context, tmp_path):
+def test_the_plain_node_has_no_lifecycle(ros_context, tmp_path):  # noqa: F811
     """``predictor`` is unchanged: it predicts from start-up and offers no lifecycle service."""
     checkpoint = make_checkpoint(tmp_path / 'model.pt', 'ntu-25')
     namespace = f'/plain_test_{os.getpid()}'
-    probe = Probe(context, PoseArray, input_reliable=True, prefix=namespace)
+    probe = Probe(ros_context, PoseArray, input_reliable=True, prefix=namespace)
     node = NodeProcess(tmp_path, pose_parameters(checkpoint, **probe.topic_parameters),
                        namespace=namespace)
     try:

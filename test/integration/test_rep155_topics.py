@@ -4,15 +4,11 @@ until the core forgets it, and ``/humans/bodies/tracked`` listing them."""
 
 import time
 
-import pytest
-import rclpy
-from rclpy.context import Context
 from rclpy.qos import QoSProfile
 from std_msgs.msg import String
 from test_node import (
     CLASS_NAMES,
     DIAGNOSTICS_RATE_HZ,
-    DOMAIN_ID,
     HORIZON,
     PERIOD_NS,
     RESULTS,
@@ -21,6 +17,7 @@ from test_node import (
     NodeProcess,
     Probe,
     make_checkpoint,
+    ros_context,  # noqa: F401  (the module's DDS context fixture)
     skeleton,
 )
 from visualization_msgs.msg import MarkerArray
@@ -33,17 +30,6 @@ from msg_adapters.trajectory import motion_from_trajectory
 BODIES = '/humans/bodies'
 OUTPUT_NAMES = {'motion': 'predicted_motion', 'action': 'action', 'scores': 'action/scores',
                 'markers': 'predicted_motion/markers'}
-
-
-@pytest.fixture(scope='module')
-def context():
-    with pytest.MonkeyPatch.context() as patch:
-        patch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-        patch.setenv('ROS_DOMAIN_ID', str(DOMAIN_ID))
-        context = Context()
-        rclpy.init(context=context, domain_id=DOMAIN_ID)
-        yield context
-        rclpy.shutdown(context=context)
 
 
 def subscribe_rep155(probe: Probe, body_ids: tuple[str, ...]) -> None:
@@ -61,9 +47,9 @@ def tracked(probe: Probe) -> list[list[str]]:
     return [body_ids_from_message(msg) for msg in probe.messages['tracked']]
 
 
-def test_each_body_in_its_namespace_while_tracked(context, tmp_path):
+def test_each_body_in_its_namespace_while_tracked(ros_context, tmp_path):  # noqa: F811
     checkpoint = make_checkpoint(tmp_path / 'k4abt.pt', 'k4abt-32')
-    probe = Probe(context, MarkerArray, input_reliable=False, prefix='/rep155_test')
+    probe = Probe(ros_context, MarkerArray, input_reliable=False, prefix='/rep155_test')
     subscribe_rep155(probe, ('b0', 'b3'))
     node = NodeProcess(tmp_path, {
         'model_path': str(checkpoint), 'input_type': 'body_markers', 'tick_mode': 'timer',
