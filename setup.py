@@ -9,7 +9,7 @@ PACKAGE = 'ngc_ros'
 # colcon (setup.cfg) and to the venv's bin/ by `pip install -e .`.
 EXECUTABLES = [
     ('predictor', 'ngc_ros.cli.predictor_entry:main'),
-    ('managed_predictor', 'ngc_ros.cli.managed_predictor:main'),
+    ('managed_predictor', 'ngc_ros.cli.predictor_entry:managed_main'),
     ('replay', 'ngc_ros.cli.replay:main'),
     ('record', 'ngc_ros.cli.record:main'),
     ('convert', 'ngc_ros.cli.convert:main'),

@@ -11,6 +11,9 @@ A second executable rather than a ``lifecycle`` parameter: the node's kind (its 
 its lifecycle services) must be fixed before any parameter can be read through it, and
 a launch file's ``LifecycleNode`` names an executable; the parameter schema, shared
 with offline replay, stays the predictor's alone.
+
+The console script is :func:`ngc_ros.cli.predictor_entry.managed_main`, which handles the
+stop signals before this module's imports, as for ``predictor``.
 """
 
 import ngc_ros.cli.single_thread  # noqa: F401  (first: before numpy and torch load)

@@ -8,8 +8,6 @@ subscriptions exist in each state, what is published.
 
 import os
 import signal
-import sys
-from pathlib import Path
 
 import pytest
 from geometry_msgs.msg import PoseArray
@@ -18,6 +16,7 @@ from rcl_interfaces.srv import SetParameters
 from rclpy.parameter import Parameter
 from test_node import (
     HORIZON,
+    MANAGED_PREDICTOR,
     RESULTS,
     STARTUP_TIMEOUT_S,
     TAU,
@@ -32,7 +31,6 @@ from test_node import (
 from msg_adapters.trajectory import motion_from_trajectory
 from ngc_ros.cli.managed_predictor import main as managed_predictor_main
 
-MANAGED_PREDICTOR = Path(sys.executable).with_name('managed_predictor')
 NAMESPACE = '/managed_test'
 NODE = f'{NAMESPACE}/predictor'
 OUTPUTS = (*RESULTS, 'diagnostics')

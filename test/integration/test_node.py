@@ -49,6 +49,7 @@ from ngc_ros.model.runner import ModelRunner
 from ngc_ros.pipeline.contract import WARNING_THROTTLE_S
 
 PREDICTOR = Path(sys.executable).with_name('predictor')
+MANAGED_PREDICTOR = Path(sys.executable).with_name('managed_predictor')
 DOMAIN_ID = 1 + os.getpid() % 100
 TAU, HORIZON, PERIOD_S = 5, 3, 0.04
 PERIOD_NS = round(PERIOD_S * NS_PER_S)

@@ -23,7 +23,9 @@ from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 from test_node import (
     DIAGNOSTICS_RATE_HZ,
+    MANAGED_PREDICTOR,
     PERIOD_NS,
+    PREDICTOR,
     SENSOR_FRAME,
     TAU,
     NodeProcess,
@@ -345,16 +347,20 @@ def wait_for_library(node: NodeProcess, name: str, timeout_s: float = 60.0) -> b
     return False
 
 
-@pytest.mark.parametrize(('signum', 'loaded'), [
-    (signal.SIGINT, 'numpy'),            # the package's imports under way
-    (signal.SIGTERM, '_rclpy_pybind11'),  # rclpy imported
-    (signal.SIGINT, 'libtorch'),          # torch loading: the longest import
-    (signal.SIGTERM, 'librmw_fastrtps'),  # rclpy initialised: the node being built
-])
-def test_a_signal_during_start_up_stops_the_node_cleanly(ntu_model, tmp_path, signum, loaded):
+@pytest.mark.parametrize(('signum', 'loaded', 'executable'), [
+    (signal.SIGINT, 'numpy', PREDICTOR),            # the package's imports under way
+    (signal.SIGTERM, '_rclpy_pybind11', PREDICTOR),  # rclpy imported
+    (signal.SIGINT, 'libtorch', PREDICTOR),          # torch loading: the longest import
+    (signal.SIGTERM, 'librmw_fastrtps', PREDICTOR),  # rclpy initialised: the node being built
+    (signal.SIGINT, 'numpy', MANAGED_PREDICTOR),     # the managed node's console script too
+    (signal.SIGTERM, 'librmw_fastrtps', MANAGED_PREDICTOR),
+], ids=['SIGINT-numpy', 'SIGTERM-rclpy', 'SIGINT-torch', 'SIGTERM-rmw', 'managed-SIGINT-numpy',
+        'managed-SIGTERM-rmw'])
+def test_a_signal_during_start_up_stops_the_node_cleanly(ntu_model, tmp_path, signum, loaded,
+                                                         executable):
     """Imports, rclpy start-up, loading the model, declaring: wherever the signal falls.
     (Before the interpreter runs the script at all, Python's own start-up is not ours.)"""
-    node = NodeProcess(tmp_path, pose_parameters(ntu_model))
+    node = NodeProcess(tmp_path, pose_parameters(ntu_model), executable)
     assert wait_for_library(node, loaded), node.log()
     node.process.send_signal(signum)
     assert_stopped_cleanly(node, node.wait(), signum)
