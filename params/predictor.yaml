@@ -88,8 +88,8 @@ predictor:
     # whose per-frame chain is the CRF's learnt transitions made stochastic, fed the newest
     # frame's class probabilities (/human/action/scores, published unfiltered), then a dwell.
     # The filter starts afresh whenever the body's buffer resets.
-    label_dwell_s: 1.0        # [dynamic] another class must lead the filtered probabilities
-                              # this long (seconds) before the label switches to it;
+    label_dwell_s: 1.0        # [dynamic] another label (or 'unknown') must lead at every
+                              # tick this long (seconds) before the label switches to it;
                               # 0 = at once (range in [0, 3600] s)
     label_evidence_power: 0.5 # [dynamic] each tick's probabilities enter the filter raised
                               # to this power (successive windows share most of their
@@ -99,6 +99,10 @@ predictor:
                               # of the label is below this; negative = the checkpoint's
                               # calibrated unknown_below; 0 = never 'unknown' (range
                               # finite and < 1)
+    label_set: controller     # controller: a person upright in place (the classes standing,
+                              # still, gesturing) is published as one label, standing,
+                              # with their summed probability; classes: every class as
+                              # it is (the scores topic keeps every class in both)
 
     # --- predicted motion (/human/predicted_motion) ---
     # Per body and horizon step, the network's future is weighed against zero velocity (the

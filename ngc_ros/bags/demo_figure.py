@@ -81,11 +81,13 @@ def _timeline(axis: Axes, labels: list[tuple[int, str]], origin_ns: int, names: 
 
 def render_demo_figure(input_bag: BagReader, outputs: BagReader, input_layout: str,
                        model_layout: str, png: Path, class_names: tuple[str, ...],
-                       taxonomy: Mapping[str, tuple[str, ...]], instants: int = 4) -> Path:
+                       taxonomy: Mapping[str, tuple[str, ...]], instants: int = 4,
+                       label_set: str = 'controller') -> Path:
     """Draw the demo figure of `outputs` (predictions made from `input_bag`) into `png`.
 
     The ground truth is drawn as the model class it denotes (`truth_class` over
-    ``class_names`` and ``taxonomy``), so that it lines up with the published labels.
+    ``class_names`` and ``taxonomy``, published as ``label_set`` publishes it), so that it
+    lines up with the published labels.
     """
     stamps, truth = _input_frames(input_bag, input_layout, model_layout)
     motions = predicted_motions(outputs)
@@ -124,7 +126,7 @@ def render_demo_figure(input_bag: BagReader, outputs: BagReader, input_layout: s
             panels.append((axis, np.concatenate(shown), horizontal))
     _frame_axes(panels)
     predicted = _labels(outputs, ACTION_TOPIC)
-    actual = [(stamp, truth_class(label, class_names, taxonomy) or label)
+    actual = [(stamp, truth_class(label, class_names, taxonomy, label_set) or label)
               for stamp, label in _labels(input_bag, GROUND_TRUTH_TOPIC)]
     names = sorted({label for _, label in predicted + actual})
     timeline = figure.add_subplot(grid[2, :])

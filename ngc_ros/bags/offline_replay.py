@@ -185,7 +185,8 @@ class OfflineReplay:
         self.errors = PredictionErrors(meta.horizon, params.max_gap_s)
         self.summary = ReplaySummary(
             horizon_s=meta.frame_period_s * np.arange(1, meta.horizon + 1),
-            class_names=meta.class_names, layout=meta.layout, taxonomy=meta.taxonomy)
+            class_names=meta.class_names, layout=meta.layout, taxonomy=meta.taxonomy,
+            label_set=params.label_set)
         self._reporter: DiagnosticsReporter | None = None
         self._next_report_ns = 0
         #: The open group: messages taken in since the last group was closed, in order.

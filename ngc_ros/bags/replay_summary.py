@@ -41,6 +41,8 @@ class ReplaySummary:
     """The model's joint layout, which the predictions are in."""
     taxonomy: dict[str, tuple[str, ...]] = field(default_factory=dict)
     """The checkpoint's taxonomy, which maps ground-truth labels onto the classes."""
+    label_set: str = 'controller'
+    """The node's ``label_set``: the labels the classes are published as."""
     frames: int = 0
     undecodable: int = 0
     """Messages skipped because their payload did not deserialise (not in `frames`)."""
@@ -89,7 +91,7 @@ class ReplaySummary:
 
     def truth_class(self, label: str) -> str | None:
         """The model class a ground-truth label denotes (None: none of them)."""
-        return truth_class(label, self.class_names, self.taxonomy)
+        return truth_class(label, self.class_names, self.taxonomy, self.label_set)
 
     def compared_ticks(self) -> list[tuple[str, str]]:
         """(published label, true class) of each tick with a true class in force at its

@@ -119,7 +119,8 @@ def main(argv: list[str] | None = None) -> int:
     print('live vs offline: ' + compare_predictions(BagReader(live),
                                                      BagReader(offline)).describe())
     png = render_demo_figure(reader, BagReader(live), args.input_layout, summary.layout,
-                             args.out / 'demo.png', summary.class_names, summary.taxonomy)
+                             args.out / 'demo.png', summary.class_names, summary.taxonomy,
+                             label_set=summary.label_set)
     print(f'figure: {png}')
     return 0
 

@@ -104,6 +104,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--synthetic', type=int,
                         help='cmu-clips: synthetic labelled sequences added to training')
     parser.add_argument('--export', type=Path, help='also write the final model here')
+    parser.add_argument('--calibrate', type=Path, metavar='CHECKPOINT',
+                        help="train nothing: calibrate the 'unknown' floor of CHECKPOINT anew "
+                             "on this recipe's held-out recordings (for the node's default "
+                             'label set) and rewrite it, weights unchanged')
     parser.add_argument('--select-by', choices=SELECTION_CRITERIA,
                         help='validation column that picks the exported epoch (lowest): '
                              "'val_error' (default, mean joint error) or 'val_total' "
@@ -201,6 +205,8 @@ def run(argv: list[str]) -> int:
     settings = resolve(build_parser().parse_args(argv))
     refit = bool(settings.get('refit'))
     data = load_data(settings)
+    if settings.get('calibrate'):
+        return recalibrate(Path(settings['calibrate']), data, settings['storage'])
     # An epoch is chosen on the validation windows only when they are held out: not
     # after a refit (they trained) nor where they are the benchmark's test data.
     chooses = not (refit or dataset(settings['data']).training.validation_is_test)
@@ -272,6 +278,17 @@ def calibrated(model: NGCNet, meta: CheckpointMeta, data: TrainingData) -> Check
           f'become unknown, accuracy of the rest {calibration.accepted_accuracy:.3f}')
     return replace(with_training_record(meta, unknown_calibration=calibration.record()),
                    unknown_below=calibration.unknown_below)
+
+
+def recalibrate(path: Path, data: TrainingData, storage: str) -> int:
+    """Rewrite checkpoint ``path`` with its floor calibrated on ``data``'s held-out clips."""
+    if not (data.taxonomy and data.held_out_clips):
+        raise ValueError(f'--calibrate needs a recipe with a taxonomy and held-out recordings '
+                         f'({data.description.split(":")[0]} has none)')
+    model, meta = load_model(path)
+    save_checkpoint(path, model, calibrated(model, meta, data), storage)
+    print(f'rewrote {path}')
+    return 0
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -23,20 +23,26 @@ a near tie. A robot controller needs a label that changes when the person does, 
     their marginals are not independent observations and multiplying them at full
     weight would grow overconfident within a few ticks.
 
-(b) **Dwell hysteresis.** The published class switches to another only once that class
-    has been the filtered argmax at every tick for ``dwell_s`` (bag or capture time, from
-    the first tick it led). A shorter lead, or the published class leading again, does
-    not switch. The first tick publishes its argmax at once.
+(b) **Labels.** The filtered class probabilities are summed into the probabilities of the
+    labels the node publishes (``label_of_class``: the label set's grouping of the
+    model's classes, :func:`~ngc_ros.data.taxonomy.label_of_classes`; the controller set
+    publishes a person upright in place as one ``standing`` whether they stand still,
+    wait or gesture). The tick's *candidate* is the leading label, or
+    :data:`~ngc_ros.data.taxonomy.UNKNOWN` while the leading label's probability is
+    below ``unknown_below`` (0: never).
 
-(c) **Unknown.** The label to publish is :data:`~ngc_ros.data.taxonomy.UNKNOWN` while the
-    filtered probability of the held class is below ``unknown_below`` (0: never); the
-    class itself stays held. Going to or from ``unknown`` takes the same dwell: the
-    published label follows only once the held class has been below (or above) the
-    floor at every tick for ``dwell_s``, so a class hovering at the floor does not make
-    the label flicker between it and ``unknown``.
+(c) **Dwell hysteresis.** The published label switches to another (``unknown`` included)
+    only once that one has been the candidate at every tick for ``dwell_s`` (bag or
+    capture time, from the first tick it was). A shorter spell, or the published label
+    being the candidate again, does not switch. The first tick publishes its candidate
+    at once, and so does a tick after ``unknown``: a label that leads above the floor is
+    as sure as the floor asks, and waiting would only hold back the first label after
+    a buffer reset. So a label hovering at the floor changes at most twice per dwell
+    (into ``unknown`` after a dwell below it, straight out again), a label taking over
+    from another waits one dwell, not two.
 
-The state is a few numbers per body (belief, stamps, held class); the core keeps one
-filter per filling of a body's buffer, so a reset starts a fresh one
+The state is a few numbers per body (belief, stamps, the label and its candidate); the
+core keeps one filter per filling of a body's buffer, so a reset starts a fresh one
 (:mod:`ngc_ros.core.body_labels`).
 """
 from __future__ import annotations
@@ -53,11 +59,12 @@ from ngc_ros.data.taxonomy import UNKNOWN
 class LabelFilterSettings:
     """How the label is filtered (the node's ``label_*`` parameters)."""
 
-    #: Seconds another class must lead the filtered probabilities before it is published.
+    #: Seconds another label must be the candidate at every tick before it is published.
     dwell_s: float = 1.0
     #: The power (0, 1] each tick's newest-frame marginal is raised to before it is used.
     evidence_power: float = 0.5
-    #: ``unknown`` is published below this filtered probability of the held class (0: never).
+    #: The candidate is ``unknown`` below this filtered probability of the leading label
+    #: (0: never).
     unknown_below: float = 0.0
 
     def __post_init__(self) -> None:
@@ -108,38 +115,43 @@ class TransitionChain:
 class FilteredLabel:
     """What one tick publishes for a body's action."""
 
-    label: str                 # a class name or UNKNOWN
+    label: str                 # a label of the label set, or UNKNOWN
     probabilities: np.ndarray  # (C,) the filtered class probabilities
     changed: bool              # the label differs from this filter's previous one
     unknown: bool              # the label is UNKNOWN
+    #: The filtered probability of the published label (of the leading one for UNKNOWN).
+    label_probability: float = math.nan
 
 
 class LabelFilter:
     """The forward filter and dwell hysteresis of one body over its ticks (module doc)."""
 
     def __init__(self, chain: TransitionChain, settings: LabelFilterSettings,
-                 class_names: tuple[str, ...], frame_period_s: float) -> None:
+                 class_names: tuple[str, ...], frame_period_s: float,
+                 label_of_class: tuple[str, ...] | None = None) -> None:
+        """``label_of_class[c]``: the label class ``c`` is published as (None: its name)."""
+        label_of_class = class_names if label_of_class is None else tuple(label_of_class)
+        if len(label_of_class) != len(class_names):
+            raise ValueError(f'{len(label_of_class)} labels for {len(class_names)} classes')
         self._chain = chain
         self._settings = settings
-        self._class_names = class_names
+        self._class_count = len(class_names)
+        self._labels = tuple(dict.fromkeys(label_of_class))
+        self._group = np.array([self._labels.index(label) for label in label_of_class])
         self._frame_ns = int(round(frame_period_s * 1e9))
         self._dwell_ns = int(round(settings.dwell_s * 1e9))
         self._belief: np.ndarray | None = None
         self._stamp_ns = 0
         #: Elapsed time not yet applied to the chain: under one frame period.
         self._carry_ns = 0
-        self._held = 0
-        #: The class leading the belief other than the held one, and since when.
-        self._leader: int | None = None
-        self._leader_since_ns = 0
         self._label: str | None = None
-        #: The label (unknown or the held class) waiting out the dwell, and since when.
-        self._waiting: str | None = None
-        self._waiting_since_ns = 0
+        #: The candidate other than the published label, and since when it has been.
+        self._candidate: str | None = None
+        self._candidate_since_ns = 0
 
     def retune(self, settings: LabelFilterSettings) -> None:
         """Go on under ``settings`` (a runtime change of the node's ``label_*``): the belief
-        and the class held are kept; a dwell under way is measured against the new one."""
+        and the published label are kept; a dwell under way is measured against the new one."""
         self._settings = settings
         self._dwell_ns = int(round(settings.dwell_s * 1e9))
 
@@ -153,40 +165,35 @@ class LabelFilter:
         belief = self._prior(stamp_ns) * evidence
         belief /= belief.sum()
         self._belief, self._stamp_ns = belief, stamp_ns
-        self._hold(int(np.argmax(belief)), stamp_ns)
-        below = bool(belief[self._held] < self._settings.unknown_below)
-        label = self._publish(UNKNOWN if below else self._class_names[self._held], stamp_ns)
+        grouped = np.bincount(self._group, weights=belief, minlength=len(self._labels))
+        leader = int(np.argmax(grouped))
+        wanted = (UNKNOWN if grouped[leader] < self._settings.unknown_below
+                  else self._labels[leader])
+        label = self._publish(wanted, stamp_ns)
         changed = self._label is not None and label != self._label
         self._label = label
-        return FilteredLabel(label, belief, changed, label == UNKNOWN)
+        probability = (grouped[leader] if label == UNKNOWN
+                       else grouped[self._labels.index(label)])
+        return FilteredLabel(label, belief, changed, label == UNKNOWN, float(probability))
 
     def _publish(self, wanted: str, stamp_ns: int) -> str:
-        """The label to publish: ``wanted`` at once between classes (their dwell is the held
-        class's) and at the first tick; into or out of ``unknown`` after the dwell."""
-        if self._label is None or wanted == self._label or UNKNOWN not in (wanted, self._label):
-            self._waiting = None
+        """The label to publish: the first tick's candidate at once, as a label out of
+        ``unknown``; another label (``unknown`` included) once it has been the candidate
+        for the dwell."""
+        if self._label in (None, UNKNOWN, wanted):
+            self._candidate = None
             return wanted
-        if wanted != self._waiting:
-            self._waiting, self._waiting_since_ns = wanted, stamp_ns
-        if stamp_ns - self._waiting_since_ns >= self._dwell_ns:
-            self._waiting = None
+        if wanted != self._candidate:
+            self._candidate, self._candidate_since_ns = wanted, stamp_ns
+        if stamp_ns - self._candidate_since_ns >= self._dwell_ns:
+            self._candidate = None
             return wanted
         return self._label
 
     def _prior(self, stamp_ns: int) -> np.ndarray:
         """The belief carried forward to ``stamp_ns`` (uniform before the first tick)."""
         if self._belief is None:
-            return np.full(len(self._class_names), 1.0 / len(self._class_names))
+            return np.full(self._class_count, 1.0 / self._class_count)
         self._carry_ns += max(stamp_ns - self._stamp_ns, 0)
         steps, self._carry_ns = divmod(self._carry_ns, self._frame_ns)
         return self._belief @ self._chain.power(steps)
-
-    def _hold(self, leader: int, stamp_ns: int) -> None:
-        """The dwell hysteresis: switch the held class once ``leader`` has led long enough."""
-        if self._label is None or leader == self._held:
-            self._held, self._leader = leader, None
-            return
-        if leader != self._leader:
-            self._leader, self._leader_since_ns = leader, stamp_ns
-        if stamp_ns - self._leader_since_ns >= self._dwell_ns:
-            self._held, self._leader = leader, None

@@ -44,7 +44,7 @@ from ngc_ros.core.online_blend import BlendSettings, BodyBlend
 from ngc_ros.core.untracked import is_untracked
 from ngc_ros.data.interpolation import interpolate_frames
 from ngc_ros.data.layouts import JOINT_MAPS, JointMap, get_layout, joint_mapping, remap
-from ngc_ros.data.taxonomy import UNKNOWN
+from ngc_ros.data.taxonomy import UNKNOWN, label_of_classes
 from ngc_ros.model.runner import Inference, ModelRunner
 
 #: Why a frame is not buffered: its content or stamp is unusable, or (the last two) its
@@ -111,6 +111,8 @@ class Prediction:
     network_future: np.ndarray | None = None
     #: (H,) the network's weight per horizon step in ``future`` (None: no blend).
     blend_weights: np.ndarray | None = None
+    #: The filtered probability of ``label`` (of the leading label when it is unknown).
+    label_probability: float = float('nan')
 
 
 @dataclass
@@ -153,6 +155,9 @@ class CoreConfig:
     label_evidence_power: float = 0.5
     #: ``unknown`` below this filtered probability (0: never; None: the checkpoint's).
     label_unknown_below: float | None = None
+    #: Which labels are published (ngc_ros.data.taxonomy.LABEL_SETS): 'controller' puts
+    #: the classes of a person upright in place under one label, 'classes' keeps them.
+    label_set: str = 'controller'
     #: Weigh the network's future against zero velocity per body and horizon by how each
     #: did on this body's recent frames (:mod:`ngc_ros.core.online_blend`).
     online_blend: bool = True
@@ -255,8 +260,9 @@ class PredictorCore:
         tick (older evidence has then left the window too), the configured settings."""
         meta = self.runner.meta
         chain = TransitionChain(self.runner.crf_transitions, max_steps=max(self.tau, 1))
+        labels = label_of_classes(meta.class_names, self.config.label_set)
         return BodyLabels(lambda: LabelFilter(chain, self._label_filter_settings,
-                                              meta.class_names, self.dt_s))
+                                              meta.class_names, self.dt_s, labels))
 
     def _label_settings(self, config: CoreConfig) -> LabelFilterSettings:
         """The label filter's settings in ``config`` (``label_unknown_below`` None: the
@@ -524,15 +530,17 @@ class PredictorCore:
         steps = np.arange(1, self.horizon + 1, dtype=np.float64)
         if filtered is None:
             label, filtered_scores = UNKNOWN, np.full(len(meta.class_names), np.nan)
+            probability = float('nan')
         else:
             label, filtered_scores = filtered.label, filtered.probabilities
+            probability = filtered.label_probability
         return Prediction(
             body_id=pending.body_id, stamp_ns=stamp, frame_id=pending.frame_id, dt_s=self.dt_s,
             joint_names=meta.joint_names, observed=pending.window, future=future,
             future_stamps_ns=stamp + np.rint(steps * self.dt_s * 1e9).astype(np.int64),
             label_path=path, label=label, class_names=meta.class_names, scores=scores,
             filtered_scores=filtered_scores, network_future=network_future,
-            blend_weights=weights)
+            blend_weights=weights, label_probability=probability)
 
 
 def infer_plans(runner: ModelRunner, plans: list[StepPlan],

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from ngc_ros.core.predictor_core import CoreConfig, Frame, Prediction, PredictorCore, infer_plans
+from ngc_ros.data.taxonomy import UNKNOWN
 
 #: Ticks per network call (the windows of consecutive ticks, as batched replay runs them).
 BATCH = 32
@@ -44,8 +45,27 @@ class StreamScore:
     @property
     def label_changes_per_minute(self) -> float:
         """How often the published label changed, per minute of recording."""
-        changes = sum(a != b for a, b in zip(self.labels, self.labels[1:], strict=False))
-        return 60.0 * changes / max(self.duration_s, 1e-9)
+        return 60.0 * _changes(self.labels) / max(self.duration_s, 1e-9)
+
+    @property
+    def first_label_s(self) -> float | None:
+        """Seconds from the first tick to the first one labelled other than ``unknown``
+        (None: never): how long the filter took to name what the person does."""
+        first = next((k for k, label in enumerate(self.labels) if label != UNKNOWN), None)
+        if first is None or not self.stamps_s:
+            return None
+        return self.stamps_s[first] - self.stamps_s[0]
+
+    @property
+    def changes_after_first_label_per_minute(self) -> float | None:
+        """Label changes after the first label other than ``unknown``, per minute of the
+        recording after it (None: never labelled): the flicker, without the one change
+        out of ``unknown`` while the filter gathers its first evidence."""
+        first = next((k for k, label in enumerate(self.labels) if label != UNKNOWN), None)
+        if first is None or not self.stamps_s:
+            return None
+        remaining_s = self.stamps_s[-1] - self.stamps_s[first]
+        return 60.0 * _changes(self.labels[first:]) / max(remaining_s, 1e-9)
 
     def label_shares(self) -> dict[str, float]:
         """Share of the ticks of each published label, largest first."""
@@ -57,7 +77,20 @@ class StreamScore:
         return {'name': self.name, 'errors': {k: v.tolist() for k, v in self.errors.items()},
                 'scored': self.scored.tolist(), 'duration_s': self.duration_s,
                 'ticks': len(self.labels), 'label_shares': self.label_shares(),
-                'label_changes_per_minute': self.label_changes_per_minute}
+                'label_changes_per_minute': self.label_changes_per_minute,
+                'first_label_s': self.first_label_s,
+                'changes_after_first_label_per_minute':
+                    self.changes_after_first_label_per_minute}
+
+
+def _or_never(value: float | None) -> str:
+    """A table cell: ``value`` to one decimal, or 'never' (no label other than unknown)."""
+    return 'never' if value is None else f'{value:.1f}'
+
+
+def _changes(labels: tuple[str, ...]) -> int:
+    """How many ticks publish a label other than the tick before."""
+    return sum(a != b for a, b in zip(labels, labels[1:], strict=False))
 
 
 def stream_predictions(core: PredictorCore, stamps_s: np.ndarray, frames: np.ndarray,
@@ -138,8 +171,9 @@ def format_stream_scores(scores: list[StreamScore], period_s: float,
     """Markdown: per recording and predictor the error (mm) at ``horizons_ms``, with labels."""
     steps = [int(round(ms / 1000 / period_s)) - 1 for ms in horizons_ms]
     lines = ['| recording | predictor | ' + ' | '.join(f'{m} ms' for m in horizons_ms)
-             + ' | NGC / zero velocity | labels (share of ticks) | changes / min |',
-             '|---|---|' + '---:|' * len(horizons_ms) + '---:|---|---:|']
+             + ' | NGC / zero velocity | labels (share of ticks) | changes / min | first '
+               'label after (s) | changes / min after it |',
+             '|---|---|' + '---:|' * len(horizons_ms) + '---:|---|---:|---:|---:|']
     for score in scores:
         ratio = score.errors['NGC'][steps] / np.maximum(score.errors['zero-velocity'][steps],
                                                         1e-12)
@@ -148,6 +182,8 @@ def format_stream_scores(scores: list[StreamScore], period_s: float,
         for name in PREDICTORS:
             cells = ' | '.join(f'{1000 * score.errors[name][k]:.1f}' for k in steps)
             extra = (f' | {ratio.min():.2f}-{ratio.max():.2f} | {shares} | '
-                     f'{score.label_changes_per_minute:.1f} |' if name == 'NGC' else ' | | | |')
+                     f'{score.label_changes_per_minute:.1f} | {_or_never(score.first_label_s)} '
+                     f'| {_or_never(score.changes_after_first_label_per_minute)} |'
+                     if name == 'NGC' else ' | | | | | |')
             lines.append(f'| {score.name} | {name} | {cells}{extra}')
     return '\n'.join(lines) + '\n'

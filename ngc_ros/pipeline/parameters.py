@@ -37,6 +37,7 @@ from ngc_ros.core.frame_buffer import MAX_INPUT_RATE_HZ
 from ngc_ros.core.frame_convention import HANDEDNESS, UP_AXES
 from ngc_ros.core.predictor_core import CoreConfig
 from ngc_ros.data.file_kinds import file_kind
+from ngc_ros.data.taxonomy import LABEL_SETS
 from ngc_ros.model.device_names import DEVICE_HELP, is_device_name
 from ngc_ros.model.precision_names import PRECISIONS, REFUSED
 from ngc_ros.pipeline.contract import (
@@ -68,6 +69,7 @@ _FRAMES = ('it shapes every frame the buffers hold: a change would mix frames of
            'meanings in one window')
 _SCHEDULE = 'the tick mode and timer are set up at start-up'
 _BLEND = "the online blend's per-body weights are learnt under it"
+_LABEL_SET = "every body's label filter sums its classes into this set's labels from the start"
 
 
 class StartupError(ValueError):
@@ -257,9 +259,10 @@ class PredictorParameters:
     qos_depth: int = _param(10, 'history depth of the input and output topics',
                             within=Interval(1, 10_000), read_only=_WIRED)
     label_dwell_s: float = _param(
-        1.0, 'the published action label switches to another class only after it has led '
-             'the filtered class probabilities for this long (s); 0 = at once; at most an '
-             'hour', within=Interval(0.0, 3600.0, 's'), read_only=None)
+        1.0, 'the published action label switches to another (unknown included) only after '
+             'that one has been the leading label (or unknown) at every tick for this long '
+             '(s); 0 = at once; at most an hour', within=Interval(0.0, 3600.0, 's'),
+        read_only=None)
     label_evidence_power: float = _param(
         0.5, "each tick's newest-frame class probabilities enter the label filter raised to "
              'this power: overlapping windows are no independent evidence',
@@ -268,6 +271,12 @@ class PredictorParameters:
         -1.0, "publish 'unknown' while the filtered probability of the label is below this; "
               "negative = the checkpoint's calibrated value, 0 = never",
         within=Interval(-math.inf, 1.0, high_open=True), read_only=None)
+    label_set: str = _param(
+        'controller', f'the labels published, one of {LABEL_SETS}: controller publishes a '
+                      'person upright in place (the classes standing, still, gesturing) as '
+                      'one label, standing, with their summed probability; classes every '
+                      'class of the model; the scores topic keeps every class in both',
+        check=_one_of(LABEL_SETS), read_only=_LABEL_SET)
     online_blend: bool = _param(
         True, "weigh the network's future against zero velocity per body and horizon by "
               'how each did on that body\'s frames so far (an exponentially weighted '

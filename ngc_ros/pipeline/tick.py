@@ -64,7 +64,7 @@ def build_core(params: PredictorParameters) -> PredictorCore:
             max_abs_coord_m=params.max_abs_coord_m, max_stamp_ns=MAX_STAMP_NS,
             label_dwell_s=params.label_dwell_s,
             label_evidence_power=params.label_evidence_power,
-            label_unknown_below=_unknown_below(params),
+            label_unknown_below=_unknown_below(params), label_set=params.label_set,
             online_blend=params.online_blend, blend_half_life_s=params.blend_half_life_s))
     except ValueError as error:  # CheckpointError, CheckpointMismatch, LayoutError
         raise StartupError(f'cannot use {model}: {error}') from error

@@ -206,3 +206,8 @@ def test_label_settings_retuned_while_running_apply_to_the_running_filter(sticky
     with pytest.raises(ValueError, match='evidence_power'):
         core.retune_labels(dwell_s=0.0, evidence_power=0.0, unknown_below=None)
     assert core.config.label_unknown_below == 0.999   # a refused retune changed nothing
+
+
+def test_the_core_refuses_an_unknown_label_set(sticky):
+    with pytest.raises(ValueError, match='coarse'):
+        core_of(sticky, label_set='coarse')

@@ -161,20 +161,63 @@ def test_unknown_below_the_threshold_and_not_above():
     assert low.label == UNKNOWN and low.unknown and low.changed
 
 
-def test_unknown_judges_the_held_class_and_waits_out_the_dwell_both_ways():
+def test_unknown_waits_out_the_dwell_and_is_left_at_once():
     f = memoryless(dwell_s=1.0, unknown_below=0.6)
     assert f.update(MS, np.array([0.8, 0.2])).label == 'stand'
-    blip = f.update(MS + FRAME_NS, np.array([0.3, 0.7]))   # walk leads, stand still held
-    assert blip.label == 'stand' and not blip.unknown      # below the floor, not for 1 s
+    blip = f.update(MS + FRAME_NS, np.array([0.3, 0.7]))   # walk leads, above the floor
+    assert blip.label == 'stand' and not blip.unknown      # but not for 1 s
     assert blip.probabilities[0] == pytest.approx(0.3)
-    # Neither class reaches 0.6 for a while: unknown once the held class has been below
-    # the floor for the dwell (25 frames of 40 ms from the first tick below it).
+    assert blip.label_probability == pytest.approx(0.3)    # of the label published
+    # Neither class reaches 0.6 from tick 2: unknown is the candidate, published once it
+    # has been for the dwell (25 frames of 40 ms after tick 2), not counting the walk blip.
     labels = [f.update(MS + k * FRAME_NS, np.array([0.45, 0.55])).label for k in range(2, 40)]
     first_unknown = labels.index(UNKNOWN) + 2
-    assert first_unknown == 26 and set(labels[first_unknown - 2:]) == {UNKNOWN}
-    # Back above the floor: the class returns only after the dwell too.
-    back = [f.update(MS + k * FRAME_NS, np.array([0.1, 0.9])).label for k in range(40, 70)]
-    assert back[:24] == [UNKNOWN] * 24 and back[25] == 'walk'
+    assert first_unknown == 27 and set(labels[first_unknown - 2:]) == {UNKNOWN}
+    assert f.update(MS + 40 * FRAME_NS, np.array([0.5, 0.5])).label_probability == 0.5
+    # Back above the floor: out of unknown at once, with the label's probability.
+    back = f.update(MS + 41 * FRAME_NS, np.array([0.1, 0.9]))
+    assert (back.label, back.changed, back.label_probability) == ('walk', True,
+                                                                  pytest.approx(0.9))
+    # Into unknown again only after a dwell below the floor.
+    again = [f.update(MS + k * FRAME_NS, np.array([0.5, 0.5])).label for k in range(42, 70)]
+    assert again[:24] == ['walk'] * 24 and again[25] == UNKNOWN
+
+
+def test_a_label_set_sums_its_classes_and_judges_the_sums():
+    """Classes published as one label lead (and clear the floor) with their summed
+    probability; the belief itself stays per class."""
+    classes = ('still', 'gesturing', 'walking')
+    grouped = LabelFilter(TransitionChain(np.zeros((3, 3)), 10),
+                          LabelFilterSettings(0.0, 1.0, 0.5), classes, DT_S,
+                          ('standing', 'standing', 'walking'))
+    each = memoryless(classes, dwell_s=0.0, unknown_below=0.5)
+    scores = np.array([0.3, 0.3, 0.4])    # walking leads per class, standing as a label
+    out = grouped.update(MS, scores)
+    assert (out.label, out.label_probability) == ('standing', pytest.approx(0.6))
+    np.testing.assert_allclose(out.probabilities, scores)
+    alone = each.update(MS, scores)
+    assert alone.label == UNKNOWN and alone.label_probability == pytest.approx(0.4)
+    with pytest.raises(ValueError, match='2 labels for 3 classes'):
+        LabelFilter(TransitionChain(np.zeros((3, 3)), 10), LabelFilterSettings(), classes,
+                    DT_S, ('a', 'b'))
+
+
+@pytest.mark.parametrize('seed', range(10))
+def test_grouping_equals_a_filter_on_the_summed_scores_of_a_memoryless_chain(seed):
+    """With equal potentials the belief is the tempered evidence, so the grouped filter's
+    labels are those of an ungrouped filter fed the sums of the (power 1) scores."""
+    rng = np.random.default_rng(seed)
+    classes = ('a', 'b', 'c', 'd')
+    labels = ('x', 'x', 'y', 'z')
+    grouped = LabelFilter(TransitionChain(np.zeros((4, 4)), 10),
+                          LabelFilterSettings(0.12, 1.0, 0.45), classes, DT_S, labels)
+    summed = LabelFilter(TransitionChain(np.zeros((3, 3)), 10),
+                         LabelFilterSettings(0.12, 1.0, 0.45), ('x', 'y', 'z'), DT_S)
+    for k in range(60):
+        scores = rng.dirichlet(np.ones(4))
+        stamp = MS + k * FRAME_NS
+        sums = np.array([scores[0] + scores[1], scores[2], scores[3]])
+        assert grouped.update(stamp, scores).label == summed.update(stamp, sums).label
 
 
 def test_zero_threshold_is_never_unknown():

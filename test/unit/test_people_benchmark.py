@@ -79,6 +79,19 @@ def test_label_statistics():
     assert score.label_shares() == {'walking': 0.7, 'still': 0.3}
 
 
+def test_the_first_label_and_the_changes_after_it():
+    """Three ticks unknown (2 s), then walking, still, walking over the next 6 s: one
+    change out of unknown, then two in 6 s (20 per minute); all three in 8 s."""
+    labels = (taxonomy.UNKNOWN,) * 3 + ('walking',) * 3 + ('still',) * 2 + ('walking',)
+    stamps = (0.0, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 7.0, 8.0)
+    score = StreamScore('x', {}, np.zeros(1), labels, 8.0, stamps)
+    assert score.first_label_s == pytest.approx(2.0)
+    assert score.changes_after_first_label_per_minute == pytest.approx(20.0)
+    assert score.label_changes_per_minute == pytest.approx(22.5)
+    never = StreamScore('y', {}, np.zeros(1), (taxonomy.UNKNOWN,) * 4, 3.0, (0.0, 1.0, 2.0, 3.0))
+    assert never.first_label_s is None and never.changes_after_first_label_per_minute is None
+
+
 def write_take(path, frames):
     path.parent.mkdir(parents=True, exist_ok=True)
     text = '\n'.join(','.join(f'{v:.6f}' for v in row) for row in frames) + '\n'

@@ -6,6 +6,7 @@ import pytest
 
 from ngc_ros.bags.replay_summary import ReplaySummary, print_summary
 from ngc_ros.bags.truth_labels import truth_class
+from ngc_ros.data.taxonomy import CLASSES as CLASSES_OF_TAXONOMY
 from ngc_ros.data.taxonomy import TAXONOMY, UNKNOWN
 
 CLASSES = ('walking', 'running', 'still')
@@ -28,7 +29,27 @@ def summary(taxonomy=SMALL_TAXONOMY, classes=CLASSES) -> ReplaySummary:
     ('hop', TAXONOMY, 'jumping'),
 ])
 def test_a_true_label_denotes_a_class_through_the_taxonomy(label, taxonomy, expected):
-    assert truth_class(label, CLASSES + ('jumping',), taxonomy) == expected
+    assert truth_class(label, CLASSES + ('jumping',), taxonomy, 'classes') == expected
+
+
+@pytest.mark.parametrize(('label', 'expected'), [
+    ('directions', 'standing'), ('posing', 'standing'), ('still', 'standing'),
+    ('walk', 'walking'), ('sittingdown', 'sitting_down'), ('nothing', None)])
+def test_the_controller_set_publishes_a_person_upright_in_place_as_standing(label, expected):
+    assert truth_class(label, CLASSES_OF_TAXONOMY, TAXONOMY) == expected
+    assert truth_class(label, CLASSES_OF_TAXONOMY, TAXONOMY, 'controller') == expected
+
+
+def test_a_summary_scores_in_its_label_set():
+    """Truth 'directions' (gesturing) agrees with a published 'standing' in the controller
+    set, and only with 'gesturing' in the classes set."""
+    for label_set, agreeing in (('controller', 'standing'), ('classes', 'gesturing')):
+        s = ReplaySummary(horizon_s=np.array([0.04]), class_names=CLASSES_OF_TAXONOMY,
+                          layout='ntu-25', taxonomy=dict(TAXONOMY), label_set=label_set)
+        s.note_truth(1 * S, 'directions')
+        for k, label in enumerate((agreeing, 'walking', agreeing, agreeing)):
+            s.note_prediction(2 * S + k, 0, label)
+        assert s.agreement() == pytest.approx(0.75)
 
 
 def test_walk_ground_truth_and_walking_output_agree_fully(capsys):
