@@ -323,7 +323,8 @@ def _run_people(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
     text = (f'{args.dataset}: mean per-joint position error (mm), body frame, H3.6M S5\n\n'
             f'{format_conditions(results.motion, period)}\n'
             f'recognition on S5 (clean): per frame {recognition.frame_accuracy:.3f}, per '
-            f'sequence {recognition.sequence_accuracy:.3f}\n'
+            f'sequence {recognition.sequence_accuracy:.3f}; per frame in the controller '
+            f"label set {recognition.frame_accuracy_in('controller'):.3f}\n"
             f'S5 walking takes streamed through the core (30 Hz Kinect-like tracker): '
             f'walking on {100 * results.walking_share():.1f} % of the ticks where the person '
             f'walks, {100 * results.take_share():.1f} % of all ({walking})\n')

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from ngc_ros.data import cmu_li
+from ngc_ros.data.taxonomy import label_of_classes
 
 #: Windows per network call.
 BATCH = 256
@@ -33,9 +34,17 @@ class RecognitionResults:
     sequences: dict[str, str]          # test file -> predicted class
     unscored_actions: tuple[str, ...]
 
+    def frame_accuracy_in(self, label_set: str) -> float:
+        """Per-frame accuracy once truth and prediction are both published in ``label_set``
+        (:func:`~ngc_ros.data.taxonomy.label_of_classes`): what the node's label gets right."""
+        labels = label_of_classes(self.class_names, label_set)
+        same = np.array([[truth == guess for guess in labels] for truth in labels])
+        return float(self.confusion[same].sum() / max(int(self.confusion.sum()), 1))
+
     def record(self) -> dict[str, Any]:
         """JSON-ready form."""
         return {'frame_accuracy': self.frame_accuracy,
+                'frame_accuracy_controller': self.frame_accuracy_in('controller'),
                 'sequence_accuracy': self.sequence_accuracy,
                 'class_names': list(self.class_names), 'confusion': self.confusion.tolist(),
                 'sequences': self.sequences, 'unscored_actions': list(self.unscored_actions)}

@@ -80,16 +80,50 @@ def test_no_sport_on_people_standing_and_gesturing(results):
         assert sum(shares.get(label, 0.0) for label in SPORTS) == 0.0, (score.name, shares)
 
 
+#: The real recordings (``real_sensors/README.md``), as ``evaluate`` names them.
+RECORDINGS = tuple(f'kinect_v2_laban/{name}' for name in (
+    'Ges01_wavehand', 'Ges02_balancinghands', 'Ges03_drawlines', 'Ges04_comehere',
+    'Ges05_demopoint', 'Ges06_chickenwing', 'KinectReader_joints')) + (
+    'azure_kinect/azure_positions',)
+#: The tracker loses this person's legs in the first 0.5 s and the last 1.5 s (knees above
+#: the pelvis, then walking up to 0.8 m from the sensor): ``sitting_down`` both times.
+LEGS_LOST = 'kinect_v2_laban/KinectReader_joints'
+LEGS = 'not reached: sitting_down where the tracker loses the legs'
+#: At the first tick the network is not sure yet (0.54-0.74 for ``standing``, under the
+#: 0.83 floor): ``unknown`` for 0.03-0.2 s, then the label; on 5-7 s recordings that one
+#: change is already 8-12 a minute.
+FIRST_TICK = 'not reached: the one change out of unknown at the first tick is 8-12 a minute'
+
+
+def sensor(results, name):
+    """The score of recording ``name``."""
+    (score,) = [s for s in results.sensors if s.name == name]
+    return score
+
+
 @needs_sensors
-@pytest.mark.xfail(strict=True, reason='not reached: 8-33 changes per minute on six of the eight, '
-                                       'into and out of unknown, on 5-37 s recordings (README)')
-def test_labels_change_at_most_six_times_a_minute(results):
-    for score in results.sensors:
-        assert score.label_changes_per_minute <= 6.0, (score.name, score.label_shares())
+@pytest.mark.parametrize('name', [
+    name if name == 'azure_kinect/azure_positions'
+    else pytest.param(name, marks=pytest.mark.xfail(
+        strict=True, reason=LEGS if name == LEGS_LOST else FIRST_TICK))
+    for name in RECORDINGS])
+def test_labels_change_at_most_six_times_a_minute(results, name):
+    score = sensor(results, name)
+    assert score.label_changes_per_minute <= 6.0, (name, score.label_shares())
 
 
-@pytest.mark.xfail(strict=True, reason='not reached: 0 % agreement, unknown then ball_sports on '
-                                       'the walk (README)')
+@needs_sensors
+@pytest.mark.parametrize('name', [
+    pytest.param(name, marks=pytest.mark.xfail(strict=True, reason=LEGS))
+    if name == LEGS_LOST else name for name in RECORDINGS])
+def test_after_the_first_label_at_most_six_changes_a_minute(results, name):
+    score = sensor(results, name)
+    assert score.first_label_s is not None and score.first_label_s <= 1.0, name
+    assert score.changes_after_first_label_per_minute <= 6.0, (name, score.label_shares())
+
+
+@pytest.mark.xfail(strict=True, reason='not reached: 11 % agreement, ball_sports on the crouched '
+                                       'walk of CMU subject 131 (README)')
 def test_the_demo_walk_is_walking(tmp_path):
     summary = run_offline_replay(REPO / 'bags' / 'demo_walk', tmp_path / 'out',
                                  load_parameters(), progress=False)
