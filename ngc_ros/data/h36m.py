@@ -95,13 +95,16 @@ def read_recording(path: Path | str) -> np.ndarray:
 
 def load_h36m(data_dir: Path | str, subjects: Iterable[int] = SUBJECTS,
               actions: Iterable[str] = ACTIONS, downsample: int = DOWNSAMPLE,
-              subactions: Iterable[int] = SUBACTIONS) -> dict[RecordingKey, np.ndarray]:
+              subactions: Iterable[int] = SUBACTIONS, missing: list[str] | None = None
+              ) -> dict[RecordingKey, np.ndarray]:
     """Load recordings keyed by ``(subject, action, subaction)``, each ``(T, 99)``.
 
     ``downsample`` keeps every n-th frame from the first (2 gives the
     literature's 25 fps). Unknown subjects or actions raise
     :class:`~ngc_ros.data.motion_text.UnknownNameError`; a missing directory
-    or file raises :class:`~ngc_ros.data.motion_text.MissingMotionFileError`.
+    raises :class:`~ngc_ros.data.motion_text.MissingMotionFileError`, and so does a
+    missing file unless ``missing`` is a list: the file is then left out and named
+    there (``S7/smoking_1``; a copy of the release may lack some files).
     ``data_dir`` may also be a folder above the subjects' (:func:`dataset_root`).
     """
     actions = check_names(actions, ACTIONS, 'H3.6M action')
@@ -115,11 +118,20 @@ def load_h36m(data_dir: Path | str, subjects: Iterable[int] = SUBJECTS,
                                      '(expected S1/ ... S11/ with {action}_{subaction}.txt, '
                                      'or h3.6m/dataset/ holding them)')
     data_dir = dataset_root(data_dir)
-    return {
-        (subject, action, subaction): downsample_frames(
-            read_recording(recording_path(data_dir, subject, action, subaction)), downsample)
-        for subject in subjects for action in actions for subaction in subactions
-    }
+    recordings = {}
+    for subject in subjects:
+        for action in actions:
+            for subaction in subactions:
+                try:
+                    frames = read_recording(recording_path(data_dir, subject, action,
+                                                           subaction))
+                except MissingMotionFileError:
+                    if missing is None:
+                        raise
+                    missing.append(f'S{subject}/{action}_{subaction}')
+                    continue
+                recordings[subject, action, subaction] = downsample_frames(frames, downsample)
+    return recordings
 
 
 def absolute_root(frames: np.ndarray) -> np.ndarray:

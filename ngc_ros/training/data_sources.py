@@ -87,8 +87,10 @@ def h36m_data(data_dir: Path, tau: int, horizon: int, actions: tuple[str, ...] |
     actions = tuple(actions or h36m.ACTIONS)
     fps = h36m.RECORDED_RATE_HZ / h36m.DOWNSAMPLE
 
+    missing: list[str] = []
+
     def load(subjects):
-        recordings = h36m.load_h36m(data_dir, subjects, actions)
+        recordings = h36m.load_h36m(data_dir, subjects, actions, missing=missing)
         return _expmap_clips(recordings, actions, fps, lambda key: key[1])
 
     train_subjects = h36m.train_subjects(hold_out_validation=not refit)
@@ -99,7 +101,8 @@ def h36m_data(data_dir: Path, tau: int, horizon: int, actions: tuple[str, ...] |
                         expmap_edges(H36M_SKELETON.parents), actions, 1 / fps, 'expmap',
                         (0, 0, 0), False, f'H3.6M exp-maps from {data_dir}, subjects '
                         f'{train_subjects}, validation S{h36m.VALIDATION_SUBJECT}'
-                        f'{REFIT_NOTE if refit else ""}')
+                        f'{REFIT_NOTE if refit else ""}'
+                        f'{"; missing from this copy: " + ", ".join(missing) if missing else ""}')
 
 
 def cmu_li_data(data_dir: Path, tau: int, horizon: int, actions: tuple[str, ...] | None = None,

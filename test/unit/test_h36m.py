@@ -85,6 +85,17 @@ def test_missing_file_directory_and_unknown_names(tmp_path):
         h36m.load_h36m(tmp_path, [2], ['walking'])
 
 
+def test_a_copy_missing_files_is_read_without_them_when_asked(tmp_path):
+    """Files absent from a copy of the release are left out and named, the others read."""
+    write_frames(tmp_path / 'S5' / 'walking_2.txt', numbered_frames(4))
+    write_frames(tmp_path / 'S6' / 'walking_1.txt', numbered_frames(6))
+    missing: list[str] = []
+    data = h36m.load_h36m(tmp_path, [5, 6], ['walking'], missing=missing)
+    assert sorted(data) == [(5, 'walking', 2), (6, 'walking', 1)]
+    assert missing == ['S5/walking_1', 'S6/walking_2']
+    np.testing.assert_array_equal(data[(6, 'walking', 1)][:, 0], [0, 2, 4])
+
+
 @pytest.mark.parametrize('given', ['unpacked', 'unpacked/h3.6m', 'unpacked/h3.6m/dataset'])
 def test_the_archive_unpacked_is_read_from_any_folder_above_the_subjects(tmp_path, given):
     frames = numbered_frames(4)
