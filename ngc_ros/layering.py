@@ -2,9 +2,10 @@
 
 Nothing here imports the modules it looks at: each file is parsed with ``ast`` and
 every ``import`` / ``from ... import`` in it, at any depth (inside functions and
-``TYPE_CHECKING`` blocks too), is read. ``test/unit/test_layering.py`` pins the rules;
-``python -m ngc_ros.layering`` writes the module counts and the layer picture of
-``docs/architecture.md``.
+``TYPE_CHECKING`` blocks too), is read. ``test/unit/test_layering.py`` pins the rules
+and checks that ``docs/architecture.md`` shows the current counts;
+``python -m ngc_ros.layering --doc --png docs/architecture.png`` rewrites them and the
+layer picture.
 """
 from __future__ import annotations
 
@@ -47,6 +48,11 @@ RULES: tuple[tuple[str, tuple[str, ...], str], ...] = (
     ('ngc_ros.pipeline', _above('pipeline'), 'the pipeline knows no shell, bag or CLI'),
     ('ngc_ros.node', ('ngc_ros.bags', 'ngc_ros.cli', 'ngc_ros.bench', 'ngc_ros.training',
                       'ngc_ros.evaluation'), 'the node is a thin shell on the pipeline'),
+    ('ngc_ros.bags', _above('bags'), 'bags know no training, evaluation, bench or CLI'),
+    ('ngc_ros.training', _above('training'),
+     'training builds windows and fits models; comparing them is evaluation\'s job'),
+    ('ngc_ros.evaluation', _above('evaluation'), 'evaluation knows no bench or CLI'),
+    ('ngc_ros.bench', _above('bench'), 'the measurements know no CLI'),
 )
 #: Every layer (the second part of a module name under ngc_ros, or msg_adapters)
 #: and the outside libraries the picture shows.
@@ -176,17 +182,46 @@ def plot_layers(graph: LayerGraph, path: Path) -> None:
     plt.close(fig)
 
 
+#: The lines around the current counts table in docs/architecture.md.
+DOC_MARKERS = ('<!-- layering: current counts (python -m ngc_ros.layering --doc) -->',
+               '<!-- /layering -->')
+ARCHITECTURE_DOC = REPO / 'docs' / 'architecture.md'
+
+
+def doc_table(text: str) -> str:
+    """The counts table between :data:`DOC_MARKERS` in ``text``; ValueError if absent."""
+    start, end = DOC_MARKERS
+    if start not in text or end not in text:
+        raise ValueError(f'no {start} ... {end} section')
+    return text.split(start, 1)[1].split(end, 1)[0].strip()
+
+
+def with_doc_table(text: str, table: str) -> str:
+    """``text`` with the table between :data:`DOC_MARKERS` replaced by ``table``."""
+    old = doc_table(text)
+    start = text.index(DOC_MARKERS[0])
+    head, tail = text[:start], text[start:]
+    return head + tail.replace(old, table, 1)
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Print the counts table; optionally write the layer picture."""
+    """Print the counts table; optionally write the layer picture and the doc's table."""
     parser = argparse.ArgumentParser(prog='python -m ngc_ros.layering', description=__doc__)
     parser.add_argument('--root', type=Path, default=REPO,
                         help='checkout to scan (default: this one)')
     parser.add_argument('--png', type=Path, help='also draw the layers here')
+    parser.add_argument('--doc', action='store_true',
+                        help=f'also rewrite the current counts in {ARCHITECTURE_DOC.name} '
+                             '(the table a unit test compares with this scan)')
     args = parser.parse_args(argv)
     graph = layer_graph(args.root)
-    print(counts_table(graph))
+    table = counts_table(graph)
+    print(table)
     if args.png is not None:
         plot_layers(graph, args.png)
+    if args.doc:
+        doc = args.root / 'docs' / 'architecture.md'
+        doc.write_text(with_doc_table(doc.read_text(), table))
     return 0
 
 

@@ -15,10 +15,10 @@ import numpy as np
 
 from ngc_ros.core.thread_pools import compute_threads
 from ngc_ros.data.windows import WindowSet
+from ngc_ros.evaluation.heldout import per_horizon_error
 from ngc_ros.model.precision_names import PRECISIONS
 from ngc_ros.model.runner import ModelRunner
 from ngc_ros.pipeline.diagnostics import Percentiles, percentiles
-from ngc_ros.training.heldout import per_horizon_error
 
 
 @dataclass(frozen=True)

@@ -20,6 +20,7 @@ import torch
 import yaml
 
 from ngc_ros.data.datasets import DATASETS, dataset, dataset_choice
+from ngc_ros.evaluation.heldout import compare_on_windows, format_comparison
 from ngc_ros.model.checkpoint import (
     STORAGES,
     CheckpointError,
@@ -33,7 +34,6 @@ from ngc_ros.model.devices import inference_device
 from ngc_ros.model.ngc import NGCNet
 from ngc_ros.model.runner import ModelRunner
 from ngc_ros.training.data_sources import TrainingData
-from ngc_ros.training.heldout import compare_on_windows, format_comparison
 from ngc_ros.training.trainer import (
     BEST_CHECKPOINT,
     SELECTION_CRITERIA,

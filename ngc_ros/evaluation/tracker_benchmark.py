@@ -25,6 +25,7 @@ from ngc_ros.evaluation.cmu_recognition import (
     score_recognition,
     scored_test_actions,
 )
+from ngc_ros.evaluation.heldout import compare_on_windows
 from ngc_ros.training.clip_windows import LabelledClip
 from ngc_ros.training.cmu_positions import (
     CONDITIONS,
@@ -34,7 +35,6 @@ from ngc_ros.training.cmu_positions import (
     recorded_clips,
     windows_of,
 )
-from ngc_ros.training.heldout import compare_on_windows
 
 SEED = 2024
 

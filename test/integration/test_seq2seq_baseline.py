@@ -12,7 +12,7 @@ from ngc_ros.bench.seq2seq_baseline import (
     save_seq2seq,
 )
 from ngc_ros.data.windows import WindowSet
-from ngc_ros.training.heldout import per_horizon_error
+from ngc_ros.evaluation.heldout import per_horizon_error
 
 SMALL = BaselineSettings(steps=600, batch_size=32, learning_rate=3e-3, hidden=64, threads=1)
 

@@ -3,19 +3,27 @@
 Each module is parsed (ast, nothing imported or run; ``ngc_ros.layering``), and every
 ``import`` and ``from ... import`` in it, at any depth, is checked against the rules:
 model, data, core and pipeline import no rclpy; the pipeline reaches ROS messages only
-through msg_adapters; msg_adapters imports no torch (nor ngc_ros); bags imports no node.
+through msg_adapters; msg_adapters imports no torch (nor ngc_ros); bags imports no node;
+and no layer imports one above it in the stack (model < data < core < pipeline < node <
+bags < training < evaluation < bench < cli), so the layers form no cycle.
 """
+
+from graphlib import TopologicalSorter
 
 import pytest
 
 from ngc_ros.layering import (
+    ARCHITECTURE_DOC,
+    DOC_MARKERS,
     REPO,
     RULES,
     counts_table,
+    doc_table,
     layer_graph,
     layer_of,
     modules_of,
     violations,
+    with_doc_table,
 )
 
 
@@ -82,8 +90,43 @@ def test_the_layer_graph_counts_a_tree_whose_imports_are_known(tmp_path):
     ('ngc_ros.pipeline', 'def f():\n    from ngc_ros.node import worker\n',
      ['ngc_ros.node', 'ngc_ros.node.worker']),
     ('ngc_ros.core', 'from ngc_ros.model.runner import ModelRunner\n', []),
+    ('ngc_ros.bags', 'from ngc_ros.training import trainer\n',
+     ['ngc_ros.training', 'ngc_ros.training.trainer']),
+    ('ngc_ros.training', 'from ngc_ros.evaluation.predictors import BASELINES\n',
+     ['ngc_ros.evaluation.predictors', 'ngc_ros.evaluation.predictors.BASELINES']),
+    ('ngc_ros.evaluation', 'import ngc_ros.bench.report\n', ['ngc_ros.bench.report']),
+    ('ngc_ros.bench', 'def f():\n    import ngc_ros.cli.bench\n', ['ngc_ros.cli.bench']),
+    ('ngc_ros.evaluation', 'from ngc_ros.training.clip_windows import LabelledClip\n', []),
 ])
 def test_no_layer_imports_a_layer_above_it(package, source, expected):
     found = sorted({name for rule in RULES if rule[0] == package
                     for name in violations(source, rule[1])})
     assert found == expected
+
+
+def test_the_layers_import_each_other_without_a_cycle():
+    """The measured graph (every layer, msg_adapters and the outside libraries included)
+    orders topologically: no layer reaches itself through others."""
+    graph = layer_graph()
+    dependencies: dict[str, set[str]] = {}
+    for importer, imported in graph.edges:
+        dependencies.setdefault(importer, set()).add(imported)
+    order = list(TopologicalSorter(dependencies).static_order())   # CycleError on a cycle
+    assert set(order) >= {'cli', 'node', 'core', 'model'}
+
+
+def test_the_architecture_doc_shows_the_counts_of_this_checkout():
+    """docs/architecture.md's "Now" table is what the scan counts (rewrite it with
+    ``python -m ngc_ros.layering --doc`` after a change)."""
+    assert doc_table(ARCHITECTURE_DOC.read_text()) == counts_table(layer_graph()), (
+        'stale: run .venv/bin/python -m ngc_ros.layering --doc --png docs/architecture.png')
+
+
+def test_the_doc_table_is_found_and_replaced_between_its_markers():
+    start, end = DOC_MARKERS
+    text = f'# t\n\n| old | table |\n\n{start}\n| old | table |\n{end}\nafter\n'
+    assert doc_table(text) == '| old | table |'
+    new = with_doc_table(text, '| new |')
+    assert new == f'# t\n\n| old | table |\n\n{start}\n| new |\n{end}\nafter\n'
+    with pytest.raises(ValueError, match='no <!-- layering'):
+        doc_table('no markers here')

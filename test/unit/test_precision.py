@@ -8,6 +8,7 @@ from model_helpers import make_meta, small_config
 
 from ngc_ros.cli.replay import build_parser
 from ngc_ros.data.cmu_clips import default_cmu_dir
+from ngc_ros.evaluation.heldout import per_horizon_error
 from ngc_ros.model.ngc import NGCNet
 from ngc_ros.model.onnx_graph import export_graph
 from ngc_ros.model.precision import (
@@ -20,7 +21,6 @@ from ngc_ros.model.precision import (
 from ngc_ros.model.runner import ModelRunner
 from ngc_ros.pipeline.parameters import PredictorParameters
 from ngc_ros.training.data_sources import cmu_clips_data
-from ngc_ros.training.heldout import per_horizon_error
 
 #: int8 against float32 on the 255 held-out CMU windows (default model, 32 per call),
 #: metres: measured on a 2-core AMD EPYC (AVX2, no VNNI) with ONNX Runtime 1.30: largest
