@@ -114,14 +114,31 @@ predictor:
                               # follows a change of person, motion or sensor
                               # (range finite and > 0 s)
 
+    # --- prediction bounds (/human/predicted_motion/bounds) ---
+    # Per body, horizon step and joint, the radius (m) around the published prediction that
+    # holds the joint (where the tracker reports it then) with probability bound_coverage:
+    # the checkpoint's split-conformal radii of held-out errors to start, then per body the
+    # quantile tracker log r += rate * (miss - (1 - coverage)) as each prediction's future
+    # arrives (ngc_ros/core/online_bounds.py states its guarantee). A checkpoint without
+    # calibrated bounds publishes none (warned once at start-up).
+    bound_coverage: 0.9       # within the checkpoint's calibrated levels (0.5-0.99 for the
+                              # default model) (range in (0, 1))
+    bound_adaptation_rate: 0.1  # the tracker's step on the log radius per scored prediction;
+                              # 0 = the checkpoint's radii, fixed (range in [0, 10])
+
     # --- outputs ---
     # Body 0 (and all PoseArray input) publishes on these topics; body k != 0 on the same
     # topics suffixed /body_<k> (e.g. /human/action/body_3), with header.frame_id unchanged.
     predicted_motion_topic: /human/predicted_motion   # trajectory_msgs/MultiDOFJointTrajectory
+    bounds_topic: /human/predicted_motion/bounds      # std_msgs/Float32MultiArray, dims
+                                                      # 'horizon' x 'joint' x 'stamp_ns=<the
+                                                      # trajectory's stamp>' (README)
     action_topic: /human/action                       # std_msgs/String, filtered label
     action_scores_topic: /human/action/scores         # std_msgs/Float32MultiArray, dim 'class'
     markers_topic: /human/predicted_motion/markers    # visualization_msgs/MarkerArray
     publish_markers: true     # [dynamic]
+    bound_markers: true       # [dynamic] each joint's bound at the farthest step as a
+                              # translucent sphere in the marker array
     marker_lifetime_s: 0.5    # [dynamic] markers vanish this long after their last update;
                               # 0 = they stay (range in [0, 2147483647] s: what a
                               # Duration holds)
@@ -131,6 +148,7 @@ predictor:
                                       # body-tracking issues, label changes and
                                       # 'unknown' labels, buffer fill per body,
                                       # interleaved_sources (two publishers on the
-                                      # input topic?)
+                                      # input topic?), the bounds' running coverage
+                                      # per horizon step
     diagnostics_rate_hz: 1.0  # [dynamic] on the steady clock, also under use_sim_time
                               # (range in [0.001, 1000] Hz)

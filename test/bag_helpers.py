@@ -83,10 +83,11 @@ def run_cli(module: str, *args: str, timeout: float = 120) -> subprocess.Complet
 
 
 def write_ntu_checkpoint(path: Path) -> Path:
-    """A small random-weight NGC checkpoint on the ntu-25 layout (tau 10, horizon 10)."""
+    """A small random-weight NGC checkpoint on the ntu-25 layout (tau 10, horizon 10), with
+    made-up calibrated bounds (the node publishes them)."""
     # Imported here: the tests that need no model should not pay for loading torch.
     import torch
-    from model_helpers import make_meta, small_config
+    from model_helpers import BOUND_LEVELS, bound_table, make_meta, small_config
 
     from ngc_ros.data.layouts import get_layout
     from ngc_ros.model.checkpoint import save_checkpoint
@@ -98,7 +99,8 @@ def write_ntu_checkpoint(path: Path) -> Path:
                           edges=tuple(layout.edges()), unit_penalty=False)
     meta = make_meta(config, layout='ntu-25', joint_names=layout.joint_names,
                      class_names=('walk', 'hop', 'jump'), norm_mean=(0.0, 0.0, 0.0),
-                     norm_std=(0.5, 0.5, 0.5), heading_joints=(0, 12, 16))
+                     norm_std=(0.5, 0.5, 0.5), heading_joints=(0, 12, 16),
+                     bound_levels=BOUND_LEVELS, bound_radii=bound_table(config))
     return save_checkpoint(path, NGCNet(config).eval(), meta)
 
 

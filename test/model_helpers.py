@@ -20,6 +20,18 @@ def small_config(**changes) -> NGCConfig:
     return NGCConfig(**values)
 
 
+#: The coverage levels of :func:`bound_table`.
+BOUND_LEVELS = (0.5, 0.9, 0.99)
+
+
+def bound_table(config: NGCConfig) -> tuple:
+    """Made-up calibrated radii (levels x horizon x joints) for :data:`BOUND_LEVELS`:
+    larger at farther steps and higher levels, as held-out errors give them."""
+    steps = np.arange(1, config.horizon + 1)[:, None] * np.ones(config.num_joints)
+    return tuple(tuple(tuple(row) for row in (0.02 * scale * steps).tolist())
+                 for scale in (1.0, 2.0, 3.0))
+
+
 def make_meta(config: NGCConfig, **changes) -> CheckpointMeta:
     """Metadata with made-up names for a config."""
     values = dict(config=config, layout='test-chain',

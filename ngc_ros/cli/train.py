@@ -105,9 +105,10 @@ def build_parser() -> argparse.ArgumentParser:
                         help='cmu-clips: synthetic labelled sequences added to training')
     parser.add_argument('--export', type=Path, help='also write the final model here')
     parser.add_argument('--calibrate', type=Path, metavar='CHECKPOINT',
-                        help="train nothing: calibrate the 'unknown' floor of CHECKPOINT anew "
-                             "on this recipe's held-out recordings (for the node's default "
-                             'label set) and rewrite it, weights unchanged')
+                        help="train nothing: calibrate the 'unknown' floor (for the node's "
+                             'default label set) and the prediction bounds of CHECKPOINT '
+                             "anew on this recipe's held-out recordings and rewrite it, "
+                             'weights unchanged')
     parser.add_argument('--select-by', choices=SELECTION_CRITERIA,
                         help='validation column that picks the exported epoch (lowest): '
                              "'val_error' (default, mean joint error) or 'val_total' "
@@ -269,15 +270,25 @@ def run(argv: list[str]) -> int:
 
 
 def calibrated(model: NGCNet, meta: CheckpointMeta, data: TrainingData) -> CheckpointMeta:
-    """``meta`` with the ``unknown`` floor calibrated on the held-out recordings, recorded
-    in its provenance (:mod:`ngc_ros.evaluation.label_calibration`)."""
+    """``meta`` with the ``unknown`` floor and the prediction bounds calibrated on the
+    held-out recordings, streamed once, each recorded in its provenance
+    (:mod:`ngc_ros.evaluation.label_calibration`, :mod:`~ngc_ros.evaluation.bound_calibration`)."""
+    from ngc_ros.evaluation.bound_calibration import calibrate_bounds
+    from ngc_ros.evaluation.held_out_streams import stream_held_out
     from ngc_ros.evaluation.label_calibration import calibrate_unknown
-    calibration = calibrate_unknown(ModelRunner(model, meta), data.held_out_clips)
+    runner = ModelRunner(model, meta)
+    streams = stream_held_out(runner, data.held_out_clips)
+    calibration = calibrate_unknown(runner, streams)
     print(f'unknown floor {calibration.unknown_below:.3f} on {calibration.ticks} held-out '
           f'ticks: accuracy {calibration.accuracy:.3f}, {calibration.unknown_share:.1%} '
           f'become unknown, accuracy of the rest {calibration.accepted_accuracy:.3f}')
-    return replace(with_training_record(meta, unknown_calibration=calibration.record()),
-                   unknown_below=calibration.unknown_below)
+    bounds = calibrate_bounds(streams)
+    print(bounds.summary(meta.frame_period_s))
+    bound_levels, bound_radii = bounds.as_meta()
+    return replace(with_training_record(meta, unknown_calibration=calibration.record(),
+                                        bound_calibration=bounds.record()),
+                   unknown_below=calibration.unknown_below, bound_levels=bound_levels,
+                   bound_radii=bound_radii)
 
 
 def recalibrate(path: Path, data: TrainingData, storage: str) -> int:

@@ -16,8 +16,12 @@ one-shot ``step`` / ``step_many`` are for scripts, ``bench`` and tests.
 
 The published label (``Prediction.label``) is not the Viterbi path's newest class of
 one window but each body's label filtered over its ticks (forward filter, dwell,
-``unknown``: :mod:`ngc_ros.core.label_filter`); ``finish`` updates the filters in the
-order the steps were prepared, so batched and one-by-one ticks publish the same labels.
+``unknown``: :mod:`ngc_ros.core.label_filter`); the published future is the network's
+blended with zero velocity, and its bounds (``Prediction.bounds``) are the checkpoint's
+calibrated radii kept at their coverage online, both learnt per body from its earlier
+predictions (:mod:`ngc_ros.core.body_forecast`). ``finish`` updates that per-body state
+in the order the steps were prepared, so batched and one-by-one ticks publish the same
+labels, futures and bounds.
 """
 from __future__ import annotations
 
@@ -29,6 +33,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ngc_ros.core.body_forecast import BodyForecast, Forecast
 from ngc_ros.core.body_frame import BodyFrame, input_body_frame
 from ngc_ros.core.body_labels import BodyLabels, FillingStates
 from ngc_ros.core.frame_buffer import MAX_INPUT_RATE_HZ, FrameBuffer, window_times
@@ -40,7 +45,8 @@ from ngc_ros.core.label_filter import (
     LabelFilterSettings,
     TransitionChain,
 )
-from ngc_ros.core.online_blend import BlendSettings, BodyBlend
+from ngc_ros.core.online_blend import BlendSettings
+from ngc_ros.core.online_bounds import BoundSettings, offline_radii
 from ngc_ros.core.untracked import is_untracked
 from ngc_ros.data.interpolation import interpolate_frames
 from ngc_ros.data.layouts import JOINT_MAPS, JointMap, get_layout, joint_mapping, remap
@@ -113,6 +119,9 @@ class Prediction:
     blend_weights: np.ndarray | None = None
     #: The filtered probability of ``label`` (of the leading label when it is unknown).
     label_probability: float = float('nan')
+    #: (H, N) per step and joint the radius (m) around ``future`` that holds the joint
+    #: with probability ``CoreConfig.bound_coverage`` (None: the checkpoint has no bounds).
+    bounds: np.ndarray | None = None
 
 
 @dataclass
@@ -163,6 +172,12 @@ class CoreConfig:
     online_blend: bool = True
     #: How fast that weighing follows a change (the half-life of a scored loss).
     blend_half_life_s: float = BlendSettings.half_life_s
+    #: The probability that a joint lies within its published bound
+    #: (:mod:`ngc_ros.core.online_bounds`); within the checkpoint's calibrated levels.
+    bound_coverage: float = BoundSettings.coverage
+    #: The quantile tracker's step on the log radius per scored prediction (0: the
+    #: checkpoint's radii, not adapted).
+    bound_adaptation_rate: float = BoundSettings.rate
 
 
 @dataclass(frozen=True)
@@ -176,6 +191,9 @@ class PendingWindow:
     frame_id: str
     window: np.ndarray      # (tau, N, 3) in the input frame
     pose_frame: BodyFrame   # the window's normalising frame
+    #: The buffered frames the window was resampled from: stamps (M,) and (M, N, 3).
+    frames_ns: np.ndarray
+    frames: np.ndarray
 
 
 @dataclass
@@ -208,6 +226,10 @@ class CoreStats:
     unknown_labels: int = 0
     #: Times a body's frames began to look like two sources interleaved on one topic.
     interleaved_sources: int = 0
+    #: Per horizon step, the joints whose bound was scored against their future ...
+    bound_scored: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    #: ... and those that lay outside it (the running coverage is 1 - missed / scored).
+    bound_missed: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
 
 
 class PredictorCore:
@@ -250,10 +272,20 @@ class PredictorCore:
         self._steps_prepared = 0
         self._label_filter_settings = self._label_settings(self.config)
         self._labels = self._body_labels()
-        blend = BlendSettings(half_life_s=self.config.blend_half_life_s)
-        self._blends: FillingStates[BodyBlend] = FillingStates(
-            lambda: BodyBlend(self.horizon, self.dt_s, blend))
-        self.stats = CoreStats()
+        #: (H, N) the checkpoint's radii at the configured coverage (None: no bounds).
+        self.offline_bounds = offline_radii(meta.bound_levels, meta.bound_radii,
+                                            self.config.bound_coverage)
+        blend = (BlendSettings(half_life_s=self.config.blend_half_life_s)
+                 if self.config.online_blend else None)
+        bounds = (None if self.offline_bounds is None else
+                  (self.offline_bounds, BoundSettings(self.config.bound_coverage,
+                                                      self.config.bound_adaptation_rate)))
+        #: Whether any per-body forecast state is kept (blend or bounds).
+        self._forecasting = blend is not None or bounds is not None
+        self._forecasts: FillingStates[BodyForecast] = FillingStates(
+            lambda: BodyForecast(self.horizon, self.dt_s, blend, bounds))
+        self.stats = CoreStats(bound_scored=np.zeros(self.horizon, dtype=np.int64),
+                               bound_missed=np.zeros(self.horizon, dtype=np.int64))
 
     def _body_labels(self) -> BodyLabels:
         """The label filters: the CRF's chain advanced at most a window's tau frames per
@@ -410,7 +442,7 @@ class PredictorCore:
         generation = self._generations.pop(body_id, None)
         if generation is not None:
             self._labels.retire((body_id, generation), self._steps_prepared)
-            self._blends.retire((body_id, generation), self._steps_prepared)
+            self._forecasts.retire((body_id, generation), self._steps_prepared)
         self._cache.pop(body_id, None)
 
     def _forget_bodies_older_than(self, cutoff_ns: int) -> None:
@@ -435,11 +467,18 @@ class PredictorCore:
 
     def window(self, body_id: int) -> np.ndarray | None:
         """The resampled observed window (tau, N, 3), or None while filling."""
+        buffered = self._buffered(body_id)
+        return None if buffered is None else buffered[2]
+
+    def _buffered(self, body_id: int) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """The body's buffered stamps (M,) and frames (M, N, 3) and the window resampled
+        from them (tau, N, 3), or None while filling."""
         buffer = self._buffers.get(body_id)
         if buffer is None or self.fill(body_id) < 1.0:
             return None
         stamps, frames = buffer.arrays()
-        return interpolate_frames(stamps, frames, window_times(stamps[-1], self.tau, self.dt_s))
+        return stamps, frames, interpolate_frames(
+            stamps, frames, window_times(stamps[-1], self.tau, self.dt_s))
 
     def step(self, body_id: int) -> Prediction | None:
         """Predict for one body, or None while its buffer fills.
@@ -466,14 +505,15 @@ class PredictorCore:
             if buffer is not None and cached is not None and cached.stamp_ns == buffer.newest_ns:
                 plan.results[i] = cached
                 continue
-            window = self.window(body_id)
-            if window is None:
+            buffered = self._buffered(body_id)
+            if buffered is None:
                 continue
+            stamps, frames, window = buffered
             pose_frame = input_body_frame(window, meta.heading_joints, self._to_z_up,
                                           meta.canonical_heading)
             plan.todo.append(PendingWindow(i, body_id, int(buffer.newest_ns),
                                            self._generations[body_id], buffer.frame_id,
-                                           window, pose_frame))
+                                           window, pose_frame, stamps, frames))
             plan.windows.append(pose_frame.to_body(window) if meta.root_relative else window)
         return plan
 
@@ -500,31 +540,36 @@ class PredictorCore:
             if filtered is not None:
                 self.stats.label_changes += filtered.changed
                 self.stats.unknown_labels += filtered.unknown
-            blended, weights = self._blend(key, current, pending, future)
-            prediction = self._prediction(pending, blended, out.label_path[row],
-                                          out.scores[row], filtered, future, weights)
+            forecast = self._forecast(key, current, pending, future)
+            prediction = self._prediction(pending, out.label_path[row], out.scores[row],
+                                          filtered, future, forecast)
             plan.results[pending.index] = prediction
             buffer = self._buffers.get(pending.body_id)
             if current and buffer.newest_ns == pending.stamp_ns:
                 self._cache[pending.body_id] = prediction
         self._labels.release(plan.sequence)
-        self._blends.release(plan.sequence)
+        self._forecasts.release(plan.sequence)
         return plan.results
 
-    def _blend(self, key: tuple[int, int], current: bool, pending: PendingWindow,
-               future: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
-        """The future to publish and the network's weights in it (the network's own future
-        and None without the online blend, or for a non-finite future, which the pipeline
-        withholds and which must not reach the body's blend)."""
-        if not self.config.online_blend or not np.isfinite(future).all():
-            return future, None
-        grid = window_times(pending.stamp_ns, self.tau, self.dt_s)
-        return self._blends.state(key, current).update(pending.window, grid, future)
+    def _forecast(self, key: tuple[int, int], current: bool, pending: PendingWindow,
+                  future: np.ndarray) -> Forecast | None:
+        """The body's blended future, blend weights and bounds for the network's
+        ``future``, its bounds' scoring counted in ``stats``; None (publish the network's
+        own future, no bounds) with neither blend nor bounds, or for a non-finite future,
+        which the pipeline withholds and which must not reach the body's state."""
+        if not self._forecasting or not np.isfinite(future).all():
+            return None
+        forecast = self._forecasts.state(key, current).update(pending.frames_ns,
+                                                              pending.frames, future)
+        self.stats.bound_scored += forecast.bound_scored
+        self.stats.bound_missed += forecast.bound_missed
+        return forecast
 
-    def _prediction(self, pending: PendingWindow, future: np.ndarray, path: np.ndarray,
-                    scores: np.ndarray, filtered: FilteredLabel | None,
-                    network_future: np.ndarray, weights: np.ndarray | None) -> Prediction:
-        """The prediction of one window; ``filtered`` None (non-finite scores): ``unknown``."""
+    def _prediction(self, pending: PendingWindow, path: np.ndarray, scores: np.ndarray,
+                    filtered: FilteredLabel | None, network_future: np.ndarray,
+                    forecast: Forecast | None) -> Prediction:
+        """The prediction of one window; ``filtered`` None (non-finite scores): ``unknown``;
+        ``forecast`` None: the network's future, unblended and unbounded."""
         meta = self.runner.meta
         stamp = pending.stamp_ns
         steps = np.arange(1, self.horizon + 1, dtype=np.float64)
@@ -534,13 +579,15 @@ class PredictorCore:
         else:
             label, filtered_scores = filtered.label, filtered.probabilities
             probability = filtered.label_probability
+        future, weights, bounds = ((network_future, None, None) if forecast is None
+                                   else forecast[:3])
         return Prediction(
             body_id=pending.body_id, stamp_ns=stamp, frame_id=pending.frame_id, dt_s=self.dt_s,
             joint_names=meta.joint_names, observed=pending.window, future=future,
             future_stamps_ns=stamp + np.rint(steps * self.dt_s * 1e9).astype(np.int64),
             label_path=path, label=label, class_names=meta.class_names, scores=scores,
             filtered_scores=filtered_scores, network_future=network_future,
-            blend_weights=weights, label_probability=probability)
+            blend_weights=weights, label_probability=probability, bounds=bounds)
 
 
 def infer_plans(runner: ModelRunner, plans: list[StepPlan],

@@ -1,10 +1,11 @@
 """The confidence floor below which the node says ``unknown``, calibrated on held-out people.
 
 Held-out clips (a subject and files training did not see) are streamed through the core
-as a Kinect-like tracker delivers them, through the label filter of the node's defaults
-with no floor and no dwell: its published label is then the leading label, which the
-floor judges. At every tick the leading label (of the node's default label set) is
-compared with the label of the clip's true class at that instant (through the taxonomy).
+as a Kinect-like tracker delivers them (:mod:`ngc_ros.evaluation.held_out_streams`),
+through the label filter of the node's defaults with no floor and no dwell: its
+published label is then the leading label, which the floor judges. At every tick the
+leading label (of the node's default label set) is compared with the label of the clip's
+true class at that instant (through the taxonomy).
 The floor is the ``miss_rate`` quantile of the filtered probability of the leading
 label over the ticks where it was right: on people like the held-out ones, a right label
 is turned into ``unknown`` at most that often (a split-conformal reading of the
@@ -19,11 +20,10 @@ from typing import Any
 
 import numpy as np
 
-from ngc_ros.core.predictor_core import CoreConfig, PredictorCore
-from ngc_ros.data.sensor_noise import kinect_like_stream
+from ngc_ros.core.predictor_core import CoreConfig
 from ngc_ros.data.taxonomy import label_of_classes
-from ngc_ros.evaluation.stream_scoring import START_NS, stream_predictions
-from ngc_ros.training.clip_windows import LabelledClip
+from ngc_ros.evaluation.held_out_streams import SECONDS_PER_CLIP, HeldOutStream
+from ngc_ros.evaluation.stream_scoring import START_NS
 
 #: At most this share of right labels may become ``unknown`` on held-out data. The
 #: filtered probabilities of right labels crowd near 1 (successive windows share their
@@ -32,9 +32,6 @@ from ngc_ros.training.clip_windows import LabelledClip
 #: ``unknown`` for seconds at a time (10 spells in the 37 s Azure recording); 2 % puts it
 #: at 0.83 (calibrated on the held-out S11 and CMU files; S5 was not used).
 MISS_RATE = 0.02
-#: Seconds streamed per held-out clip (the start of each: the calibration's cost bound).
-SECONDS_PER_CLIP = 10.0
-SEED = 4242
 #: The checkpoint's floor must stay below 1 (a floor of 1 would never publish a class).
 MAX_FLOOR = 0.99
 
@@ -58,25 +55,22 @@ class Calibration:
                 'seconds_per_clip': SECONDS_PER_CLIP}
 
 
-def _held_ticks(runner: Any, clip: LabelledClip, seed: int) -> tuple[np.ndarray, np.ndarray]:
-    """(confidence, right) per tick of one clip streamed through a Kinect-like tracker."""
-    meta = runner.meta
-    frames = int(min(len(clip.positions), SECONDS_PER_CLIP * clip.fps + 1))
-    times, stream = kinect_like_stream(clip.positions[:frames], clip.fps, seed)
-    core = PredictorCore(runner, CoreConfig(label_unknown_below=0.0, label_dwell_s=0.0))
-    labels = label_of_classes(meta.class_names, core.config.label_set)
+def held_ticks(runner: Any, stream: HeldOutStream) -> tuple[np.ndarray, np.ndarray]:
+    """(confidence, right) per tick of one streamed held-out clip."""
+    clip = stream.clip
+    labels = label_of_classes(runner.meta.class_names, CoreConfig.label_set)
     confidence, right = [], []
-    for prediction in stream_predictions(core, times, stream):
+    for prediction in stream.predictions:
         at = int(round((prediction.stamp_ns - START_NS) * 1e-9 * clip.fps))
         confidence.append(prediction.label_probability)
         right.append(prediction.label == labels[clip.labels[min(at, len(clip.labels) - 1)]])
     return np.array(confidence), np.array(right, dtype=bool)
 
 
-def calibrate_unknown(runner: Any, clips: list[LabelledClip],
+def calibrate_unknown(runner: Any, streams: list[HeldOutStream],
                       miss_rate: float = MISS_RATE) -> Calibration:
-    """The floor from held-out ``clips`` (labels index the model's classes)."""
-    ticks = [_held_ticks(runner, clip, SEED + i) for i, clip in enumerate(clips)]
+    """The floor from the streamed held-out clips (labels index the model's classes)."""
+    ticks = [held_ticks(runner, stream) for stream in streams]
     confidence = np.concatenate([c for c, _ in ticks])
     right = np.concatenate([r for _, r in ticks])
     if not right.any():

@@ -6,7 +6,9 @@ tick follows each frame. Each prediction is then scored against the recording's 
 later frames, interpolated at the prediction's stamps: what a user replaying the bag
 sees, tracker noise included. Zero velocity (the newest resampled frame held) and
 constant velocity (its last step continued) are scored on the same ticks. The
-published labels give the share of each class and the label changes per minute.
+published labels give the share of each class and the label changes per minute, and the
+published bounds how often the joints lay within them, with the checkpoint's radii alone
+and as the core kept them online (:mod:`ngc_ros.evaluation.bound_coverage`).
 """
 from __future__ import annotations
 
@@ -18,6 +20,7 @@ import numpy as np
 
 from ngc_ros.core.predictor_core import CoreConfig, Frame, Prediction, PredictorCore, infer_plans
 from ngc_ros.data.taxonomy import UNKNOWN
+from ngc_ros.evaluation.bound_coverage import BoundCoverage, BoundTally
 
 #: Ticks per network call (the windows of consecutive ticks, as batched replay runs them).
 BATCH = 32
@@ -41,6 +44,7 @@ class StreamScore:
     labels: tuple[str, ...]             # published label per tick
     duration_s: float
     stamps_s: tuple[float, ...] = ()    # each tick's stamp, on the recording's clock
+    bounds: BoundCoverage | None = None  # how the bounds held (None: the model has none)
 
     @property
     def label_changes_per_minute(self) -> float:
@@ -80,7 +84,8 @@ class StreamScore:
                 'label_changes_per_minute': self.label_changes_per_minute,
                 'first_label_s': self.first_label_s,
                 'changes_after_first_label_per_minute':
-                    self.changes_after_first_label_per_minute}
+                    self.changes_after_first_label_per_minute,
+                'bounds': None if self.bounds is None else self.bounds.record()}
 
 
 def _or_never(value: float | None) -> str:
@@ -133,6 +138,13 @@ def targets_at(stamps_s: np.ndarray, frames: np.ndarray, times_s: np.ndarray
     return values, ok
 
 
+def prediction_target(prediction: Prediction, stamps_s: np.ndarray, truth: np.ndarray
+                      ) -> tuple[np.ndarray, np.ndarray]:
+    """Where the recording (``truth (T, N, 3)`` on the model's joints at ``stamps_s``) has
+    the joints at a streamed prediction's future stamps (H, N, 3), and which are scoreable."""
+    return targets_at(stamps_s, truth, (prediction.future_stamps_ns - START_NS) * 1e-9)
+
+
 def score_stream(name: str, runner: Any, stamps_s: np.ndarray, frames: np.ndarray,
                  layout: str, up_axis: str = 'z', handedness: str = 'right',
                  max_gap_s: float = 0.5) -> StreamScore:
@@ -147,9 +159,13 @@ def score_stream(name: str, runner: Any, stamps_s: np.ndarray, frames: np.ndarra
     sums = {name_: np.zeros(horizon) for name_ in PREDICTORS}
     scored = np.zeros(horizon, dtype=np.int64)
     steps = np.arange(1, horizon + 1)[:, None, None]
+    tally = (None if core.offline_bounds is None
+             else BoundTally(core.offline_bounds, core.config.bound_coverage))
     for prediction in predictions:
-        times = (prediction.future_stamps_ns - START_NS) * 1e-9
-        target, ok = targets_at(stamps_s, truth, times)
+        target, ok = prediction_target(prediction, stamps_s, truth)
+        if tally is not None:
+            tally.add(prediction, target, ok, (prediction.stamp_ns - START_NS) * 1e-9
+                      - float(stamps_s[0]))
         last = prediction.observed[-1]
         network = (prediction.future if prediction.network_future is None
                    else prediction.network_future)
@@ -163,7 +179,8 @@ def score_stream(name: str, runner: Any, stamps_s: np.ndarray, frames: np.ndarra
     errors = {k: v / np.maximum(scored, 1) for k, v in sums.items()}
     return StreamScore(name, errors, scored, tuple(p.label for p in predictions),
                        float(stamps_s[-1] - stamps_s[0]),
-                       tuple((p.stamp_ns - START_NS) * 1e-9 for p in predictions))
+                       tuple((p.stamp_ns - START_NS) * 1e-9 for p in predictions),
+                       None if tally is None else tally.coverage())
 
 
 def format_stream_scores(scores: list[StreamScore], period_s: float,

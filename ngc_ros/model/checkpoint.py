@@ -73,6 +73,13 @@ class CheckpointMeta:
     #: The calibrated confidence floor: the node publishes ``unknown`` when the newest
     #: frame's filtered class probability is below it (0: never), chosen on held-out data.
     unknown_below: float = 0.0
+    #: The coverage levels the prediction bounds are calibrated at, increasing in (0, 1)
+    #: (empty: no bounds; the node then publishes none) ...
+    bound_levels: tuple[float, ...] = ()
+    #: ... and per level, horizon step and joint the split-conformal radius (m) of the
+    #: held-out errors of the published prediction: ``bound_radii[l][k][j]``
+    #: (:mod:`ngc_ros.evaluation.bound_calibration`).
+    bound_radii: tuple[tuple[tuple[float, ...], ...], ...] = ()
 
     def __post_init__(self) -> None:
         """Check the metadata against itself; an inconsistent file is refused."""
@@ -101,11 +108,28 @@ class CheckpointMeta:
             problems.append('canonical_heading needs two distinct hip joints in heading_joints')
         if not (math.isfinite(self.unknown_below) and 0.0 <= self.unknown_below < 1.0):
             problems.append(f'unknown_below must be in [0, 1) (got {self.unknown_below})')
+        problems.extend(self._bound_problems())
         strays = [name for name in self.taxonomy if name not in self.class_names]
         if strays:
             problems.append(f'taxonomy names classes the model does not have: {strays}')
         if problems:
             raise CheckpointError('inconsistent checkpoint metadata: ' + '; '.join(problems))
+
+    def _bound_problems(self) -> list[str]:
+        """What is wrong with the calibrated bounds (none: no problem)."""
+        levels = self.bound_levels
+        shape = (len(levels), self.config.horizon, self.config.num_joints)
+        if not all(math.isfinite(v) and 0.0 < v < 1.0 for v in levels) or any(
+                a >= b for a, b in zip(levels, levels[1:], strict=False)):
+            return [f'bound_levels must increase within (0, 1) (got {levels})']
+        if (len(self.bound_radii) != shape[0]
+                or any(len(level) != shape[1] for level in self.bound_radii)
+                or any(len(step) != shape[2] for level in self.bound_radii for step in level)):
+            return [f'bound_radii must be levels x horizon x joints = {shape}']
+        radii = [v for level in self.bound_radii for step in level for v in step]
+        if not all(math.isfinite(v) and v >= 0.0 for v in radii):
+            return ['bound_radii must be finite and >= 0']
+        return []
 
     @property
     def tau(self) -> int:
@@ -142,6 +166,9 @@ class CheckpointMeta:
                 data[key] = tuple(data[key])
             data['taxonomy'] = {str(name): tuple(map(str, sources))
                                 for name, sources in data.get('taxonomy', {}).items()}
+            data['bound_levels'] = tuple(data.get('bound_levels', ()))
+            data['bound_radii'] = tuple(tuple(tuple(step) for step in level)
+                                        for level in data.get('bound_radii', ()))
             return cls(**data)
         except CheckpointError:
             raise

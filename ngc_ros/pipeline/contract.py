@@ -13,14 +13,16 @@ PREDICTED_MOTION_TOPIC = '/human/predicted_motion'
 ACTION_TOPIC = '/human/action'
 ACTION_SCORES_TOPIC = '/human/action/scores'
 MARKERS_TOPIC = '/human/predicted_motion/markers'
+BOUNDS_TOPIC = '/human/predicted_motion/bounds'
 DIAGNOSTICS_TOPIC = '/diagnostics'
 #: The true action label per frame in dataset bags; offline replay scores its labels
 #: against it. The node never subscribes to it.
 GROUND_TRUTH_TOPIC = '/human/action/ground_truth'
 
-NODE_OUTPUT_TOPICS = (PREDICTED_MOTION_TOPIC, ACTION_TOPIC, ACTION_SCORES_TOPIC,
+NODE_OUTPUT_TOPICS = (PREDICTED_MOTION_TOPIC, BOUNDS_TOPIC, ACTION_TOPIC, ACTION_SCORES_TOPIC,
                       MARKERS_TOPIC, DIAGNOSTICS_TOPIC)
-"""Everything the node publishes for body 0 with its default parameters."""
+"""Everything the node publishes for body 0 with its default parameters (the bounds with a
+checkpoint calibrated for them, as the embedded default model is)."""
 
 #: Per warning reason, at most one log line this often (seconds): node and replay alike.
 WARNING_THROTTLE_S = 2.0

@@ -27,7 +27,11 @@ decode one input message on the executor thread, beside the inference latency; '
 offline and before the first message),
 ``label_changes`` (ticks whose published action label differs from the body's previous
 one: how often a controller would have been told to re-plan), ``unknown_labels`` (ticks
-that published ``unknown``), ``warnings`` and ``buffer_fill_body_<id>`` (0..1) per body.
+that published ``unknown``), ``bound_coverage_target`` (the bounds' stated coverage, 'n/a'
+for a checkpoint without bounds) and ``bound_coverage_<ms>ms`` per horizon step (the
+running coverage since start-up: the share of the joints scored against their future,
+every body's, that lay within their published bound; 'n/a' before the first is scored),
+``warnings`` and ``buffer_fill_body_<id>`` (0..1) per body.
 The level is ERROR when a tick failed since the previous report, WARN when any frame
 was rejected, a buffer reset or overflowed, a body or a message left out, an output
 withheld, or while the frames of a body interleave two sources (the message names the
@@ -122,13 +126,18 @@ class PipelineState:
     fills: dict[int, float]
     #: Bodies whose recent frames look like two publishers on one topic.
     interleaved: tuple[int, ...] = ()
+    #: The horizon steps' times (ms) and the bounds' stated coverage (None: no bounds).
+    horizon_ms: tuple[int, ...] = ()
+    bound_target: float | None = None
 
     @classmethod
     def of(cls, core: PredictorCore, counters: PipelineCounters) -> PipelineState:
         """The live state (the counters themselves, not copies) with the fills and the
         interleaved bodies as of now."""
         return cls(core.stats, counters, {body: core.fill(body) for body in core.bodies()},
-                   tuple(core.interleaved_bodies()))
+                   tuple(core.interleaved_bodies()),
+                   tuple(round(1000 * (k + 1) * core.dt_s) for k in range(core.horizon)),
+                   None if core.offline_bounds is None else core.config.bound_coverage)
 
 
 class DiagnosticsReporter:
@@ -184,6 +193,7 @@ class DiagnosticsReporter:
             'inbox_dropped_messages': inbox.dropped_messages,
             'label_changes': stats.label_changes,
             'unknown_labels': stats.unknown_labels,
+            **_bound_values(state),
             'warnings': counters.warnings,
             **{f'buffer_fill_body_{body}': f'{fill:.2f}' for body, fill in state.fills.items()},
         }
@@ -201,6 +211,17 @@ class DiagnosticsReporter:
             level, message = OK, 'ok'
         return diagnostic_status(self._name, self._hardware_id, level, message, values)
 
+
+
+def _bound_values(state: PipelineState) -> dict[str, str]:
+    """The bounds' target and running coverage per horizon step ('n/a' where unknown)."""
+    target = 'n/a' if state.bound_target is None else f'{state.bound_target:g}'
+    stats = state.stats
+    return {'bound_coverage_target': target,
+            **{f'bound_coverage_{ms}ms': 'n/a' if not scored
+               else f'{1.0 - missed / scored:.3f}'
+               for ms, scored, missed in zip(state.horizon_ms, stats.bound_scored,
+                                             stats.bound_missed, strict=True)}}
 
 
 def _handling_values(handling: Percentiles | None) -> dict[str, str]:

@@ -9,6 +9,10 @@ suffixed ``/body_<k>``, e.g. ``/human/action/body_3``. Headers are unchanged:
 ``frame_id`` stays the input's sensor frame. RViz shows each body's markers with
 a display of its own, so a marker array's DELETEALL only clears that body's
 skeletons.
+
+A prediction with bounds (a checkpoint calibrated for them) adds the bounds message
+right after its trajectory, paired with it by the trajectory's stamp
+(:mod:`msg_adapters.bounds`); without bounds that topic stays silent.
 """
 
 from collections.abc import Iterator, Sequence
@@ -16,6 +20,7 @@ from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 from msg_adapters.action import label_cdr, scores_cdr
+from msg_adapters.bounds import bounds_cdr
 from msg_adapters.markers import SkeletonMarkerStyle, skeleton_markers_cdr
 from msg_adapters.topics import Float32MultiArray, MarkerArray, MultiDOFJointTrajectory, String
 from msg_adapters.trajectory import trajectory_cdr
@@ -33,6 +38,7 @@ class OutputTopics:
     """Base topic names of body 0; ``markers`` is None when markers are off."""
 
     predicted_motion: str
+    bounds: str
     action: str
     action_scores: str
     markers: str | None
@@ -40,13 +46,14 @@ class OutputTopics:
     @classmethod
     def from_parameters(cls, params: PredictorParameters) -> 'OutputTopics':
         """The output topics configured by the node parameters."""
-        return cls(params.predicted_motion_topic, params.action_topic,
+        return cls(params.predicted_motion_topic, params.bounds_topic, params.action_topic,
                    params.action_scores_topic,
                    params.markers_topic if params.publish_markers else None)
 
     def of_body(self, body_id: int) -> list[tuple[str, type]]:
         """(topic, message type) of every output of ``body_id``, in publication order."""
-        outputs = [(self.predicted_motion, MultiDOFJointTrajectory), (self.action, String),
+        outputs = [(self.predicted_motion, MultiDOFJointTrajectory),
+                   (self.bounds, Float32MultiArray), (self.action, String),
                    (self.action_scores, Float32MultiArray)]
         if self.markers is not None:
             outputs.append((self.markers, MarkerArray))
@@ -79,21 +86,25 @@ class PredictionOutputs:
                         edges: Sequence[tuple[int, int]]) -> 'PredictionOutputs':
         """The outputs the node parameters configure, drawing the model's ``edges``."""
         return cls(OutputTopics.from_parameters(params), edges,
-                   SkeletonMarkerStyle(lifetime_s=params.marker_lifetime_s))
+                   SkeletonMarkerStyle(lifetime_s=params.marker_lifetime_s,
+                                       bounds=params.bound_markers))
 
     def messages(self, prediction: Prediction) -> Iterator[OutputMessage]:
-        """Trajectory, label, scores and (if enabled) markers of one prediction, in order.
+        """Trajectory, bounds (if the prediction has them), label, scores and (if enabled)
+        markers of one prediction, in order.
 
         Each message is built when it is asked for, so a publisher sends the trajectory
-        (what a controller waits for) before the markers are drawn.
+        and its bounds (what a controller waits for) before the markers are drawn.
         """
         p = prediction
-        topics = self.topics.of_body(p.body_id)
-        yield OutputMessage(*topics[0], trajectory_cdr(p.future, p.stamp_ns, p.frame_id,
-                                                       p.joint_names, p.dt_s))
-        yield OutputMessage(*topics[1], label_cdr(p.label))
-        yield OutputMessage(*topics[2], scores_cdr(p.scores))
-        if self.topics.markers is not None:
-            yield OutputMessage(*topics[3], skeleton_markers_cdr(
+        trajectory, bounds, label, scores, *markers = self.topics.of_body(p.body_id)
+        yield OutputMessage(*trajectory, trajectory_cdr(p.future, p.stamp_ns, p.frame_id,
+                                                        p.joint_names, p.dt_s))
+        if p.bounds is not None:
+            yield OutputMessage(*bounds, bounds_cdr(p.bounds, p.stamp_ns))
+        yield OutputMessage(*label, label_cdr(p.label))
+        yield OutputMessage(*scores, scores_cdr(p.scores))
+        if markers:
+            yield OutputMessage(*markers[0], skeleton_markers_cdr(
                 p.future, p.observed[-1], self.edges, p.stamp_ns, p.frame_id, p.body_id,
-                self.marker_style))
+                self.marker_style, p.bounds))

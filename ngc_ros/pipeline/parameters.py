@@ -43,6 +43,7 @@ from ngc_ros.model.precision_names import PRECISIONS, REFUSED
 from ngc_ros.pipeline.contract import (
     ACTION_SCORES_TOPIC,
     ACTION_TOPIC,
+    BOUNDS_TOPIC,
     DIAGNOSTICS_TOPIC,
     MARKERS_TOPIC,
     NODE_NAME,
@@ -69,6 +70,7 @@ _FRAMES = ('it shapes every frame the buffers hold: a change would mix frames of
            'meanings in one window')
 _SCHEDULE = 'the tick mode and timer are set up at start-up'
 _BLEND = "the online blend's per-body weights are learnt under it"
+_BOUNDS = "every body's bounds are started from the checkpoint's radii and kept under it"
 _LABEL_SET = "every body's label filter sums its classes into this set's labels from the start"
 
 
@@ -233,6 +235,9 @@ class PredictorParameters:
         within=Interval(1.0 / MAX_INPUT_RATE_HZ, 3600.0, 's'), read_only=_FRAMES)
     predicted_motion_topic: str = _param(PREDICTED_MOTION_TOPIC, 'trajectory output',
                                          check=_topic, read_only=_WIRED)
+    bounds_topic: str = _param(BOUNDS_TOPIC, "the trajectory's per-step, per-joint bounds "
+                                             '(silent for a checkpoint without them)',
+                               check=_topic, read_only=_WIRED)
     action_topic: str = _param(ACTION_TOPIC, 'action label output', check=_topic, read_only=_WIRED)
     action_scores_topic: str = _param(ACTION_SCORES_TOPIC, 'class scores output', check=_topic,
                                       read_only=_WIRED)
@@ -243,6 +248,9 @@ class PredictorParameters:
     diagnostics_rate_hz: float = _param(1.0, 'diagnostics publication rate (steady clock)',
                                         within=Interval(*RATE_RANGE_HZ, 'Hz'), read_only=None)
     publish_markers: bool = _param(True, 'publish the RViz marker array', read_only=None)
+    bound_markers: bool = _param(True, "draw each joint's bound at the farthest step as a "
+                                       'translucent sphere in the marker array',
+                                 read_only=None)
     marker_lifetime_s: float = _param(
         0.5, "markers vanish this long after the last update; 0 = they stay (RViz's "
              "'forever'); at most what a builtin_interfaces/Duration holds",
@@ -286,6 +294,16 @@ class PredictorParameters:
         1.0, 'how fast online_blend follows a change of person, motion or sensor: the '
              'half-life of a scored error (s)', within=Interval(0.0, math.inf, 's', low_open=True),
         read_only=_BLEND)
+    bound_coverage: float = _param(
+        0.9, 'the probability that a joint lies within its published bound; the '
+             "checkpoint's calibrated radii at it start every body's bounds (it must lie "
+             'within the levels the checkpoint is calibrated at, 0.5-0.99 for the default '
+             'model)', within=Interval(0.0, 1.0, low_open=True, high_open=True),
+        read_only=_BOUNDS)
+    bound_adaptation_rate: float = _param(
+        0.1, "how fast each body's bounds adapt to keep bound_coverage on it: the quantile "
+             "tracker's step on the log radius per scored prediction; 0 = the checkpoint's "
+             'radii, fixed', within=Interval(0.0, 10.0), read_only=_BOUNDS)
     inference_threads: int = _param(
         1, "ONNX Runtime's intra-op threads for the network (inter-op 1, sequential); 0 = "
            "its default, one per core (offline replay: 1), at most the cores this process "

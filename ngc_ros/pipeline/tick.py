@@ -19,7 +19,9 @@ counter it adds to (``rejected_<reason>``, ``resets_<reason>``, ``body_issue_<re
 ``undecodable_messages``, ``messages_over_cap``, ``non_finite_outputs``,
 ``buffer_overflow_frames``, ``bodies_evicted``, ``interleaved_sources``), so that the
 hook can throttle each kind of trouble on its own
-(:class:`ngc_ros.pipeline.throttled_log.ThrottledWarnings`).
+(:class:`ngc_ros.pipeline.throttled_log.ThrottledWarnings`). One more is given once, at
+start-up, for a checkpoint without calibrated bounds (``bounds_uncalibrated``: the bounds
+topic stays silent; ``train --calibrate`` adds them).
 """
 
 import copy
@@ -65,7 +67,9 @@ def build_core(params: PredictorParameters) -> PredictorCore:
             label_dwell_s=params.label_dwell_s,
             label_evidence_power=params.label_evidence_power,
             label_unknown_below=_unknown_below(params), label_set=params.label_set,
-            online_blend=params.online_blend, blend_half_life_s=params.blend_half_life_s))
+            online_blend=params.online_blend, blend_half_life_s=params.blend_half_life_s,
+            bound_coverage=params.bound_coverage,
+            bound_adaptation_rate=params.bound_adaptation_rate))
     except ValueError as error:  # CheckpointError, CheckpointMismatch, LayoutError
         raise StartupError(f'cannot use {model}: {error}') from error
 
@@ -102,6 +106,10 @@ class PredictionPipeline:
         self.latency = LatencyWindow()
         self._warn_hook = warn
         self._clock = clock
+        if core.offline_bounds is None:
+            self._warn('bounds_uncalibrated',
+                       'the checkpoint has no calibrated prediction bounds: no bounds are '
+                       'published (train --calibrate CHECKPOINT calibrates them)')
 
     def tick(self, inputs: Iterable[DecodedInput]) -> list[Prediction]:
         """Push every frame of ``inputs`` (oldest first); return the new finite predictions."""
@@ -128,9 +136,9 @@ class PredictionPipeline:
         """The rest of ``tick`` from the network's output for the pending step's windows.
 
         With a clock, a step that predicted adds its time since ``begin`` prepared it to
-        ``latency``. It counts only inferences, label changes and ``unknown`` labels,
-        skipped frames and withheld non-finite outputs (with their warnings):
-        :func:`deferred_state` relies on it.
+        ``latency``. It counts only inferences, label changes and ``unknown`` labels, the
+        bounds' scored and missed joints, skipped frames and withheld non-finite outputs
+        (with their warnings): :func:`deferred_state` relies on it.
         """
         predictions = self.core.finish(pending.plan, out)
         if pending.prepared_s is not None and any(p is not None for p in predictions):
@@ -216,7 +224,8 @@ class PredictionPipeline:
 
 def _is_finite(prediction: Prediction) -> bool:
     """Whether every published number of a prediction is finite."""
-    return bool(np.isfinite(prediction.future).all() and np.isfinite(prediction.scores).all())
+    return bool(np.isfinite(prediction.future).all() and np.isfinite(prediction.scores).all()
+                and (prediction.bounds is None or np.isfinite(prediction.bounds).all()))
 
 
 def snapshot(state: PipelineState) -> PipelineState:
@@ -233,17 +242,20 @@ def deferred_state(at_report: PipelineState, now: PipelineState) -> PipelineStat
     begun before it, and none after it, has ended. What ``begin`` counts (frames pushed,
     rejected, reset, dropped; bodies and messages left out; the buffer fills, the
     interleaved bodies, and the warnings about them) is taken from ``at_report``; what
-    ``end`` counts (inferences, label changes and ``unknown`` labels, skipped frames,
-    withheld non-finite outputs and their warnings) and the node's internal errors from
-    ``now``.
+    ``end`` counts (inferences, label changes and ``unknown`` labels, the bounds' scored
+    and missed joints, skipped frames, withheld non-finite outputs and their warnings)
+    and the node's internal errors from ``now``.
     """
     stats = dataclasses.replace(at_report.stats, inferences=now.stats.inferences,
                                 label_changes=now.stats.label_changes,
-                                unknown_labels=now.stats.unknown_labels)
+                                unknown_labels=now.stats.unknown_labels,
+                                bound_scored=now.stats.bound_scored,
+                                bound_missed=now.stats.bound_missed)
     begin_warnings = at_report.counters.warnings - at_report.counters.non_finite_outputs
     counters = dataclasses.replace(
         at_report.counters, skipped_frames=now.counters.skipped_frames,
         non_finite_outputs=now.counters.non_finite_outputs,
         internal_errors=now.counters.internal_errors,
         warnings=begin_warnings + now.counters.non_finite_outputs)
-    return PipelineState(stats, counters, at_report.fills, at_report.interleaved)
+    return PipelineState(stats, counters, at_report.fills, at_report.interleaved,
+                         at_report.horizon_ms, at_report.bound_target)

@@ -5,8 +5,9 @@ import numpy as np
 import pytest
 
 from ngc_ros.data.cmu_clips import default_cmu_dir, load_clip
-from ngc_ros.evaluation import label_calibration
-from ngc_ros.evaluation.label_calibration import calibrate_unknown
+from ngc_ros.evaluation import held_out_streams, label_calibration
+from ngc_ros.evaluation.held_out_streams import stream_held_out
+from ngc_ros.evaluation.label_calibration import calibrate_unknown, held_ticks
 from ngc_ros.model.runner import ModelRunner
 from ngc_ros.training.clip_windows import LabelledClip
 
@@ -18,15 +19,15 @@ needs_clip = pytest.mark.skipif(not CLIP.is_file(), reason='CMU clip 131_01.bvh 
 @pytest.mark.parametrize('miss_rate', [0.0, 0.1, 0.5])
 def test_the_floor_keeps_all_but_the_miss_rate_of_right_labels(ntu_model, monkeypatch,
                                                                miss_rate):
-    monkeypatch.setattr(label_calibration, 'SECONDS_PER_CLIP', 3.0)
+    monkeypatch.setattr(held_out_streams, 'SECONDS_PER_CLIP', 3.0)
     runner = ModelRunner.from_checkpoint(ntu_model)
     motion = load_clip(CLIP, target_layout='ntu-25')
     # One clip per class: whatever the random model says, some ticks are right.
     clips = [LabelledClip(motion.positions, np.full(len(motion.positions), k), motion.fps,
                           f'label {k}') for k in range(len(runner.meta.class_names))]
-    result = calibrate_unknown(runner, clips, miss_rate=miss_rate)
-    ticks = [label_calibration._held_ticks(runner, clip, label_calibration.SEED + i)
-             for i, clip in enumerate(clips)]
+    streams = stream_held_out(runner, clips)
+    result = calibrate_unknown(runner, streams, miss_rate=miss_rate)
+    ticks = [held_ticks(runner, stream) for stream in streams]
     confidence = np.concatenate([c for c, _ in ticks])
     right = np.concatenate([r for _, r in ticks])
     assert result.ticks == len(right) and result.accuracy == pytest.approx(right.mean())
@@ -40,9 +41,9 @@ def test_the_floor_keeps_all_but_the_miss_rate_of_right_labels(ntu_model, monkey
 
 @needs_clip
 def test_no_right_label_is_refused(ntu_model, monkeypatch):
-    monkeypatch.setattr(label_calibration, 'SECONDS_PER_CLIP', 1.0)
+    monkeypatch.setattr(held_out_streams, 'SECONDS_PER_CLIP', 1.0)
     runner = ModelRunner.from_checkpoint(ntu_model)
     motion = load_clip(CLIP, target_layout='ntu-25')
     nowhere = LabelledClip(motion.positions, np.full(len(motion.positions), -1), motion.fps)
     with pytest.raises(ValueError, match='no held-out tick'):
-        calibrate_unknown(runner, [nowhere])
+        calibrate_unknown(runner, stream_held_out(runner, [nowhere]))

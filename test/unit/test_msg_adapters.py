@@ -17,7 +17,16 @@ from std_msgs.msg import ColorRGBA, Float32MultiArray, MultiArrayDimension, Stri
 from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 from visualization_msgs.msg import Marker, MarkerArray, UVCoordinate
 
-from msg_adapters import action, body_tracking, diagnostics, markers, skeleton, stamps, trajectory
+from msg_adapters import (
+    action,
+    body_tracking,
+    bounds,
+    diagnostics,
+    markers,
+    skeleton,
+    stamps,
+    trajectory,
+)
 from msg_adapters.cdr import CdrFormatError, CdrTemplate, CdrWriter
 from msg_adapters.stamps import NS_PER_S
 from ngc_ros.bags.message_types import serialize
@@ -210,8 +219,62 @@ class TestAction:
             action.scores_from_message(msg)
 
 
+class TestBounds:
+    def test_round_trip_pairs_with_the_trajectory_stamp(self, rng):
+        radii = rng.uniform(0.0, 0.5, size=(4, 5))
+        msg = deserialize_message(bounds.bounds_cdr(radii, STAMP_NS), Float32MultiArray)
+        assert [(d.label, d.size, d.stride) for d in msg.layout.dim] == [
+            ('horizon', 4, 20), ('joint', 5, 5), (f'stamp_ns={STAMP_NS}', 1, 1)]
+        assert msg.layout.data_offset == 0
+        read = bounds.bounds_from_message(msg)
+        assert read.stamp_ns == STAMP_NS
+        np.testing.assert_array_equal(read.radii, radii.astype(np.float32))
+        # row-major: data[k * N + j] is step k, joint j
+        assert msg.data[2 * 5 + 3] == np.float32(radii[2, 3])
+
+    @pytest.mark.parametrize('radii', [np.zeros((0, 5)), np.zeros(5), np.full((2, 3), -0.1),
+                                       np.full((2, 3), np.nan)])
+    def test_bad_radii_raise(self, radii):
+        with pytest.raises(ValueError, match='radii'):
+            bounds.bounds_cdr(radii, STAMP_NS)
+
+    @pytest.mark.parametrize('dims', [
+        [('horizon', 2, 6), ('joint', 3, 3)],
+        [('horizon', 2, 6), ('joint', 3, 3), ('stamp', 1, 1)],
+        [('horizon', 2, 6), ('joint', 3, 3), ('stamp_ns=12x', 1, 1)],
+        [('joint', 2, 6), ('horizon', 3, 3), ('stamp_ns=12', 1, 1)],
+        [('horizon', 2, 5), ('joint', 3, 3), ('stamp_ns=12', 1, 1)]])
+    def test_reading_other_layout_raises(self, dims):
+        msg = deserialize_message(bounds.bounds_cdr(np.ones((2, 3)), 12), Float32MultiArray)
+        msg.layout.dim = [MultiArrayDimension(label=label, size=size, stride=stride)
+                          for label, size, stride in dims]
+        with pytest.raises(ValueError, match='bounds layout'):
+            bounds.bounds_from_message(msg)
+
+
 class TestSkeletonMarkers:
     EDGES = [(1, 0), (2, 1), (3, 1), (4, 3)]
+
+    def test_bound_spheres_sit_on_the_farthest_step(self, rng):
+        future, radii = rng.normal(size=(4, 5, 3)), rng.uniform(0.01, 0.3, size=(4, 5))
+        msg = through_wire(markers.skeleton_markers(future, None, self.EDGES, STAMP_NS, FRAME,
+                                                    body_id=2, bounds=radii))
+        spheres = [m for m in msg.markers if m.ns == 'ngc/body_2/bounds']
+        assert [m.id for m in spheres] == list(range(5))
+        for joint, sphere in enumerate(spheres):
+            assert (sphere.type, sphere.action) == (Marker.SPHERE, Marker.ADD)
+            position = sphere.pose.position
+            np.testing.assert_array_equal([position.x, position.y, position.z],
+                                          future[-1, joint])
+            assert sphere.scale.x == sphere.scale.y == sphere.scale.z == 2 * radii[-1, joint]
+            assert 0 < sphere.color.a < 1
+        hidden = markers.SkeletonMarkerStyle(bounds=False)
+        plain = markers.skeleton_markers(future, None, self.EDGES, STAMP_NS, FRAME, 2, hidden,
+                                         radii)
+        assert len(plain.markers) == len(msg.markers) - 5
+        with pytest.raises(ValueError, match='bounds have shape'):
+            markers.skeleton_markers(future, None, self.EDGES, STAMP_NS, FRAME, 2,
+                                     bounds=radii[:, :4])
 
     def test_round_trip(self, rng):
         future, observed = rng.normal(size=(4, 5, 3)), rng.normal(size=(5, 3))
@@ -257,19 +320,22 @@ class TestSkeletonMarkers:
     @pytest.mark.parametrize('body_id', [0, 7, 12])
     @pytest.mark.parametrize('with_observed', [True, False])
     @pytest.mark.parametrize('edges', [EDGES, []])
+    @pytest.mark.parametrize('with_bounds', [True, False])
     def test_wire_form_is_the_message_built_field_by_field(self, rng, frame_id, body_id,
-                                                           with_observed, edges):
+                                                           with_observed, edges, with_bounds):
         future, observed = rng.normal(size=(4, 5, 3)), rng.normal(size=(5, 3))
+        radii = rng.uniform(0.0, 0.2, size=(4, 5)) if with_bounds else None
         style = markers.SkeletonMarkerStyle(lifetime_s=0.3, line_width_m=0.01)
         expected = reference_markers(future, observed if with_observed else None, edges,
-                                     frame_id, f'ngc/body_{body_id}', style)
+                                     frame_id, f'ngc/body_{body_id}', style, radii)
         data = markers.skeleton_markers_cdr(future, observed if with_observed else None, edges,
-                                            STAMP_NS, frame_id, body_id, style)
+                                            STAMP_NS, frame_id, body_id, style, radii)
         assert data == serialize(expected)
         assert deserialize_message(data, MarkerArray) == through_wire(expected)
 
 
-def reference_markers(future, observed, edges, frame_id, body_ns, style) -> MarkerArray:
+def reference_markers(future, observed, edges, frame_id, body_ns, style,
+                      radii=None) -> MarkerArray:
     """The marker array of the module docstring, built from rclpy objects field by field."""
     bones = [joint for edge in edges for joint in edge]
 
@@ -290,6 +356,16 @@ def reference_markers(future, observed, edges, frame_id, body_ns, style) -> Mark
     alphas = np.linspace(style.nearest_alpha, style.farthest_alpha, len(future))
     result.extend(line_list(f'{body_ns}/predicted', k, step, style.predicted_rgb, alpha)
                   for k, (step, alpha) in enumerate(zip(future, alphas, strict=True)))
+    for joint, (centre, radius) in enumerate(zip(future[-1], [] if radii is None else radii[-1],
+                                                 strict=False)):
+        sphere = Marker(header=stamps.make_header(STAMP_NS, frame_id), ns=f'{body_ns}/bounds',
+                        id=joint, type=Marker.SPHERE, action=Marker.ADD,
+                        color=ColorRGBA(r=style.bounds_rgba[0], g=style.bounds_rgba[1],
+                                        b=style.bounds_rgba[2], a=style.bounds_rgba[3]),
+                        lifetime=stamps.duration_from_seconds(style.lifetime_s))
+        sphere.pose.position = Point(x=centre[0], y=centre[1], z=centre[2])
+        sphere.scale = Vector3(x=2 * radius, y=2 * radius, z=2 * radius)
+        result.append(sphere)
     return MarkerArray(markers=result)
 
 
