@@ -118,13 +118,14 @@ predictor:
     # Per body, horizon step and joint, the radius (m) around the published prediction that
     # holds the joint (where the tracker reports it then) with probability bound_coverage:
     # the checkpoint's split-conformal radii of held-out errors to start, then per body the
-    # quantile tracker log r += rate * (miss - (1 - coverage)) as each prediction's future
-    # arrives (ngc_ros/core/online_bounds.py states its guarantee). A checkpoint without
-    # calibrated bounds publishes none (warned once at start-up).
+    # quantile tracker log r += rate / sqrt(k) * (miss - (1 - coverage)) at step k as each
+    # prediction's future arrives (ngc_ros/core/online_bounds.py states its guarantee). A
+    # checkpoint without calibrated bounds publishes none (warned once at start-up).
     bound_coverage: 0.9       # within the checkpoint's calibrated levels (0.5-0.99 for the
                               # default model) (range in (0, 1))
-    bound_adaptation_rate: 0.1  # the tracker's step on the log radius per scored prediction;
-                              # 0 = the checkpoint's radii, fixed (range in [0, 10])
+    bound_adaptation_rate: 0.3  # the tracker's step on the log radius per scored prediction
+                              # at the first step (step k: it / sqrt(k)); 0 = the
+                              # checkpoint's radii, fixed (range in [0, 10])
 
     # --- outputs ---
     # Body 0 (and all PoseArray input) publishes on these topics; body k != 0 on the same

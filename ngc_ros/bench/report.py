@@ -4,6 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from ngc_ros.bags.replay_summary import STAGES
+from ngc_ros.bench.bound_cost import BoundCost
 from ngc_ros.bench.comparison import PredictorRow
 from ngc_ros.bench.core_ticks import TickResult
 from ngc_ros.bench.dds_latency import DdsResult
@@ -74,6 +75,16 @@ def tick_rows(results: list[TickResult], floors: list[Floor | None] | None = Non
                      f'{_latency(r.wall)}{_vs_floor(r.wall, floor)} · CPU p50 '
                      f'{r.cpu_p50_ms:.2f} ms · {r.wall.count} ticks'))
     return rows
+
+
+def bound_rows(cost: BoundCost) -> list[Row]:
+    """What the prediction bounds add to a tick (beside the core tick rows)."""
+    return [('prediction bounds, added to the tick',
+             f'N 25, H 10, 30 Hz, bounds on against off, {cost.ticks} ticks',
+             f'core +{cost.core_us:.0f} µs p50 (per-body forecast update '
+             f'{cost.update_without_us:.0f} → {cost.update_with_us:.0f} µs: scoring, blend, '
+             f'bounds) · bounds message {cost.message_us:.0f} µs · spheres in the markers '
+             f'+{cost.spheres_us:.0f} µs')]
 
 
 def dds_rows(results: list[DdsResult], floor: Floor | None = None) -> list[Row]:

@@ -12,7 +12,9 @@ library versions and this command line):
   ticks     latency of the inference core (push + step, batch 1), p50/p99/max, for
             N = 25 and 32 joints, tau = 10 and 50, horizon 10 and 25, on 1 and 2
             threads (random-init models of those shapes) on ONNX Runtime, and the
-            plain torch forward and int8 beside it for the default shape;
+            plain torch forward and int8 beside it for the default shape; and what
+            the prediction bounds add to a tick (µs: the core's tracker, the bounds
+            message, the spheres in the markers);
   dds       end-to-end latency publisher -> `predictor` process -> subscriber from the
             header stamps, at 30 and 120 Hz input, with the node's CPU % and RSS at the
             start and the end;
@@ -47,6 +49,7 @@ import torch
 
 from ngc_ros.bench import report
 from ngc_ros.bench.baseline_training import BaselineSettings, cached_seq2seq
+from ngc_ros.bench.bound_cost import measure_bound_cost
 from ngc_ros.bench.comparison import SEQ2SEQ_NAME, compare_predictors
 from ngc_ros.bench.core_ticks import TickShape, tick_grid
 from ngc_ros.bench.dds_latency import measure_dds
@@ -166,6 +169,8 @@ def run(args: argparse.Namespace, model: Path, workdir: Path) -> list[report.Row
         _progress(f'core ticks for {len(shapes)} shapes')
         results = tick_grid(workdir, shapes, args.ticks, args.tick_budget_s)
         rows += report.tick_rows(results, [floors.get(_shape_config(s), 1) for s in shapes])
+        _progress('prediction bounds per tick')
+        rows += report.bound_rows(measure_bound_cost(ticks=3 * args.ticks))
     if 'dds' in args.sections:
         _progress(f'DDS end to end at {args.rates} Hz, {args.dds_seconds:g} s each')
         rows += report.dds_rows(measure_dds(model, workdir, args.rates, args.dds_seconds,

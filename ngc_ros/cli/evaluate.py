@@ -101,6 +101,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help='cmu-li: also score action recognition of the first checkpoint on '
                              'the test files (per frame, per sequence) and plot its '
                              'confusion matrix here')
+    parser.add_argument('--coverage-plot', type=Path, metavar='PNG',
+                        help="h36m-cmu-positions: plot the bounds' coverage against the "
+                             'horizon (offline radii and online) per data set here')
     return parser
 
 
@@ -305,10 +308,14 @@ def _position_runner(args: argparse.Namespace) -> tuple[str, Any]:
 def _run_people(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
     """The default model on H3.6M's test subject and on real tracker recordings."""
     from ngc_ros.data.real_sensors import load_real_sensors
+    from ngc_ros.evaluation.bound_coverage import format_coverage, plot_coverage
     from ngc_ros.evaluation.people_benchmark import evaluate_people
     from ngc_ros.evaluation.stream_scoring import format_stream_scores
     from ngc_ros.evaluation.tracker_benchmark import format_conditions
     model, runner = _position_runner(args)
+    if args.coverage_plot is not None and not runner.meta.bound_levels:
+        raise ValueError(f'--coverage-plot: {model} has no calibrated bounds '
+                         '(train --calibrate adds them)')
     sensors_dir = args.data_dir / 'real_sensors'
     sensors = load_real_sensors(sensors_dir) if sensors_dir.is_dir() else []
     if not sensors:
@@ -330,6 +337,12 @@ def _run_people(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
     if results.sensors:
         text += ('\nreal sensor recordings, streamed at their own stamps and scored against '
                  f'their own later frames (mm)\n\n{format_stream_scores(results.sensors, period)}')
+    rows = [(b.name, b.coverage) for b in results.bounds]
+    if rows:
+        text += '\n' + format_coverage(rows, period)
+    if args.coverage_plot is not None:
+        plot_coverage(rows, period, args.coverage_plot)
+        text += f'\ncoverage plot {args.coverage_plot}\n'
     record: dict[str, Any] = {
         'dataset': args.dataset, 'model': model, 'unit': 'm',
         'motion': [{'source': r.source, 'condition': r.condition, 'windows': r.windows,
@@ -338,7 +351,8 @@ def _run_people(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
         'recognition': recognition.record(), 'walking_share': results.walking_share(),
         'walking_share_of_takes': results.take_share(),
         'walking': [s.record() for s in results.walking],
-        'sensors': [s.record() for s in results.sensors]}
+        'sensors': [s.record() for s in results.sensors],
+        'bounds': [b.record() for b in results.bounds]}
     if args.confusion is not None:
         plot_confusion(recognition, args.confusion, f'{model} on H3.6M S5 (taxonomy)')
         text += f'\nconfusion matrix {args.confusion}'
@@ -355,6 +369,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if args.split != 'test' or args.dense:
             _protocol_options(args)  # refuses a split or --dense the benchmark does not take
+        if args.coverage_plot is not None and _evaluation(args).kind != 'people':
+            people = [n for n in _EVALUATED if DATASETS[n].evaluation.kind == 'people']
+            raise ValueError(f'--coverage-plot applies to --dataset {" or ".join(people)}')
         table, record = run(args)
         if args.json is not None:
             args.json.write_text(json.dumps(record, indent=2) + '\n')

@@ -68,13 +68,18 @@ class BodyForecast:
         missed = np.zeros(self.horizon, dtype=np.int64)
         if self.blend is not None:
             self.blend.decay_to(stamp_ns)
-        for record, steps, truth in self._pending.score(stamps_ns, frames):
-            if self.blend is not None:
+        reached = self._pending.score(stamps_ns, frames)
+        if self.blend is not None:
+            for record, steps, truth in reached:
                 self.blend.learn(steps, truth, record.network, record.held)
-            if self.bounds is not None:
-                misses = self.bounds.learn(steps, truth, record.future, record.radii)
-                scored[steps] += misses.shape[1]
-                missed[steps] += misses.sum(axis=1)
+        if self.bounds is not None and reached:
+            steps = np.concatenate([s.steps for s in reached])
+            misses = self.bounds.learn(
+                steps, np.concatenate([s.truth for s in reached]),
+                np.concatenate([s.record.future[s.steps] for s in reached]),
+                np.concatenate([s.record.radii[s.steps] for s in reached]))
+            np.add.at(scored, steps, misses.shape[1])
+            np.add.at(missed, steps, misses.sum(axis=1))
         network, held = np.array(network), np.array(frames[-1])
         future, weights = (network, None) if self.blend is None else self.blend.mix(network,
                                                                                    held)

@@ -18,31 +18,38 @@ prediction", the P part; adaptive conformal inference, Gibbs & Candès 2021) on 
 radius: when step ``k`` of an earlier prediction is scored (its instant reached, see
 :mod:`ngc_ros.core.pending_futures`),
 
-    log r[k, j] <- max(log r[k, j] + rate * (miss - (1 - coverage)), log MIN_RADIUS_M)
+    log r[k, j] <- log r[k, j] + rate_k * (miss - (1 - coverage))
 
 with ``miss`` = 1 when joint ``j`` lay farther from that prediction than the radius
-published with it. The log scale lets one rate serve steps whose radii differ tenfold and
-follows a change of scale (a noisier sensor, a faster person) in proportion.
+published with it; after a tick's updates no log radius stays below ``log
+MIN_RADIUS_M``. The log scale lets one rate serve steps whose radii differ tenfold and
+follows a change of scale (a noisier sensor, a faster person) in proportion. Step ``k``
+(counted from 1) takes ``rate_k = rate / sqrt(k)``: its errors are seen ``k`` frame
+periods late, so more of its predictions are in flight when one misses, and a rate that
+suits the first step (quick to follow a new person) overshoots at the last. On held-out
+streams (S11, the CMU validation files; docs/bounds.md) one rate of 0.3 for every step
+kept the coverage but more than doubled the mean radius at 400 ms, one of 0.1 was slow
+to shrink at 40 ms, and 0.3 / sqrt(k) kept 0.90 at every step.
 
 **Guarantee** (no assumption on the errors: any person, sensor, noise or motion, chosen
 adversarially or not). For one body, step ``k`` and joint ``j``, let ``e_t`` be the error
 of the ``t``-th scored prediction, ``r_t`` the radius published with it, ``alpha = 1 -
-coverage``, and ``d`` the most predictions published but not yet scored at once (at most
-:data:`~ngc_ros.core.pending_futures.MAX_PENDING`; the input rate times ``(k + 1) dt``,
-plus one: 13 at 30 Hz for 400 ms). Between a prediction's publication and its own update
-at most ``d`` updates move ``log r`` by at most ``rate`` each, so a radius that misses
-was below ``max e`` when published and ``log r`` never exceeds
-``max(log r_1, log max e) + (d + 1) rate``; the updates telescope to
-``rate * sum_t (miss_t - alpha) <= log r_(T+1) - log r_1``, hence after ``T`` scored
+coverage``, ``eta = rate_k``, and ``d`` the most predictions published but not yet scored
+at once (at most :data:`~ngc_ros.core.pending_futures.MAX_PENDING`; the input rate times
+``k dt``, plus one: 13 at 30 Hz for 400 ms). Between a prediction's publication and its
+own update at most ``d`` updates move ``log r`` by at most ``eta`` each, so a radius
+that misses was below ``max e`` when published and ``log r`` never exceeds
+``max(log r_1, log max e) + (d + 1) eta``; the updates telescope to
+``eta * sum_t (miss_t - alpha) <= log r_(T+1) - log r_1``, hence after ``T`` scored
 predictions
 
-    (1/T) sum_t miss_t  <=  alpha + (max(0, log(max e / r_1)) + (d + 1) rate) / (rate T),
+    (1/T) sum_t miss_t  <=  alpha + (max(0, log(max e / r_1)) + (d + 1) eta) / (eta T),
 
-the miss rate never exceeds ``1 - coverage`` by more than ``O(1 / (rate T))``. Where
-every error is at least ``b >= MIN_RADIUS_M * exp((d + 1) rate)`` the floor never binds
+the miss rate never exceeds ``1 - coverage`` by more than ``O(1 / (eta T))``. Where
+every error is at least ``b >= MIN_RADIUS_M * exp((d + 1) eta)`` the floor never binds
 and the same argument bounds it from below: ``|miss rate - alpha| <= (log(B / b) + (d +
-1) rate) / (rate T)`` for errors in ``[b, B]`` and ``r_1`` between them. The average over
-joints and steps (what ``/diagnostics`` reports) obeys the same bounds. ``rate`` 0 keeps
+1) eta) / (eta T)`` for errors in ``[b, B]`` and ``r_1`` between them. The average over
+joints (what ``/diagnostics`` reports per step) obeys the same bounds. ``rate`` 0 keeps
 the offline radii (their split-conformal coverage, no online guarantee).
 """
 from __future__ import annotations
@@ -63,8 +70,9 @@ class BoundSettings:
 
     coverage: float = 0.9
     """Probability that the true joint lies within the radius."""
-    rate: float = 0.1
-    """Step of the log radius per scored prediction (0: the offline radii, fixed)."""
+    rate: float = 0.3
+    """Step of the log radius per scored prediction at the first horizon step; step k
+    (from 1) takes ``rate / sqrt(k)`` (0: the offline radii, fixed)."""
 
     def __post_init__(self) -> None:
         if not (0.0 < self.coverage < 1.0 and np.isfinite(self.rate) and self.rate >= 0):
@@ -99,6 +107,8 @@ class BodyBounds:
         self.settings = settings
         self._log_radius = np.log(np.maximum(np.asarray(initial, dtype=np.float64),
                                              MIN_RADIUS_M))
+        #: (H, 1) each step's rate.
+        self._rates = settings.rate / np.sqrt(np.arange(1, len(self._log_radius) + 1))[:, None]
 
     def radii(self) -> np.ndarray:
         """(H, N) the radii to publish with this tick's prediction (a new array)."""
@@ -106,11 +116,12 @@ class BodyBounds:
 
     def learn(self, steps: np.ndarray, truth: np.ndarray, future: np.ndarray,
               radii: np.ndarray) -> np.ndarray:
-        """Score one earlier prediction at ``steps`` (distinct): its published ``future``
-        (H, N, 3) and ``radii`` (H, N) against the ``truth`` (S, N, 3) seen; update the
-        radii by the tracker and return the misses (S, N)."""
-        miss = np.linalg.norm(future[steps] - truth, axis=-1) > radii[steps]
+        """Score the steps one tick reached of earlier predictions (in publication order):
+        per scored step ``steps`` (M,) its published ``future`` (M, N, 3) and ``radii``
+        (M, N) against the ``truth`` (M, N, 3) seen; update the radii by the tracker, one
+        update per scored step in that order, and return the misses (M, N)."""
+        miss = np.linalg.norm(future - truth, axis=-1) > radii
         alpha = 1.0 - self.settings.coverage
-        self._log_radius[steps] = np.maximum(
-            self._log_radius[steps] + self.settings.rate * (miss - alpha), _LOG_MIN_RADIUS)
+        np.add.at(self._log_radius, steps, self._rates[steps] * (miss - alpha))
+        np.maximum(self._log_radius, _LOG_MIN_RADIUS, out=self._log_radius)
         return miss

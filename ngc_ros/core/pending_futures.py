@@ -68,15 +68,21 @@ class PendingFutures(Generic[Record]):
         at ``stamps_ns`` (increasing) now reach, oldest prediction first, with the joints
         seen there; each step once."""
         first, last = int(stamps_ns[0]), int(stamps_ns[-1])
-        scored = []
+        reached = []
         for pending in self._pending:
             due = ~pending.scored & (pending.targets_ns <= last)
             seen = due & (pending.targets_ns >= first)
             pending.scored |= due          # an instant before the window (a gap): unscored
             steps = np.flatnonzero(seen)
             if steps.size:
-                truth = interpolate_frames(stamps_ns, frames, pending.targets_ns[steps])
-                scored.append(Scored(pending.record, steps, truth))
+                reached.append((pending, steps))
         while self._pending and self._pending[0].scored.all():
             self._pending.popleft()
-        return scored
+        if not reached:
+            return []
+        # one interpolation for every instant reached (the same numbers as one by one)
+        truth = interpolate_frames(stamps_ns, frames, np.concatenate(
+            [pending.targets_ns[steps] for pending, steps in reached]))
+        ends = np.cumsum([len(steps) for _, steps in reached])[:-1]
+        return [Scored(pending.record, steps, seen)
+                for (pending, steps), seen in zip(reached, np.split(truth, ends), strict=True)]

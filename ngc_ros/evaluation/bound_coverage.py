@@ -113,7 +113,11 @@ class BoundTally:
         return BoundCoverage(self._target, self._warmup_s, self._after, self._whole)
 
 
-def format_coverage(rows: Sequence[tuple[str, Sequence[BoundCoverage]]], period_s: float,
+#: (data set name, its recordings' coverage): a row group of the table and a plot line.
+CoverageRows = Sequence[tuple[str, Sequence[BoundCoverage]]]
+
+
+def format_coverage(rows: CoverageRows, period_s: float,
                     horizons_ms: tuple[int, ...] = (40, 80, 160, 280, 400)) -> str:
     """Markdown: per data set (its recordings pooled) and radius kind, the coverage and
     mean radius (mm) at ``horizons_ms``, and the range of the online coverage over its
@@ -137,8 +141,7 @@ def format_coverage(rows: Sequence[tuple[str, Sequence[BoundCoverage]]], period_
             f'(mean radius, mm):\n\n' + '\n'.join(lines) + '\n')
 
 
-def plot_coverage(rows: Sequence[tuple[str, Sequence[BoundCoverage]]], period_s: float,
-                  path: Path) -> None:
+def plot_coverage(rows: CoverageRows, period_s: float, path: Path) -> None:
     """PNG: per data set the pooled coverage against the horizon, offline (dashed) and
     online (solid), with the target."""
     import matplotlib

@@ -16,6 +16,9 @@
   the core at its real stamps and scored against its own later frames
   (:mod:`ngc_ros.evaluation.stream_scoring`): what a user replaying the converted bag
   measures.
+* **Bounds** (a checkpoint calibrated for them): their coverage on S5, the CMU test files
+  and the real recordings, with their noise doubled too
+  (:mod:`ngc_ros.evaluation.bound_benchmark`).
 """
 from __future__ import annotations
 
@@ -27,6 +30,7 @@ import numpy as np
 
 from ngc_ros.data import h36m, taxonomy
 from ngc_ros.data.sensor_noise import kinect_like_stream
+from ngc_ros.evaluation.bound_benchmark import BoundSet, evaluate_bounds
 from ngc_ros.evaluation.cmu_recognition import RecognitionResults, score_recognition
 from ngc_ros.evaluation.stream_scoring import StreamScore, score_stream
 from ngc_ros.evaluation.tracker_benchmark import ConditionResult, evaluate_conditions
@@ -51,6 +55,8 @@ class PeopleResults:
     #: Per streamed walking take and tick: whether the person walks at that instant (the
     #: ground-truth rule, :func:`~ngc_ros.training.people_positions.h36m_labels`).
     walks: list[np.ndarray]
+    #: The bounds' coverage per data set (empty: the checkpoint has no bounds).
+    bounds: list[BoundSet]
 
     def walking_share(self) -> float:
         """Share of the ticks of S5's walking takes at which the person walks (the pelvis
@@ -134,5 +140,7 @@ def evaluate_people(runner: Any, data_dir: Path | str, sensors: list | None = No
     streamed = [streamed_take(runner, clip, SEED + i) for i, clip in enumerate(walks)]
     scored = [score_stream(r.name, runner, r.stamps_s, r.positions, r.layout, r.up_axis)
               for r in sensors or []]
+    bounds = (evaluate_bounds(runner, data_dir, clips, sensors or [], scored)
+              if meta.bound_levels else [])
     return PeopleResults(motion, recognition, [score for score, _ in streamed], scored,
-                         [truth for _, truth in streamed])
+                         [truth for _, truth in streamed], bounds)

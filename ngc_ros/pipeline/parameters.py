@@ -301,9 +301,10 @@ class PredictorParameters:
              'model)', within=Interval(0.0, 1.0, low_open=True, high_open=True),
         read_only=_BOUNDS)
     bound_adaptation_rate: float = _param(
-        0.1, "how fast each body's bounds adapt to keep bound_coverage on it: the quantile "
-             "tracker's step on the log radius per scored prediction; 0 = the checkpoint's "
-             'radii, fixed', within=Interval(0.0, 10.0), read_only=_BOUNDS)
+        0.3, "how fast each body's bounds adapt to keep bound_coverage on it: the quantile "
+             "tracker's step on the log radius per scored prediction at the first horizon "
+             'step (step k takes it / sqrt(k)); 0 = the checkpoint\'s radii, fixed',
+        within=Interval(0.0, 10.0), read_only=_BOUNDS)
     inference_threads: int = _param(
         1, "ONNX Runtime's intra-op threads for the network (inter-op 1, sequential); 0 = "
            "its default, one per core (offline replay: 1), at most the cores this process "

@@ -26,6 +26,7 @@ import yaml
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray
+from model_helpers import BOUND_LEVELS, bound_table
 from rclpy.context import Context
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -68,8 +69,9 @@ RESULTS = {  # kind: (node parameter, default topic, message type)
 }
 
 
-def make_checkpoint(path: Path, layout_name: str) -> Path:
-    """Write a tiny random-init checkpoint (fast to run) for ``layout_name``."""
+def make_checkpoint(path: Path, layout_name: str, bounds: bool = False) -> Path:
+    """Write a tiny random-init checkpoint (fast to run) for ``layout_name``; ``bounds``:
+    with made-up calibrated bounds (the node then publishes them)."""
     layout = get_layout(layout_name)
     left, right = layout.lateral_pairs[0]
     config = NGCConfig(num_joints=layout.num_joints, tau=TAU, horizon=HORIZON,
@@ -77,9 +79,12 @@ def make_checkpoint(path: Path, layout_name: str) -> Path:
                        hidden_per_joint=2, tc_channels=4, decoder_hidden_per_joint=2,
                        semantic_channels=4, action_dims_per_joint=(2, 2))
     torch.manual_seed(0)
+    calibrated = ({'bound_levels': BOUND_LEVELS, 'bound_radii': bound_table(config)} if bounds
+                  else {})
     meta = CheckpointMeta(config=config, layout=layout_name, joint_names=layout.joint_names,
                           frame_period_s=PERIOD_S, class_names=CLASS_NAMES,
-                          heading_joints=(layout.root, layout.index(left), layout.index(right)))
+                          heading_joints=(layout.root, layout.index(left), layout.index(right)),
+                          **calibrated)
     return save_checkpoint(path, NGCNet(config), meta)
 
 

@@ -12,20 +12,29 @@ DT_S = 0.04
 H, N = 3, 4
 
 
-def test_a_miss_raises_the_log_radius_by_rate_times_coverage_and_a_hit_lowers_it():
+def test_a_miss_raises_the_log_radius_by_the_steps_rate_times_coverage_a_hit_lowers_it():
     settings = BoundSettings(coverage=0.8, rate=0.5)
     bounds = BodyBounds(np.full((H, N), 0.1), settings)
     future = np.zeros((H, N, 3))
     truth = np.zeros((2, N, 3))
     truth[0, :2, 0] = 0.3            # step 0: joints 0 and 1 lie 0.3 m off (miss), 2, 3 on it
     truth[1, :, 0] = 0.05            # step 2: every joint within 0.1 m (hit)
-    miss = bounds.learn(np.array([0, 2]), truth, future, np.full((H, N), 0.1))
+    miss = bounds.learn(np.array([0, 2]), truth, future[[0, 2]], np.full((2, N), 0.1))
     assert miss.tolist() == [[True, True, False, False], [False] * N]
     expected = np.log(np.full((H, N), 0.1))
-    expected[0, :2] += 0.5 * (1 - 0.2)
+    expected[0, :2] += 0.5 * (1 - 0.2)             # step 1 (index 0): the rate itself
     expected[0, 2:] -= 0.5 * 0.2
-    expected[2] -= 0.5 * 0.2
+    expected[2] -= 0.5 / np.sqrt(3) * 0.2          # step 3: rate / sqrt(3)
     np.testing.assert_allclose(np.log(bounds.radii()), expected)
+
+
+def test_each_scored_step_of_a_tick_counts_even_when_two_predictions_share_it():
+    bounds = BodyBounds(np.full((H, N), 0.1), BoundSettings(coverage=0.9, rate=0.4))
+    truth = np.zeros((2, N, 3))
+    truth[0, :, 0] = 0.5                    # the older prediction misses step 1, the newer hits
+    bounds.learn(np.array([0, 0]), truth, np.zeros((2, N, 3)), np.full((2, N), 0.1))
+    np.testing.assert_allclose(np.log(bounds.radii()[0]),
+                               np.log(0.1) + 0.4 * (1 - 0.1) - 0.4 * 0.1)
 
 
 def test_the_radius_never_falls_below_the_floor():
@@ -65,7 +74,7 @@ def stream_miss_rate(errors_m: np.ndarray, settings: BoundSettings, initial_m: f
 def test_the_long_run_miss_rate_meets_the_stated_bound(coverage, pattern):
     """Whatever the errors (drawn, or a cycle of tiny and large ones that no fixed radius
     covers at the target), the miss rate per step lies within the guarantee's bound of
-    1 - coverage: (log(B / b) + (d + 1) rate) / (rate T)."""
+    1 - coverage: (log(B / b) + (d + 1) eta) / (eta T), eta = rate / sqrt(k)."""
     rng = np.random.default_rng(3)
     ticks = 6000
     if pattern == 'exponential':
@@ -76,9 +85,9 @@ def test_the_long_run_miss_rate_meets_the_stated_bound(coverage, pattern):
     settings = BoundSettings(coverage, rate=0.2)
     missed, scored, in_flight = stream_miss_rate(errors, settings, initial_m=0.1)
     low, high = errors.min(), errors.max()
-    assert low >= MIN_RADIUS_M * np.exp((in_flight + 1) * settings.rate)  # the floor is idle
-    bound = (np.log(high / low) + (in_flight + 1) * settings.rate) / (settings.rate
-                                                                        * scored / N)
+    eta = settings.rate / np.sqrt(np.arange(1, H + 1))
+    assert low >= MIN_RADIUS_M * np.exp((in_flight + 1) * eta.max())   # the floor is idle
+    bound = (np.log(high / low) + (in_flight + 1) * eta) / (eta * scored / N)
     miss_rate = missed / scored
     assert (np.abs(miss_rate - (1 - coverage)) <= bound).all(), (miss_rate, bound)
     assert (np.abs(miss_rate - (1 - coverage)) < 0.02).all()     # and it has converged
