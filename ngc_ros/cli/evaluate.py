@@ -321,7 +321,7 @@ def _run_people(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
     if not sensors:
         print(f'evaluate: no real sensor recordings in {sensors_dir}: not scored',
               file=sys.stderr)
-    results = evaluate_people(runner, args.data_dir, sensors)
+    results = evaluate_people(runner, args.data_dir, sensors, bounds=True)
     period = runner.meta.frame_period_s
     recognition = results.recognition
     walking = ', '.join(f'{s.name} {100 * s.labels.count("walking") / len(s.labels):.0f} % '

@@ -226,10 +226,10 @@ class CoreStats:
     unknown_labels: int = 0
     #: Times a body's frames began to look like two sources interleaved on one topic.
     interleaved_sources: int = 0
-    #: Per horizon step, the joints whose bound was scored against their future ...
-    bound_scored: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    #: Horizon step (0-based) -> the joints whose bound was scored against their future ...
+    bound_scored: Counter = field(default_factory=Counter)
     #: ... and those that lay outside it (the running coverage is 1 - missed / scored).
-    bound_missed: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    bound_missed: Counter = field(default_factory=Counter)
 
 
 class PredictorCore:
@@ -284,8 +284,7 @@ class PredictorCore:
         self._forecasting = blend is not None or bounds is not None
         self._forecasts: FillingStates[BodyForecast] = FillingStates(
             lambda: BodyForecast(self.horizon, self.dt_s, blend, bounds))
-        self.stats = CoreStats(bound_scored=np.zeros(self.horizon, dtype=np.int64),
-                               bound_missed=np.zeros(self.horizon, dtype=np.int64))
+        self.stats = CoreStats()
 
     def _body_labels(self) -> BodyLabels:
         """The label filters: the CRF's chain advanced at most a window's tau frames per
@@ -561,8 +560,9 @@ class PredictorCore:
             return None
         forecast = self._forecasts.state(key, current).update(pending.frames_ns,
                                                               pending.frames, future)
-        self.stats.bound_scored += forecast.bound_scored
-        self.stats.bound_missed += forecast.bound_missed
+        for step in np.flatnonzero(forecast.bound_scored):
+            self.stats.bound_scored[int(step)] += int(forecast.bound_scored[step])
+            self.stats.bound_missed[int(step)] += int(forecast.bound_missed[step])
         return forecast
 
     def _prediction(self, pending: PendingWindow, path: np.ndarray, scores: np.ndarray,

@@ -16,13 +16,13 @@
   the core at its real stamps and scored against its own later frames
   (:mod:`ngc_ros.evaluation.stream_scoring`): what a user replaying the converted bag
   measures.
-* **Bounds** (a checkpoint calibrated for them): their coverage on S5, the CMU test files
-  and the real recordings, with their noise doubled too
+* **Bounds** (where asked for, and the checkpoint is calibrated for them): their coverage
+  on S5, the CMU test files and the real recordings, with their noise doubled too
   (:mod:`ngc_ros.evaluation.bound_benchmark`).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -55,8 +55,8 @@ class PeopleResults:
     #: Per streamed walking take and tick: whether the person walks at that instant (the
     #: ground-truth rule, :func:`~ngc_ros.training.people_positions.h36m_labels`).
     walks: list[np.ndarray]
-    #: The bounds' coverage per data set (empty: the checkpoint has no bounds).
-    bounds: list[BoundSet]
+    #: The bounds' coverage per data set (empty: not asked for, or no bounds).
+    bounds: list[BoundSet] = field(default_factory=list)
 
     def walking_share(self) -> float:
         """Share of the ticks of S5's walking takes at which the person walks (the pelvis
@@ -124,9 +124,10 @@ def streamed_take(runner: Any, clip: LabelledClip, seed: int
 
 
 def evaluate_people(runner: Any, data_dir: Path | str, sensors: list | None = None,
-                    stride: int = 4) -> PeopleResults:
+                    stride: int = 4, bounds: bool = False) -> PeopleResults:
     """Score a position checkpoint on S5 (``data_dir/h36m``) and on ``sensors``
-    (:class:`~ngc_ros.data.real_sensors.SensorRecording`, e.g. ``load_real_sensors``)."""
+    (:class:`~ngc_ros.data.real_sensors.SensorRecording`, e.g. ``load_real_sensors``);
+    with ``bounds``, its bounds' coverage too (minutes more: every S5 take streamed)."""
     meta = runner.meta
     if meta.layout != LAYOUT or meta.representation != 'positions':
         raise ValueError(f'this benchmark scores {LAYOUT} position models; the checkpoint '
@@ -140,7 +141,7 @@ def evaluate_people(runner: Any, data_dir: Path | str, sensors: list | None = No
     streamed = [streamed_take(runner, clip, SEED + i) for i, clip in enumerate(walks)]
     scored = [score_stream(r.name, runner, r.stamps_s, r.positions, r.layout, r.up_axis)
               for r in sensors or []]
-    bounds = (evaluate_bounds(runner, data_dir, clips, sensors or [], scored)
-              if meta.bound_levels else [])
+    coverage = (evaluate_bounds(runner, data_dir, clips, sensors or [], scored)
+                if bounds and meta.bound_levels else [])
     return PeopleResults(motion, recognition, [score for score, _ in streamed], scored,
-                         [truth for _, truth in streamed], bounds)
+                         [truth for _, truth in streamed], coverage)

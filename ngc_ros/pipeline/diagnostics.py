@@ -216,12 +216,11 @@ class DiagnosticsReporter:
 def _bound_values(state: PipelineState) -> dict[str, str]:
     """The bounds' target and running coverage per horizon step ('n/a' where unknown)."""
     target = 'n/a' if state.bound_target is None else f'{state.bound_target:g}'
-    stats = state.stats
+    scored, missed = state.stats.bound_scored, state.stats.bound_missed
     return {'bound_coverage_target': target,
-            **{f'bound_coverage_{ms}ms': 'n/a' if not scored
-               else f'{1.0 - missed / scored:.3f}'
-               for ms, scored, missed in zip(state.horizon_ms, stats.bound_scored,
-                                             stats.bound_missed, strict=True)}}
+            **{f'bound_coverage_{ms}ms': 'n/a' if not scored[k]
+               else f'{1.0 - missed[k] / scored[k]:.3f}'
+               for k, ms in enumerate(state.horizon_ms)}}
 
 
 def _handling_values(handling: Percentiles | None) -> dict[str, str]:

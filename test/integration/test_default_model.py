@@ -38,6 +38,10 @@ def test_the_shipped_file_is_under_16_mb_and_describes_itself(runner):
     assert meta.representation == 'positions' and meta.root_relative
     assert meta.class_names == taxonomy.CLASSES and meta.taxonomy == dict(taxonomy.TAXONOMY)
     assert 0.0 < meta.unknown_below < 1.0 and 'unknown_calibration' in meta.training
+    assert 0.9 in meta.bound_levels and 'bound_calibration' in meta.training
+    radii = np.asarray(meta.bound_radii)
+    assert radii.shape == (len(meta.bound_levels), meta.horizon, len(meta.joint_names))
+    assert (np.diff(radii, axis=0) >= 0).all()    # quantiles of one sample, by level
     assert meta.training['command'].startswith('train ')
     assert 'Human3.6M subjects (1, 6, 7, 8, 9)' in meta.training['data']
     assert 'CMU (Li et al.) train split' in meta.training['data']

@@ -1,19 +1,22 @@
-"""A bag played to the live predictor node gives the predictions the offline replay gives."""
+"""A bag played to the live predictor node gives the predictions (and their bounds) the
+offline replay gives."""
 
 from __future__ import annotations
 
 import dataclasses
 
+import numpy as np
 import pytest
 from bag_helpers import REPO, write_ntu_checkpoint, write_short_walk
 
+from msg_adapters.bounds import bounds_from_message
 from ngc_ros.bags.live import NodeProcess, PlaybackSettings, play_live
 from ngc_ros.bags.offline_replay import load_parameters, run_offline_replay
 from ngc_ros.bags.output_comparison import compare_predictions, predicted_motions
 from ngc_ros.bags.reader import BagReader
 from ngc_ros.bags.writer import BagWriter
 from ngc_ros.data.cmu_clips import default_cmu_dir
-from ngc_ros.pipeline.contract import NODE_OUTPUT_TOPICS
+from ngc_ros.pipeline.contract import BOUNDS_TOPIC, NODE_OUTPUT_TOPICS
 
 PARAMS_FILE = REPO / 'params' / 'predictor.yaml'
 MIN_MATCHED_SHARE = 0.9  # of the offline predictions' stamps that the live node matches
@@ -50,3 +53,16 @@ def test_live_node_and_offline_replay_agree(tmp_path, capsys):
         comparison.describe()
     assert comparison.max_abs_diff_m == 0.0
     assert set(result.recorded) == set(NODE_OUTPUT_TOPICS)
+    # The bounds learn from the ticks that ran: up to the first tick the live node skipped
+    # (if any), both ran the same ticks, so their bounds are the same bits.
+    live_bounds, offline_bounds = (
+        {b.stamp_ns: b.radii for b in map(bounds_from_message, (
+            m.decode() for m in BagReader(bag_dir).messages([BOUNDS_TOPIC])))}
+        for bag_dir in (live, tmp_path / 'offline'))
+    assert sorted(offline_bounds) == sorted(predicted_motions(BagReader(tmp_path / 'offline')))
+    skipped = [stamp for stamp in sorted(offline_bounds) if stamp not in live_bounds]
+    shared = [stamp for stamp in sorted(offline_bounds) if not skipped or stamp < skipped[0]]
+    assert len(shared) >= 20, (len(shared), skipped[:3])
+    assert not np.array_equal(offline_bounds[shared[0]], offline_bounds[shared[-1]])  # learnt
+    for stamp in shared:
+        np.testing.assert_array_equal(live_bounds[stamp], offline_bounds[stamp])

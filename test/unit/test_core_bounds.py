@@ -68,7 +68,8 @@ def test_the_first_bounds_are_the_checkpoints_then_the_tracker_moves_them(bounde
     np.testing.assert_allclose(made[0].bounds, start, rtol=1e-12)   # exp(log(r))
     assert not np.allclose(made[-1].bounds, start)
     scored, missed = core.stats.bound_scored, core.stats.bound_missed
-    assert scored.shape == (core.horizon,) and (scored > 0).all() and (missed <= scored).all()
+    assert sorted(scored) == list(range(core.horizon))
+    assert all(0 <= missed[k] <= scored[k] for k in scored)
 
 
 def test_rate_zero_publishes_the_checkpoints_radii_on_every_tick(bounded):
@@ -103,8 +104,8 @@ def test_steps_prepared_ahead_finish_with_the_bounds_of_one_by_one_ticks(bounded
     for g, w in zip(got, want, strict=True):
         assert g.stamp_ns == w.stamp_ns
         np.testing.assert_array_equal(g.bounds, w.bounds)
-    np.testing.assert_array_equal(ahead.stats.bound_missed, exact.stats.bound_missed)
-    np.testing.assert_array_equal(ahead.stats.bound_scored, exact.stats.bound_scored)
+    assert ahead.stats.bound_missed == exact.stats.bound_missed
+    assert ahead.stats.bound_scored == exact.stats.bound_scored
 
 
 def test_a_coverage_outside_the_calibrated_levels_is_refused(bounded):

@@ -158,7 +158,8 @@ def test_which_parameters_are_settable_at_runtime():
     """The ones a user tunes while watching; every other one says why it is not."""
     settable = {spec.name for spec in fields(PredictorParameters)
                 if read_only_reason(spec.name) is None}
-    assert settable == {'publish_markers', 'marker_lifetime_s', 'diagnostics_rate_hz',
+    assert settable == {'publish_markers', 'bound_markers', 'marker_lifetime_s',
+                        'diagnostics_rate_hz',
                         'label_dwell_s', 'label_evidence_power', 'label_unknown_below',
                         'max_bodies_per_message'}
     for spec in fields(PredictorParameters):

@@ -15,6 +15,7 @@ from bag_helpers import (
     write_short_walk,
 )
 
+from msg_adapters.bounds import bounds_from_message
 from msg_adapters.diagnostics import array_statuses
 from msg_adapters.skeleton import joints_from_pose_array
 from ngc_ros.bags.message_types import serialize
@@ -31,6 +32,7 @@ from ngc_ros.data.layouts import get_layout
 from ngc_ros.pipeline.contract import (
     ACTION_SCORES_TOPIC,
     ACTION_TOPIC,
+    BOUNDS_TOPIC,
     DIAGNOSTICS_TOPIC,
     MARKERS_TOPIC,
     PREDICTED_MOTION_TOPIC,
@@ -81,6 +83,7 @@ def test_outputs_follow_the_topic_contract(files, replayed):
     reader = BagReader(output)
     assert {t: i.type_name for t, i in reader.topics.items()} == {
         PREDICTED_MOTION_TOPIC: 'trajectory_msgs/msg/MultiDOFJointTrajectory',
+        BOUNDS_TOPIC: 'std_msgs/msg/Float32MultiArray',
         ACTION_TOPIC: 'std_msgs/msg/String',
         ACTION_SCORES_TOPIC: 'std_msgs/msg/Float32MultiArray',
         MARKERS_TOPIC: 'visualization_msgs/msg/MarkerArray',
@@ -99,6 +102,11 @@ def test_outputs_follow_the_topic_contract(files, replayed):
     assert len(labels) == len(filled) and set(labels) <= {'walk', 'hop', 'jump'}
     scores = next(reader.messages([ACTION_SCORES_TOPIC])).decode()
     assert scores.layout.dim[0].label == 'class' and sum(scores.data) == pytest.approx(1, 1e-5)
+    # Each trajectory's bounds, logged at its bag time, paired by its stamp.
+    bounds = [(m.log_time_ns, bounds_from_message(m.decode()))
+              for m in reader.messages([BOUNDS_TOPIC])]
+    assert [t for t, _ in bounds] == [b.stamp_ns for _, b in bounds] == filled
+    assert all(b.radii.shape == (HORIZON, 25) and (b.radii > 0).all() for _, b in bounds)
     # Outputs are logged at the bag time of the frame they answer.
     assert [m.log_time_ns for m in reader.messages([PREDICTED_MOTION_TOPIC])] == filled
     reports = [array_statuses(m.decode()) for m in reader.messages([DIAGNOSTICS_TOPIC])]

@@ -176,7 +176,8 @@ def test_diagnostics_and_warnings_report_the_new_counters(tiny_checkpoint):
     newest = START_NS + 19 * PERIOD_NS
     pipeline.tick([DecodedInput([(0, Frame(newest, joints(newest), 'cam'))])])
     reasons = {reason for reason, _ in warnings}
-    assert reasons == {'rejected_stamp_late', 'rejected_stamp_repeat', 'interleaved_sources'}
+    assert reasons == {'rejected_stamp_late', 'rejected_stamp_repeat', 'interleaved_sources',
+                       'bounds_uncalibrated'}     # the tiny checkpoint has no bounds
     status = DiagnosticsReporter('predictor', 'input', 0.0).report(
         1.0, 41, PipelineState.of(pipeline.core, PipelineCounters()), LatencyWindow())
     values = {kv.key: kv.value for kv in status.values}
