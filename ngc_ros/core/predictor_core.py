@@ -175,8 +175,8 @@ class CoreConfig:
     #: The probability that a joint lies within its published bound
     #: (:mod:`ngc_ros.core.online_bounds`); within the checkpoint's calibrated levels.
     bound_coverage: float = BoundSettings.coverage
-    #: The quantile tracker's step on the log radius per scored prediction (0: the
-    #: checkpoint's radii, not adapted).
+    #: The quantile tracker's step on the log radius per scored prediction at the first
+    #: horizon step, ``/ sqrt(k)`` at step k (0: the checkpoint's radii, not adapted).
     bound_adaptation_rate: float = BoundSettings.rate
 
 
