@@ -272,8 +272,9 @@ DATASETS: dict[str, Dataset] = {entry.name: entry for entry in (
         Training('ngc_ros.training.people_positions:people_positions_data',
                  ('stride', 'seed', 'refit')),
         h36m.ACTIONS + cmu_li.ACTIONS,
-        Evaluation('people', 'DIR/h36m/S5/{action}_{1,2}.txt[.xz] (the test subject) and '
+        Evaluation('people', 'DIR/h36m/S5/{action}_{1,2}.txt[.xz] (the test subject), '
                    'DIR/real_sensors/ (real Kinect v2 and Azure Kinect recordings, where '
+                   "present) and, for the bounds' coverage, DIR/cmu_li/test/ (where "
                    'present)')),
     Dataset(
         'cmu-clips', 'CMU Mocap clips (BVH, or ASF/AMC), as in ../shared/data/cmu',
