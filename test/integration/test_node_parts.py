@@ -21,6 +21,7 @@ from visualization_msgs.msg import MarkerArray
 
 from msg_adapters.action import label_message, scores_message
 from msg_adapters.body_tracking import MISSING_JOINTS, BodyIssue, body_marker_array
+from msg_adapters.bounds import bounds_from_message
 from msg_adapters.diagnostics import WARN
 from msg_adapters.markers import SkeletonMarkerStyle, skeleton_markers
 from msg_adapters.skeleton import pose_array_from_joints
@@ -158,7 +159,8 @@ class TestParameters:
 
 @pytest.fixture(scope='module')
 def checkpoint(tmp_path_factory) -> Path:
-    return make_checkpoint(tmp_path_factory.mktemp('model') / 'ntu.pt', 'ntu-25')
+    """The tiny ntu-25 checkpoint, calibrated for bounds as a real one is."""
+    return make_checkpoint(tmp_path_factory.mktemp('model') / 'ntu.pt', 'ntu-25', bounds=True)
 
 
 class TestBuildCore:
@@ -397,24 +399,29 @@ class TestPredictionOutputs:
         p = prediction
         assert [(topic, msg_type) for topic, msg_type, _ in messages] == [
             ('/human/predicted_motion/body_3', MultiDOFJointTrajectory),
+            ('/human/predicted_motion/bounds/body_3', Float32MultiArray),
             ('/human/action/body_3', String),
             ('/human/action/scores/body_3', Float32MultiArray),
             ('/human/predicted_motion/markers/body_3', MarkerArray)]
-        motion, label, scores, marker_array = (
+        motion, bounds, label, scores, marker_array = (
             payload if not isinstance(payload, bytes) else deserialize_message(payload, msg_type)
             for _, msg_type, payload in messages)
         assert motion == trajectory_from_motion(p.future, p.stamp_ns, 'cam', p.joint_names,
                                                 p.dt_s)
+        paired = bounds_from_message(bounds)
+        assert paired.stamp_ns == p.stamp_ns
+        np.testing.assert_array_equal(paired.radii, p.bounds.astype(np.float32))
         assert label == label_message(p.label) and scores == scores_message(p.scores)
         assert marker_array == skeleton_markers(p.future, p.observed[-1], edges, p.stamp_ns,
-                                                'cam', 3, SkeletonMarkerStyle(lifetime_s=0.25))
+                                                'cam', 3, SkeletonMarkerStyle(lifetime_s=0.25),
+                                                p.bounds)
 
     def test_no_markers_when_switched_off(self, checkpoint, prediction):
         params = PredictorParameters(model_path=str(checkpoint), publish_markers=False)
         outputs = PredictionOutputs.from_parameters(params, get_layout('ntu-25').edges())
         assert [topic for topic, _, _ in outputs.messages(prediction)] == [
-            '/human/predicted_motion/body_3', '/human/action/body_3',
-            '/human/action/scores/body_3']
+            '/human/predicted_motion/body_3', '/human/predicted_motion/bounds/body_3',
+            '/human/action/body_3', '/human/action/scores/body_3']
 
 
 class TestPredictionPublisher:
@@ -433,7 +440,8 @@ class TestPredictionPublisher:
             publisher = PredictionPublisher(
                 node, PredictionOutputs.from_parameters(params, core.runner.meta.edges),
                 qos_profile(params.output_qos, params.qos_depth))
-            assert self.publisher_counts(node, topics, 3) == [0] * 4
+            outputs = len(topics.of_body(3))          # trajectory, bounds, label, scores, markers
+            assert outputs == 5 and self.publisher_counts(node, topics, 3) == [0] * outputs
             waitables = len(list(node.waitables))
             for stamp in (PERIOD_NS * (k + 1) for k in range(TAU)):
                 for body in (0, 3):
@@ -441,16 +449,16 @@ class TestPredictionPublisher:
             for prediction in core.step_many([0, 3]):
                 publisher.publish(prediction)
             publisher.retain(core.bodies())
-            assert self.publisher_counts(node, topics, 3) == [1] * 4
+            assert self.publisher_counts(node, topics, 3) == [1] * outputs
             # No event handlers: nothing the executor could be waiting on when destroyed.
             assert len(list(node.waitables)) == waitables
             later = stamp + int(core.config.forget_after_s * 1e9) + PERIOD_NS
             core.push(0, Frame(later, skeleton(25, later), 'cam'))  # body 3 is now forgotten
             assert core.bodies() == [0]
             publisher.retain(core.bodies())
-            assert self.publisher_counts(node, topics, 3) == [0] * 4
+            assert self.publisher_counts(node, topics, 3) == [0] * outputs
             publisher.retain([])  # body 0's publishers exist from start-up and stay
-            assert self.publisher_counts(node, topics, 0) == [1] * 4
+            assert self.publisher_counts(node, topics, 0) == [1] * outputs
         finally:
             node.destroy_node()
 
