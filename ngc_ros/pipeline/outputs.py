@@ -15,6 +15,10 @@ namespace ``/humans/bodies/<id>/`` (id ``b<k>``: a topic-name token may not star
 digit), e.g. ``/humans/bodies/b3/action``; a body's topics exist from its first
 prediction until the core forgets it, and ``/humans/bodies/tracked`` lists the ids of
 the bodies whose topics exist (:mod:`msg_adapters.body_ids`).
+
+A prediction with bounds (a checkpoint calibrated for them) adds the bounds message
+right after its trajectory, paired with it by the trajectory's stamp
+(:mod:`msg_adapters.bounds`); without bounds that topic stays silent.
 """
 
 from collections.abc import Iterable, Iterator, Sequence
@@ -23,6 +27,7 @@ from typing import Any, NamedTuple
 
 from msg_adapters.action import label_cdr, scores_cdr
 from msg_adapters.body_ids import body_ids_cdr
+from msg_adapters.bounds import bounds_cdr
 from msg_adapters.markers import SkeletonMarkerStyle, skeleton_markers_cdr
 from msg_adapters.topics import Float32MultiArray, MarkerArray, MultiDOFJointTrajectory, String
 from msg_adapters.trajectory import trajectory_cdr
@@ -32,8 +37,8 @@ from ngc_ros.pipeline.parameters import PredictorParameters
 
 #: The outputs' names inside a body's REP-155 namespace: the default topics' names
 #: below ``/human/``.
-REP155_OUTPUT_NAMES = ('predicted_motion', 'action', 'action/scores',
-                       'predicted_motion/markers')
+REP155_OUTPUT_NAMES = ('predicted_motion', 'predicted_motion/bounds', 'action',
+                       'action/scores', 'predicted_motion/markers')
 
 
 def body_topic(base: str, body_id: int) -> str:
@@ -55,6 +60,7 @@ class OutputTopics:
     """
 
     predicted_motion: str
+    bounds: str
     action: str
     action_scores: str
     markers: str | None
@@ -64,10 +70,10 @@ class OutputTopics:
     def from_parameters(cls, params: PredictorParameters) -> 'OutputTopics':
         """The output topics configured by the node parameters (and their preset)."""
         if params.topic_preset == 'rep155':
-            motion, action, scores, markers = REP155_OUTPUT_NAMES
-            return cls(motion, action, scores, markers if params.publish_markers else None,
-                       rep155=True)
-        return cls(params.predicted_motion_topic, params.action_topic,
+            motion, bounds, action, scores, markers = REP155_OUTPUT_NAMES
+            return cls(motion, bounds, action, scores,
+                       markers if params.publish_markers else None, rep155=True)
+        return cls(params.predicted_motion_topic, params.bounds_topic, params.action_topic,
                    params.action_scores_topic,
                    params.markers_topic if params.publish_markers else None)
 
@@ -83,7 +89,8 @@ class OutputTopics:
 
     def of_body(self, body_id: int) -> list[tuple[str, type]]:
         """(topic, message type) of every output of ``body_id``, in publication order."""
-        outputs = [(self.predicted_motion, MultiDOFJointTrajectory), (self.action, String),
+        outputs = [(self.predicted_motion, MultiDOFJointTrajectory),
+                   (self.bounds, Float32MultiArray), (self.action, String),
                    (self.action_scores, Float32MultiArray)]
         if self.markers is not None:
             outputs.append((self.markers, MarkerArray))
@@ -121,7 +128,8 @@ class PredictionOutputs:
                         edges: Sequence[tuple[int, int]]) -> 'PredictionOutputs':
         """The outputs the node parameters configure, drawing the model's ``edges``."""
         return cls(OutputTopics.from_parameters(params), edges,
-                   SkeletonMarkerStyle(lifetime_s=params.marker_lifetime_s))
+                   SkeletonMarkerStyle(lifetime_s=params.marker_lifetime_s,
+                                       bounds=params.bound_markers))
 
     def tracked_message(self, body_ids: Iterable[int]) -> OutputMessage | None:
         """The message listing ``body_ids`` as tracked (REP-155 only; else None)."""
@@ -131,18 +139,21 @@ class PredictionOutputs:
                              body_ids_cdr([rep155_body_id(b) for b in sorted(body_ids)]))
 
     def messages(self, prediction: Prediction) -> Iterator[OutputMessage]:
-        """Trajectory, label, scores and (if enabled) markers of one prediction, in order.
+        """Trajectory, bounds (if the prediction has them), label, scores and (if enabled)
+        markers of one prediction, in order.
 
         Each message is built when it is asked for, so a publisher sends the trajectory
-        (what a controller waits for) before the markers are drawn.
+        and its bounds (what a controller waits for) before the markers are drawn.
         """
         p = prediction
-        topics = self.topics.of_body(p.body_id)
-        yield OutputMessage(*topics[0], trajectory_cdr(p.future, p.stamp_ns, p.frame_id,
-                                                       p.joint_names, p.dt_s))
-        yield OutputMessage(*topics[1], label_cdr(p.label))
-        yield OutputMessage(*topics[2], scores_cdr(p.scores))
-        if self.topics.markers is not None:
-            yield OutputMessage(*topics[3], skeleton_markers_cdr(
+        trajectory, bounds, label, scores, *markers = self.topics.of_body(p.body_id)
+        yield OutputMessage(*trajectory, trajectory_cdr(p.future, p.stamp_ns, p.frame_id,
+                                                        p.joint_names, p.dt_s))
+        if p.bounds is not None:
+            yield OutputMessage(*bounds, bounds_cdr(p.bounds, p.stamp_ns))
+        yield OutputMessage(*label, label_cdr(p.label))
+        yield OutputMessage(*scores, scores_cdr(p.scores))
+        if markers:
+            yield OutputMessage(*markers[0], skeleton_markers_cdr(
                 p.future, p.observed[-1], self.edges, p.stamp_ns, p.frame_id, p.body_id,
-                self.marker_style))
+                self.marker_style, p.bounds))

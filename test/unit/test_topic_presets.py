@@ -23,6 +23,7 @@ def test_rep155_puts_every_body_in_its_namespace():
     topics = topics_of(topic_preset='rep155')
     assert topics.of_body(3) == [
         ('/humans/bodies/b3/predicted_motion', MultiDOFJointTrajectory),
+        ('/humans/bodies/b3/predicted_motion/bounds', Float32MultiArray),
         ('/humans/bodies/b3/action', String),
         ('/humans/bodies/b3/action/scores', Float32MultiArray),
         ('/humans/bodies/b3/predicted_motion/markers', MarkerArray)]
@@ -30,15 +31,15 @@ def test_rep155_puts_every_body_in_its_namespace():
     assert all(is_topic_name(topic) for body in (0, 3, 250) for topic, _ in topics.of_body(body))
     assert topics.permanent_bodies == ()            # body 0's topics come and go too
     assert topics.tracked == '/humans/bodies/tracked'
-    assert len(topics_of(topic_preset='rep155', publish_markers=False).of_body(3)) == 3
+    assert len(topics_of(topic_preset='rep155', publish_markers=False).of_body(3)) == 4
 
 
 def test_the_default_preset_is_the_topic_contract():
     topics = topics_of()
     assert [topic for topic, _ in topics.of_body(0)] == [
-        '/human/predicted_motion', '/human/action', '/human/action/scores',
-        '/human/predicted_motion/markers']
-    assert topics.of_body(3)[1][0] == '/human/action/body_3'
+        '/human/predicted_motion', '/human/predicted_motion/bounds', '/human/action',
+        '/human/action/scores', '/human/predicted_motion/markers']
+    assert topics.of_body(3)[2][0] == '/human/action/body_3'
     assert topics.permanent_bodies == (0,) and topics.tracked is None
 
 
