@@ -31,9 +31,14 @@ def test_live_node_and_offline_replay_agree(tmp_path, capsys):
     # A deep input queue: on a loaded 2-core machine the node may stall for a moment,
     # and best-effort frames lost from a short queue would change its buffer. No online
     # blend: it learns from the ticks it ran, and a node that skipped a tick (latest wins)
-    # weighs the network differently from then on; the buffer and network must agree.
+    # weighs the network differently from then on; the buffer and network must agree. No
+    # bound adaptation for the same reason (a node that skipped its first ticks, as a
+    # loaded machine made it once, shares no tick history with the replay): here the
+    # bounds' topic, message and pairing; their adaptation is the same core in both
+    # (bit for bit: test/unit/test_core_bounds.py).
     overrides = {'model_path': str(checkpoint), 'input_layout': 'ntu-25',
-                 'use_sim_time': 'true', 'qos_depth': '1000', 'online_blend': 'false'}
+                 'use_sim_time': 'true', 'qos_depth': '1000', 'online_blend': 'false',
+                 'bound_adaptation_rate': '0.0'}
     with NodeProcess(PARAMS_FILE, overrides, tmp_path / 'node.log') as node:
         with BagWriter(live) as writer:
             result = play_live(BagReader(bag), PlaybackSettings(wait_s=60, linger_s=2),
@@ -41,7 +46,8 @@ def test_live_node_and_offline_replay_agree(tmp_path, capsys):
         assert node.alive(), node.log_tail()
     assert not result.not_ready, node.log_tail()
     params = dataclasses.replace(load_parameters(PARAMS_FILE, str(checkpoint)),
-                                 input_layout='ntu-25', online_blend=False)
+                                 input_layout='ntu-25', online_blend=False,
+                                 bound_adaptation_rate=0.0)
     run_offline_replay(bag, tmp_path / 'offline', params, progress=False, batch_size=1)
     comparison = compare_predictions(BagReader(live), BagReader(tmp_path / 'offline'))
     offline_ticks = len(predicted_motions(BagReader(tmp_path / 'offline')))
@@ -53,16 +59,13 @@ def test_live_node_and_offline_replay_agree(tmp_path, capsys):
         comparison.describe()
     assert comparison.max_abs_diff_m == 0.0
     assert set(result.recorded) == set(NODE_OUTPUT_TOPICS)
-    # The bounds learn from the ticks that ran: up to the first tick the live node skipped
-    # (if any), both ran the same ticks, so their bounds are the same bits.
+    # Every tick the node answered carries the bounds the replay computed for that stamp.
     live_bounds, offline_bounds = (
         {b.stamp_ns: b.radii for b in map(bounds_from_message, (
             m.decode() for m in BagReader(bag_dir).messages([BOUNDS_TOPIC])))}
         for bag_dir in (live, tmp_path / 'offline'))
     assert sorted(offline_bounds) == sorted(predicted_motions(BagReader(tmp_path / 'offline')))
-    skipped = [stamp for stamp in sorted(offline_bounds) if stamp not in live_bounds]
-    shared = [stamp for stamp in sorted(offline_bounds) if not skipped or stamp < skipped[0]]
-    assert len(shared) >= 20, (len(shared), skipped[:3])
-    assert not np.array_equal(offline_bounds[shared[0]], offline_bounds[shared[-1]])  # learnt
-    for stamp in shared:
+    assert sorted(live_bounds) == sorted(predicted_motions(BagReader(live)))
+    assert set(live_bounds) <= set(offline_bounds)
+    for stamp in live_bounds:
         np.testing.assert_array_equal(live_bounds[stamp], offline_bounds[stamp])
