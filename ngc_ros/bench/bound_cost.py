@@ -54,8 +54,12 @@ def measure_bound_cost(horizon: int = 10, ticks: int = 600, rate_hz: float = 30.
     stamps = START_NS + np.rint(np.arange(ticks + 20) * 1e9 / rate_hz).astype(np.int64)
     frames = motion[np.arange(ticks + 20) % len(motion)]
     radii = np.full((horizon, joints), 0.1)
+    # A motion scale of the calibrated kind (per step intercept, slope), so the cost
+    # counts the scale's per-tick work; its values do not change that work.
+    spread = tuple((0.005 * (k + 1), 0.01 * (k + 1)) for k in range(horizon))
     plain = BodyForecast(horizon, period_s, BlendSettings(), None)
-    bounded = BodyForecast(horizon, period_s, BlendSettings(), (radii, BoundSettings()))
+    bounded = BodyForecast(horizon, period_s, BlendSettings(),
+                           (radii, BoundSettings(spread=spread)))
     edges = get_layout('ntu-25').edges()
     times: dict[str, list[float]] = {name: [] for name in
                                      ('without', 'with', 'message', 'markers', 'spheres')}
@@ -64,7 +68,7 @@ def measure_bound_cost(horizon: int = 10, ticks: int = 600, rate_hz: float = 30.
         future = np.repeat(window[-1:], horizon, axis=0)
         for name, forecast in (('without', plain), ('with', bounded)):
             start = time.perf_counter()
-            out = forecast.update(window_ns, window, future)
+            out = forecast.update(window_ns, window, future, window)
             times[name].append(time.perf_counter() - start)
         start = time.perf_counter()
         bounds_cdr(out.radii, int(stamps[t]))

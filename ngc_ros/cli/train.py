@@ -288,7 +288,7 @@ def calibrated(model: NGCNet, meta: CheckpointMeta, data: TrainingData) -> Check
     return replace(with_training_record(meta, unknown_calibration=calibration.record(),
                                         bound_calibration=bounds.record()),
                    unknown_below=calibration.unknown_below, bound_levels=bound_levels,
-                   bound_radii=bound_radii)
+                   bound_radii=bound_radii, bound_spread=bounds.spread)
 
 
 def recalibrate(path: Path, data: TrainingData, storage: str) -> int:

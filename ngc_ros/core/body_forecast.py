@@ -17,7 +17,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ngc_ros.core.online_blend import BlendSettings, BodyBlend
-from ngc_ros.core.online_bounds import BodyBounds, BoundSettings
+from ngc_ros.core.online_bounds import BodyBounds, BoundSettings, motion_scale
 from ngc_ros.core.pending_futures import PendingFutures
 
 
@@ -46,9 +46,9 @@ class BodyForecast:
 
     def __init__(self, horizon: int, dt_s: float, blend: BlendSettings | None,
                  bounds: tuple[np.ndarray, BoundSettings] | None) -> None:
-        """``blend`` None: publish the network's future; ``bounds`` (the offline radii
+        """``blend`` None: publish the network's future; ``bounds`` (the offline multipliers
         (H, N) and the tracker's settings) None: publish no bounds."""
-        self.horizon = horizon
+        self.horizon, self.dt_s = horizon, dt_s
         self._pending: PendingFutures[_Published] = PendingFutures(horizon, dt_s)
         self.blend = None if blend is None else BodyBlend(horizon, blend)
         self.bounds = None if bounds is None else BodyBounds(*bounds)
@@ -58,11 +58,12 @@ class BodyForecast:
         """Predictions still waiting for (part of) their future."""
         return len(self._pending)
 
-    def update(self, stamps_ns: np.ndarray, frames: np.ndarray,
-               network: np.ndarray) -> Forecast:
+    def update(self, stamps_ns: np.ndarray, frames: np.ndarray, network: np.ndarray,
+               window: np.ndarray) -> Forecast:
         """Learn from the earlier predictions that the body's buffered ``frames (M, N, 3)``
         at ``stamps_ns`` (the newest is the tick's) now reach, then blend this tick's
-        ``network`` future (H, N, 3) with the newest frame held, and bound it."""
+        ``network`` future (H, N, 3) with the newest frame held, and bound it at the
+        motion of its observed ``window`` (tau, N, 3), as the network saw it."""
         stamp_ns = int(stamps_ns[-1])
         scored = np.zeros(self.horizon, dtype=np.int64)
         missed = np.zeros(self.horizon, dtype=np.int64)
@@ -83,6 +84,7 @@ class BodyForecast:
         network, held = np.array(network), np.array(frames[-1])
         future, weights = (network, None) if self.blend is None else self.blend.mix(network,
                                                                                    held)
-        radii = None if self.bounds is None else self.bounds.radii()
+        radii = None if self.bounds is None else self.bounds.radii(motion_scale(
+            window, self.dt_s, self.horizon, self.bounds.settings.spread))
         self._pending.add(stamp_ns, _Published(network, held, future, radii))
         return Forecast(future, weights, radii, scored, missed)

@@ -6,22 +6,38 @@ A bound ``r[k, j]`` says: joint ``j``, ``(k + 1) dt`` after the tick's stamp, li
 where the tracker reports it at that instant (the one truth the node, offline replay and
 a consumer can measure; the tracker's own noise counts as error).
 
-**Offline**, the checkpoint carries split-conformal radii of held-out errors at a few
-coverage levels (``CheckpointMeta.bound_levels`` / ``bound_radii``, calibrated by
+**Scaled by the motion** (locally weighted conformal prediction; Lei et al. 2018,
+"Distribution-free predictive inference for regression", section 5.2). A joint held
+still is missed by little more than the tracker's noise and the start of a movement; a
+joint in motion by more. So each radius is a multiplier times a scale known when the
+prediction is published, :func:`motion_scale`,
+
+    s[k, j] = a_k + b_k * v_j,
+
+``v_j`` the joint's speed (m/s) over the last step of the observed (resampled) window,
+``(a_k, b_k)`` per horizon step the checkpoint's ``bound_spread``: a least-squares line
+of the held-out errors on that speed (:mod:`ngc_ros.evaluation.bound_calibration`). The
+conformal score of a prediction is its error over that scale; the multipliers, not the
+radii, are calibrated and tracked, so a hand that starts to wave gets a wider bound at
+once instead of after a burst of misses. A checkpoint without ``bound_spread`` stores
+radii in metres: its scale is 1 (the bounds of the first calibrated checkpoints).
+
+**Offline**, the checkpoint carries split-conformal multipliers of held-out scores at a
+few coverage levels (``CheckpointMeta.bound_levels`` / ``bound_radii``, calibrated by
 :mod:`ngc_ros.evaluation.bound_calibration`); :func:`offline_radii` reads them at the
 node's coverage (linearly between the two nearest levels). On people, trackers and noise
 exchangeable with the held-out ones they cover with at least that probability.
 
-**Online**, each body's radii start there and follow the quantile tracker of
+**Online**, each body's multipliers start there and follow the quantile tracker of
 Angelopoulos, Candès & Tibshirani (2023, "Conformal PID control for time series
 prediction", the P part; adaptive conformal inference, Gibbs & Candès 2021) on the log
-radius: when step ``k`` of an earlier prediction is scored (its instant reached, see
+multiplier: when step ``k`` of an earlier prediction is scored (its instant reached, see
 :mod:`ngc_ros.core.pending_futures`),
 
-    log r[k, j] <- log r[k, j] + rate_k * (miss - (1 - coverage))
+    log q[k, j] <- log q[k, j] + rate_k * (miss - (1 - coverage))
 
 with ``miss`` = 1 when joint ``j`` lay farther from that prediction than the radius
-published with it; after a tick's updates no log radius stays below ``log
+``q s`` published with it; after a tick's updates no log multiplier stays below ``log
 MIN_RADIUS_M``. The log scale lets one rate serve steps whose radii differ tenfold and
 follows a change of scale (a noisier sensor, a faster person) in proportion. Step ``k``
 (counted from 1) takes ``rate_k = rate / sqrt(k)``: its errors are seen ``k`` frame
@@ -32,8 +48,9 @@ kept the coverage but more than doubled the mean radius at 400 ms, one of 0.1 wa
 to shrink at 40 ms, and 0.3 / sqrt(k) kept 0.90 at every step.
 
 **Guarantee** (no assumption on the errors: any person, sensor, noise or motion, chosen
-adversarially or not). For one body, step ``k`` and joint ``j``, let ``e_t`` be the error
-of the ``t``-th scored prediction, ``r_t`` the radius published with it, ``alpha = 1 -
+adversarially or not). For one body, step ``k`` and joint ``j``, let ``e_t`` be the score
+(error over its scale; the error itself for scale 1) of the ``t``-th scored prediction,
+``r_t`` the multiplier published with it, ``alpha = 1 -
 coverage``, ``eta = rate_k``, and ``d`` the most predictions published but not yet scored
 at once (at most :data:`~ngc_ros.core.pending_futures.MAX_PENDING`; the input rate times
 ``k dt``, plus one: 13 at 30 Hz for 400 ms). Between a prediction's publication and its
@@ -58,8 +75,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-#: No radius is published below this (m): far below any tracker's noise, and it keeps
-#: the log radius finite when a stream is predicted perfectly.
+#: No multiplier stays below this (for scale 1 a radius in m: far below any tracker's
+#: noise; scaled, a thousandth of the scale), and it keeps the log multiplier finite
+#: when a stream is predicted perfectly.
 MIN_RADIUS_M = 0.001
 _LOG_MIN_RADIUS = float(np.log(MIN_RADIUS_M))
 
@@ -71,18 +89,47 @@ class BoundSettings:
     coverage: float = 0.9
     """Probability that the true joint lies within the radius."""
     rate: float = 0.3
-    """Step of the log radius per scored prediction at the first horizon step; step k
-    (from 1) takes ``rate / sqrt(k)`` (0: the offline radii, fixed)."""
+    """Step of the log multiplier per scored prediction at the first horizon step; step k
+    (from 1) takes ``rate / sqrt(k)`` (0: the offline multipliers, fixed)."""
+    spread: tuple[tuple[float, float], ...] = ()
+    """Per horizon step ``(a_k, b_k)`` of the motion scale, the checkpoint's
+    ``bound_spread`` (empty: scale 1, the multipliers are radii in metres)."""
 
     def __post_init__(self) -> None:
         if not (0.0 < self.coverage < 1.0 and np.isfinite(self.rate) and self.rate >= 0):
             raise ValueError(f'need a coverage in (0, 1) and a finite rate >= 0, got {self}')
+        if not all(len(pair) == 2 and np.isfinite(pair).all() and pair[0] > 0
+                   and pair[1] >= 0 for pair in self.spread):
+            raise ValueError(f'each spread pair needs a > 0 and b >= 0, got {self.spread}')
+
+
+def joint_speeds(window: np.ndarray, dt_s: float) -> np.ndarray:
+    """(N,) each joint's speed (m/s) between the last two frames of ``window (tau, N, 3)``,
+    frames ``dt_s`` apart."""
+    return np.linalg.norm(window[-1] - window[-2], axis=-1) / dt_s
+
+
+def motion_scale(window: np.ndarray, dt_s: float, horizon: int,
+                 spread: tuple[tuple[float, float], ...]) -> np.ndarray:
+    """(H, N) the scale ``a_k + b_k v_j`` of each step's bound (module doc) for the observed
+    ``window (tau, N, 3)`` at the model's ``dt_s``; all ones without a ``spread`` (radii
+    in metres)."""
+    if not spread:
+        return np.ones((horizon, window.shape[1]))
+    return spread_scale(joint_speeds(window, dt_s), spread)
+
+
+def spread_scale(speeds: np.ndarray, spread: tuple[tuple[float, float], ...]) -> np.ndarray:
+    """(..., H, N) the scale ``a_k + b_k v`` for joint ``speeds (..., N)`` (m/s)."""
+    line = np.asarray(spread, dtype=np.float64)
+    return line[:, :1] + line[:, 1:] * np.asarray(speeds)[..., None, :]
 
 
 def offline_radii(levels: tuple[float, ...], radii: tuple, coverage: float
                   ) -> np.ndarray | None:
-    """(H, N) calibrated radii at ``coverage``: the checkpoint's ``radii`` (L, H, N) at its
-    increasing ``levels``, linear between the two that enclose it; None without levels.
+    """(H, N) calibrated multipliers at ``coverage``: the checkpoint's ``radii`` (L, H, N)
+    at its increasing ``levels``, linear between the two that enclose it; None without
+    levels.
 
     Raises ValueError for a coverage outside the calibrated levels (no quantile there).
     """
@@ -101,27 +148,31 @@ def offline_radii(levels: tuple[float, ...], radii: tuple, coverage: float
 
 
 class BodyBounds:
-    """One body's radii (H, N): :meth:`radii` to publish, :meth:`learn` per scored step."""
+    """One body's multipliers (H, N): :meth:`radii` to publish, :meth:`learn` per scored
+    step."""
 
     def __init__(self, initial: np.ndarray, settings: BoundSettings = BoundSettings()) -> None:
         self.settings = settings
-        self._log_radius = np.log(np.maximum(np.asarray(initial, dtype=np.float64),
-                                             MIN_RADIUS_M))
+        self._log_multiplier = np.log(np.maximum(np.asarray(initial, dtype=np.float64),
+                                                 MIN_RADIUS_M))
         #: (H, 1) each step's rate.
-        self._rates = settings.rate / np.sqrt(np.arange(1, len(self._log_radius) + 1))[:, None]
+        steps = np.arange(1, len(self._log_multiplier) + 1)
+        self._rates = settings.rate / np.sqrt(steps)[:, None]
 
-    def radii(self) -> np.ndarray:
-        """(H, N) the radii to publish with this tick's prediction (a new array)."""
-        return np.exp(self._log_radius)
+    def radii(self, scale: np.ndarray | None = None) -> np.ndarray:
+        """(H, N) the radii to publish with this tick's prediction (a new array): the
+        multipliers times the tick's ``scale`` (:func:`motion_scale`; None: 1)."""
+        multipliers = np.exp(self._log_multiplier)
+        return multipliers if scale is None else multipliers * scale
 
     def learn(self, steps: np.ndarray, truth: np.ndarray, future: np.ndarray,
               radii: np.ndarray) -> np.ndarray:
         """Score the steps one tick reached of earlier predictions (in publication order):
         per scored step ``steps`` (M,) its published ``future`` (M, N, 3) and ``radii``
-        (M, N) against the ``truth`` (M, N, 3) seen; update the radii by the tracker, one
-        update per scored step in that order, and return the misses (M, N)."""
+        (M, N) against the ``truth`` (M, N, 3) seen; update the multipliers by the tracker,
+        one update per scored step in that order, and return the misses (M, N)."""
         miss = np.linalg.norm(future - truth, axis=-1) > radii
         alpha = 1.0 - self.settings.coverage
-        np.add.at(self._log_radius, steps, self._rates[steps] * (miss - alpha))
-        np.maximum(self._log_radius, _LOG_MIN_RADIUS, out=self._log_radius)
+        np.add.at(self._log_multiplier, steps, self._rates[steps] * (miss - alpha))
+        np.maximum(self._log_multiplier, _LOG_MIN_RADIUS, out=self._log_multiplier)
         return miss

@@ -272,14 +272,16 @@ class PredictorCore:
         self._steps_prepared = 0
         self._label_filter_settings = self._label_settings(self.config)
         self._labels = self._body_labels()
-        #: (H, N) the checkpoint's radii at the configured coverage (None: no bounds).
+        #: (H, N) the checkpoint's multipliers at the configured coverage (None: no
+        #: bounds); radii in metres for a checkpoint without ``bound_spread``.
         self.offline_bounds = offline_radii(meta.bound_levels, meta.bound_radii,
                                             self.config.bound_coverage)
         blend = (BlendSettings(half_life_s=self.config.blend_half_life_s)
                  if self.config.online_blend else None)
         bounds = (None if self.offline_bounds is None else
                   (self.offline_bounds, BoundSettings(self.config.bound_coverage,
-                                                      self.config.bound_adaptation_rate)))
+                                                      self.config.bound_adaptation_rate,
+                                                      meta.bound_spread)))
         #: Whether any per-body forecast state is kept (blend or bounds).
         self._forecasting = blend is not None or bounds is not None
         self._forecasts: FillingStates[BodyForecast] = FillingStates(
@@ -558,8 +560,8 @@ class PredictorCore:
         which the pipeline withholds and which must not reach the body's state."""
         if not self._forecasting or not np.isfinite(future).all():
             return None
-        forecast = self._forecasts.state(key, current).update(pending.frames_ns,
-                                                              pending.frames, future)
+        forecast = self._forecasts.state(key, current).update(
+            pending.frames_ns, pending.frames, future, pending.window)
         for step in np.flatnonzero(forecast.bound_scored):
             self.stats.bound_scored[int(step)] += int(forecast.bound_scored[step])
             self.stats.bound_missed[int(step)] += int(forecast.bound_missed[step])

@@ -3,12 +3,15 @@
 Each tick's prediction is scored against the recording's own later frames
 (:mod:`ngc_ros.evaluation.stream_scoring`: what a user replaying the bag measures). A
 joint at step ``k`` is *covered* when it lay at most the radius away from the published
-prediction: the checkpoint's radius (``offline``: what the node publishes with
-``bound_adaptation_rate`` 0, the same on every tick) or the one published with the tick
-(``online``: as the core kept it, :mod:`ngc_ros.core.online_bounds`). The ticks of a
+prediction: the checkpoint's multiplier times the tick's motion scale (``offline``: what
+the node publishes with ``bound_adaptation_rate`` 0) or the radius published with the
+tick (``online``: as the core kept it, :mod:`ngc_ros.core.online_bounds`). The ticks of a
 recording's first :data:`WARMUP_S` seconds are the online radii's warm-up: the table
 leaves them out (``after_warmup``); ``whole`` counts every tick. A bound that is always
-huge covers trivially, so the mean radius goes with each coverage.
+huge covers trivially, so the mean radius goes with each coverage. The joints moving
+faster than :data:`MOVING_M_S` at the tick are counted apart as well (``moving_*``): a
+bound that covers still legs and misses a waving hand can hold its coverage on average
+and fail exactly where a controller needs it.
 """
 from __future__ import annotations
 
@@ -20,21 +23,33 @@ from typing import Any
 
 import numpy as np
 
+from ngc_ros.core.online_bounds import joint_speeds, motion_scale
 from ngc_ros.core.predictor_core import Prediction
 
-#: Seconds of each recording before its coverage is counted (the online warm-up).
-WARMUP_S = 2.0
+#: Seconds of each recording before its coverage is counted (the online warm-up). With
+#: radii scaled by the motion the offline multipliers fit a new stream from its start,
+#: and on held-out S11 segments of 6 s a 1-s warm-up kept more of them within 0.03 of
+#: the coverage than a 2-s one (docs/bounds.md).
+WARMUP_S = 1.0
+#: A joint faster than this (m/s) at the tick counts as moving: an arm in a gesture
+#: (on the real Kinect v2 gesture recordings the median joint moves at 0.05 m/s, 80 %
+#: of them under 0.3 m/s: tracker jitter and the arm at rest).
+MOVING_M_S = 0.5
 
 
 @dataclass(frozen=True)
 class CoverageCounts:
-    """Per horizon step (H,): joints scored, covered by either radius, their radii summed."""
+    """Per horizon step (H,): joints scored, covered by either radius, their radii summed;
+    and of the moving ones, the scored, covered online and their online radii summed."""
 
     scored: np.ndarray
     offline_hits: np.ndarray
     online_hits: np.ndarray
     offline_radius_m: np.ndarray
     online_radius_m: np.ndarray
+    moving_scored: np.ndarray
+    moving_online_hits: np.ndarray
+    moving_online_radius_m: np.ndarray
 
     @classmethod
     def zeros(cls, horizon: int) -> CoverageCounts:
@@ -46,10 +61,11 @@ class CoverageCounts:
                                 for f in dataclasses.fields(self)))
 
     def share(self, name: str) -> np.ndarray:
-        """(H,) ``name`` (a field) per scored joint: a coverage or a mean radius (NaN where
-        nothing was scored)."""
+        """(H,) ``name`` (a field) per scored joint (per moving one for ``moving_*``): a
+        coverage or a mean radius (NaN where nothing was scored)."""
+        scored = self.moving_scored if name.startswith('moving_') else self.scored
         with np.errstate(invalid='ignore', divide='ignore'):
-            return np.where(self.scored > 0, getattr(self, name) / self.scored, np.nan)
+            return np.where(scored > 0, getattr(self, name) / scored, np.nan)
 
     def record(self) -> dict[str, Any]:
         """JSON-ready form: coverages and mean radii (m) per step."""
@@ -57,7 +73,10 @@ class CoverageCounts:
                 **{f'{name}_coverage': self.share(f'{name}_hits').tolist()
                    for name in ('offline', 'online')},
                 **{f'{name}_mean_radius_m': self.share(f'{name}_radius_m').tolist()
-                   for name in ('offline', 'online')}}
+                   for name in ('offline', 'online')},
+                'moving_scored': self.moving_scored.astype(int).tolist(),
+                'moving_online_coverage': self.share('moving_online_hits').tolist(),
+                'moving_online_mean_radius_m': self.share('moving_online_radius_m').tolist()}
 
 
 @dataclass(frozen=True)
@@ -86,9 +105,12 @@ class BoundCoverage:
 class BoundTally:
     """Counts the coverage of one streamed recording's predictions, tick by tick."""
 
-    def __init__(self, offline: np.ndarray, target: float, warmup_s: float = WARMUP_S) -> None:
-        """``offline``: the checkpoint's radii (H, N) at ``target`` coverage."""
+    def __init__(self, offline: np.ndarray, target: float, warmup_s: float = WARMUP_S,
+                 spread: tuple[tuple[float, float], ...] = ()) -> None:
+        """``offline``: the checkpoint's multipliers (H, N) at ``target`` coverage, of the
+        motion scale with the checkpoint's ``spread`` (empty: radii in metres)."""
         self._offline, self._target, self._warmup_s = offline, target, warmup_s
+        self._spread = spread
         self._after = CoverageCounts.zeros(len(offline))
         self._whole = CoverageCounts.zeros(len(offline))
 
@@ -99,11 +121,17 @@ class BoundTally:
         error = np.linalg.norm(prediction.future - target, axis=-1)
         joints = ok[:, None] * np.ones_like(error)
         online = prediction.bounds
+        offline = self._offline * motion_scale(prediction.observed, prediction.dt_s,
+                                               len(self._offline), self._spread)
+        moving = joints * (joint_speeds(prediction.observed, prediction.dt_s)
+                           > MOVING_M_S)[None, :]
         counts = CoverageCounts(joints.sum(axis=1),
-                                (joints * (error <= self._offline)).sum(axis=1),
+                                (joints * (error <= offline)).sum(axis=1),
                                 (joints * (error <= online)).sum(axis=1),
-                                (joints * self._offline).sum(axis=1),
-                                (joints * online).sum(axis=1))
+                                (joints * offline).sum(axis=1),
+                                (joints * online).sum(axis=1),
+                                moving.sum(axis=1), (moving * (error <= online)).sum(axis=1),
+                                (moving * online).sum(axis=1))
         self._whole = self._whole + counts
         if elapsed_s >= self._warmup_s:
             self._after = self._after + counts
@@ -131,10 +159,12 @@ def format_coverage(rows: CoverageRows, period_s: float,
         each = np.array([p.after_warmup.share('online_hits')[steps] for p in parts])
         spread = (f'{np.nanmin(each):.3f}-{np.nanmax(each):.3f}'
                   if np.isfinite(each).any() else 'n/a')
-        for kind in ('offline', 'online'):
+        for kind in ('offline', 'online', 'moving_online'):
             hits, radius = pooled.share(f'{kind}_hits'), pooled.share(f'{kind}_radius_m')
             cells = ' | '.join(f'{hits[k]:.3f} ({1000 * radius[k]:.0f})' for k in steps)
-            lines.append(f'| {name} | {len(parts)} | {kind} | {cells} | '
+            label = (f'online, joints > {MOVING_M_S:g} m/s' if kind == 'moving_online'
+                     else kind)
+            lines.append(f'| {name} | {len(parts)} | {label} | {cells} | '
                          f'{spread if kind == "online" else ""} |')
     target, warmup = rows[0][1][0].target, rows[0][1][0].warmup_s
     return (f'coverage of the {target:g} bounds after {warmup:g} s of each recording '

@@ -160,7 +160,8 @@ def score_stream(name: str, runner: Any, stamps_s: np.ndarray, frames: np.ndarra
     scored = np.zeros(horizon, dtype=np.int64)
     steps = np.arange(1, horizon + 1)[:, None, None]
     tally = (None if core.offline_bounds is None
-             else BoundTally(core.offline_bounds, core.config.bound_coverage))
+             else BoundTally(core.offline_bounds, core.config.bound_coverage,
+                             spread=meta.bound_spread))
     for prediction in predictions:
         target, ok = prediction_target(prediction, stamps_s, truth)
         if tally is not None:

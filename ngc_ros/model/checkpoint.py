@@ -76,10 +76,15 @@ class CheckpointMeta:
     #: The coverage levels the prediction bounds are calibrated at, increasing in (0, 1)
     #: (empty: no bounds; the node then publishes none) ...
     bound_levels: tuple[float, ...] = ()
-    #: ... and per level, horizon step and joint the split-conformal radius (m) of the
-    #: held-out errors of the published prediction: ``bound_radii[l][k][j]``
-    #: (:mod:`ngc_ros.evaluation.bound_calibration`).
+    #: ... and per level, horizon step and joint the split-conformal quantile of the
+    #: held-out scores of the published prediction: ``bound_radii[l][k][j]``
+    #: (:mod:`ngc_ros.evaluation.bound_calibration`), multipliers of each tick's motion
+    #: scale (:func:`ngc_ros.core.online_bounds.motion_scale`) ...
     bound_radii: tuple[tuple[tuple[float, ...], ...], ...] = ()
+    #: ... whose per-step line ``(a_k, b_k)`` (m, s) this is: scale ``a_k + b_k * speed``;
+    #: empty (checkpoints calibrated before the scale): the scores were the errors and
+    #: ``bound_radii`` are radii in metres.
+    bound_spread: tuple[tuple[float, float], ...] = ()
 
     def __post_init__(self) -> None:
         """Check the metadata against itself; an inconsistent file is refused."""
@@ -129,6 +134,11 @@ class CheckpointMeta:
         radii = [v for level in self.bound_radii for step in level for v in step]
         if not all(math.isfinite(v) and v >= 0.0 for v in radii):
             return ['bound_radii must be finite and >= 0']
+        spread = self.bound_spread
+        if spread and (len(spread) != shape[1] or not all(
+                len(pair) == 2 and all(math.isfinite(v) for v in pair)
+                and pair[0] > 0.0 and pair[1] >= 0.0 for pair in spread)):
+            return [f'bound_spread must be horizon = {shape[1]} pairs (a > 0, b >= 0)']
         return []
 
     @property
@@ -169,6 +179,7 @@ class CheckpointMeta:
             data['bound_levels'] = tuple(data.get('bound_levels', ()))
             data['bound_radii'] = tuple(tuple(tuple(step) for step in level)
                                         for level in data.get('bound_radii', ()))
+            data['bound_spread'] = tuple(tuple(pair) for pair in data.get('bound_spread', ()))
             return cls(**data)
         except CheckpointError:
             raise

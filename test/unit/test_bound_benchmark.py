@@ -14,9 +14,12 @@ from ngc_ros.evaluation.tracker_measures import WINDOW_FRAMES, detrending
 H, N = 3, 4
 
 
-def prediction(future: np.ndarray, bounds: np.ndarray) -> Prediction:
-    """A prediction with nothing but its future and bounds meaning anything."""
-    return Prediction(0, 1, 'cam', 0.04, tuple(f'j{i}' for i in range(N)), np.zeros((2, N, 3)),
+def prediction(future: np.ndarray, bounds: np.ndarray,
+               observed: np.ndarray | None = None) -> Prediction:
+    """A prediction with nothing but its future, bounds and observed window meaning
+    anything (still joints unless ``observed`` is given)."""
+    observed = np.zeros((2, N, 3)) if observed is None else observed
+    return Prediction(0, 1, 'cam', 0.04, tuple(f'j{i}' for i in range(N)), observed,
                       future, np.arange(1, H + 1), np.zeros(2, dtype=int), 'c0', ('c0',),
                       np.ones(1), np.ones(1), bounds=bounds)
 
@@ -42,6 +45,26 @@ def test_the_tally_counts_each_radius_kind_after_the_warm_up_only():
     pooled = BoundCoverage.pooled([coverage, coverage])
     np.testing.assert_array_equal(pooled.whole.scored, 2 * whole.scored)
     assert coverage.record()['after_warmup']['offline_coverage'][:2] == [1.0, 1.0]
+
+
+def test_moving_joints_are_counted_apart_and_the_offline_radius_follows_the_scale():
+    spread = ((0.01, 0.1),) * H                   # scale 0.01 + 0.1 * speed
+    tally = BoundTally(np.full((H, N), 2.0), 0.9, warmup_s=0.0, spread=spread)
+    observed = np.zeros((2, N, 3))
+    observed[-1, 1, 0] = 0.04                     # joint 1 at 1 m/s (> 0.5), the rest still
+    future = np.zeros((H, N, 3))
+    future[:, :, 0] = 0.1                         # every joint 10 cm off
+    online = np.full((H, N), 0.05)
+    online[:, 1] = 0.2                            # online covers the moving joint only
+    tally.add(prediction(future, online, observed), np.zeros((H, N, 3)), np.ones(H, bool), 1.0)
+    after = tally.coverage().after_warmup
+    assert after.moving_scored.tolist() == [1] * H and after.scored.tolist() == [N] * H
+    np.testing.assert_allclose(after.share('moving_online_hits'), 1.0)
+    np.testing.assert_allclose(after.share('online_hits'), 1 / N)
+    np.testing.assert_allclose(after.share('moving_online_radius_m'), 0.2)
+    # offline: 2 x (0.01 + 0.1 v): 0.22 m for the moving joint (covers 0.1), 0.02 m else
+    np.testing.assert_allclose(after.share('offline_hits'), 1 / N)
+    np.testing.assert_allclose(after.share('offline_radius_m'), (0.22 + 3 * 0.02) / N)
 
 
 def recording(positions: np.ndarray) -> SensorRecording:

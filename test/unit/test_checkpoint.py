@@ -165,6 +165,17 @@ def test_check_matches_names_every_differing_field(tiny_checkpoint):
     assert 'horizon: checkpoint has 4, configuration asks 25' in str(err.value)
 
 
+def test_a_spread_round_trips_and_metadata_from_before_it_reads_as_radii_in_metres(tmp_path):
+    config = small_config()
+    spread = tuple((0.01 * (k + 1), 0.02) for k in range(config.horizon))
+    radii = tuple(tuple((0.1,) * config.num_joints for _ in range(config.horizon)) for _ in '1')
+    meta = make_meta(config, bound_levels=(0.9,), bound_radii=radii, bound_spread=spread)
+    assert CheckpointMeta.from_json(meta.to_json()).bound_spread == spread
+    old = json.loads(meta.to_json())
+    del old['bound_spread']                      # written before the scale existed
+    assert CheckpointMeta.from_json(json.dumps(old)).bound_spread == ()
+
+
 def test_metadata_json_is_deterministic_and_complete(tiny_checkpoint):
     _, meta = read_checkpoint(tiny_checkpoint)
     assert CheckpointMeta.from_json(meta.to_json()) == meta
@@ -178,6 +189,12 @@ def test_metadata_json_is_deterministic_and_complete(tiny_checkpoint):
     (lambda m: m.update(norm_mean=[float('nan'), 0.0, 0.0]), 'must be finite'),
     (lambda m: m['config'].update(tau=6.5), "\\['tau'\\] must be integers"),
     (lambda m: m.update(config='oops'), 'unreadable'),
+    (lambda m: m.update(bound_levels=[0.9], bound_radii=[[[0.1] * 5] * 4],
+                        bound_spread=[[0.01, 0.1]] * 2), 'bound_spread must be horizon'),
+    (lambda m: m.update(bound_levels=[0.9], bound_radii=[[[0.1] * 5] * 4],
+                        bound_spread=[[0.0, 0.1]] * 4), 'bound_spread must be horizon'),
+    (lambda m: m.update(bound_levels=[0.9], bound_radii=[[[0.1] * 5] * 4],
+                        bound_spread=[["a", 0.1]] * 4), 'unreadable'),
 ])
 def test_metadata_that_would_break_inference_is_refused_when_read(tmp_path, edit, message):
     config = small_config()

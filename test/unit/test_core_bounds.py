@@ -78,6 +78,26 @@ def test_rate_zero_publishes_the_checkpoints_radii_on_every_tick(bounded):
         np.testing.assert_allclose(prediction.bounds, core.offline_bounds, rtol=1e-12)
 
 
+def test_a_checkpoint_with_a_spread_scales_its_multipliers_by_each_ticks_motion(tmp_path):
+    torch.manual_seed(1)
+    config = small_config()
+    spread = tuple((0.01 * (k + 1), 0.05 * (k + 1)) for k in range(config.horizon))
+    meta = make_meta(config, bound_levels=BOUND_LEVELS, bound_radii=bound_table(config),
+                     bound_spread=spread)
+    path = save_checkpoint(tmp_path / 'spread.pt', NGCNet(config).eval(), meta)
+    core = core_of(path, bound_adaptation_rate=0.0)
+    made = one_by_one(core, stamps(40))
+    for prediction in made:
+        speeds = np.linalg.norm(prediction.observed[-1] - prediction.observed[-2],
+                                axis=-1) / prediction.dt_s
+        scale = np.array([a + b * speeds for a, b in spread])
+        np.testing.assert_allclose(prediction.bounds, core.offline_bounds * scale,
+                                   rtol=1e-12)
+    moving = made[-1].bounds[:, 3] / core.offline_bounds[:, 3]
+    still = made[-1].bounds[:, 0] / core.offline_bounds[:, 0]   # the root does not move
+    assert (moving > still).all()
+
+
 def test_a_reset_of_the_body_starts_its_bounds_afresh(bounded):
     core = core_of(bounded)
     first = one_by_one(core, stamps(40))

@@ -50,7 +50,7 @@ def test_before_evidence_the_network_has_the_prior_weight_and_the_blend_is_conve
     blend = blend_of(BlendSettings(prior=2.0))
     window = np.zeros((TAU, N, 3))
     network = np.ones((H, N, 3))
-    out, weight = blend.update(grid(10 * DT_NS), window, network)[:2]
+    out, weight = blend.update(grid(10 * DT_NS), window, network, window)[:2]
     np.testing.assert_allclose(weight, sigmoid(2.0))
     np.testing.assert_allclose(out, sigmoid(2.0) * network)      # + (1 - w) * held (zero)
 
@@ -62,11 +62,11 @@ def test_a_scored_step_adds_each_experts_normalised_loss():
     still = np.zeros((TAU, N, 3))
     network = np.zeros((H, N, 3))
     network[:, :, 0] = 0.3                                 # the network says x = 0.3 m
-    blend.update(grid(10 * DT_NS), still, network)
+    blend.update(grid(10 * DT_NS), still, network, still)
     # One frame later the body is seen at x = 0.1: network error 0.2, zero velocity 0.1.
     seen = still.copy()
     seen[-1, :, 0] = 0.1
-    weight = blend.update(grid(11 * DT_NS), seen, network).blend_weights
+    weight = blend.update(grid(11 * DT_NS), seen, network, seen).blend_weights
     scale = (0.2 + 0.1) / 2
     assert weight[0] == pytest.approx(sigmoid(0.5 * (0.1 / scale - 0.2 / scale)))
     assert weight[1] == pytest.approx(0.5) and weight[2] == pytest.approx(0.5)   # not due yet
@@ -76,14 +76,14 @@ def test_losses_fade_with_the_half_life_and_a_gap_scores_nothing():
     blend = blend_of(BlendSettings(half_life_s=1.0, rate=1.0, prior=0.0))
     window = np.zeros((TAU, N, 3))
     network = np.full((H, N, 3), 0.2)
-    blend.update(grid(10 * DT_NS), window, network)
-    first = blend.update(grid(11 * DT_NS), window, network).blend_weights  # step 1: wrong
+    blend.update(grid(10 * DT_NS), window, network, window)
+    first = blend.update(grid(11 * DT_NS), window, network, window).blend_weights  # step 1: wrong
     logit = np.log(first / (1 - first))
     assert logit[0] < 0 and logit[1] == pytest.approx(0.0)
     # One half-life later: every pending instant lies before the window (a gap), so no
     # loss is added and the sums only halve.
     later = blend.update(grid(11 * DT_NS + 1_000_000_000), window,
-                         network).blend_weights
+                         network, window).blend_weights
     np.testing.assert_allclose(np.log(later / (1 - later)), logit / 2, atol=1e-12)
 
 
@@ -94,7 +94,7 @@ def test_it_converges_to_the_better_expert_and_follows_a_change():
     for tick in range(100):    # a still person with noise: the network drifts, standing wins
         window = rng.normal(0.0, 0.002, (TAU, N, 3))
         weight = blend.update(grid(end + tick * DT_NS), window,
-                              np.full((H, N, 3), 0.05)).blend_weights
+                              np.full((H, N, 3), 0.05), window).blend_weights
     assert (weight < 0.05).all()
     position = 0.0
     for tick in range(100, 300):   # now walking at 1 m/s along x: the network is exact
@@ -103,7 +103,7 @@ def test_it_converges_to_the_better_expert_and_follows_a_change():
         window[:, :, 0] = position - 0.04 * np.arange(TAU - 1, -1, -1)[:, None]
         network = np.zeros((H, N, 3))
         network[:, :, 0] = position + 0.04 * np.arange(1, H + 1)[:, None]
-        weight = blend.update(grid(end + tick * DT_NS), window, network).blend_weights
+        weight = blend.update(grid(end + tick * DT_NS), window, network, window).blend_weights
     assert (weight > 0.95).all()
 
 
@@ -111,9 +111,9 @@ def test_memory_is_bounded_and_settings_are_checked():
     blend = blend_of(BlendSettings(prior=0.0))
     window = np.zeros((TAU, N, 3))
     for _ in range(MAX_PENDING + 50):       # the same stamp: nothing ever comes due
-        blend.update(grid(10 * DT_NS), window, np.ones((H, N, 3)))
+        blend.update(grid(10 * DT_NS), window, np.ones((H, N, 3)), window)
     assert blend.pending == MAX_PENDING
-    blend.update(grid(11 * DT_NS), window, np.ones((H, N, 3)))
+    blend.update(grid(11 * DT_NS), window, np.ones((H, N, 3)), window)
     assert blend.blend.weights()[0] < 0.5
     for settings in ({'half_life_s': 0.0}, {'rate': -1.0}, {'prior': float('nan')}):
         with pytest.raises(ValueError, match='half-life'):

@@ -5,7 +5,13 @@ import numpy as np
 import pytest
 
 from ngc_ros.core.body_forecast import BodyForecast
-from ngc_ros.core.online_bounds import MIN_RADIUS_M, BodyBounds, BoundSettings, offline_radii
+from ngc_ros.core.online_bounds import (
+    MIN_RADIUS_M,
+    BodyBounds,
+    BoundSettings,
+    motion_scale,
+    offline_radii,
+)
 from ngc_ros.core.pending_futures import MAX_PENDING
 
 DT_S = 0.04
@@ -62,7 +68,8 @@ def stream_miss_rate(errors_m: np.ndarray, settings: BoundSettings, initial_m: f
     frames[:, :, 0] = errors_m
     missed, scored, in_flight = np.zeros(H), np.zeros(H), 0
     for t in range(12, len(errors_m)):
-        out = forecast.update(stamps[t - 12:t + 1], frames[t - 12:t + 1], np.zeros((H, N, 3)))
+        out = forecast.update(stamps[t - 12:t + 1], frames[t - 12:t + 1], np.zeros((H, N, 3)),
+                              frames[t - 12:t + 1])
         missed += out.bound_missed
         scored += out.bound_scored
         in_flight = max(in_flight, forecast.pending)
@@ -98,7 +105,7 @@ def test_errors_that_never_miss_cannot_raise_the_miss_rate_and_memory_is_bounded
     forecast = BodyForecast(H, DT_S, None, (np.full((H, N), 0.1), settings))
     frames = np.zeros((2, N, 3))
     for _ in range(MAX_PENDING + 20):     # the same stamp again: nothing ever comes due
-        forecast.update(np.array([1, 2]), frames, np.zeros((H, N, 3)))
+        forecast.update(np.array([1, 2]), frames, np.zeros((H, N, 3)), frames)
     assert forecast.pending == MAX_PENDING
 
 
@@ -119,3 +126,36 @@ def test_offline_radii_are_read_linearly_between_the_calibrated_levels():
 def test_unusable_settings_are_refused(settings):
     with pytest.raises(ValueError, match='coverage'):
         BoundSettings(**settings)
+
+
+@pytest.mark.parametrize('spread', [((0.0, 0.1),), ((0.01, -0.1),), ((0.01, float('nan')),),
+                                    ((0.01,),)])
+def test_an_unusable_spread_is_refused(spread):
+    with pytest.raises(ValueError, match='spread'):
+        BoundSettings(spread=spread)
+
+
+def test_the_motion_scale_is_each_steps_line_in_the_joints_last_speed():
+    window = np.zeros((4, 3, 3))
+    window[-1, 1] = [0.03, 0.04, 0.0]          # joint 1 moved 5 cm in the last 0.05 s
+    window[-2, 2] = [0.0, 0.0, 0.01]           # joint 2 came back 1 cm
+    window[:-2, 0] = 5.0                       # joint 0 moved before, not in the last step
+    spread = ((0.01, 0.02), (0.03, 0.05))
+    scale = motion_scale(window, 0.05, 2, spread)
+    speeds = np.array([0.0, 1.0, 0.2])         # m/s
+    np.testing.assert_allclose(scale, [0.01 + 0.02 * speeds, 0.03 + 0.05 * speeds])
+    np.testing.assert_array_equal(motion_scale(window, 0.05, 2, ()), np.ones((2, 3)))
+
+
+def test_the_published_radius_is_the_multiplier_times_the_scale_and_misses_move_it():
+    bounds = BodyBounds(np.full((2, 3), 2.0), BoundSettings(coverage=0.9, rate=0.5))
+    scale = np.array([[0.01, 0.02, 0.03], [0.1, 0.2, 0.3]])
+    radii = bounds.radii(scale)
+    np.testing.assert_allclose(radii, 2.0 * scale)
+    truth = np.zeros((1, 3, 3))
+    future = np.zeros((1, 3, 3))
+    future[0, :, 0] = [0.015, 0.05, 0.0]       # joint 0 within 0.02, joint 1 beyond 0.04
+    miss = bounds.learn(np.array([0]), truth, future, radii[:1])
+    assert miss.tolist() == [[False, True, False]]
+    np.testing.assert_allclose(bounds.radii(scale)[0],
+                               2.0 * np.exp(0.5 * (np.array([0, 1, 0]) - 0.1)) * scale[0])
