@@ -281,13 +281,16 @@ def calibrated(model: NGCNet, meta: CheckpointMeta, data: TrainingData) -> Check
     calibration = calibrate_unknown(runner, streams)
     print(f'unknown floor {calibration.unknown_below:.3f} on {calibration.ticks} held-out '
           f'ticks: accuracy {calibration.accuracy:.3f}, {calibration.unknown_share:.1%} '
-          f'become unknown, accuracy of the rest {calibration.accepted_accuracy:.3f}')
+          f'become unknown, accuracy of the rest {calibration.accepted_accuracy:.3f}; '
+          f'first ticks: {", ".join(f"{v:.3f}" for v in calibration.unknown_below_first)}')
     bounds = calibrate_bounds(streams)
     print(bounds.summary(meta.frame_period_s))
     bound_levels, bound_radii = bounds.as_meta()
     return replace(with_training_record(meta, unknown_calibration=calibration.record(),
                                         bound_calibration=bounds.record()),
-                   unknown_below=calibration.unknown_below, bound_levels=bound_levels,
+                   unknown_below=calibration.unknown_below,
+                   unknown_below_first=calibration.unknown_below_first,
+                   bound_levels=bound_levels,
                    bound_radii=bound_radii, bound_spread=bounds.spread)
 
 

@@ -21,7 +21,9 @@ a near tie. A robot controller needs a label that changes when the person does, 
     with a uniform prior at a body's first tick. ``gamma`` (``evidence_power``, in
     (0, 1]) tempers the evidence: successive windows share most of their frames, so
     their marginals are not independent observations and multiplying them at full
-    weight would grow overconfident within a few ticks.
+    weight would grow overconfident within a few ticks. The first tick's marginal has
+    nothing before it to overlap, so it enters at full weight (``gamma`` 1): the
+    belief is then the network's own marginal.
 
 (b) **Labels.** The filtered class probabilities are summed into the probabilities of the
     labels the node publishes (``label_of_class``: the label set's grouping of the
@@ -29,7 +31,12 @@ a near tie. A robot controller needs a label that changes when the person does, 
     publishes a person upright in place as one ``standing`` whether they stand still,
     wait or gesture). The tick's *candidate* is the leading label, or
     :data:`~ngc_ros.data.taxonomy.UNKNOWN` while the leading label's probability is
-    below ``unknown_below`` (0: never).
+    below the floor (0: never). The floor depends on how many ticks the filter has
+    seen: the belief sharpens as evidence accumulates (a first window's ``standing`` at
+    0.6 is as often right as the tenth tick's at 0.85), so the ``n``-th tick is judged by
+    ``unknown_below_first[n - 1]`` while there is one, then by ``unknown_below``; both
+    are calibrated on held-out people to reject the same share of right labels at every
+    tick count (:mod:`ngc_ros.evaluation.label_calibration`).
 
 (c) **Dwell hysteresis.** The published label switches to another (``unknown`` included)
     only once that one has been the candidate at every tick for ``dwell_s`` (bag or
@@ -64,8 +71,11 @@ class LabelFilterSettings:
     #: The power (0, 1] each tick's newest-frame marginal is raised to before it is used.
     evidence_power: float = 0.5
     #: The candidate is ``unknown`` below this filtered probability of the leading label
-    #: (0: never).
+    #: (0: never) ...
     unknown_below: float = 0.0
+    #: ... but at a filter's ``n``-th tick below ``unknown_below_first[n - 1]``, while
+    #: there is one (the floors of a young filter, whose belief has seen fewer ticks).
+    unknown_below_first: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
         """Refuse settings the filter cannot run with, naming them."""
@@ -76,6 +86,9 @@ class LabelFilterSettings:
             problems.append(f'evidence_power must be in (0, 1] (got {self.evidence_power})')
         if not (math.isfinite(self.unknown_below) and 0 <= self.unknown_below < 1):
             problems.append(f'unknown_below must be in [0, 1) (got {self.unknown_below})')
+        if not all(math.isfinite(v) and 0 <= v < 1 for v in self.unknown_below_first):
+            problems.append(f'unknown_below_first must lie in [0, 1) '
+                            f'(got {self.unknown_below_first})')
         if problems:
             raise ValueError('label filter: ' + '; '.join(problems))
 
@@ -145,6 +158,8 @@ class LabelFilter:
         #: Elapsed time not yet applied to the chain: under one frame period.
         self._carry_ns = 0
         self._label: str | None = None
+        #: Ticks this filter has taken.
+        self._ticks = 0
         #: The candidate other than the published label, and since when it has been.
         self._candidate: str | None = None
         self._candidate_since_ns = 0
@@ -161,20 +176,27 @@ class LabelFilter:
         Stamps come in the order of the ticks; one not later than the previous advances
         the chain by no frame.
         """
-        evidence = np.asarray(scores, dtype=np.float64) ** self._settings.evidence_power
+        power = 1.0 if self._belief is None else self._settings.evidence_power
+        evidence = np.asarray(scores, dtype=np.float64) ** power
         belief = self._prior(stamp_ns) * evidence
         belief /= belief.sum()
         self._belief, self._stamp_ns = belief, stamp_ns
         grouped = np.bincount(self._group, weights=belief, minlength=len(self._labels))
         leader = int(np.argmax(grouped))
-        wanted = (UNKNOWN if grouped[leader] < self._settings.unknown_below
-                  else self._labels[leader])
+        self._ticks += 1
+        wanted = (UNKNOWN if grouped[leader] < self._floor() else self._labels[leader])
         label = self._publish(wanted, stamp_ns)
         changed = self._label is not None and label != self._label
         self._label = label
         probability = (grouped[leader] if label == UNKNOWN
                        else grouped[self._labels.index(label)])
         return FilteredLabel(label, belief, changed, label == UNKNOWN, float(probability))
+
+    def _floor(self) -> float:
+        """The floor that judges this tick (the filter's tick count is ``_ticks``)."""
+        young = self._settings.unknown_below_first
+        return young[self._ticks - 1] if self._ticks <= len(young) else (
+            self._settings.unknown_below)
 
     def _publish(self, wanted: str, stamp_ns: int) -> str:
         """The label to publish: the first tick's candidate at once, as a label out of

@@ -299,11 +299,15 @@ class PredictorCore:
 
     def _label_settings(self, config: CoreConfig) -> LabelFilterSettings:
         """The label filter's settings in ``config`` (``label_unknown_below`` None: the
-        checkpoint's calibrated value); raises ValueError for unusable ones."""
-        unknown_below = (self.runner.meta.unknown_below if config.label_unknown_below is None
-                         else config.label_unknown_below)
+        checkpoint's calibrated floors, those of a young filter included; a number: that
+        floor at every tick); raises ValueError for unusable ones."""
+        meta = self.runner.meta
+        if config.label_unknown_below is None:
+            floor, young = meta.unknown_below, meta.unknown_below_first
+        else:
+            floor, young = config.label_unknown_below, ()
         return LabelFilterSettings(config.label_dwell_s, config.label_evidence_power,
-                                   unknown_below)
+                                   floor, young)
 
     def retune_labels(self, dwell_s: float, evidence_power: float,
                       unknown_below: float | None) -> None:

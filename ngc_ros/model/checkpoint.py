@@ -73,6 +73,9 @@ class CheckpointMeta:
     #: The calibrated confidence floor: the node publishes ``unknown`` when the newest
     #: frame's filtered class probability is below it (0: never), chosen on held-out data.
     unknown_below: float = 0.0
+    #: The floors of a label filter's first ticks (its ``n``-th tick: the ``n``-th value),
+    #: calibrated the same way on those ticks alone (empty: ``unknown_below`` throughout).
+    unknown_below_first: tuple[float, ...] = ()
     #: The coverage levels the prediction bounds are calibrated at, increasing in (0, 1)
     #: (empty: no bounds; the node then publishes none) ...
     bound_levels: tuple[float, ...] = ()
@@ -113,6 +116,9 @@ class CheckpointMeta:
             problems.append('canonical_heading needs two distinct hip joints in heading_joints')
         if not (math.isfinite(self.unknown_below) and 0.0 <= self.unknown_below < 1.0):
             problems.append(f'unknown_below must be in [0, 1) (got {self.unknown_below})')
+        if not all(math.isfinite(v) and 0.0 <= v < 1.0 for v in self.unknown_below_first):
+            problems.append(f'unknown_below_first must lie in [0, 1) '
+                            f'(got {self.unknown_below_first})')
         problems.extend(self._bound_problems())
         strays = [name for name in self.taxonomy if name not in self.class_names]
         if strays:
@@ -177,6 +183,7 @@ class CheckpointMeta:
             data['taxonomy'] = {str(name): tuple(map(str, sources))
                                 for name, sources in data.get('taxonomy', {}).items()}
             data['bound_levels'] = tuple(data.get('bound_levels', ()))
+            data['unknown_below_first'] = tuple(data.get('unknown_below_first', ()))
             data['bound_radii'] = tuple(tuple(tuple(step) for step in level)
                                         for level in data.get('bound_radii', ()))
             data['bound_spread'] = tuple(tuple(pair) for pair in data.get('bound_spread', ()))

@@ -284,7 +284,8 @@ class PredictorParameters:
         within=Interval(0.0, 1.0, low_open=True), read_only=None)
     label_unknown_below: float = _param(
         -1.0, "publish 'unknown' while the filtered probability of the label is below this; "
-              "negative = the checkpoint's calibrated value, 0 = never",
+              "negative = the checkpoint's calibrated floors (its own for a body's first "
+              "ticks, whose belief has seen less evidence), 0 = never",
         within=Interval(-math.inf, 1.0, high_open=True), read_only=None)
     label_set: str = _param(
         'controller', f'the labels published, one of {LABEL_SETS}: controller publishes a '

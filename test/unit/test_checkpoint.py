@@ -189,6 +189,7 @@ def test_metadata_json_is_deterministic_and_complete(tiny_checkpoint):
     (lambda m: m.update(norm_mean=[float('nan'), 0.0, 0.0]), 'must be finite'),
     (lambda m: m['config'].update(tau=6.5), "\\['tau'\\] must be integers"),
     (lambda m: m.update(config='oops'), 'unreadable'),
+    (lambda m: m.update(unknown_below_first=[0.5, 1.0]), 'unknown_below_first must lie'),
     (lambda m: m.update(bound_levels=[0.9], bound_radii=[[[0.1] * 5] * 4],
                         bound_spread=[[0.01, 0.1]] * 2), 'bound_spread must be horizon'),
     (lambda m: m.update(bound_levels=[0.9], bound_radii=[[[0.1] * 5] * 4],

@@ -18,6 +18,7 @@ import torch
 from model_helpers import make_meta, small_config
 
 from ngc_ros.core.predictor_core import CoreConfig, Frame, Prediction, PredictorCore, StepPlan
+from ngc_ros.data.taxonomy import UNKNOWN
 from ngc_ros.model.checkpoint import save_checkpoint
 from ngc_ros.model.ngc import NGCNet
 from ngc_ros.model.runner import Inference, ModelRunner
@@ -74,10 +75,9 @@ def frame(stamp: int, frame_id: str = 'cam') -> Frame:
     return Frame(stamp, skeleton(stamp * 1e-9), frame_id)
 
 
-def tempered(scores: np.ndarray) -> np.ndarray:
-    """The belief of a fresh filter: uniform prior times the tempered evidence."""
-    evidence = scores ** POWER
-    return evidence / evidence.sum()
+def fresh_belief(scores: np.ndarray) -> np.ndarray:
+    """The belief of a fresh filter: uniform prior times the first evidence, untempered."""
+    return scores / scores.sum()
 
 
 @pytest.fixture
@@ -124,7 +124,7 @@ def test_a_body_reset_starts_its_label_filter_afresh(sticky, reset):
     after_reset = len(made) - next(k for k, p in enumerate(reversed(made))
                                    if p.stamp_ns in FIRST)
     for k, p in enumerate(made):
-        fresh = tempered(p.scores)
+        fresh = fresh_belief(p.scores)
         if k in (0, after_reset):
             np.testing.assert_allclose(p.filtered_scores, fresh, rtol=1e-12)
             assert p.label == p.class_names[int(np.argmax(fresh))]
@@ -175,6 +175,25 @@ def test_an_old_checkpoint_publishes_its_own_class_names(sticky):
         prediction = core.step(0)
         if prediction is not None:
             assert prediction.label in prediction.class_names
+
+
+def test_the_checkpoints_young_floors_judge_a_bodys_first_ticks_unless_a_floor_is_set(
+        tmp_path):
+    """A floor no label reaches (0.999) after a first-tick floor of 0: the first tick is
+    labelled, the rest unknown; a floor set on the node applies from the first tick."""
+    torch.manual_seed(1)
+    config = small_config()
+    model = NGCNet(config).eval()
+    path = save_checkpoint(tmp_path / 'young.pt', model,
+                           make_meta(config, unknown_below=0.999, unknown_below_first=(0.0,)))
+    pushes = [(0, stamp, 'cam') for stamp in FIRST]         # one filling, no reset
+    labels = [p.label for p in one_by_one(core_of(path, label_dwell_s=0.0), pushes)
+              if p is not None]
+    assert len(labels) > 5 and labels[0] != UNKNOWN and set(labels[1:]) == {UNKNOWN}
+    fixed = [p.label for p in one_by_one(core_of(path, label_dwell_s=0.0,
+                                                 label_unknown_below=0.999), pushes)
+             if p is not None]
+    assert set(fixed) == {UNKNOWN}
 
 
 def test_diagnostics_report_the_label_changes_and_unknown_labels(sticky):

@@ -35,17 +35,22 @@ def memoryless(classes: tuple[str, ...] = TWO, **settings) -> LabelFilter:
 
 
 def test_two_class_forward_step_by_hand():
-    """Uniform prior, tempered evidence; then one frame of the chain, tempered evidence."""
+    """Uniform prior, the first evidence at full weight; then one frame of the chain,
+    tempered evidence."""
     f = label_filter(np.log(CHAIN_2), evidence_power=0.5, dwell_s=0.0)
     first = f.update(1_000 * MS, np.array([0.6, 0.4]))
-    # sqrt(.6) = .774597, sqrt(.4) = .632456, sum 1.407053
-    np.testing.assert_allclose(first.probabilities, [0.550510, 0.449490], atol=1e-6)
+    np.testing.assert_allclose(first.probabilities, [0.6, 0.4], atol=1e-12)
     assert first.label == 'stand' and not first.changed
     second = f.update(1_040 * MS, np.array([0.3, 0.7]))
-    # prior = [.550510 * .9 + .449490 * .2, .550510 * .1 + .449490 * .8] = [.585357, .414643]
-    # times [sqrt(.3), sqrt(.7)] = [.547723, .836660]: [.320613, .346913] / .667526
-    np.testing.assert_allclose(second.probabilities, [0.480299, 0.519701], atol=1e-6)
-    assert second.label == 'walk' and second.changed
+    # prior = [.6 * .9 + .4 * .2, .6 * .1 + .4 * .8] = [.62, .38]
+    # times [sqrt(.3), sqrt(.7)] = [.547723, .836660]: [.339588, .317931] / .657519
+    np.testing.assert_allclose(second.probabilities, [0.516469, 0.483531], atol=1e-6)
+    assert second.label == 'stand' and not second.changed
+    third = f.update(1_080 * MS, np.array([0.3, 0.7]))
+    # prior = [.516469 * .9 + .483531 * .2, .516469 * .1 + .483531 * .8] = [.561528, .438472]
+    # times [.547723, .836660]: [.307562, .366852] / .674414
+    np.testing.assert_allclose(third.probabilities, [0.456043, 0.543957], atol=1e-6)
+    assert third.label == 'walk' and third.changed
 
 
 @pytest.mark.parametrize('seed', range(5))
@@ -161,6 +166,16 @@ def test_unknown_below_the_threshold_and_not_above():
     assert low.label == UNKNOWN and low.unknown and low.changed
 
 
+def test_a_young_filter_is_judged_by_the_floor_of_its_tick_count_then_by_the_floor():
+    f = memoryless(dwell_s=0.0, unknown_below=0.8, unknown_below_first=(0.5, 0.6))
+    labels = [f.update(MS + k * FRAME_NS, np.array([p, 1 - p])).label
+              for k, p in enumerate((0.55, 0.55, 0.75, 0.85, 0.55))]
+    #          tick 1 >= 0.5, tick 2 < 0.6, tick 3 < 0.8, tick 4 >= 0.8, tick 5 < 0.8
+    assert labels == ['stand', UNKNOWN, UNKNOWN, 'stand', UNKNOWN]
+    fresh = memoryless(dwell_s=0.0, unknown_below=0.8)        # no young floors: one floor
+    assert fresh.update(MS, np.array([0.55, 0.45])).label == UNKNOWN
+
+
 def test_unknown_waits_out_the_dwell_and_is_left_at_once():
     f = memoryless(dwell_s=1.0, unknown_below=0.6)
     assert f.update(MS, np.array([0.8, 0.2])).label == 'stand'
@@ -229,7 +244,9 @@ def test_zero_threshold_is_never_unknown():
 @pytest.mark.parametrize('settings', [dict(dwell_s=-0.1), dict(dwell_s=float('inf')),
                                       dict(evidence_power=0.0), dict(evidence_power=1.5),
                                       dict(evidence_power=float('nan')),
-                                      dict(unknown_below=1.0), dict(unknown_below=-0.5)])
+                                      dict(unknown_below=1.0), dict(unknown_below=-0.5),
+                                      dict(unknown_below_first=(0.5, 1.0)),
+                                      dict(unknown_below_first=(float('nan'),))])
 def test_unusable_settings_are_refused(settings):
     name = next(iter(settings))
     with pytest.raises(ValueError, match=name):
