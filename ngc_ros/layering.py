@@ -2,7 +2,7 @@
 
 Nothing here imports the modules it looks at: each file is parsed with ``ast`` and
 every ``import`` / ``from ... import`` in it, at any depth (inside functions and
-``TYPE_CHECKING`` blocks too), is read. ``test/unit/test_layering.py`` pins the rules
+``TYPE_CHECKING`` blocks too), is read. ``test/unit/repo/test_layering.py`` pins the rules
 and checks that ``docs/architecture.md`` shows the current counts;
 ``python -m ngc_ros.layering --doc --png docs/architecture.png`` rewrites them and the
 layer picture.

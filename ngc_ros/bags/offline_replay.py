@@ -24,7 +24,7 @@ the ticks are ended and their outputs written, in message order. Pending ticks a
 also completed before each diagnostics report, so every report sees the state a
 one-by-one replay would. ``batch_size`` 1 infers each tick alone and reproduces the
 live node's numbers bit for bit; larger batches change them at float32 rounding only
-(matrix products group their sums differently; test/integration/test_replay_batched.py bounds it).
+(matrix products group sums differently; test/integration/bags/test_replay_batched.py bounds it).
 With ``workers`` >= 1 the network calls run in that many forked processes
 (:mod:`ngc_ros.bags.replay_workers`) while this process decodes and pushes the next
 messages; the groups are closed at the same messages, so every call gets the same

@@ -10,7 +10,7 @@ returns the future in the caller's units (B, H, N, 3) and the CRF emissions
 (B, tau, C): the checkpoint's coordinate normalisation is part of it, so a tick is one
 runtime call. The batch axis is dynamic. The export is the TorchScript-based one
 (``dynamo=False``): it writes one ONNX ``LSTM`` node per LSTM layer, and it is
-deterministic (the same model gives the same bytes; test/unit/test_onnx_runner.py).
+deterministic (the same model gives the same bytes; test/unit/model/test_onnx_runner.py).
 """
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """``topic_preset``: the default topic rule and REP-155's, the tracked-ids message, and the
 parameter's validation (no ROS graph: the node's use of them is in
-test/integration/test_rep155_topics.py)."""
+test/integration/node/test_rep155_topics.py)."""
 
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message

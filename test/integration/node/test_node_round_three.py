@@ -1,7 +1,7 @@
 """Bad input, round three (issue 28), against the predictor as its own process on real DDS:
 parameters set while it runs, a paused /clock, a huge message, and signals at any moment.
 
-The node is the installed ``predictor`` on the tiny checkpoint of ``test_node``; each test
+The node is the installed ``predictor`` on the tiny checkpoint of ``node_helpers``; each test
 moves its topics under a prefix of its own. Timings are compared within one run (a phase
 with the trouble against one without), never against fixed figures of this machine.
 """
@@ -14,14 +14,7 @@ from pathlib import Path
 
 import pytest
 from geometry_msgs.msg import PoseArray
-from rcl_interfaces.msg import Parameter as ParameterMsg
-from rcl_interfaces.msg import ParameterType, ParameterValue
-from rcl_interfaces.srv import DescribeParameters, SetParameters
-from rclpy.qos import QoSProfile
-from rclpy.qos import ReliabilityPolicy as Reliability
-from rclpy.serialization import serialize_message
-from rosgraph_msgs.msg import Clock
-from test_node import (
+from node_helpers import (
     DIAGNOSTICS_RATE_HZ,
     MANAGED_PREDICTOR,
     PERIOD_NS,
@@ -33,9 +26,15 @@ from test_node import (
     Probe,
     make_checkpoint,
     pose_parameters,
-    ros_context,  # noqa: F401  (the module's DDS context fixture)
     skeleton,
 )
+from rcl_interfaces.msg import Parameter as ParameterMsg
+from rcl_interfaces.msg import ParameterType, ParameterValue
+from rcl_interfaces.srv import DescribeParameters, SetParameters
+from rclpy.qos import QoSProfile
+from rclpy.qos import ReliabilityPolicy as Reliability
+from rclpy.serialization import serialize_message
+from rosgraph_msgs.msg import Clock
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 from visualization_msgs.msg import MarkerArray
 
@@ -78,7 +77,7 @@ def set_parameter(probe: Probe, client, name: str, value: object):
 
 
 def test_settable_parameters_change_a_running_node_and_the_rest_say_why_not(
-        ros_context, ntu_model, tmp_path):  # noqa: F811
+        ros_context, ntu_model, tmp_path):
     probe = Probe(ros_context, PoseArray, input_reliable=True, prefix='/params_test')
     node = NodeProcess(tmp_path, pose_parameters(ntu_model, **probe.topic_parameters))
     setter = probe.node.create_client(SetParameters, '/predictor/set_parameters')
@@ -150,7 +149,7 @@ def quiet_diagnostics(probe: Probe, timeout_s: float = 30.0) -> dict[str, str]:
 
 
 def test_a_stopped_clock_in_timer_mode_keeps_the_inbox_bounded(
-        ros_context, ntu_model, tmp_path):  # noqa: F811
+        ros_context, ntu_model, tmp_path):
     """use_sim_time, tick_mode timer, /clock stopped while the tracker keeps publishing:
     no tick drains the inbox, which keeps the newest it can use and counts the rest;
     the node's memory stays flat, and ticks resume with the clock."""
@@ -226,7 +225,7 @@ SCHEDULING_SLACK_S = 0.25
 
 
 def test_a_thousand_body_message_does_not_stall_body_0(
-        ros_context, k4abt_model, tmp_path):  # noqa: F811
+        ros_context, k4abt_model, tmp_path):
     """Body 0 at 30 Hz; every 2 s a 1000-body array (32 000 markers, 7 MB). The node reads
     it only up to max_bodies_per_message (16), counts the rest, and body 0 is answered
     no later than one frame period plus that message's decode time beyond how late it
@@ -307,7 +306,7 @@ def assert_stopped_cleanly(node: NodeProcess, rc: int, signum: int) -> None:
 
 @pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM])
 def test_a_signal_under_load_stops_the_node_cleanly(
-        ros_context, ntu_model, tmp_path, signum):  # noqa: F811
+        ros_context, ntu_model, tmp_path, signum):
     """Frames keep arriving while the signal comes: ticks publishing after the context
     is gone are no internal error."""
     probe = Probe(ros_context, PoseArray, input_reliable=True, prefix=f'/load_test_{signum}')

@@ -4,9 +4,7 @@ until the core forgets it, and ``/humans/bodies/tracked`` listing them."""
 
 import time
 
-from rclpy.qos import QoSProfile
-from std_msgs.msg import String
-from test_node import (
+from node_helpers import (
     CLASS_NAMES,
     DIAGNOSTICS_RATE_HZ,
     HORIZON,
@@ -17,9 +15,10 @@ from test_node import (
     NodeProcess,
     Probe,
     make_checkpoint,
-    ros_context,  # noqa: F401  (the module's DDS context fixture)
     skeleton,
 )
+from rclpy.qos import QoSProfile
+from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
 
 from msg_adapters.body_ids import body_ids_from_message
@@ -47,7 +46,7 @@ def tracked(probe: Probe) -> list[list[str]]:
     return [body_ids_from_message(msg) for msg in probe.messages['tracked']]
 
 
-def test_each_body_in_its_namespace_while_tracked(ros_context, tmp_path):  # noqa: F811
+def test_each_body_in_its_namespace_while_tracked(ros_context, tmp_path):
     checkpoint = make_checkpoint(tmp_path / 'k4abt.pt', 'k4abt-32')
     probe = Probe(ros_context, MarkerArray, input_reliable=False, prefix='/rep155_test')
     subscribe_rep155(probe, ('b0', 'b3'))

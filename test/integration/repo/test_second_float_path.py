@@ -13,7 +13,8 @@ from pathlib import Path
 
 import pytest
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[3]
+INTEGRATION = REPO / 'test' / 'integration'
 PROBE = 'import torch; torch.ones(3).sum(); print(torch.backends.cpu.get_cpu_capability())'
 
 
@@ -30,7 +31,7 @@ def test_the_portable_kernels_are_what_the_second_pass_runs():
 def test_the_test_script_runs_the_trainings_again_on_them():
     script = (REPO / 'scripts' / 'test.sh').read_text()
     assert 'ATEN_CPU_CAPABILITY=default .venv/bin/python -m pytest -q -m trains' in script
-    marked = [path.name for path in (REPO / 'test' / 'integration').glob('test_*.py')
+    marked = [path.name for path in INTEGRATION.rglob('test_*.py')
               if 'pytestmark = pytest.mark.trains' in path.read_text()]
     assert set(marked) >= {'test_training.py', 'test_train_datasets.py'}
 
@@ -38,5 +39,5 @@ def test_the_test_script_runs_the_trainings_again_on_them():
 @pytest.mark.parametrize('name', ['test_training.py', 'test_train_datasets.py',
                                   'test_real_data_training.py', 'test_training_ddp.py'])
 def test_every_file_that_trains_is_marked(name):
-    assert 'pytestmark = pytest.mark.trains' in (REPO / 'test' / 'integration' / name
-                                                 ).read_text()
+    [path] = INTEGRATION.rglob(name)
+    assert 'pytestmark = pytest.mark.trains' in path.read_text()

@@ -35,7 +35,7 @@ def test_live_node_and_offline_replay_agree(tmp_path, capsys):
     # bound adaptation for the same reason (a node that skipped its first ticks, as a
     # loaded machine made it once, shares no tick history with the replay): here the
     # bounds' topic, message and pairing; their adaptation is the same core in both
-    # (bit for bit: test/unit/test_core_bounds.py).
+    # (bit for bit: test/unit/core/test_core_bounds.py).
     overrides = {'model_path': str(checkpoint), 'input_layout': 'ntu-25',
                  'use_sim_time': 'true', 'qos_depth': '1000', 'online_blend': 'false',
                  'bound_adaptation_rate': '0.0'}

@@ -163,7 +163,7 @@ def test_fk_rejects_frames_of_another_layout():
         forward_kinematics(H36M_SKELETON, np.zeros((4, 117)))
 
 
-SHARED_H36M = Path(__file__).resolve().parents[3] / 'shared' / 'data' / 'h36m'
+SHARED_H36M = Path(__file__).resolve().parents[4] / 'shared' / 'data' / 'h36m'
 
 
 def _turn_about_y(angle: float) -> np.ndarray:

@@ -6,7 +6,7 @@ import pytest
 import torch
 import torch.distributed as dist
 import torch.multiprocessing as mp
-from test_training import make_trainer
+from training_helpers import make_trainer
 
 #: Real trainings: run again on a second float path by scripts/test.sh (pytest.ini).
 pytestmark = pytest.mark.trains

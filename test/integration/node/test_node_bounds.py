@@ -3,7 +3,7 @@ tick, the bounds message paired with its trajectory by the stamp in its layout, 
 radii the core computes for the same frames, the spheres on the markers and the running
 coverage in /diagnostics.
 
-The node is the installed ``predictor`` on the tiny checkpoint of ``test_node``, with
+The node is the installed ``predictor`` on the tiny checkpoint of ``node_helpers``, with
 made-up calibrated radii (``model_helpers.bound_table``); its topics move under a prefix
 of this module's own.
 """
@@ -12,9 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from geometry_msgs.msg import PoseArray
-from rclpy.qos import QoSProfile
-from std_msgs.msg import Float32MultiArray
-from test_node import (
+from node_helpers import (
     HORIZON,
     PERIOD_S,
     SENSOR_FRAME,
@@ -24,9 +22,10 @@ from test_node import (
     Probe,
     make_checkpoint,
     pose_parameters,
-    ros_context,  # noqa: F401  (the module's DDS context fixture)
     skeleton,
 )
+from rclpy.qos import QoSProfile
+from std_msgs.msg import Float32MultiArray
 from visualization_msgs.msg import Marker
 
 from msg_adapters.bounds import bounds_from_message
@@ -45,7 +44,7 @@ def bounded_model(tmp_path_factory):
 
 
 def test_each_trajectory_has_its_bounds_as_the_core_computes_them(
-        ros_context, bounded_model, tmp_path):  # noqa: F811
+        ros_context, bounded_model, tmp_path):
     probe = Probe(ros_context, PoseArray, input_reliable=True, prefix=PREFIX)
     bounds = []
     probe.node.create_subscription(Float32MultiArray, PREFIX + BOUNDS_TOPIC, bounds.append,

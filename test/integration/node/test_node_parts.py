@@ -13,13 +13,13 @@ import rclpy
 import yaml
 from bag_helpers import REPO
 from geometry_msgs.msg import PoseArray
+from node_helpers import HORIZON, PERIOD_NS, TAU, make_checkpoint, skeleton
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.qos import ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from std_msgs.msg import Float32MultiArray, String
-from test_node import HORIZON, PERIOD_NS, TAU, make_checkpoint, skeleton
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 from visualization_msgs.msg import MarkerArray
 

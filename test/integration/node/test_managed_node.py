@@ -12,9 +12,7 @@ import signal
 import pytest
 from geometry_msgs.msg import PoseArray
 from lifecycle_msgs.srv import ChangeState, GetState
-from rcl_interfaces.srv import SetParameters
-from rclpy.parameter import Parameter
-from test_node import (
+from node_helpers import (
     HORIZON,
     MANAGED_PREDICTOR,
     RESULTS,
@@ -25,8 +23,9 @@ from test_node import (
     Probe,
     make_checkpoint,
     pose_parameters,
-    ros_context,  # noqa: F401  (the module's DDS context fixture)
 )
+from rcl_interfaces.srv import SetParameters
+from rclpy.parameter import Parameter
 
 from msg_adapters.trajectory import motion_from_trajectory
 from ngc_ros.cli.managed_predictor import main as managed_predictor_main
@@ -85,7 +84,7 @@ def wait_unplugged(probe: Probe) -> None:
 
 
 @pytest.fixture
-def managed(ros_context, tmp_path):  # noqa: F811
+def managed(ros_context, tmp_path):
     """A managed predictor on its own checkpoint (a file the test may delete), unconfigured."""
     checkpoint = make_checkpoint(tmp_path / 'model.pt', 'ntu-25')
     probe = Probe(ros_context, PoseArray, input_reliable=True, prefix=NAMESPACE)
@@ -179,7 +178,7 @@ def test_sigint_while_active_exits_0(managed):
     assert lifecycle.node.stop(signal.SIGINT) == 0, lifecycle.node.log()
 
 
-def test_the_plain_node_has_no_lifecycle(ros_context, tmp_path):  # noqa: F811
+def test_the_plain_node_has_no_lifecycle(ros_context, tmp_path):
     """``predictor`` is unchanged: it predicts from start-up and offers no lifecycle service."""
     checkpoint = make_checkpoint(tmp_path / 'model.pt', 'ntu-25')
     namespace = f'/plain_test_{os.getpid()}'

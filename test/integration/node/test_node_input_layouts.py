@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import yaml
 from geometry_msgs.msg import PoseArray
-from test_node import (
+from node_helpers import (
     HORIZON,
     PERIOD_NS,
     TAU,
@@ -20,7 +20,6 @@ from test_node import (
     make_checkpoint,
     node_running_here,
     pose_parameters,
-    ros_context,  # noqa: F401  (the module's DDS context fixture)
     skeleton,
 )
 
@@ -41,7 +40,7 @@ def ntu_model(tmp_path_factory):
 
 
 @pytest.fixture
-def layout_node(request, ros_context, ntu_model, tmp_path):  # noqa: F811
+def layout_node(request, ros_context, ntu_model, tmp_path):
     """A PredictorNode with the case's input layout and frame convention, on topics of its
     own, and the probe that talks to it."""
     layout, up_axis, handedness = request.param
