@@ -190,7 +190,7 @@ class Probe:
             self.executor.spin_once(timeout_sec=0.005)
 
     def connect(self, node: NodeProcess, outputs: tuple[str, ...],
-                start_up_s: float = TIMEOUT_S) -> None:
+                start_up_s: float = STARTUP_TIMEOUT_S) -> None:
         """Wait until the node's subscription and the given kinds of output are matched
         (its start-up may take ``start_up_s``)."""
         self.spin_until(lambda: self.input.get_subscription_count() >= 1 or
