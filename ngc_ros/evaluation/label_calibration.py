@@ -40,7 +40,8 @@ from ngc_ros.evaluation.stream_scoring import START_NS
 #: frames), so a 10 % share put the floor at 0.97 and turned right labels on the real
 #: Kinect v2 / Azure Kinect recordings (less confident: other sensors and people) into
 #: ``unknown`` for seconds at a time (10 spells in the 37 s Azure recording); 2 % puts it
-#: at 0.83 (calibrated on the held-out S11 and CMU files; S5 was not used).
+#: at 0.83, 0.86 since the first window enters the filter at full weight (calibrated on
+#: the held-out S11 and CMU files; S5 was not used).
 MISS_RATE = 0.02
 #: The checkpoint's floor must stay below 1 (a floor of 1 would never publish a class).
 MAX_FLOOR = 0.99

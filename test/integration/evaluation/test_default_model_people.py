@@ -89,10 +89,11 @@ RECORDINGS = tuple(f'kinect_v2_laban/{name}' for name in (
 #: the pelvis, then walking up to 0.8 m from the sensor): ``sitting_down`` both times.
 LEGS_LOST = 'kinect_v2_laban/KinectReader_joints'
 LEGS = 'not reached: sitting_down where the tracker loses the legs'
-#: At the first tick the network is not sure yet (0.54-0.74 for ``standing``, under the
-#: 0.83 floor): ``unknown`` for 0.03-0.2 s, then the label; on 5-7 s recordings that one
-#: change is already 8-12 a minute.
-FIRST_TICK = 'not reached: the one change out of unknown at the first tick is 8-12 a minute'
+#: This person's first window gives ``standing`` 0.54, under the first tick's calibrated
+#: floor (0.58): ``unknown`` for two ticks (0.07 s), then the label; on a 6.4-s
+#: recording that one change is already 9.4 a minute.
+UNSURE_START = 'kinect_v2_laban/Ges05_demopoint'
+FIRST_TICK = 'not reached: the one change out of unknown at the start is 9.4 a minute'
 
 
 def sensor(results, name):
@@ -103,10 +104,9 @@ def sensor(results, name):
 
 @needs_sensors
 @pytest.mark.parametrize('name', [
-    name if name == 'azure_kinect/azure_positions'
-    else pytest.param(name, marks=pytest.mark.xfail(
+    pytest.param(name, marks=pytest.mark.xfail(
         strict=True, reason=LEGS if name == LEGS_LOST else FIRST_TICK))
-    for name in RECORDINGS])
+    if name in (LEGS_LOST, UNSURE_START) else name for name in RECORDINGS])
 def test_labels_change_at_most_six_times_a_minute(results, name):
     score = sensor(results, name)
     assert score.label_changes_per_minute <= 6.0, (name, score.label_shares())
