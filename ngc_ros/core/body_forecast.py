@@ -35,7 +35,7 @@ class Forecast(NamedTuple):
     """One tick's outputs, and how the bounds did on the steps scored at this tick."""
 
     future: np.ndarray                  # (H, N, 3) to publish
-    blend_weights: np.ndarray | None    # (H,) the network's weight (None: no blend)
+    blend_weights: np.ndarray | None    # (H, N) the network's weight (None: no blend)
     radii: np.ndarray | None            # (H, N) the bounds (None: no bounds)
     bound_scored: np.ndarray            # (H,) joints scored per step at this tick
     bound_missed: np.ndarray            # (H,) of those, outside their published radius

@@ -1,17 +1,23 @@
-"""Per body and horizon, the network's prediction weighed against standing still, online.
+"""Per body, horizon step and joint, the network's prediction weighed against standing
+still, online.
 
 The network was trained on mocap people through simulated trackers; the person and the
 sensor in front of the robot are new. Nothing tells in advance whether the network's
 future beats simply holding the newest pose (zero velocity) for *this* person: someone
 who barely moves under a tracker's filtered, correlated noise is best predicted by
 standing still, a walker by the network. But 400 ms after each tick the core knows how
-wrong each guess was. :class:`BodyBlend` keeps, per body and horizon step, an
+wrong each guess was. :class:`BodyBlend` keeps, per body, horizon step and joint, an
 exponentially weighted average forecaster over the two experts (Cesa-Bianchi & Lugosi,
-*Prediction, Learning, and Games*, ch. 2): each expert's losses (the mean joint distance
-between its guess and where the joints were seen at that instant, normalised by their
-running scale) are summed with a time half-life, and the published future is the convex
-combination ``w * network + (1 - w) * zero velocity`` with
-``w = sigmoid(prior + rate * (S_zero - S_network))``. As the loss is convex in the guess,
+*Prediction, Learning, and Games*, ch. 2): each expert's losses (the distance between
+its guess of the joint and where the joint was seen at that instant, normalised by
+their running scale) are summed with a time half-life, and the published joint is the
+convex combination ``w * network + (1 - w) * zero velocity`` with
+``w = sigmoid(prior + rate * (S_zero - S_network))``. Per joint, because the network's
+worth differs across one body: a tracker that loses the legs (they jump, or hold a
+guessed pose) makes the network extrapolate noise there while it still predicts the
+arms well; on the real Kinect v2 / Azure Kinect recordings one weight per step left
+the blend 4 % worse than standing still where the legs were lost, one per joint 1 %
+better (docs/runs/blend_per_joint.txt). As the loss is convex in the guess,
 the blend never does worse than the same mixture of the two experts' losses, and the
 forecaster's regret against the better expert over a stretch of ``n`` scored ticks is
 ``O(sqrt(n))`` (``ln 2 / rate + rate * n / 8`` for losses in [0, 1], undiscounted), so
@@ -55,14 +61,23 @@ class BodyBlend:
     newly scored prediction, then :meth:`mix` the tick's network future."""
 
     def __init__(self, horizon: int, settings: BlendSettings = BlendSettings()):
+        """The joint count is taken from the first future or loss (a body's layout)."""
         self.horizon, self.settings = horizon, settings
-        self._network = np.zeros(horizon)      # discounted normalised loss sums
-        self._zero = np.zeros(horizon)
-        self._scale = np.zeros(horizon)        # running mean loss, the normaliser
+        self._network = np.zeros((horizon, 1))   # (H, N) discounted normalised loss sums
+        self._zero = np.zeros((horizon, 1))
+        self._scale = np.zeros((horizon, 1))     # running mean loss, the normaliser
         self._updated_ns: int | None = None
 
+    def _joints(self, joints: int) -> None:
+        """Give the sums one column per joint (at the body's first future or loss)."""
+        if self._network.shape[1] != joints:
+            self._network = np.broadcast_to(self._network, (self.horizon, joints)).copy()
+            self._zero = np.broadcast_to(self._zero, (self.horizon, joints)).copy()
+            self._scale = np.broadcast_to(self._scale, (self.horizon, joints)).copy()
+
     def weights(self) -> np.ndarray:
-        """(H,) the network's current weight per horizon step."""
+        """(H, N) the network's current weight per horizon step and joint ((H, 1) before
+        the body's first future)."""
         logit = self.settings.prior + self.settings.rate * (self._zero - self._network)
         return np.exp(-np.logaddexp(0.0, -logit))       # the logistic function, overflow-free
 
@@ -79,8 +94,9 @@ class BodyBlend:
               held: np.ndarray) -> None:
         """Add the losses of one earlier prediction at ``steps``: its ``network`` future
         (H, N, 3) and its ``held`` pose (N, 3) against the ``truth`` (S, N, 3) seen."""
-        network_loss = np.linalg.norm(network[steps] - truth, axis=-1).mean(axis=-1)
-        zero_loss = np.linalg.norm(held[None] - truth, axis=-1).mean(axis=-1)
+        network_loss = np.linalg.norm(network[steps] - truth, axis=-1)     # (S, N)
+        zero_loss = np.linalg.norm(held[None] - truth, axis=-1)
+        self._joints(network_loss.shape[1])
         scale = self._scale[steps]
         scale = np.where(scale > 0, 0.9 * scale + 0.1 * (network_loss + zero_loss) / 2,
                          (network_loss + zero_loss) / 2)
@@ -90,6 +106,7 @@ class BodyBlend:
         self._zero[steps] += zero_loss / normaliser
 
     def mix(self, network: np.ndarray, held: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(blended future (H, N, 3), weights): ``w * network + (1 - w) * held``."""
+        """(blended future (H, N, 3), weights (H, N)): ``w * network + (1 - w) * held``."""
+        self._joints(network.shape[1])
         weight = self.weights()
-        return weight[:, None, None] * network + (1.0 - weight[:, None, None]) * held, weight
+        return weight[:, :, None] * network + (1.0 - weight[:, :, None]) * held, weight

@@ -115,7 +115,8 @@ class Prediction:
     filtered_scores: np.ndarray    # (C,) the label filter's class probabilities
     #: (H, N, 3) the network's own future, before the online blend (= future without it).
     network_future: np.ndarray | None = None
-    #: (H,) the network's weight per horizon step in ``future`` (None: no blend).
+    #: (H, N) the network's weight per horizon step and joint in ``future`` (None: no
+    #: blend).
     blend_weights: np.ndarray | None = None
     #: The filtered probability of ``label`` (of the leading label when it is unknown).
     label_probability: float = float('nan')

@@ -79,7 +79,7 @@ def test_losses_fade_with_the_half_life_and_a_gap_scores_nothing():
     blend.update(grid(10 * DT_NS), window, network, window)
     first = blend.update(grid(11 * DT_NS), window, network, window).blend_weights  # step 1: wrong
     logit = np.log(first / (1 - first))
-    assert logit[0] < 0 and logit[1] == pytest.approx(0.0)
+    assert (logit[0] < 0).all() and logit[1] == pytest.approx(0.0)
     # One half-life later: every pending instant lies before the window (a gap), so no
     # loss is added and the sums only halve.
     later = blend.update(grid(11 * DT_NS + 1_000_000_000), window,
@@ -107,6 +107,24 @@ def test_it_converges_to_the_better_expert_and_follows_a_change():
     assert (weight > 0.95).all()
 
 
+def test_each_joint_has_its_own_weight():
+    """Joint 0: the network is exact; joint 1 (a lost leg): it drifts where the joint stays."""
+    blend = blend_of(BlendSettings(half_life_s=1.0, rate=2.0, prior=3.0))
+    end, position = 10 * DT_NS, 0.0
+    for tick in range(150):
+        position += 0.04
+        window = np.zeros((TAU, N, 3))
+        window[:, 0, 0] = position - 0.04 * np.arange(TAU - 1, -1, -1)   # joint 0 walks
+        network = np.zeros((H, N, 3))
+        network[:, 0, 0] = position + 0.04 * np.arange(1, H + 1)
+        network[:, 1, 1] = 0.1                                          # joint 1 held still
+        out = blend.update(grid(end + tick * DT_NS), window, network, window)
+    weight = out.blend_weights
+    assert weight.shape == (H, N)
+    assert (weight[:, 0] > 0.95).all() and (weight[:, 1] < 0.05).all()
+    np.testing.assert_allclose(out.future[:, 1], (weight[:, 1:] * network[:, 1]), atol=1e-12)
+
+
 def test_memory_is_bounded_and_settings_are_checked():
     blend = blend_of(BlendSettings(prior=0.0))
     window = np.zeros((TAU, N, 3))
@@ -114,7 +132,7 @@ def test_memory_is_bounded_and_settings_are_checked():
         blend.update(grid(10 * DT_NS), window, np.ones((H, N, 3)), window)
     assert blend.pending == MAX_PENDING
     blend.update(grid(11 * DT_NS), window, np.ones((H, N, 3)), window)
-    assert blend.blend.weights()[0] < 0.5
+    assert (blend.blend.weights()[0] < 0.5).all()
     for settings in ({'half_life_s': 0.0}, {'rate': -1.0}, {'prior': float('nan')}):
         with pytest.raises(ValueError, match='half-life'):
             BlendSettings(**settings)
