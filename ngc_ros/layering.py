@@ -2,7 +2,10 @@
 
 Nothing here imports the modules it looks at: each file is parsed with ``ast`` and
 every ``import`` / ``from ... import`` in it, at any depth (inside functions and
-``TYPE_CHECKING`` blocks too), is read. ``test/unit/repo/test_layering.py`` pins the rules
+``TYPE_CHECKING`` blocks too), is read, and so is every lazy name: a string that is a
+``package.module:attribute`` reference of ngc_ros or msg_adapters (what ``importlib`` would
+load later) counts as an import of that module, so a layer cannot name a higher one even
+as text. ``test/unit/repo/test_layering.py`` pins the rules
 and checks that ``docs/architecture.md`` shows the current counts;
 ``python -m ngc_ros.layering --doc --png docs/architecture.png`` rewrites them and the
 layer picture.
@@ -11,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import ast
+import re
 from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
@@ -61,11 +65,19 @@ LAYERS = ('cli', 'node', 'bags', 'bench', 'training', 'evaluation', 'pipeline',
 EXTERNAL = ('rclpy', 'torch')
 
 
+#: A lazy name: ``module:attribute`` of ngc_ros or msg_adapters, as a string.
+_LAZY_NAME = re.compile(r'((?:ngc_ros|msg_adapters)(?:\.\w+)*):(\w+)')
+
+
 def imported_modules(source: str) -> set[str]:
-    """Every module name an import statement in ``source`` names (absolute imports)."""
+    """Every module name an import statement in ``source`` names (absolute imports), and
+    every module a lazy name (a ``module:attribute`` string) names."""
     names = set()
     for node in ast.walk(ast.parse(source)):
-        if isinstance(node, ast.Import):
+        if (isinstance(node, ast.Constant) and isinstance(node.value, str)
+                and (lazy := _LAZY_NAME.fullmatch(node.value))):
+            names.update((lazy[1], f'{lazy[1]}.{lazy[2]}'))
+        elif isinstance(node, ast.Import):
             names.update(alias.name for alias in node.names)
         elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
             names.add(node.module)

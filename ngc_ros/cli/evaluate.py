@@ -14,9 +14,10 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from ngc_ros.data.datasets import DATASETS, Evaluation, dataset, dataset_choice, names
+from ngc_ros.data.datasets import DATASETS, dataset, dataset_choice
 from ngc_ros.evaluation.checkpoint import CheckpointClassifier, CheckpointPredictor, load_runner
 from ngc_ros.evaluation.cmu_recognition import plot_confusion
+from ngc_ros.evaluation.dataset_benchmarks import BENCHMARKS, EVALUATED, Evaluation, benchmark
 from ngc_ros.evaluation.motion import METRICS
 from ngc_ros.evaluation.predictors import BASELINES, MotionPredictor
 from ngc_ros.evaluation.report import (
@@ -29,15 +30,14 @@ from ngc_ros.evaluation.report import (
 from ngc_ros.evaluation.sequences import TARGET_LENGTHS
 from ngc_ros.model.device_names import DEVICE_HELP, device_name
 
-_EVALUATED = names(evaluated=True)
 #: Every split some benchmark scores (``--split``), test first.
-_SPLITS = tuple(dict.fromkeys(split for name in _EVALUATED
-                              for split in DATASETS[name].evaluation.splits))
+_SPLITS = tuple(dict.fromkeys(split for name in EVALUATED
+                              for split in BENCHMARKS[name].splits))
 
 _EPILOG = f"""\
 datasets (the files each benchmark reads):
-{''.join(f'  {n:17} {DATASETS[n].evaluation.files}{chr(10)}{"":20}{DATASETS[n].title}{chr(10)}'
-        for n in _EVALUATED)}
+{''.join(f'  {n:17} {BENCHMARKS[n].files}{chr(10)}{"":20}{DATASETS[n].title}{chr(10)}'
+        for n in EVALUATED)}
 models: a checkpoint file, or a baseline: {', '.join(BASELINES)} (motion only).
 metrics: {'; '.join(f'{k} = {v}' for k, v in METRICS.items())}.
 
@@ -49,9 +49,7 @@ examples:
 
 def _evaluation(args: argparse.Namespace) -> Evaluation:
     """The benchmark of the chosen dataset (every ``--dataset`` choice has one)."""
-    evaluation = dataset(args.dataset).evaluation
-    assert evaluation is not None, args.dataset
-    return evaluation
+    return benchmark(args.dataset)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -60,7 +58,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog='evaluate', description=__doc__.split('\n\n')[0].replace('``', ''),
         epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('--dataset', required=True,
-                        **dataset_choice('evaluate', '--dataset', evaluated=True),
+                        **dataset_choice('evaluate', '--dataset', among=BENCHMARKS),
                         help='cmu-li-positions: a position model (the node\'s kind, e.g. the '
                              'embedded default) on the CMU test files and --clips-dir, clean, '
                              'through a noisy tracker, slowed and still')
@@ -77,8 +75,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--horizon', choices=tuple(TARGET_LENGTHS),
                         help='short = 10 frames (80-400 ms), long = 25 frames (80-1000 ms); '
                              'default: ' + ', '.join(
-                                 f'{DATASETS[n].evaluation.horizon} for {n}' for n in _EVALUATED
-                                 if DATASETS[n].evaluation.horizon))
+                                 f'{BENCHMARKS[n].horizon} for {n}' for n in EVALUATED
+                                 if BENCHMARKS[n].horizon))
     parser.add_argument('--metric', choices=tuple(METRICS), default='euler',
                         help='error written to the table and JSON (default: euler, the '
                              "paper's MAE)")
@@ -145,7 +143,7 @@ def _protocol_options(args: argparse.Namespace) -> dict[str, Any]:
     options: dict[str, Any] = dict(_split(args))
     if args.dense:
         if not _evaluation(args).dense:
-            dense = [n for n in _EVALUATED if DATASETS[n].evaluation.dense]
+            dense = [n for n in EVALUATED if BENCHMARKS[n].dense]
             raise ValueError(f'--dense applies to --dataset {" or ".join(dense)}')
         if args.confusion is not None or args.markdown is not None:
             raise ValueError('--markdown and --confusion set the published protocol beside '
@@ -159,7 +157,7 @@ def _split(args: argparse.Namespace) -> dict[str, str]:
     if args.split == 'test':
         return {}
     if args.split not in _evaluation(args).splits:
-        with_split = [n for n in _EVALUATED if args.split in DATASETS[n].evaluation.splits]
+        with_split = [n for n in EVALUATED if args.split in BENCHMARKS[n].splits]
         raise ValueError(f'--split {args.split} applies to --dataset {" or ".join(with_split)}')
     if args.confusion is not None or args.markdown is not None:
         raise ValueError(f'--confusion and --markdown score the test files, not --split '
@@ -217,7 +215,7 @@ def _run_recognition(args: argparse.Namespace, evaluation: Evaluation
                      ) -> tuple[dict[str, Any], str]:
     """Recognition of the first checkpoint on the test files, with the confusion PNG."""
     if evaluation.recognition is None:
-        with_recognition = [n for n in _EVALUATED if DATASETS[n].evaluation.recognition]
+        with_recognition = [n for n in EVALUATED if BENCHMARKS[n].recognition]
         raise ValueError(f'--confusion applies to --dataset {" or ".join(with_recognition)}')
     checkpoints = [m for m in args.model if m not in BASELINES]
     if not checkpoints:
@@ -371,7 +369,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.split != 'test' or args.dense:
             _protocol_options(args)  # refuses a split or --dense the benchmark does not take
         if args.coverage_plot is not None and _evaluation(args).kind != 'people':
-            people = [n for n in _EVALUATED if DATASETS[n].evaluation.kind == 'people']
+            people = [n for n in EVALUATED if BENCHMARKS[n].kind == 'people']
             raise ValueError(f'--coverage-plot applies to --dataset {" or ".join(people)}')
         table, record = run(args)
         if args.json is not None:

@@ -19,7 +19,7 @@ import numpy as np
 import torch
 import yaml
 
-from ngc_ros.data.datasets import DATASETS, dataset, dataset_choice
+from ngc_ros.data.datasets import dataset_choice
 from ngc_ros.evaluation.heldout import compare_on_windows, format_comparison
 from ngc_ros.model.checkpoint import (
     STORAGES,
@@ -34,6 +34,7 @@ from ngc_ros.model.devices import inference_device
 from ngc_ros.model.ngc import NGCNet
 from ngc_ros.model.runner import ModelRunner
 from ngc_ros.training.data_sources import TrainingData
+from ngc_ros.training.dataset_windows import WINDOWS, windows_of
 from ngc_ros.training.trainer import (
     BEST_CHECKPOINT,
     SELECTION_CRITERIA,
@@ -59,8 +60,8 @@ def _flag_type(default):
 
 def _default_strides() -> str:
     """Each dataset's default window stride, as its window builder sets it."""
-    defaults = {name: inspect.signature(entry.training.builder()).parameters.get('stride')
-                for name, entry in DATASETS.items()}
+    defaults = {name: inspect.signature(entry.builder).parameters.get('stride')
+                for name, entry in WINDOWS.items()}
     return ', '.join(f'{name} {p.default}' if p is not None else f'{name} always 1'
                      for name, p in defaults.items())
 
@@ -85,7 +86,7 @@ def build_parser() -> argparse.ArgumentParser:
                              "'cuda:N'")
     parser.add_argument('--torch-threads', type=int, help='CPU threads (0 = torch default)')
     parser.add_argument('--actions', help='comma-separated subset of actions (' + ', '.join(
-        name for name, entry in DATASETS.items() if 'actions' in entry.training.options) + ')')
+        name for name, entry in WINDOWS.items() if 'actions' in entry.options) + ')')
     parser.add_argument('--protocol', choices=('CS', 'CV', 'random'),
                         help='NTU split (default CS; random = half the performers by --seed)')
     parser.add_argument('--window-stride', type=int,
@@ -150,7 +151,7 @@ def resolve(args: argparse.Namespace) -> dict:
     if settings.get('refit') and settings['select_by'] != 'val_error':
         raise ValueError('--refit exports the last epoch (its validation data trained): '
                          f"select_by {settings['select_by']!r} does not apply")
-    if dataset(settings['data']).training.validation_is_test and (
+    if windows_of(settings['data']).validation_is_test and (
             settings['select_by'] != 'val_error'):
         raise ValueError(f"{settings['data']} validates on its test half and exports the "
                          f"last epoch: select_by {settings['select_by']!r} does not apply")
@@ -162,12 +163,12 @@ def load_data(settings: dict) -> TrainingData:
     """The windows of the dataset named by ``settings['data']``, built by its registry entry."""
     defaults = NGCConfig()
     tau, horizon = settings.get('tau', defaults.tau), settings.get('horizon', defaults.horizon)
-    training = dataset(settings['data']).training
+    training = windows_of(settings['data'])
     for option, flag in (('phases', '--phases'), ('refit', '--refit')):
         given = settings.get(option)
         if given is not None and given is not False and option not in training.options:
-            applies = ', '.join(name for name, entry in DATASETS.items()
-                                if option in entry.training.options)
+            applies = ', '.join(name for name, entry in WINDOWS.items()
+                                if option in entry.options)
             raise ValueError(f"{flag} applies to {applies} only, not to {settings['data']}")
     return training.build(Path(settings['data_dir']), tau, horizon, {
         'actions': tuple(settings['actions'].split(',')) if settings.get('actions') else None,
@@ -210,7 +211,7 @@ def run(argv: list[str]) -> int:
         return recalibrate(Path(settings['calibrate']), data, settings['storage'])
     # An epoch is chosen on the validation windows only when they are held out: not
     # after a refit (they trained) nor where they are the benchmark's test data.
-    chooses = not (refit or dataset(settings['data']).training.validation_is_test)
+    chooses = not (refit or windows_of(settings['data']).validation_is_test)
     meta = make_meta(settings, data, argv)
     print(f'{data.description}: {len(data.train)} training / {len(data.val)} validation '
           f'windows, {meta.config.num_joints} joints, classes {list(data.class_names)}')

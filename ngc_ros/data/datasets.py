@@ -1,29 +1,28 @@
-"""The datasets ngc_ros reads, in one table: name, files, reader, training windows, protocol.
+"""The datasets ngc_ros reads, in one table: name, files, reader, actions, old names.
 
 Each :class:`Dataset` in :data:`DATASETS` says how its published release lays out its
-files, reads one recording as a body tracker would report it (:func:`load_motion`: joints
-in metres, z up; what ``convert`` writes into a bag), names the builder of its training
-windows (``train --data``) and, where there is a benchmark, its evaluation protocol
-(``evaluate --dataset``). The three tools take their choices from this table, so one name
-means one dataset everywhere, and adding a dataset means its reader and one entry here.
+files and reads one recording as a body tracker would report it (:func:`load_motion`:
+joints in metres, z up; what ``convert`` writes into a bag). The tools take their choices
+from this table, so one name means one dataset everywhere.
 
 Beside the datasets, :data:`RECORDING_FORMATS` lists the file formats of body trackers
 (:mod:`ngc_ros.data.real_sensors`) that ``convert`` reads as they were recorded: in the
 sensor's own frame (:attr:`DatasetMotion.up_axis`) at their own stamps
 (:attr:`DatasetMotion.stamps_s`). Nothing trains or is evaluated on them.
 
-Training builders and evaluation protocols live in ``ngc_ros.training`` and
-``ngc_ros.evaluation``, above this layer, so entries name them as ``module:function`` and
-they are imported only when used. Names the tools used to accept (``cmu``, ``cmu-tracker``,
-``bvh``, ``asf-amc``) are aliases: still accepted, with a note naming the new one.
+What the layers above do with a dataset they say themselves, keyed by its name here:
+the training layer which builder makes its windows (``train --data``,
+``training/dataset_windows.py``), the evaluation layer its benchmark, where it has one
+(``evaluate --dataset``, ``evaluation/dataset_benchmarks.py``). This layer names neither.
+Names the tools used to accept (``cmu``, ``cmu-tracker``, ``bvh``, ``asf-amc``) are
+aliases: still accepted, with a note naming the new one.
 """
 
 from __future__ import annotations
 
-import importlib
 import re
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -142,89 +141,9 @@ def _read_azure_kinect(path: Path) -> DatasetMotion:
     return _recorded_motion(read_azure_kinect_csv(path), path)
 
 
-def _cmu_li_test_actions(data_dir: Path, known: tuple[str, ...], split: str = 'test'
-                         ) -> tuple[tuple[str, ...], tuple[str, ...]]:
-    """(present, absent) of ``known`` in an evaluation split: the release lacks some."""
-    return cmu_li.available_actions(data_dir, split, known)
-
-
-def _imported(reference: str) -> Callable[..., Any]:
-    """The function a ``module:function`` reference names, imported now."""
-    module, _, name = reference.partition(':')
-    return getattr(importlib.import_module(module), name)
-
-
-@dataclass(frozen=True)
-class Training:
-    """How ``train`` builds windows: ``windows(data_dir, tau, horizon, **options)``.
-
-    ``options`` names the settings the builder takes, of ``actions``, ``stride``,
-    ``phases``, ``refit``, ``protocol``, ``seed`` and ``synthetic_count``; the others do
-    not apply to it.
-    """
-
-    windows: str
-    options: tuple[str, ...]
-    #: The builder's validation windows are the benchmark's test data (NTU has no
-    #: validation split): ``train`` logs them but chooses no epoch on them.
-    validation_is_test: bool = False
-
-    def builder(self) -> Callable[..., Any]:
-        """The window builder, imported."""
-        return _imported(self.windows)
-
-    def build(self, data_dir: Path, tau: int, horizon: int, settings: dict[str, Any]) -> Any:
-        """The builder's ``TrainingData``; a setting that is None keeps the builder's default."""
-        options = {name: settings[name] for name in self.options
-                   if settings.get(name) is not None}
-        return self.builder()(data_dir, tau, horizon, **options)
-
-
-@dataclass(frozen=True)
-class Evaluation:
-    """The benchmark ``evaluate`` runs on a dataset.
-
-    ``kind``: ``motion`` (fixed test sequences, error per action and horizon; ``protocol``
-    is ``(predictor, data_dir, actions, target_length) -> MotionResults``),
-    ``recognition`` (top-1 accuracy per split; ``protocol`` is
-    ``(classifier, data_dir, tau) -> results``), ``tracker`` (a position model under
-    tracker conditions, :mod:`ngc_ros.evaluation.tracker_benchmark`) or ``people`` (a
-    position model on H3.6M's test subject and real sensors,
-    :mod:`ngc_ros.evaluation.people_benchmark`).
-    """
-
-    kind: str
-    files: str
-    """The files the benchmark reads, under the dataset root DIR."""
-    protocol: str | None = None
-    horizon: str | None = None
-    """motion: the default horizon, ``short`` or ``long``."""
-    test_actions: Callable[[Path, tuple[str, ...]],
-                           tuple[tuple[str, ...], tuple[str, ...]]] | None = None
-    """motion: (present, absent) actions of the test files, where some may be missing."""
-    published: str | None = None
-    """motion: ``action -> {row: {ms: error}}`` of the paper's table, set beside ours."""
-    recognition: str | None = None
-    """motion: ``(runner, data_dir) -> RecognitionResults`` of a checkpoint on the test
-    files (``evaluate --confusion``)."""
-    splits: tuple[str, ...] = ('test',)
-    """motion: the splits ``evaluate --split`` scores; beside ``test``, ``validation`` (the
-    files training holds out), given to ``protocol`` and ``test_actions`` as ``split``."""
-    dense: bool = False
-    """motion: whether ``protocol`` takes ``dense=True`` (``evaluate --dense``: every 10th
-    sequence of every file instead of the published draws)."""
-
-    def function(self, part: str = 'protocol') -> Callable[..., Any]:
-        """The function named by field ``part`` (protocol, published, recognition), imported."""
-        reference = getattr(self, part)
-        if reference is None:
-            raise ValueError(f'this {self.kind} evaluation has no {part}')
-        return _imported(reference)
-
-
 @dataclass(frozen=True)
 class Dataset:
-    """One dataset: its names, its files, its reader, its training windows, its benchmark."""
+    """One dataset: its names, its files, its reader, its actions."""
 
     name: str
     title: str
@@ -232,65 +151,36 @@ class Dataset:
     """Where the published release puts the files, under the dataset root DIR."""
     suffixes: tuple[str, ...]
     read: Callable[[Path], DatasetMotion]
-    training: Training
     actions: tuple[str, ...] = ()
-    evaluation: Evaluation | None = None
     aliases: tuple[str, ...] = ()
 
 
 DATASETS: dict[str, Dataset] = {entry.name: entry for entry in (
     Dataset(
         'h36m', "Human3.6M exp-maps (Martinez et al.'s release, 99 values/frame)",
-        'DIR/S{subject}/{action}_{1,2}.txt', ('.txt', '.txt.xz'), _read_h36m,
-        Training('ngc_ros.training.data_sources:h36m_data', ('actions', 'stride', 'refit')),
-        h36m.ACTIONS, Evaluation('motion', 'DIR/S5/{action}_{1,2}.txt',
-                                  'ngc_ros.evaluation.motion:evaluate_h36m', 'short')),
+        'DIR/S{subject}/{action}_{1,2}.txt', ('.txt', '.txt.xz'), _read_h36m, h36m.ACTIONS),
     Dataset(
         'cmu-li', "CMU Mocap exp-maps (Li et al.'s release, 117 values/frame)",
         'DIR/{train,test}/{action}/{action}_N.txt', ('.txt', '.txt.xz'), _read_cmu_li,
-        Training('ngc_ros.training.data_sources:cmu_li_data',
-                 ('actions', 'stride', 'phases', 'refit')),
-        cmu_li.ACTIONS,
-        Evaluation('motion', 'DIR/test/{action}/{action}_N.txt',
-                   'ngc_ros.evaluation.motion:evaluate_cmu', 'long',
-                   _cmu_li_test_actions, 'ngc_ros.evaluation.published:published_rows',
-                   'ngc_ros.evaluation.cmu_recognition:evaluate_cmu_recognition',
-                   cmu_li.EVALUATION_SPLITS, dense=True),
-        aliases=('cmu',)),
+        cmu_li.ACTIONS, aliases=('cmu',)),
     Dataset(
         'cmu-li-positions', 'the cmu-li files as ntu-25 joint positions at 120 Hz, seen '
         'through a tracker',
         'DIR/{train,test}/{action}/{action}_N.txt', ('.txt', '.txt.xz'), _read_cmu_li,
-        Training('ngc_ros.training.cmu_positions:cmu_li_positions_data', ('stride', 'seed')),
-        cmu_li.ACTIONS, Evaluation('tracker', 'DIR/test/{action}/{action}_N.txt'),
-        aliases=('cmu-tracker',)),
+        cmu_li.ACTIONS, aliases=('cmu-tracker',)),
     Dataset(
         'h36m-cmu-positions', 'Human3.6M (S1, S6, S7, S8, S9; S11 validates) and the cmu-li '
         'train split as ntu-25 joint positions of many bodies, seen through real-like trackers',
         'DIR/h36m/S{subject}/{action}_{1,2}.txt[.xz] and DIR/cmu_li/train/{action}/{action}_N.txt',
-        ('.txt', '.txt.xz'), _read_h36m_or_cmu_li,
-        Training('ngc_ros.training.people_positions:people_positions_data',
-                 ('stride', 'seed', 'refit')),
-        h36m.ACTIONS + cmu_li.ACTIONS,
-        Evaluation('people', 'DIR/h36m/S5/{action}_{1,2}.txt[.xz] (the test subject), '
-                   'DIR/real_sensors/ (real Kinect v2 and Azure Kinect recordings, where '
-                   "present) and, for the bounds' coverage, DIR/cmu_li/test/ (where "
-                   'present)')),
+        ('.txt', '.txt.xz'), _read_h36m_or_cmu_li, h36m.ACTIONS + cmu_li.ACTIONS),
     Dataset(
         'cmu-clips', 'CMU Mocap clips (BVH, or ASF/AMC), as in ../shared/data/cmu',
         'DIR/*.bvh, DIR/*.amc with {subject}.asf beside it', ('.bvh', '.amc'), _read_clip,
-        Training('ngc_ros.training.data_sources:cmu_clips_data', ('synthetic_count', 'seed')),
         aliases=('bvh', 'asf-amc')),
     Dataset(
         'ntu', 'NTU RGB+D 60 skeleton files (up to two bodies)',
         'DIR/S{setup}C{camera}P{performer}R{replication}A{action}.skeleton', ('.skeleton',),
-        _read_ntu,
-        Training('ngc_ros.training.data_sources:ntu_data', ('protocol', 'seed', 'stride'),
-                 validation_is_test=True),
-        ntu.NTU60_ACTIONS,
-        Evaluation('recognition', 'DIR/*.skeleton or DIR/nturgb+d_skeletons/*.skeleton '
-                   '(the CS and CV test samples)',
-                   'ngc_ros.evaluation.recognition:evaluate_ntu')),
+        _read_ntu, ntu.NTU60_ACTIONS),
 )}
 
 
@@ -322,10 +212,10 @@ ALIASES: dict[str, str] = {alias: entry.name for entry in DATASETS.values()
                            for alias in entry.aliases}
 
 
-def names(evaluated: bool = False) -> tuple[str, ...]:
-    """The dataset names, in table order; ``evaluated``: only those with a benchmark."""
-    return tuple(name for name, entry in DATASETS.items()
-                 if entry.evaluation is not None or not evaluated)
+def names(among: Collection[str] | None = None) -> tuple[str, ...]:
+    """The dataset names, in table order; ``among``: only those in it (e.g. the datasets a
+    higher layer has an entry for)."""
+    return tuple(name for name in DATASETS if among is None or name in among)
 
 
 def dataset(name: str) -> Dataset:
@@ -348,11 +238,11 @@ def readable(name: str) -> Dataset | RecordingFormat:
             f'{", ".join([*DATASETS, *RECORDING_FORMATS])}') from None
 
 
-def dataset_choice(prog: str, option: str, evaluated: bool = False,
+def dataset_choice(prog: str, option: str, among: Collection[str] | None = None,
                    recordings: bool = False) -> dict[str, Any]:
-    """``add_argument`` keywords for the dataset option of CLI ``prog``: :func:`names` as
-    the choices (``recordings``: and the :data:`RECORDING_FORMATS`), and an alias accepted
-    as its dataset with a note on stderr."""
+    """``add_argument`` keywords for the dataset option of CLI ``prog``: :func:`names` (of
+    ``among``) as the choices (``recordings``: and the :data:`RECORDING_FORMATS`), and an
+    alias accepted as its dataset with a note on stderr."""
 
     def canonical(text: str) -> str:
         if text in ALIASES:
@@ -363,7 +253,7 @@ def dataset_choice(prog: str, option: str, evaluated: bool = False,
         return text
 
     return {'type': canonical,
-            'choices': names(evaluated) + (tuple(RECORDING_FORMATS) if recordings else ())}
+            'choices': names(among) + (tuple(RECORDING_FORMATS) if recordings else ())}
 
 
 def load_motion(path: str | Path, name: str, layout: str | None = None) -> DatasetMotion:

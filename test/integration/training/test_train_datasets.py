@@ -8,10 +8,10 @@ from bag_helpers import REPO
 from dataset_files import body_block, write_frames
 
 from ngc_ros.cli.train import main
-from ngc_ros.data.datasets import dataset
 from ngc_ros.data.ntu import NTU60_ACTIONS
 from ngc_ros.model.checkpoint import read_checkpoint
 from ngc_ros.training.data_sources import ntu_data
+from ngc_ros.training.dataset_windows import windows_of
 
 #: Real trainings: run again on a second float path by scripts/test.sh (pytest.ini).
 pytestmark = pytest.mark.trains
@@ -208,7 +208,7 @@ def test_ntu_trains_on_the_benchmark_and_chooses_no_epoch_on_its_test_half(tmp_p
     assert (len(data.train), len(data.val)) == (2, 2)     # as write_ntu alone
     assert ('skipped: 1 on the missing-skeleton list, 1 NTU-120 (action > 60), 1 unreadable '
             '(S001C001P004R001A001.skeleton)') in data.description
-    assert dataset('ntu').training.validation_is_test
+    assert windows_of('ntu').validation_is_test
     out = tmp_path / 'run'
     assert main(['--data', 'ntu', '--data-dir', str(tmp_path / 'archive'), '--out', str(out),
                  *TINY_MODEL, '--epochs', '2']) == 0

@@ -28,6 +28,7 @@ from ngc_ros.data.datasets import (
 )
 from ngc_ros.data.errors import DatasetFormatError, DatasetNotFoundError, UnknownDatasetError
 from ngc_ros.data.expmap_skeletons import CMU_LI_SKELETON, H36M_SKELETON
+from ngc_ros.evaluation.dataset_benchmarks import BENCHMARKS, EVALUATED
 
 CMU = default_cmu_dir()
 needs_cmu = pytest.mark.skipif(not (CMU / '131_01.bvh').exists(), reason='CMU clips absent')
@@ -134,19 +135,8 @@ def test_cli_choices_are_the_registry_names():
     assert _choices(train_parser(), '--data') == names() == tuple(DATASETS)
     assert _choices(convert_parser(), '--format') == names() + tuple(RECORDING_FORMATS)
     evaluated = _choices(evaluate_parser(), '--dataset')
-    assert evaluated == names(evaluated=True)
-    assert set(evaluated) == {n for n, d in DATASETS.items() if d.evaluation is not None}
-
-
-def test_training_and_evaluation_references_resolve():
-    for entry in DATASETS.values():
-        builder = entry.training.builder()
-        assert callable(builder) and entry.training.options
-        evaluation = entry.evaluation
-        if evaluation is not None:
-            for part in ('protocol', 'published', 'recognition'):
-                if getattr(evaluation, part) is not None:
-                    assert callable(evaluation.function(part))
+    assert evaluated == names(BENCHMARKS) == EVALUATED
+    assert set(evaluated) == set(BENCHMARKS) and len(evaluated) < len(DATASETS)
 
 
 @pytest.mark.parametrize(('parser', 'option', 'old', 'new'), [

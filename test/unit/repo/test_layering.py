@@ -5,7 +5,8 @@ Each module is parsed (ast, nothing imported or run; ``ngc_ros.layering``), and 
 model, data, core and pipeline import no rclpy; the pipeline reaches ROS messages only
 through msg_adapters; msg_adapters imports no torch (nor ngc_ros); bags imports no node;
 and no layer imports one above it in the stack (model < data < core < pipeline < node <
-bags < training < evaluation < bench < cli), so the layers form no cycle.
+bags < training < evaluation < bench < cli), so the layers form no cycle. A lazy name (a
+``module:function`` string for importlib) counts as an import.
 """
 
 from graphlib import TopologicalSorter
@@ -44,6 +45,15 @@ def test_layer_imports(package, forbidden, why):
     ('import ngc_ros.node.worker as w\n', ('ngc_ros.node',), ['ngc_ros.node.worker']),
     ('import rclpy_helpers\nfrom ngc_ros.nodes import x\n', ('rclpy', 'ngc_ros.node'), []),
     ('from msg_adapters.topics import PoseArray\n', ('geometry_msgs', 'rclpy'), []),
+    # A lazy name (a ``module:function`` string for importlib) is an import too; a
+    # mention in prose, or a metadata key that looks like a module, is not.
+    ("BUILDER = 'ngc_ros.training.data_sources:h36m_data'\n", ('ngc_ros.training',),
+     ['ngc_ros.training.data_sources', 'ngc_ros.training.data_sources.h36m_data']),
+    ('def f():\n    return load("ngc_ros.evaluation.motion:evaluate_h36m")\n',
+     ('ngc_ros.evaluation',),
+     ['ngc_ros.evaluation.motion', 'ngc_ros.evaluation.motion.evaluate_h36m']),
+    ('"""Built by ngc_ros.training.data_sources:h36m_data, see there."""\n'
+     "KEY = 'ngc_ros.training'\n", ('ngc_ros.training',), []),
 ])
 def test_the_checker_finds_violations(source, forbidden, expected):
     """The checker itself: it must be able to fail, and not on look-alike names."""
@@ -97,6 +107,8 @@ def test_the_layer_graph_counts_a_tree_whose_imports_are_known(tmp_path):
     ('ngc_ros.evaluation', 'import ngc_ros.bench.report\n', ['ngc_ros.bench.report']),
     ('ngc_ros.bench', 'def f():\n    import ngc_ros.cli.bench\n', ['ngc_ros.cli.bench']),
     ('ngc_ros.evaluation', 'from ngc_ros.training.clip_windows import LabelledClip\n', []),
+    ('ngc_ros.data', "PROTOCOL = 'ngc_ros.evaluation.motion:evaluate_h36m'\n",
+     ['ngc_ros.evaluation.motion', 'ngc_ros.evaluation.motion.evaluate_h36m']),
 ])
 def test_no_layer_imports_a_layer_above_it(package, source, expected):
     found = sorted({name for rule in RULES if rule[0] == package
