@@ -13,10 +13,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ngc_ros.bench.seq2seq_baseline import Seq2SeqPredictor
 from ngc_ros.core.thread_pools import compute_threads
 from ngc_ros.evaluation.heldout import baseline_predict, compare_on_windows
 from ngc_ros.model.runner import ModelRunner
+from ngc_ros.model.seq2seq_baseline import Seq2SeqPredictor
 from ngc_ros.pipeline.diagnostics import Percentiles, percentiles
 from ngc_ros.training.data_sources import TrainingData
 

@@ -48,7 +48,6 @@ from pathlib import Path
 import torch
 
 from ngc_ros.bench import report
-from ngc_ros.bench.baseline_training import BaselineSettings, cached_seq2seq
 from ngc_ros.bench.bound_cost import measure_bound_cost
 from ngc_ros.bench.comparison import SEQ2SEQ_NAME, compare_predictors
 from ngc_ros.bench.core_ticks import TickShape, tick_grid
@@ -63,7 +62,6 @@ from ngc_ros.bench.replay_throughput import (
     synthetic_bag,
 )
 from ngc_ros.bench.roofline import Floors, peak_gflops
-from ngc_ros.bench.seq2seq_baseline import Seq2SeqPredictor
 from ngc_ros.bench.shapes import bench_meta
 from ngc_ros.bench.training_throughput import measure_training
 from ngc_ros.data.cmu_clips import default_cmu_dir
@@ -73,7 +71,9 @@ from ngc_ros.model.device_names import DEVICE_HELP, device_name
 from ngc_ros.model.devices import DeviceUnavailable, inference_device
 from ngc_ros.model.precision_names import PRECISIONS
 from ngc_ros.model.runner import ModelRunner, default_model_path
+from ngc_ros.model.seq2seq_baseline import Seq2SeqPredictor
 from ngc_ros.pipeline.contract import DEFAULT_BATCH_SIZE
+from ngc_ros.training.baseline_training import BaselineSettings, cached_seq2seq
 from ngc_ros.training.data_sources import cmu_clips_data
 
 SECTIONS = ('roofline', 'ticks', 'dds', 'replay', 'training', 'precision', 'compare')

@@ -3,16 +3,16 @@ import numpy as np
 import pytest
 import torch
 
-from ngc_ros.bench.baseline_training import BaselineSettings, cached_seq2seq, train_seq2seq
-from ngc_ros.bench.seq2seq_baseline import (
+from ngc_ros.data.windows import WindowSet
+from ngc_ros.evaluation.heldout import per_horizon_error
+from ngc_ros.model.seq2seq_baseline import (
     ResidualSeq2Seq,
     Seq2SeqMeta,
     Seq2SeqPredictor,
     load_seq2seq,
     save_seq2seq,
 )
-from ngc_ros.data.windows import WindowSet
-from ngc_ros.evaluation.heldout import per_horizon_error
+from ngc_ros.training.baseline_training import BaselineSettings, cached_seq2seq, train_seq2seq
 
 SMALL = BaselineSettings(steps=600, batch_size=32, learning_rate=3e-3, hidden=64, threads=1)
 

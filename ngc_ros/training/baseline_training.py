@@ -19,14 +19,14 @@ import torch
 from torch import nn
 from torch.utils.data import DataLoader
 
-from ngc_ros.bench.seq2seq_baseline import (
+from ngc_ros.core.thread_pools import compute_threads
+from ngc_ros.data.windows import WindowSet
+from ngc_ros.model.seq2seq_baseline import (
     ResidualSeq2Seq,
     Seq2SeqMeta,
     load_seq2seq,
     save_seq2seq,
 )
-from ngc_ros.core.thread_pools import compute_threads
-from ngc_ros.data.windows import WindowSet
 from ngc_ros.training.window_dataset import WindowDataset, displacement_scale, window_stats
 
 
