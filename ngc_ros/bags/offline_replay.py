@@ -31,13 +31,14 @@ messages; the groups are closed at the same messages, so every call gets the sam
 windows, and the outputs and reports are written in message order once the calls ahead
 of them are answered: the output bag is the one-process bag, byte for byte. A report
 due while calls are in flight is written later with what ``begin`` had counted when it
-fell due (`ngc_ros.pipeline.tick.deferred_state`).
+fell due (:func:`deferred_state`).
 Input PoseArrays are read straight from their CDR bytes (the same values as
 deserialising them, which the tests check on the bundled bags).
 """
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import sys
 import time
@@ -88,16 +89,44 @@ from ngc_ros.pipeline.parameters import (
     read_params_file,
 )
 from ngc_ros.pipeline.throttled_log import ThrottledWarnings
-from ngc_ros.pipeline.tick import (
-    PendingTick,
-    PredictionPipeline,
-    build_core,
-    deferred_state,
-    snapshot,
-)
+from ngc_ros.pipeline.tick import PendingTick, PredictionPipeline, build_core
 
 UNDECODABLE = 'undecodable_messages'  # throttle key: the diagnostics counter's name
 T = TypeVar('T')
+
+
+def snapshot(state: PipelineState) -> PipelineState:
+    """A copy of ``state`` that later ticks do not change (for :func:`deferred_state`)."""
+    return copy.deepcopy(state)
+
+
+def deferred_state(at_report: PipelineState, now: PipelineState) -> PipelineState:
+    """The state a report would have read had its ticks been ended when it was due.
+
+    For a caller that begins ticks past a report before ending the ticks ahead of it
+    (this replay with its network calls in flight): ``at_report`` is a
+    :func:`snapshot` taken when the report was due, ``now`` the state once every tick
+    begun before it, and none after it, has ended. What ``begin`` counts (frames pushed,
+    rejected, reset, dropped; bodies and messages left out; the buffer fills, the
+    interleaved bodies, and the warnings about them) is taken from ``at_report``; what
+    ``end`` counts (inferences, label changes and ``unknown`` labels, the bounds' scored
+    and missed joints, skipped frames, withheld non-finite outputs and their warnings:
+    :meth:`ngc_ros.pipeline.tick.PredictionPipeline.end` keeps to that list) and the
+    node's internal errors from ``now``.
+    """
+    stats = dataclasses.replace(at_report.stats, inferences=now.stats.inferences,
+                                label_changes=now.stats.label_changes,
+                                unknown_labels=now.stats.unknown_labels,
+                                bound_scored=now.stats.bound_scored,
+                                bound_missed=now.stats.bound_missed)
+    begin_warnings = at_report.counters.warnings - at_report.counters.non_finite_outputs
+    counters = dataclasses.replace(
+        at_report.counters, skipped_frames=now.counters.skipped_frames,
+        non_finite_outputs=now.counters.non_finite_outputs,
+        internal_errors=now.counters.internal_errors,
+        warnings=begin_warnings + now.counters.non_finite_outputs)
+    return PipelineState(stats, counters, at_report.fills, at_report.interleaved,
+                         at_report.horizon_ms, at_report.bound_target)
 
 
 def load_parameters(params_file: str | Path | None = None,

@@ -24,8 +24,6 @@ start-up, for a checkpoint without calibrated bounds (``bounds_uncalibrated``: t
 topic stays silent; ``train --calibrate`` adds them).
 """
 
-import copy
-import dataclasses
 import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
@@ -138,7 +136,8 @@ class PredictionPipeline:
         With a clock, a step that predicted adds its time since ``begin`` prepared it to
         ``latency``. It counts only inferences, label changes and ``unknown`` labels, the
         bounds' scored and missed joints, skipped frames and withheld non-finite outputs
-        (with their warnings): :func:`deferred_state` relies on it.
+        (with their warnings): offline replay's deferred reports rely on it
+        (``deferred_state`` in the bags layer).
         """
         predictions = self.core.finish(pending.plan, out)
         if pending.prepared_s is not None and any(p is not None for p in predictions):
@@ -226,36 +225,3 @@ def _is_finite(prediction: Prediction) -> bool:
     """Whether every published number of a prediction is finite."""
     return bool(np.isfinite(prediction.future).all() and np.isfinite(prediction.scores).all()
                 and (prediction.bounds is None or np.isfinite(prediction.bounds).all()))
-
-
-def snapshot(state: PipelineState) -> PipelineState:
-    """A copy of ``state`` that later ticks do not change (for :func:`deferred_state`)."""
-    return copy.deepcopy(state)
-
-
-def deferred_state(at_report: PipelineState, now: PipelineState) -> PipelineState:
-    """The state a report would have read had its ticks been ended when it was due.
-
-    For a caller that begins ticks past a report before ending the ticks ahead of it
-    (offline replay with its network calls in flight): ``at_report`` is a
-    :func:`snapshot` taken when the report was due, ``now`` the state once every tick
-    begun before it, and none after it, has ended. What ``begin`` counts (frames pushed,
-    rejected, reset, dropped; bodies and messages left out; the buffer fills, the
-    interleaved bodies, and the warnings about them) is taken from ``at_report``; what
-    ``end`` counts (inferences, label changes and ``unknown`` labels, the bounds' scored
-    and missed joints, skipped frames, withheld non-finite outputs and their warnings)
-    and the node's internal errors from ``now``.
-    """
-    stats = dataclasses.replace(at_report.stats, inferences=now.stats.inferences,
-                                label_changes=now.stats.label_changes,
-                                unknown_labels=now.stats.unknown_labels,
-                                bound_scored=now.stats.bound_scored,
-                                bound_missed=now.stats.bound_missed)
-    begin_warnings = at_report.counters.warnings - at_report.counters.non_finite_outputs
-    counters = dataclasses.replace(
-        at_report.counters, skipped_frames=now.counters.skipped_frames,
-        non_finite_outputs=now.counters.non_finite_outputs,
-        internal_errors=now.counters.internal_errors,
-        warnings=begin_warnings + now.counters.non_finite_outputs)
-    return PipelineState(stats, counters, at_report.fills, at_report.interleaved,
-                         at_report.horizon_ms, at_report.bound_target)

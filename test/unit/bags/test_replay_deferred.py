@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from bag_helpers import REPO
 
-from ngc_ros.bags.offline_replay import OfflineReplay, load_parameters
+from ngc_ros.bags.offline_replay import OfflineReplay, deferred_state, load_parameters
 from ngc_ros.bags.reader import BagReader
 from ngc_ros.bags.replay_workers import InlineNetwork
 from ngc_ros.bags.writer import BagWriter
@@ -25,7 +25,7 @@ from ngc_ros.core.thread_pools import compute_threads
 from ngc_ros.pipeline.contract import DIAGNOSTICS_TOPIC
 from ngc_ros.pipeline.diagnostics import PipelineCounters, PipelineState
 from ngc_ros.pipeline.inputs import input_decoder
-from ngc_ros.pipeline.tick import build_core, deferred_state
+from ngc_ros.pipeline.tick import build_core
 
 BATCH = 5
 
