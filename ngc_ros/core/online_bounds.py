@@ -43,15 +43,16 @@ follows a change of scale (a noisier sensor, a faster person) in proportion. Ste
 (counted from 1) takes ``rate_k = rate / sqrt(k)``: its errors are seen ``k`` frame
 periods late, so more of its predictions are in flight when one misses, and a rate that
 suits the first step (quick to follow a new person) overshoots at the last. On held-out
-streams (S11, the CMU validation files; docs/bounds.md) one rate of 0.3 for every step
+streams (S11, the CMU validation files; docs/bounds.md; radii in metres, before the
+scale) one rate of 0.3 for every step
 kept the coverage but more than doubled the mean radius at 400 ms, one of 0.1 was slow
 to shrink at 40 ms, and 0.3 / sqrt(k) kept 0.90 at every step.
 
 **Guarantee** (no assumption on the errors: any person, sensor, noise or motion, chosen
 adversarially or not). For one body, step ``k`` and joint ``j``, let ``e_t`` be the score
 (error over its scale; the error itself for scale 1) of the ``t``-th scored prediction,
-``r_t`` the multiplier published with it, ``alpha = 1 -
-coverage``, ``eta = rate_k``, and ``d`` the most predictions published but not yet scored
+``r_t`` the multiplier published with it, ``alpha = 1 - coverage``, ``eta = rate_k``,
+and ``d`` the most predictions published but not yet scored
 at once (at most :data:`~ngc_ros.core.pending_futures.MAX_PENDING`; the input rate times
 ``k dt``, plus one: 13 at 30 Hz for 400 ms). Between a prediction's publication and its
 own update at most ``d`` updates move ``log r`` by at most ``eta`` each, so a radius
