@@ -292,11 +292,16 @@ class PredictorCore:
     def _body_labels(self) -> BodyLabels:
         """The label filters: the CRF's chain advanced at most a window's tau frames per
         tick (older evidence has then left the window too), the configured settings."""
-        meta = self.runner.meta
-        chain = TransitionChain(self.runner.crf_transitions, max_steps=max(self.tau, 1))
-        labels = label_of_classes(meta.class_names, self.config.label_set)
-        return BodyLabels(lambda: LabelFilter(chain, self._label_filter_settings,
-                                              meta.class_names, self.dt_s, labels))
+        self._chain = TransitionChain(self.runner.crf_transitions, max_steps=max(self.tau, 1))
+        self._label_of_class = label_of_classes(self.runner.meta.class_names,
+                                                self.config.label_set)
+        return BodyLabels(self.new_label_filter)
+
+    def new_label_filter(self) -> LabelFilter:
+        """A fresh label filter, as a body's first tick gets one (calibrations replay a
+        stream's stored scores through it)."""
+        return LabelFilter(self._chain, self._label_filter_settings,
+                           self.runner.meta.class_names, self.dt_s, self._label_of_class)
 
     def _label_settings(self, config: CoreConfig) -> LabelFilterSettings:
         """The label filter's settings in ``config`` (``label_unknown_below`` None: the

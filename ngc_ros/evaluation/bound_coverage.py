@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from ngc_ros.core.online_bounds import joint_speeds, motion_scale
+from ngc_ros.core.online_bounds import joint_speeds, spread_scale
 from ngc_ros.core.predictor_core import Prediction
 
 #: Seconds of each recording before its coverage is counted (the online warm-up). With
@@ -121,10 +121,10 @@ class BoundTally:
         error = np.linalg.norm(prediction.future - target, axis=-1)
         joints = ok[:, None] * np.ones_like(error)
         online = prediction.bounds
-        offline = self._offline * motion_scale(prediction.observed, prediction.dt_s,
-                                               len(self._offline), self._spread)
-        moving = joints * (joint_speeds(prediction.observed, prediction.dt_s)
-                           > MOVING_M_S)[None, :]
+        speeds = joint_speeds(prediction.observed, prediction.dt_s)
+        offline = (self._offline * spread_scale(speeds, self._spread) if self._spread
+                   else self._offline)
+        moving = joints * (speeds > MOVING_M_S)[None, :]
         counts = CoverageCounts(joints.sum(axis=1),
                                 (joints * (error <= offline)).sum(axis=1),
                                 (joints * (error <= online)).sum(axis=1),

@@ -29,8 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from ngc_ros.core.label_filter import LabelFilter, LabelFilterSettings, TransitionChain
-from ngc_ros.core.predictor_core import CoreConfig
+from ngc_ros.core.predictor_core import CoreConfig, PredictorCore
 from ngc_ros.data.taxonomy import label_of_classes
 from ngc_ros.evaluation.held_out_streams import SECONDS_PER_CLIP, HeldOutStream
 from ngc_ros.evaluation.stream_scoring import START_NS
@@ -104,16 +103,13 @@ def young_ticks(runner: Any, streams: list[HeldOutStream], count: int
     """(confidence, right), each (runs, ``count``): a fresh filter of the node's defaults
     (no floor, no dwell) run over ``count`` ticks from every :data:`START_STRIDE`-th tick of
     every stream, on the network scores the stream's predictions carry."""
-    meta = runner.meta
-    defaults = CoreConfig()
-    chain = TransitionChain(runner.crf_transitions, max_steps=max(meta.tau, 1))
-    settings = LabelFilterSettings(0.0, defaults.label_evidence_power, 0.0)
-    labels = label_of_classes(meta.class_names, defaults.label_set)
+    core = PredictorCore(runner, CoreConfig(label_unknown_below=0.0, label_dwell_s=0.0))
+    labels = label_of_classes(runner.meta.class_names, CoreConfig.label_set)
     confidence, right = [], []
     for stream in streams:
         predictions = stream.predictions
         for start in range(0, len(predictions) - count + 1, START_STRIDE):
-            run = LabelFilter(chain, settings, meta.class_names, meta.frame_period_s, labels)
+            run = core.new_label_filter()
             for p in predictions[start:start + count]:
                 out = run.update(p.stamp_ns, p.scores)
                 confidence.append(out.label_probability)
