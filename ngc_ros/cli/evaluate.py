@@ -82,8 +82,9 @@ def build_parser() -> argparse.ArgumentParser:
                              "paper's MAE)")
     parser.add_argument('--split', choices=_SPLITS, default='test',
                         help='cmu-li: validation = the same protocol on the training files '
-                             'that training holds out (one per action), to compare settings '
-                             'without the test files (default: test)')
+                             'that training holds out (one per action); h36m: validation = '
+                             'the held-out subject S11, every 10th sequence of every file; '
+                             'to compare settings without the test files (default: test)')
     parser.add_argument('--dense', action='store_true',
                         help='cmu-li: every 10th sequence of every file instead of the '
                              "literature's eight per file (not the published protocol: "
@@ -177,7 +178,9 @@ def _run_motion(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
     options = _protocol_options(args)
     results = [evaluate(predictor, args.data_dir, actions, target_length, **options)
                for predictor in predictors]
-    title = f'{args.dataset}: {METRICS[args.metric]}' + (
+    scored = (args.dataset if args.split == 'test'
+              else f'{args.dataset} --split {args.split} ({results[0].dataset})')
+    title = f'{scored}: {METRICS[args.metric]}' + (
         ', every 10th sequence of every file (--dense: not the published protocol)'
         if args.dense else '')
     table = format_motion_table([(r.model, r.table(args.metric)) for r in results],

@@ -41,6 +41,9 @@ SUBJECTS = (1, 5, 6, 7, 8, 9, 11)
 SUBACTIONS = (1, 2)
 TEST_SUBJECT = 5
 VALIDATION_SUBJECT = 11
+#: ``evaluate --split`` name of the held-out subject's scoring (as CMU's ``validation``).
+VALIDATION = 'validation'
+EVALUATION_SPLITS = ('test', VALIDATION)
 TRAIN_SUBJECTS = (1, 6, 7, 8, 9, 11)
 
 VALUES_PER_FRAME = H36M_SKELETON.values_per_frame

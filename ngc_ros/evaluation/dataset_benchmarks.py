@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ngc_ros.data import cmu_li
+from ngc_ros.data import cmu_li, h36m
 from ngc_ros.data.datasets import dataset, names
 from ngc_ros.evaluation.cmu_recognition import evaluate_cmu_recognition
 from ngc_ros.evaluation.motion import evaluate_cmu, evaluate_h36m
@@ -71,7 +71,8 @@ class Evaluation:
 
 #: Dataset name (of :data:`ngc_ros.data.datasets.DATASETS`, in its order) -> its benchmark.
 BENCHMARKS: dict[str, Evaluation] = {
-    'h36m': Evaluation('motion', 'DIR/S5/{action}_{1,2}.txt', evaluate_h36m, 'short'),
+    'h36m': Evaluation('motion', 'DIR/S5/{action}_{1,2}.txt', evaluate_h36m, 'short',
+                       splits=h36m.EVALUATION_SPLITS),
     'cmu-li': Evaluation('motion', 'DIR/test/{action}/{action}_N.txt', evaluate_cmu, 'long',
                          _cmu_li_test_actions, published_rows, evaluate_cmu_recognition,
                          cmu_li.EVALUATION_SPLITS, dense=True),

@@ -24,6 +24,7 @@ from ngc_ros.evaluation.sequences import (
     EvaluationSequences,
     cmu_dense_sequences,
     cmu_sequences,
+    h36m_dense_sequences,
     h36m_sequences,
     horizon_frame,
     horizons_within,
@@ -99,12 +100,26 @@ def evaluate_sequences(predictor: MotionPredictor,
 
 
 def evaluate_h36m(predictor: MotionPredictor, data_dir: Path | str,
-                  actions: Iterable[str] = h36m.ACTIONS, target_length: int = 10) -> MotionResults:
-    """Martinez et al.'s protocol: subject 5, eight sequences per action."""
+                  actions: Iterable[str] = h36m.ACTIONS, target_length: int = 10,
+                  split: str = 'test') -> MotionResults:
+    """Martinez et al.'s protocol: subject 5, eight sequences per action.
+
+    ``split='validation'``: the subject training holds out (S11) instead, every 10th
+    sequence of every file present (:func:`h36m_dense_sequences`; this copy lacks
+    ``S11/sittingdown_1``, which the eight draws need), to choose settings and epochs
+    without looking at S5; not comparable with the published tables.
+    """
     actions = tuple(actions)
-    recordings = h36m.load_h36m(data_dir, [h36m.TEST_SUBJECT], actions)
-    sequences = {a: h36m_sequences(recordings, a, target_length) for a in actions}
-    return evaluate_sequences(predictor, sequences, H36M_SKELETON, 'h36m')
+    if split == 'test':
+        recordings = h36m.load_h36m(data_dir, [h36m.TEST_SUBJECT], actions)
+        sequences = {a: h36m_sequences(recordings, a, target_length) for a in actions}
+        return evaluate_sequences(predictor, sequences, H36M_SKELETON, 'h36m')
+    if split != h36m.VALIDATION:
+        raise ValueError(f'unknown H3.6M split {split!r}; known: test, {h36m.VALIDATION}')
+    recordings = h36m.load_h36m(data_dir, [h36m.VALIDATION_SUBJECT], actions, missing=[])
+    sequences = {a: h36m_dense_sequences(recordings, a, target_length) for a in actions}
+    return evaluate_sequences(predictor, sequences, H36M_SKELETON,
+                              f'h36m (S{h36m.VALIDATION_SUBJECT}, dense)')
 
 
 def evaluate_cmu(predictor: MotionPredictor, data_dir: Path | str,

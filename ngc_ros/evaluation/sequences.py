@@ -158,21 +158,39 @@ def cmu_sequences(recordings: Mapping[tuple[str, int], np.ndarray], action: str,
     return _cut(recordings, starts, target_length)
 
 
-def cmu_dense_sequences(recordings: Mapping[tuple[str, int], np.ndarray], action: str,
-                        target_length: int, stride: int = DENSE_STRIDE) -> EvaluationSequences:
-    """Every ``stride``-th sequence of every file of ``action``: 50 observed frames and
+def dense_sequences(recordings: Mapping[Hashable, np.ndarray], keys: Sequence[Hashable],
+                    target_length: int, stride: int = DENSE_STRIDE) -> EvaluationSequences:
+    """Every ``stride``-th sequence of every recording of ``keys``: 50 observed frames and
     ``target_length`` scored, starting at 0, stride, 2 stride, ... while they fit.
 
-    Not the literature's protocol (eight draws per file, :func:`cmu_sequences`) and not
-    comparable with its tables: tens of sequences per file instead of eight, so that
+    Not the literature's protocols (eight draws per file or per subaction) and not
+    comparable with their tables: tens of sequences per file instead of eight, so that
     settings can be told apart by differences the eight draws cannot resolve.
     """
     if stride < 1:
         raise ValueError(f'stride must be >= 1, got {stride}')
-    keys = _action_keys(recordings, action)
     span = SOURCE_LENGTH + target_length
     starts = [(key, start) for key in keys
               for start in range(0, len(recordings[key]) - span + 1, stride)]
     if not starts:
-        raise SequenceTooShortError(f'{action}: no file holds {span} frames')
+        raise SequenceTooShortError(f'{", ".join(map(str, keys))}: no recording holds '
+                                    f'{span} frames')
     return _cut(recordings, starts, target_length)
+
+
+def cmu_dense_sequences(recordings: Mapping[tuple[str, int], np.ndarray], action: str,
+                        target_length: int, stride: int = DENSE_STRIDE) -> EvaluationSequences:
+    """:func:`dense_sequences` over every CMU file of ``action``."""
+    return dense_sequences(recordings, _action_keys(recordings, action), target_length, stride)
+
+
+def h36m_dense_sequences(recordings: Mapping[tuple[int, str, int], np.ndarray], action: str,
+                         target_length: int, stride: int = DENSE_STRIDE
+                         ) -> EvaluationSequences:
+    """:func:`dense_sequences` over every loaded H3.6M recording of ``action`` (any subject
+    and subaction, in key order): the held-out subject's error, to choose settings on,
+    where a copy of the release may lack a subaction that the eight draws need."""
+    keys = sorted(key for key in recordings if key[1] == action)
+    if not keys:
+        raise ValueError(f'no H3.6M recordings of {action!r} were loaded')
+    return dense_sequences(recordings, keys, target_length, stride)

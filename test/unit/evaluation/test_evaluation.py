@@ -197,9 +197,35 @@ def test_cmu_validation_split_is_the_protocol_on_the_held_out_training_file(cmu_
     assert main(['--dataset', 'cmu-li', '--data-dir', str(cmu_dir), '--model',
                  'zero-velocity']) == 2
     assert 'no cmu-li test files' in capsys.readouterr().err
-    assert main(['--dataset', 'h36m', '--data-dir', str(cmu_dir), '--split', 'validation',
+    assert main(['--dataset', 'ntu', '--data-dir', str(cmu_dir), '--split', 'validation',
                  '--model', 'zero-velocity']) == 2
-    assert '--split validation applies to --dataset cmu-li' in capsys.readouterr().err
+    assert '--split validation applies to --dataset h36m or cmu-li' in capsys.readouterr().err
+
+
+def test_h36m_validation_split_is_subject_11_every_tenth_sequence(h36m_dir, capsys):
+    """--split validation: S11 (training's held-out subject), starts 0, 10, 20, ... while
+    60 frames fit in every file present, subactions in order; S5 is not read, and a
+    subaction this copy lacks is left out (the release lacks S11/sittingdown_1)."""
+    (h36m_dir / 'S5').rename(h36m_dir / 'S11')
+    results = evaluate_h36m(ZeroVelocity(), h36m_dir, ['walking'], 10, split='validation')
+    lengths = {sub: len(range(0, raw, 2)) for sub, raw in H36M_RAW.items()}
+    starts = {sub: range(0, n - 60 + 1, 10) for sub, n in lengths.items()}
+    assert results.origins['walking'] == tuple(
+        ((11, 'walking', sub), s) for sub, sub_starts in starts.items() for s in sub_starts)
+    k = np.array([1, 3, 7, 9])
+    expected = np.mean([theta(H36M_C[sub], s + 50 + k) - theta(H36M_C[sub], s + 49)
+                        for sub, sub_starts in starts.items() for s in sub_starts], axis=0)
+    row = results.table('euler')['walking']
+    np.testing.assert_allclose([row[ms] for ms in results.horizons_ms], expected, rtol=1e-6)
+    assert results.dataset == 'h36m (S11, dense)'
+    (h36m_dir / 'S11' / 'walking_2.txt').unlink()
+    alone = evaluate_h36m(ZeroVelocity(), h36m_dir, ['walking'], 10, split='validation')
+    assert {key for key, _ in alone.origins['walking']} == {(11, 'walking', 1)}
+    assert main(['--dataset', 'h36m', '--data-dir', str(h36m_dir), '--split', 'validation',
+                 '--actions', 'walking', '--model', 'zero-velocity']) == 0
+    assert 'h36m (S11, dense)' in capsys.readouterr().out
+    with pytest.raises(ValueError, match='unknown H3.6M split'):
+        evaluate_h36m(ZeroVelocity(), h36m_dir, ['walking'], 10, split='train')
 
 
 def test_dense_cmu_sequences_start_every_tenth_frame_of_every_file(cmu_dir, capsys):
