@@ -20,6 +20,7 @@ from ngc_ros.evaluation.cmu_recognition import plot_confusion
 from ngc_ros.evaluation.dataset_benchmarks import BENCHMARKS, EVALUATED, Evaluation, benchmark
 from ngc_ros.evaluation.motion import METRICS
 from ngc_ros.evaluation.predictors import BASELINES, MotionPredictor
+from ngc_ros.evaluation.published import AVERAGE
 from ngc_ros.evaluation.report import (
     accuracy_record,
     format_accuracy_table,
@@ -188,7 +189,8 @@ def _run_motion(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
     if args.markdown is not None:
         published_rows = (evaluation.function('published')
                           if evaluation.published and args.metric == 'euler' else None)
-        published = {a: published_rows(a) for a in actions} if published_rows else {}
+        published = ({a: published_rows(a) for a in (*actions, AVERAGE)}
+                     if published_rows else {})
         args.markdown.write_text(format_markdown_comparison(results, args.metric, published))
     records = [motion_record(r, args.metric) for r in results]
     record = records[0] if len(records) == 1 else {'runs': records}

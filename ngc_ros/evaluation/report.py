@@ -10,8 +10,8 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from ngc_ros.evaluation.motion import ErrorTable, MotionResults, mean_over_actions
+from ngc_ros.evaluation.published import AVERAGE
 
-AVERAGE = 'average'
 _CELL = 7
 
 
@@ -106,7 +106,8 @@ def format_markdown_comparison(results: Sequence[MotionResults], metric: str,
     """Markdown: one table per action (measured rows, then published rows), then the averages.
 
     ``published`` maps an action to ``{row name: {ms: value}}`` (rows a paper
-    reports); bold marks the best of all rows in each column.
+    reports; under :data:`~ngc_ros.evaluation.published.AVERAGE`, rows set beside the
+    averages); bold marks the best of all rows in each column.
     """
     horizons = results[0].horizons_ms
     header = '| model | ' + ' | '.join(f'{ms} ms' for ms in horizons) + ' |'
@@ -120,7 +121,8 @@ def format_markdown_comparison(results: Sequence[MotionResults], metric: str,
         lines += [_markdown_row(name, row, horizons, best) for name, row in rows]
         sections.append('\n'.join(lines))
     average = [(r.model, r.average(metric)) for r in results]
-    best = {ms: min(row[ms] for _, row in average) for ms in horizons}
+    average += list(published.get(AVERAGE, {}).items())
+    best = {ms: min(row[ms] for _, row in average if ms in row) for ms in horizons}
     lines = ['### average over these actions', '', header, rule]
     lines += [_markdown_row(name, row, horizons, best) for name, row in average]
     sections.append('\n'.join(lines))

@@ -536,6 +536,23 @@ def test_markdown_puts_the_published_rows_under_their_action():
     assert '| Res-sup (paper) | 0.32 | 0.67 | 0.98 | 1.06 | – | 2.40 |' in text
 
 
+
+def test_h36m_markdown_sets_table_ii_and_table_iv_beside_ours(h36m_dir, tmp_path):
+    """evaluate --dataset h36m --markdown: Table II's rows under walking (as printed, Res-sup
+    eating's 2.23 too), Table IV's lambda = 0.4 row beside the average."""
+    from ngc_ros.evaluation.published import TABLE_II, table_ii_rows
+    assert table_ii_rows('eating')['Res-sup (paper)'] == {80: 2.23, 160: 0.37, 320: 0.59,
+                                                          400: 0.73}
+    assert len(TABLE_II) == 10 and table_ii_rows('posing') == {}
+    markdown = tmp_path / 'table2.md'
+    assert main(['--dataset', 'h36m', '--data-dir', str(h36m_dir), '--actions', 'walking',
+                 '--model', 'zero-velocity', '--markdown', str(markdown)]) == 0
+    walking, average = markdown.read_text().split('### average over these actions')
+    assert '| ZeroV (paper) | 0.39 | 0.68 | 0.99 | 1.15 |' in walking
+    assert '| Sym-GNN (paper) | 0.17 | 0.31 | 0.50 | 0.60 |' in walking
+    assert ('| NGC-Seq2Seq, Table IV lambda = 0.4 (paper) | 0.20 | 0.31 | 0.45 | 0.61 |'
+            in average) and 'ZeroV (paper)' not in average
+
 def test_cmu_recognition_scores_every_window_and_whole_files(tmp_path):
     from ngc_ros.data import cmu_li
     from ngc_ros.evaluation.cmu_recognition import (
