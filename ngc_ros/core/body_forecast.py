@@ -70,17 +70,19 @@ class BodyForecast:
         if self.blend is not None:
             self.blend.decay_to(stamp_ns)
         reached = self._pending.score(stamps_ns, frames)
-        if self.blend is not None:
-            for record, steps, truth in reached:
-                self.blend.learn(steps, truth, record.network, record.held)
-        if self.bounds is not None and reached:
-            steps = np.concatenate([s.steps for s in reached])
-            misses = self.bounds.learn(
-                steps, np.concatenate([s.truth for s in reached]),
-                np.concatenate([s.record.future[s.steps] for s in reached]),
-                np.concatenate([s.record.radii[s.steps] for s in reached]))
-            np.add.at(scored, steps, misses.shape[1])
-            np.add.at(missed, steps, misses.sum(axis=1))
+        if reached.steps.size:
+            # every step this tick reached, in publication order, for both learners at once
+            records, which, steps = reached.records, reached.which, reached.steps
+            if self.blend is not None:
+                self.blend.learn(steps, reached.truth,
+                                 np.stack([r.network for r in records])[which, steps],
+                                 np.stack([r.held for r in records])[which])
+            if self.bounds is not None:
+                misses = self.bounds.learn(
+                    steps, reached.truth, np.stack([r.future for r in records])[which, steps],
+                    np.stack([r.radii for r in records])[which, steps])
+                np.add.at(scored, steps, misses.shape[1])
+                np.add.at(missed, steps, misses.sum(axis=1))
         network, held = np.array(network), np.array(frames[-1])
         future, weights = (network, None) if self.blend is None else self.blend.mix(network,
                                                                                    held)

@@ -92,11 +92,26 @@ class BodyBlend:
 
     def learn(self, steps: np.ndarray, truth: np.ndarray, network: np.ndarray,
               held: np.ndarray) -> None:
-        """Add the losses of one earlier prediction at ``steps``: its ``network`` future
-        (H, N, 3) and its ``held`` pose (N, 3) against the ``truth`` (S, N, 3) seen."""
-        network_loss = np.linalg.norm(network[steps] - truth, axis=-1)     # (S, N)
-        zero_loss = np.linalg.norm(held[None] - truth, axis=-1)
+        """Add the losses of the steps one tick reached of earlier predictions (in
+        publication order): per scored step ``steps`` (M,) its prediction's ``network``
+        guess (M, N, 3) and ``held`` pose (M, N, 3) against the ``truth`` (M, N, 3) seen.
+        One update per scored step in that order: the losses are computed at once, and a
+        step that several predictions reach at one tick (after lost frames) is updated
+        once per prediction, oldest first, so the sums are those of one call per step."""
+        network_loss = np.linalg.norm(network - truth, axis=-1)             # (M, N)
+        zero_loss = np.linalg.norm(held - truth, axis=-1)
         self._joints(network_loss.shape[1])
+        if np.bincount(steps).max(initial=0) <= 1:       # the usual tick: distinct steps
+            self._add(steps, network_loss, zero_loss)
+            return
+        rank = _occurrence(steps)
+        for r in range(int(rank.max()) + 1):
+            row = rank == r
+            self._add(steps[row], network_loss[row], zero_loss[row])
+
+    def _add(self, steps: np.ndarray, network_loss: np.ndarray, zero_loss: np.ndarray
+             ) -> None:
+        """Update distinct ``steps``: their loss scales, then the normalised loss sums."""
         scale = self._scale[steps]
         scale = np.where(scale > 0, 0.9 * scale + 0.1 * (network_loss + zero_loss) / 2,
                          (network_loss + zero_loss) / 2)
@@ -110,3 +125,13 @@ class BodyBlend:
         self._joints(network.shape[1])
         weight = self.weights()
         return weight[:, :, None] * network + (1.0 - weight[:, :, None]) * held, weight
+
+
+def _occurrence(steps: np.ndarray) -> np.ndarray:
+    """(M,) how many times each entry of ``steps`` occurred before it (0 for the first)."""
+    seen: dict[int, int] = {}
+    rank = np.empty(len(steps), dtype=np.int64)
+    for i, step in enumerate(steps.tolist()):
+        rank[i] = seen.get(step, 0)
+        seen[step] = rank[i] + 1
+    return rank

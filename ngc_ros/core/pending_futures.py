@@ -18,8 +18,6 @@ bounded (:data:`MAX_PENDING` predictions; the oldest is dropped first).
 """
 from __future__ import annotations
 
-from collections import deque
-from dataclasses import dataclass
 from typing import Generic, NamedTuple, TypeVar
 
 import numpy as np
@@ -32,57 +30,57 @@ MAX_PENDING = 256
 Record = TypeVar('Record')
 
 
-class Scored(NamedTuple, Generic[Record]):
-    """The steps of one earlier prediction that the newest window has just reached."""
+class Reached(NamedTuple, Generic[Record]):
+    """Every step of the kept predictions that one tick's frames have just reached,
+    oldest prediction first and, within one, by increasing step."""
 
-    record: Record          # what was kept with the prediction
-    steps: np.ndarray       # (S,) horizon step indices, increasing
-    truth: np.ndarray       # (S, N, 3) the joints seen at those steps' instants
-
-
-@dataclass
-class _Pending(Generic[Record]):
-    targets_ns: np.ndarray      # (H,) stamps of the predicted frames
-    record: Record
-    scored: np.ndarray          # (H,) bool
+    records: list[Record]   # what was kept with each prediction that has a step here
+    which: np.ndarray       # (M,) per reached step, its prediction's index in ``records``
+    steps: np.ndarray       # (M,) horizon step indices
+    truth: np.ndarray       # (M, N, 3) the joints seen at those steps' instants
 
 
 class PendingFutures(Generic[Record]):
-    """One body's predictions, oldest first, each with a record of what it published."""
+    """One body's predictions, oldest first, each with a record of what it published.
+
+    Their predicted instants and whether each was scored are kept as (P, H) arrays, so
+    that a tick scores every kept prediction in a few array operations."""
 
     def __init__(self, horizon: int, dt_s: float) -> None:
         self._steps_ns = np.rint(np.arange(1, horizon + 1) * dt_s * 1e9).astype(np.int64)
-        self._pending: deque[_Pending[Record]] = deque(maxlen=MAX_PENDING)
+        self._targets_ns = np.empty((0, horizon), dtype=np.int64)   # (P, H) predicted stamps
+        self._scored = np.empty((0, horizon), dtype=bool)           # (P, H)
+        self._records: list[Record] = []
 
     def __len__(self) -> int:
         """Predictions still waiting for (part of) their future."""
-        return len(self._pending)
+        return len(self._records)
 
     def add(self, stamp_ns: int, record: Record) -> None:
-        """Keep the prediction made at ``stamp_ns`` (its step k lies (k + 1) dt later)."""
-        self._pending.append(_Pending(stamp_ns + self._steps_ns, record,
-                                      np.zeros(len(self._steps_ns), dtype=bool)))
+        """Keep the prediction made at ``stamp_ns`` (its step k lies (k + 1) dt later); past
+        :data:`MAX_PENDING` kept, the oldest is dropped."""
+        keep = -(MAX_PENDING - 1)
+        self._targets_ns = np.concatenate([self._targets_ns[keep:],
+                                           (stamp_ns + self._steps_ns)[None]])
+        self._scored = np.concatenate([self._scored[keep:],
+                                       np.zeros((1, len(self._steps_ns)), dtype=bool)])
+        self._records = [*self._records[keep:], record]
 
-    def score(self, stamps_ns: np.ndarray, frames: np.ndarray) -> list[Scored[Record]]:
+    def score(self, stamps_ns: np.ndarray, frames: np.ndarray) -> Reached[Record]:
         """The steps of the kept predictions whose instants the buffered ``frames (M, N, 3)``
-        at ``stamps_ns`` (increasing) now reach, oldest prediction first, with the joints
-        seen there; each step once."""
+        at ``stamps_ns`` (increasing) now reach, with the joints seen there; each step
+        once. An instant before the oldest frame (lost in a gap) is never scored."""
         first, last = int(stamps_ns[0]), int(stamps_ns[-1])
-        reached = []
-        for pending in self._pending:
-            due = ~pending.scored & (pending.targets_ns <= last)
-            seen = due & (pending.targets_ns >= first)
-            pending.scored |= due          # an instant before the window (a gap): unscored
-            steps = np.flatnonzero(seen)
-            if steps.size:
-                reached.append((pending, steps))
-        while self._pending and self._pending[0].scored.all():
-            self._pending.popleft()
-        if not reached:
-            return []
+        due = ~self._scored & (self._targets_ns <= last)
+        rows, steps = np.nonzero(due & (self._targets_ns >= first))    # row-major: in order
+        self._scored |= due
         # one interpolation for every instant reached (the same numbers as one by one)
-        truth = interpolate_frames(stamps_ns, frames, np.concatenate(
-            [pending.targets_ns[steps] for pending, steps in reached]))
-        ends = np.cumsum([len(steps) for _, steps in reached])[:-1]
-        return [Scored(pending.record, steps, seen)
-                for (pending, steps), seen in zip(reached, np.split(truth, ends), strict=True)]
+        truth = interpolate_frames(stamps_ns, frames, self._targets_ns[rows, steps])
+        used, which = np.unique(rows, return_inverse=True)
+        reached = Reached([self._records[r] for r in used], which.astype(np.int64), steps,
+                          truth)
+        finished = self._scored.all(axis=1)      # drop the oldest ones that are done
+        done = len(finished) if finished.all() else int(np.argmin(finished))
+        self._targets_ns, self._scored = self._targets_ns[done:], self._scored[done:]
+        self._records = self._records[done:]
+        return reached

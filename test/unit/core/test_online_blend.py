@@ -31,18 +31,40 @@ def test_each_predicted_instant_is_scored_once_read_linearly_between_frames():
     frames = np.arange(TAU, dtype=float)[:, None, None] * np.ones((TAU, N, 3))
     # Frames a quarter period later than the grid: step 1 (t + dt) lies 3/4 of the way
     # from the second newest frame to the newest; steps 2 and 3 are not reached yet.
-    (record, steps, truth), = pending.score(grid(11 * DT_NS) + DT_NS // 4, frames)
-    assert record == 'first' and steps.tolist() == [0]
-    np.testing.assert_allclose(truth, np.full((1, N, 3), TAU - 2 + 0.75))
-    assert pending.score(grid(11 * DT_NS) + DT_NS // 4, frames) == []   # scored already
-    (_, steps, _), = pending.score(grid(13 * DT_NS), frames)
-    assert steps.tolist() == [1, 2] and len(pending) == 0      # done: dropped
+    reached = pending.score(grid(11 * DT_NS) + DT_NS // 4, frames)
+    assert reached.records == ['first'] and reached.which.tolist() == [0]
+    assert reached.steps.tolist() == [0]
+    np.testing.assert_allclose(reached.truth, np.full((1, N, 3), TAU - 2 + 0.75))
+    again = pending.score(grid(11 * DT_NS) + DT_NS // 4, frames)      # scored already
+    assert again.records == [] and again.steps.size == 0 and again.truth.shape == (0, N, 3)
+    reached = pending.score(grid(13 * DT_NS), frames)
+    assert reached.steps.tolist() == [1, 2] and len(pending) == 0      # done: dropped
+
+
+def test_predictions_are_scored_oldest_first_and_dropped_only_when_done():
+    """Three predictions 1 dt apart; a tick 2 dt after the newest reaches steps 1-3 of the
+    oldest, 1-2 of the middle one, 1 of the newest: in that order, each with its record."""
+    pending = PendingFutures(H, 0.04)
+    for k, name in enumerate('abc'):
+        pending.add((10 + k) * DT_NS, name)
+    frames = np.arange(TAU, dtype=float)[:, None, None] * np.ones((TAU, N, 3))
+    reached = pending.score(grid(13 * DT_NS), frames)
+    assert reached.records == ['a', 'b', 'c']
+    assert reached.which.tolist() == [0, 0, 0, 1, 1, 2]
+    assert reached.steps.tolist() == [0, 1, 2, 0, 1, 0]
+    # frame j of the window holds the value j at stamp (4 + j) dt: instant t + (k + 1) dt
+    stamps = np.array([11, 12, 13, 12, 13, 13])
+    np.testing.assert_allclose(reached.truth[:, 0, 0], stamps - 4)
+    assert len(pending) == 2                       # 'a' is done, 'b' and 'c' wait
+    reached = pending.score(grid(15 * DT_NS), frames)
+    assert reached.records == ['b', 'c'] and reached.steps.tolist() == [2, 1, 2]
+    assert len(pending) == 0
 
 
 def test_an_instant_lost_in_a_gap_is_never_scored():
     pending = PendingFutures(H, 0.04)
     pending.add(10 * DT_NS, 'lost')
-    assert pending.score(grid(30 * DT_NS), np.zeros((TAU, N, 3))) == []
+    assert pending.score(grid(30 * DT_NS), np.zeros((TAU, N, 3))).records == []
     assert len(pending) == 0
 
 
@@ -124,6 +146,25 @@ def test_each_joint_has_its_own_weight():
     assert (weight[:, 0] > 0.95).all() and (weight[:, 1] < 0.05).all()
     np.testing.assert_allclose(out.future[:, 1], (weight[:, 1:] * network[:, 1]), atol=1e-12)
 
+
+
+def test_one_call_for_a_tick_equals_one_call_per_scored_step_in_order():
+    """After lost frames two predictions reach the same step at one tick: the batched
+    update gives the sums of one update per scored step, oldest first (not order-free:
+    the loss scale is a running mean)."""
+    from ngc_ros.core.online_blend import BodyBlend
+    rng = np.random.default_rng(3)
+    steps = np.array([0, 1, 0, 2, 0])
+    truth, network, held = (rng.normal(size=(len(steps), N, 3)) for _ in range(3))
+    batched, single = BodyBlend(H), BodyBlend(H)
+    batched.learn(steps, truth, network, held)
+    for i in range(len(steps)):
+        single.learn(steps[i:i + 1], truth[i:i + 1], network[i:i + 1], held[i:i + 1])
+    np.testing.assert_array_equal(batched.weights(), single.weights())
+    reordered = BodyBlend(H)
+    order = [2, 1, 0, 3, 4]
+    reordered.learn(steps[order], truth[order], network[order], held[order])
+    assert not np.array_equal(reordered.weights(), single.weights())
 
 def test_memory_is_bounded_and_settings_are_checked():
     blend = blend_of(BlendSettings(prior=0.0))
