@@ -105,12 +105,12 @@ predictor:
                               # it is (the scores topic keeps every class in both)
 
     # --- predicted motion (/human/predicted_motion) ---
-    # Per body and horizon step, the network's future is weighed against zero velocity (the
-    # newest pose held) by how each did on that body's frames so far, scored when their
-    # future arrives: an exponentially weighted forecaster that follows the better of the
-    # two for this person and sensor (ngc_ros/core/online_blend.py).
+    # Per body, horizon step and joint, the newest pose held plus the factor (0..1) of the
+    # network's predicted motion that fitted that body's scored predictions best (least
+    # squares, fading with a half-life), scored when their future arrives: standing still
+    # for a person who barely moves, the network for one who moves (core/online_blend.py).
     online_blend: true        # false: the network's future as it is
-    blend_half_life_s: 1.0    # the half-life of a scored error: how fast the weighing
+    blend_half_life_s: 1.0    # the half-life of a scored prediction: how fast the factor
                               # follows a change of person, motion or sensor
                               # (range finite and > 0 s)
 

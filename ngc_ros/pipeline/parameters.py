@@ -294,13 +294,14 @@ class PredictorParameters:
                       'class of the model; the scores topic keeps every class in both',
         check=_one_of(LABEL_SETS), read_only=_LABEL_SET)
     online_blend: bool = _param(
-        True, "weigh the network's future against zero velocity per body and horizon by "
-              'how each did on that body\'s frames so far (an exponentially weighted '
-              'forecaster): never much worse than standing still for a person who barely '
-              'moves, the network for one who moves', read_only=_BLEND)
+        True, "publish per body, horizon step and joint the newest pose plus the factor of "
+              "the network's predicted motion that fitted that body's scored predictions "
+              'best (least squares, fading): standing still for a person who barely moves, '
+              'the network for one who moves, part of it between', read_only=_BLEND)
     blend_half_life_s: float = _param(
         1.0, 'how fast online_blend follows a change of person, motion or sensor: the '
-             'half-life of a scored error (s)', within=Interval(0.0, math.inf, 's', low_open=True),
+             'half-life of a scored prediction (s)',
+        within=Interval(0.0, math.inf, 's', low_open=True),
         read_only=_BLEND)
     bound_coverage: float = _param(
         0.9, 'the probability that a joint lies within its published bound; the '

@@ -1,4 +1,4 @@
-"""The online forecaster between the network and zero velocity, against its equations."""
+"""The online factor on the network's predicted motion, against its equations."""
 from __future__ import annotations
 
 import numpy as np
@@ -19,10 +19,6 @@ def grid(end_ns: int) -> np.ndarray:
 def blend_of(settings: BlendSettings) -> BodyForecast:
     """A body's forecast state with the blend alone (no bounds)."""
     return BodyForecast(H, 0.04, settings, None)
-
-
-def sigmoid(x):
-    return 1.0 / (1.0 + np.exp(-x))
 
 
 def test_each_predicted_instant_is_scored_once_read_linearly_between_frames():
@@ -68,50 +64,68 @@ def test_an_instant_lost_in_a_gap_is_never_scored():
     assert len(pending) == 0
 
 
-def test_before_evidence_the_network_has_the_prior_weight_and_the_blend_is_convex():
-    blend = blend_of(BlendSettings(prior=2.0))
+def test_before_evidence_the_network_has_the_prior_factor_and_the_blend_is_convex():
+    blend = blend_of(BlendSettings(prior=0.7))
     window = np.zeros((TAU, N, 3))
     network = np.ones((H, N, 3))
     out, weight = blend.update(grid(10 * DT_NS), window, network, window)[:2]
-    np.testing.assert_allclose(weight, sigmoid(2.0))
-    np.testing.assert_allclose(out, sigmoid(2.0) * network)      # + (1 - w) * held (zero)
+    np.testing.assert_allclose(weight, 0.7)
+    np.testing.assert_allclose(out, 0.7 * network)      # held (zero) + 0.7 (network - held)
 
 
-def test_a_scored_step_adds_each_experts_normalised_loss():
-    """Step 1 of a prediction made at t is scored at the first tick whose window holds t+dt."""
-    settings = BlendSettings(half_life_s=1e9, rate=0.5, prior=0.0)
+def test_a_scored_step_gives_the_prior_weighted_least_squares_factor():
+    """Step 1 of a prediction made at t is scored at the first tick whose window holds
+    t + dt: A = <d, t>, B = |d|^2, S = |d|^2, a = (A + m p S) / (B + m S) with the joint's
+    prior p pulled halfway toward the step's factor over all joints."""
+    settings = BlendSettings(half_life_s=1e9, prior=0.9, prior_windows=2.0, pool=0.5)
     blend = blend_of(settings)
     still = np.zeros((TAU, N, 3))
     network = np.zeros((H, N, 3))
-    network[:, :, 0] = 0.3                                 # the network says x = 0.3 m
+    network[:, 0, 0] = 0.3                 # joint 0: the network says x = 0.3 m
+    network[:, 1, 1] = 0.2                 # joint 1: y = 0.2 m
     blend.update(grid(10 * DT_NS), still, network, still)
-    # One frame later the body is seen at x = 0.1: network error 0.2, zero velocity 0.1.
     seen = still.copy()
-    seen[-1, :, 0] = 0.1
+    seen[-1, 0, 0] = 0.1                   # joint 0 went a third of the way
+    seen[-1, 1, 1] = -0.1                  # joint 1 the other way
     weight = blend.update(grid(11 * DT_NS), seen, network, seen).blend_weights
-    scale = (0.2 + 0.1) / 2
-    assert weight[0] == pytest.approx(sigmoid(0.5 * (0.1 / scale - 0.2 / scale)))
-    assert weight[1] == pytest.approx(0.5) and weight[2] == pytest.approx(0.5)   # not due yet
+    agreement = np.array([0.3 * 0.1, 0.2 * -0.1])
+    spread = np.array([0.3 ** 2, 0.2 ** 2])
+    mass = 2.0 * spread
+    step = (agreement.sum() + 0.9 * mass.sum()) / (spread.sum() + mass.sum())
+    prior = 0.5 * step + 0.5 * 0.9
+    np.testing.assert_allclose(weight[0], (agreement + prior * mass) / (spread + mass))
+    np.testing.assert_allclose(weight[1:], 0.9)                       # not due yet
 
 
-def test_losses_fade_with_the_half_life_and_a_gap_scores_nothing():
-    blend = blend_of(BlendSettings(half_life_s=1.0, rate=1.0, prior=0.0))
+def test_the_factor_is_clipped_to_between_standing_still_and_the_network():
+    blend = blend_of(BlendSettings(half_life_s=1e9, prior=0.5, prior_windows=1e-6))
+    window = np.zeros((TAU, N, 3))
+    network = np.full((H, N, 3), 0.1)
+    blend.update(grid(10 * DT_NS), window, network, window)
+    seen = window.copy()
+    seen[-1, 0] = -0.1                     # joint 0 went the other way: a < 0, clipped
+    seen[-1, 1] = 0.3                      # joint 1 three times as far: a > 1, clipped
+    weight = blend.update(grid(11 * DT_NS), seen, network, seen).blend_weights
+    np.testing.assert_allclose(weight[0], [0.0, 1.0], atol=1e-5)
+
+
+def test_the_sums_fade_with_the_half_life_and_a_gap_scores_nothing():
+    blend = blend_of(BlendSettings(half_life_s=1.0, prior=0.9, prior_windows=1.0, pool=0.0))
     window = np.zeros((TAU, N, 3))
     network = np.full((H, N, 3), 0.2)
     blend.update(grid(10 * DT_NS), window, network, window)
-    first = blend.update(grid(11 * DT_NS), window, network, window).blend_weights  # step 1: wrong
-    logit = np.log(first / (1 - first))
-    assert (logit[0] < 0).all() and logit[1] == pytest.approx(0.0)
-    # One half-life later: every pending instant lies before the window (a gap), so no
-    # loss is added and the sums only halve.
+    blend.update(grid(11 * DT_NS), window, network, window)    # step 1: the body stayed
+    # a = (0 + 0.9 S) / (B + S) with B = S: 0.45 at step 1. One half-life later every
+    # pending instant lies before the window (a gap): B halves, S stays: 0.9 / 1.5.
     later = blend.update(grid(11 * DT_NS + 1_000_000_000), window,
                          network, window).blend_weights
-    np.testing.assert_allclose(np.log(later / (1 - later)), logit / 2, atol=1e-12)
+    np.testing.assert_allclose(later[0], 0.9 / 1.5)
+    np.testing.assert_allclose(later[1:], 0.9)
 
 
-def test_it_converges_to_the_better_expert_and_follows_a_change():
+def test_it_goes_to_standing_still_then_to_the_network_and_between_when_it_overshoots():
     rng = np.random.default_rng(0)
-    blend = blend_of(BlendSettings(half_life_s=1.0, rate=2.0, prior=3.0))
+    blend = blend_of(BlendSettings(half_life_s=1.0))
     end = 10 * DT_NS
     for tick in range(100):    # a still person with noise: the network drifts, standing wins
         window = rng.normal(0.0, 0.002, (TAU, N, 3))
@@ -125,13 +139,29 @@ def test_it_converges_to_the_better_expert_and_follows_a_change():
         window[:, :, 0] = position - 0.04 * np.arange(TAU - 1, -1, -1)[:, None]
         network = np.zeros((H, N, 3))
         network[:, :, 0] = position + 0.04 * np.arange(1, H + 1)[:, None]
-        weight = blend.update(grid(end + tick * DT_NS), window, network, window).blend_weights
-    assert (weight > 0.95).all()
+        out = blend.update(grid(end + tick * DT_NS), window, network, window)
+    assert (out.blend_weights > 0.95).all()
+    errors = {'blend': [], 'network': [], 'still': []}
+    for tick in range(300, 500):   # the network predicts twice the motion: a -> 1/2
+        position += 0.04
+        window = np.zeros((TAU, N, 3))
+        window[:, :, 0] = position - 0.04 * np.arange(TAU - 1, -1, -1)[:, None]
+        network = np.zeros((H, N, 3))
+        network[:, :, 0] = position + 0.08 * np.arange(1, H + 1)[:, None]
+        out = blend.update(grid(end + tick * DT_NS), window, network, window)
+        truth = position + 0.04 * np.arange(1, H + 1)[:, None]
+        if tick >= 400:
+            for name, guess in (('blend', out.future), ('network', network),
+                                ('still', window[-1:])):
+                errors[name].append(np.abs(guess[..., 0] - truth).mean())
+    np.testing.assert_allclose(out.blend_weights, 0.5, atol=0.02)
+    assert np.mean(errors['blend']) < 0.1 * min(np.mean(errors['network']),
+                                                np.mean(errors['still']))
 
 
-def test_each_joint_has_its_own_weight():
+def test_each_joint_has_its_own_factor():
     """Joint 0: the network is exact; joint 1 (a lost leg): it drifts where the joint stays."""
-    blend = blend_of(BlendSettings(half_life_s=1.0, rate=2.0, prior=3.0))
+    blend = blend_of(BlendSettings(half_life_s=1.0))
     end, position = 10 * DT_NS, 0.0
     for tick in range(150):
         position += 0.04
@@ -143,9 +173,9 @@ def test_each_joint_has_its_own_weight():
         out = blend.update(grid(end + tick * DT_NS), window, network, window)
     weight = out.blend_weights
     assert weight.shape == (H, N)
-    assert (weight[:, 0] > 0.95).all() and (weight[:, 1] < 0.05).all()
+    # the drifting joint's prior is pulled toward its body's (pool): a few % remain
+    assert (weight[:, 0] > 0.95).all() and (weight[:, 1] < 0.1).all()
     np.testing.assert_allclose(out.future[:, 1], (weight[:, 1:] * network[:, 1]), atol=1e-12)
-
 
 
 def test_one_call_for_a_tick_equals_one_call_per_scored_step_in_order():
@@ -174,6 +204,7 @@ def test_memory_is_bounded_and_settings_are_checked():
     assert blend.pending == MAX_PENDING
     blend.update(grid(11 * DT_NS), window, np.ones((H, N, 3)), window)
     assert (blend.blend.weights()[0] < 0.5).all()
-    for settings in ({'half_life_s': 0.0}, {'rate': -1.0}, {'prior': float('nan')}):
+    for settings in ({'half_life_s': 0.0}, {'prior': 1.5}, {'prior': float('nan')},
+                     {'prior_windows': 0.0}, {'pool': -0.1}):
         with pytest.raises(ValueError, match='half-life'):
             BlendSettings(**settings)
