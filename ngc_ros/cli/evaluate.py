@@ -308,11 +308,12 @@ def _position_runner(args: argparse.Namespace) -> tuple[str, Any]:
     return model, runner
 
 
+
 def _run_people(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
     """The default model on H3.6M's test subject and on real tracker recordings."""
     from ngc_ros.data.real_sensors import load_real_sensors
     from ngc_ros.evaluation.bound_coverage import format_coverage, plot_coverage
-    from ngc_ros.evaluation.people_benchmark import evaluate_people
+    from ngc_ros.evaluation.people_benchmark import delay_summary, evaluate_people
     from ngc_ros.evaluation.stream_scoring import format_stream_scores
     from ngc_ros.evaluation.tracker_benchmark import format_conditions
     model, runner = _position_runner(args)
@@ -337,7 +338,8 @@ def _run_people(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
             f"label set {recognition.frame_accuracy_in('controller'):.3f}\n"
             f'S5 walking takes streamed through the core (30 Hz Kinect-like tracker): '
             f'walking on {100 * results.walking_share():.1f} % of the ticks where the person '
-            f'walks, {100 * results.take_share():.1f} % of all ({walking})\n')
+            f'walks, {100 * results.take_share():.1f} % of all ({walking})\n'
+            f'{delay_summary(results.change_delays())}\n')
     if results.sensors:
         text += ('\nreal sensor recordings, streamed at their own stamps and scored against '
                  f'their own later frames (mm)\n\n{format_stream_scores(results.sensors, period)}')
@@ -354,6 +356,7 @@ def _run_people(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
                    for r in results.motion],
         'recognition': recognition.record(), 'walking_share': results.walking_share(),
         'walking_share_of_takes': results.take_share(),
+        'walk_change_delays': [vars(d) for d in results.change_delays()],
         'walking': [s.record() for s in results.walking],
         'sensors': [s.record() for s in results.sensors],
         'bounds': [b.record() for b in results.bounds]}

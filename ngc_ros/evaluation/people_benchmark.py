@@ -42,7 +42,57 @@ from ngc_ros.training.people_positions import h36m_clips
 S5_CONDITIONS = ('clean', 'kinect', 'kinect-still')
 #: Seed of the drawn trackers (fixed: every run scores the same streams).
 SEED = 2025
+#: A walk or a stop shorter than this is not a change of activity (the ground-truth rule
+#: flickers where a walk slows down).
+MIN_STRETCH_S = 1.0
 
+
+@dataclass(frozen=True)
+class ChangeDelay:
+    """How long the published label took to follow one change between walking and not."""
+
+    take: str
+    kind: str                   # 'start' (a walk begins) or 'stop' (it ends)
+    delay_s: float | None       # from the change to the first tick that agrees with it;
+                                # None: no tick of the new stretch did
+
+
+def change_delays(score: StreamScore, walks: np.ndarray,
+                  min_stretch_s: float = MIN_STRETCH_S) -> list[ChangeDelay]:
+    """Per change of ``walks`` (per tick of a streamed take: whether the person walks)
+    between two stretches of at least ``min_stretch_s`` each: the time from the change to
+    the first tick published ``walking`` after a start, or anything else after a stop."""
+    stamps = np.asarray(score.stamps_s, dtype=np.float64)
+    said_walking = np.asarray(score.labels) == 'walking'
+    edges = [0, *(np.flatnonzero(np.diff(walks.astype(np.int8))) + 1), len(walks)]
+    stretches = [(a, b) for a, b in zip(edges[:-1], edges[1:], strict=True)]
+
+    def long(a: int, b: int) -> bool:
+        return stamps[b - 1] - stamps[a] >= min_stretch_s
+
+    delays = []
+    for (a0, b0), (a, b) in zip(stretches[:-1], stretches[1:], strict=True):
+        if long(a0, b0) and long(a, b):
+            agree = np.flatnonzero(said_walking[a:b] == walks[a])
+            delays.append(ChangeDelay(score.name, 'start' if walks[a] else 'stop',
+                                      float(stamps[a + agree[0]] - stamps[a])
+                                      if agree.size else None))
+    return delays
+
+
+
+def delay_summary(delays: list[ChangeDelay]) -> str:
+    """One line: how long the label took to follow the walks starting and stopping."""
+    parts = []
+    for kind, what in (('start', 'a walk starts'), ('stop', 'it stops')):
+        of_kind = [d.delay_s for d in delays if d.kind == kind]
+        followed = [d for d in of_kind if d is not None]
+        median, p90 = (np.percentile(followed, (50, 90)) if followed
+                       else (float('nan'), float('nan')))
+        parts.append(f'after {what} ({len(of_kind)} changes) median {median:.2f} s, 90th '
+                     f'percentile {p90:.2f} s, not followed within the stretch '
+                     f'{len(of_kind) - len(followed)}')
+    return 'label delay on those takes: ' + '; '.join(parts)
 
 @dataclass(frozen=True)
 class PeopleResults:
@@ -67,6 +117,11 @@ class PeopleResults:
                            zip(s.labels, w, strict=True) if walks))
                    for s, w in zip(self.walking, self.walks, strict=True))
         return hits / max(ticks, 1)
+
+    def change_delays(self) -> list[ChangeDelay]:
+        """How fast the label followed each walk's start and stop on S5's streamed takes."""
+        return [delay for score, walks in zip(self.walking, self.walks, strict=True)
+                for delay in change_delays(score, walks)]
 
     def take_share(self) -> float:
         """Share of all ticks of S5's walking takes, stops included, published ``walking``."""

@@ -122,6 +122,7 @@ def test_evaluate_scores_s5_and_the_real_recordings(taxonomy_model, tmp_path):
     assert set(sensor['errors']) == {'NGC', 'network alone', 'zero-velocity',
                                      'constant-velocity'}
     assert 0.0 <= record['walking_share'] <= 1.0 and png.stat().st_size > 0
+    assert all(d['kind'] in ('start', 'stop') for d in record['walk_change_delays'])
     recognition = record['recognition']
     assert recognition['class_names'] == list(taxonomy.CLASSES)
     assert np.sum(recognition['confusion']) > 0
@@ -146,3 +147,23 @@ def test_the_walking_share_counts_the_ticks_where_the_person_walks():
     results = PeopleResults([], None, walking, [], walks)
     assert results.walking_share() == pytest.approx(6 / 8)
     assert results.take_share() == pytest.approx(7 / 10)
+
+
+def test_change_delays_time_the_label_from_each_walk_start_and_stop():
+    """Ticks every 0.1 s: stands 0-1.4 s, walks 1.5-2.9 s, stands 3.0-4.4 s, walks
+    4.5-4.7 s (too short: no change counted), stands to 6.0 s. The label says walking from
+    1.8 s (0.3 s after the start) and stops saying it at 3.5 s (0.5 s after the stop); the
+    last stand is too short after a short walk to count either."""
+    from ngc_ros.evaluation.people_benchmark import change_delays, delay_summary
+    stamps = np.round(np.arange(61) * 0.1, 6)
+    walks = ((stamps >= 1.5) & (stamps < 3.0)) | ((stamps >= 4.5) & (stamps < 4.8))
+    said = np.where((stamps >= 1.8) & (stamps < 3.5), 'walking', 'standing')
+    score = StreamScore('S5/walking_1', {}, np.zeros(1), tuple(said), 6.0, tuple(stamps))
+    delays = change_delays(score, walks)
+    assert [(d.kind, round(d.delay_s, 6)) for d in delays] == [('start', 0.3), ('stop', 0.5)]
+    never = StreamScore('t', {}, np.zeros(1), ('standing',) * 61, 6.0, tuple(stamps))
+    (start, stop) = change_delays(never, walks)
+    assert start.delay_s is None and stop.delay_s == 0.0
+    line = delay_summary(delays + [start])
+    assert 'after a walk starts (2 changes) median 0.30 s' in line
+    assert 'not followed within the stretch 1' in line
