@@ -11,9 +11,10 @@ throughput. The node's parameters, the label filter's (label_dwell_s,
 label_evidence_power, label_unknown_below) among them, come from --params-file.
 `--batch-size` ticks share one network call (default 32); `--batch-size 1` gives the
 live node's numbers bit for bit, larger batches differ from them at float32 rounding
-only (below 1e-5 m; the labels the same on the bundled bags). `--workers N` runs the network
-calls in N forked processes while this one decodes, pushes and writes (the same output
-bytes as without; on an idle 2-core machine `--workers 2` was fastest).
+only, as the online blend carries it (below 1e-4 m; the labels the same on the bundled
+bags). `--workers N` runs the network calls in N forked processes while this one decodes,
+pushes and writes (the same output bytes as without; on an idle 2-core machine
+`--workers 2` was fastest).
 
 Live (`--live`): the bag is published onto DDS in real time (or `--rate` times faster)
 with /clock for nodes running with use_sim_time; `--record OUT_BAG` records the node's

@@ -31,9 +31,12 @@ from ngc_ros.pipeline.contract import (
 from ngc_ros.pipeline.inputs import input_decoder
 from ngc_ros.pipeline.tick import PredictionPipeline, build_core
 
-#: Largest difference accepted between batched and one-by-one predictions, metres
-#: (float32 carries ~7 digits; the outputs are metres of order 1).
-TOLERANCE_M = 1e-5
+#: Largest difference accepted between batched and one-by-one predictions, metres. The
+#: network's outputs differ by float32 rounding (~1e-6 m) between batch sizes; the online
+#: blend's factor, a ratio of sums of <network motion, true motion>, carries that
+#: difference times |true motion| / |network motion| into the published future (up to
+#: 2e-5 m measured on bad_input, where the tracker's faults move joints far).
+TOLERANCE_M = 1e-4
 
 
 def _replays(tmp_path, bag, sizes):
