@@ -65,7 +65,7 @@ def test_s5_walking_takes_are_walking_on_most_ticks_where_the_person_walks(resul
 
 
 @needs_sensors
-@pytest.mark.xfail(strict=True, reason='not reached: 1.00-1.01x zero velocity on Ges06, a '
+@pytest.mark.xfail(strict=True, reason='not reached: 0.98-1.01x zero velocity on Ges06, a '
                                        'periodic arm flap (README)')
 def test_every_real_recording_is_not_worse_than_standing_still(results):
     for score in results.sensors:
