@@ -59,7 +59,7 @@ class PendingFutures(Generic[Record]):
     def add(self, stamp_ns: int, record: Record) -> None:
         """Keep the prediction made at ``stamp_ns`` (its step k lies (k + 1) dt later); past
         :data:`MAX_PENDING` kept, the oldest is dropped."""
-        keep = -(MAX_PENDING - 1)
+        keep = max(len(self) + 1 - MAX_PENDING, 0)      # the first row kept
         self._targets_ns = np.concatenate([self._targets_ns[keep:],
                                            (stamp_ns + self._steps_ns)[None]])
         self._scored = np.concatenate([self._scored[keep:],
