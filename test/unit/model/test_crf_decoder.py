@@ -4,10 +4,9 @@ import math
 import numpy as np
 import pytest
 import torch
+from crf_helpers import all_path_scores, random_crf
 
 from ngc_ros.model.crf_decoder import CRFDecoder
-
-from .test_crf import all_path_scores, random_crf
 
 
 @pytest.mark.parametrize('num_classes,length,seed', [(2, 1, 0), (3, 4, 1), (4, 5, 2), (5, 6, 3)])
