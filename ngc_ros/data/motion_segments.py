@@ -33,7 +33,7 @@ def locomotion_mask(positions: np.ndarray, fps: float, root: int = 0) -> np.ndar
     smooth = np.convolve(padded, kernel, mode='valid')[:len(speed)]
     moving = np.concatenate([[smooth[0]], smooth]) > WALKING_SPEED_M_S
     while True:
-        runs = _runs(moving)
+        runs = equal_runs(moving)
         lengths = [end - start for start, end in runs]
         shortest = int(np.argmin(lengths))
         if len(runs) == 1 or lengths[shortest] >= SHORTEST_S * fps:
@@ -51,11 +51,11 @@ def locomotion_segments(positions: np.ndarray, fps: float, walking: str, still: 
     if len(moving) < 2:
         return ((0.0, still),)
     return tuple((float(start / fps), walking if moving[start] else still)
-                 for start, _ in _runs(moving))
+                 for start, _ in equal_runs(moving))
 
 
-def _runs(flags: np.ndarray) -> list[tuple[int, int]]:
-    """(start, end) of each run of equal values."""
-    edges = np.flatnonzero(np.diff(flags.astype(int))) + 1
-    bounds = np.concatenate([[0], edges, [len(flags)]])
+def equal_runs(values: np.ndarray) -> list[tuple[int, int]]:
+    """(start, end) of each run of equal values (flags or labels), in order."""
+    edges = np.flatnonzero(np.diff(np.asarray(values).astype(int))) + 1
+    bounds = np.concatenate([[0], edges, [len(values)]])
     return [(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:], strict=True)]

@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from ngc_ros.data import h36m, taxonomy
+from ngc_ros.data.motion_segments import equal_runs
 from ngc_ros.data.sensor_noise import kinect_like_stream
 from ngc_ros.evaluation.bound_benchmark import BoundSet, evaluate_bounds
 from ngc_ros.evaluation.cmu_recognition import RecognitionResults, score_recognition
@@ -64,8 +65,7 @@ def change_delays(score: StreamScore, walks: np.ndarray,
     the first tick published ``walking`` after a start, or anything else after a stop."""
     stamps = np.asarray(score.stamps_s, dtype=np.float64)
     said_walking = np.asarray(score.labels) == 'walking'
-    edges = [0, *(np.flatnonzero(np.diff(walks.astype(np.int8))) + 1), len(walks)]
-    stretches = [(a, b) for a, b in zip(edges[:-1], edges[1:], strict=True)]
+    stretches = equal_runs(walks)
 
     def long(a: int, b: int) -> bool:
         return stamps[b - 1] - stamps[a] >= min_stretch_s
@@ -140,10 +140,7 @@ def s5_clips(data_dir: Path, actions: tuple[str, ...] = h36m.ACTIONS) -> list[La
 
 def label_stretches(clip: LabelledClip, minimum: int) -> list[tuple[int, int, int]]:
     """(start, end, class) of each run of one label at least ``minimum`` frames long."""
-    changes = np.flatnonzero(np.diff(clip.labels)) + 1
-    bounds = np.concatenate([[0], changes, [len(clip.labels)]])
-    return [(int(a), int(b), int(clip.labels[a])) for a, b in zip(bounds[:-1], bounds[1:],
-                                                                     strict=True)
+    return [(a, b, int(clip.labels[a])) for a, b in equal_runs(clip.labels)
             if b - a >= minimum]
 
 
