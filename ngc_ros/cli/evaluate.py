@@ -96,10 +96,11 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--json', type=Path, metavar='OUT', help='also write the results here')
     parser.add_argument('--markdown', type=Path, metavar='OUT',
                         help="motion: also write markdown tables here, with the paper's "
-                             'published rows beside the measured ones (cmu-li: Table III)')
+                             'published rows beside the measured ones (cmu-li: Table III; h36m: '
+                             "Table II, Table IV's λ = 0.4 beside the average)")
     parser.add_argument('--confusion', type=Path, metavar='PNG',
-                        help='cmu-li: also score action recognition of the first checkpoint on '
-                             'the test files (per frame, per sequence) and plot its '
+                        help='cmu-li, h36m: also score action recognition of the first '
+                             'checkpoint on the test files (per frame, per sequence) and plot its '
                              'confusion matrix here')
     parser.add_argument('--coverage-plot', type=Path, metavar='PNG',
                         help="h36m-cmu-positions: plot the bounds' coverage against the "
@@ -230,7 +231,8 @@ def _run_recognition(args: argparse.Namespace, evaluation: Evaluation
         load_runner(_checkpoint_path(checkpoints[0]), args.device), args.data_dir)
     plot_confusion(results, args.confusion, f'{name} on the {args.dataset} test files')
     files = ', '.join(f'{f} -> {c}' for f, c in results.sequences.items())
-    unscored = (f'; not scored (no such class): {", ".join(results.unscored_actions)}'
+    unscored = (f'; not scored (no class of the model, or no test file here): '
+                f'{", ".join(results.unscored_actions)}'
                 if results.unscored_actions else '')
     summary = (f'recognition of {name}: per frame {results.frame_accuracy:.3f}, per sequence '
                f'{results.sequence_accuracy:.3f} ({files}){unscored}; confusion matrix '

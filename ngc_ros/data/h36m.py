@@ -30,6 +30,7 @@ from ngc_ros.data.motion_text import (
     UnknownNameError,
     check_names,
     downsample_frames,
+    existing_motion_file,
     read_motion_text,
 )
 from ngc_ros.data.rotations import expmap_to_rotmat, rotmat_to_expmap
@@ -73,9 +74,13 @@ def dataset_root(data_dir: Path | str) -> Path:
     So the unpacked archive's ``h3.6m`` (or the folder it was unpacked into) works as
     well as ``h3.6m/dataset``. Of several, the one with the most subject folders (a
     stray ``S11/`` beside ``h3.6m/`` does not hide it); a folder with none of them is
-    refused, naming the places tried.
+    refused, naming the places tried, and so is a ``data_dir`` that does not exist.
     """
     data_dir = Path(data_dir)
+    if not data_dir.is_dir():
+        raise MissingMotionFileError(f'{data_dir}: H3.6M data directory not found '
+                                     '(expected S1/ ... S11/ with {action}_{subaction}.txt, '
+                                     'or h3.6m/dataset/ holding them)')
     candidates = (data_dir, *(data_dir / sub for sub in RELEASE_SUBFOLDERS))
     counts = [sum((folder / f'S{subject}').is_dir() for subject in SUBJECTS)
               for folder in candidates]
@@ -89,6 +94,26 @@ def dataset_root(data_dir: Path | str) -> Path:
 def recording_path(data_dir: Path | str, subject: int, action: str, subaction: int) -> Path:
     """Path of one recording in the published layout."""
     return Path(data_dir) / f'S{subject}' / f'{action}_{subaction}.txt'
+
+
+def available_actions(data_dir: Path | str, actions: Iterable[str] = ACTIONS,
+                      split: str = 'test') -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """``(present, absent)`` of ``actions`` for an evaluation split of ``data_dir``.
+
+    ``test``: both of S5's files (Martinez et al.'s draws take four sequences from
+    each); ``validation``: at least one of S11's (its dense sequences use what is
+    there). This copy of the release lacks S5's discussion files, so evaluation scores
+    the other 14 actions and names the rest instead of stopping.
+    """
+    actions = check_names(actions, ACTIONS, 'H3.6M action')
+    if split not in EVALUATION_SPLITS:
+        raise ValueError(f'unknown H3.6M split {split!r}; known: {", ".join(EVALUATION_SPLITS)}')
+    subject, needed = (TEST_SUBJECT, all) if split == 'test' else (VALIDATION_SUBJECT, any)
+    root = dataset_root(data_dir)
+    present = tuple(a for a in actions if needed(
+        existing_motion_file(recording_path(root, subject, a, sub)).is_file()
+        for sub in SUBACTIONS))
+    return present, tuple(a for a in actions if a not in present)
 
 
 def read_recording(path: Path | str) -> np.ndarray:
@@ -116,10 +141,6 @@ def load_h36m(data_dir: Path | str, subjects: Iterable[int] = SUBJECTS,
     if unknown or not subjects:
         raise UnknownNameError(f'unknown H3.6M subjects {unknown or "(none given)"}; '
                                f'known: {", ".join(map(str, SUBJECTS))}')
-    if not Path(data_dir).is_dir():
-        raise MissingMotionFileError(f'{data_dir}: H3.6M data directory not found '
-                                     '(expected S1/ ... S11/ with {action}_{subaction}.txt, '
-                                     'or h3.6m/dataset/ holding them)')
     data_dir = dataset_root(data_dir)
     recordings = {}
     for subject in subjects:

@@ -16,6 +16,7 @@ from typing import Any
 from ngc_ros.data import cmu_li, h36m
 from ngc_ros.data.datasets import dataset, names
 from ngc_ros.evaluation.cmu_recognition import evaluate_cmu_recognition
+from ngc_ros.evaluation.h36m_recognition import evaluate_h36m_recognition
 from ngc_ros.evaluation.motion import evaluate_cmu, evaluate_h36m
 from ngc_ros.evaluation.published import published_rows, table_ii_rows
 from ngc_ros.evaluation.recognition import evaluate_ntu
@@ -72,7 +73,8 @@ class Evaluation:
 #: Dataset name (of :data:`ngc_ros.data.datasets.DATASETS`, in its order) -> its benchmark.
 BENCHMARKS: dict[str, Evaluation] = {
     'h36m': Evaluation('motion', 'DIR/S5/{action}_{1,2}.txt', evaluate_h36m, 'short',
-                       published=table_ii_rows, splits=h36m.EVALUATION_SPLITS),
+                       h36m.available_actions, table_ii_rows, evaluate_h36m_recognition,
+                       h36m.EVALUATION_SPLITS),
     'cmu-li': Evaluation('motion', 'DIR/test/{action}/{action}_N.txt', evaluate_cmu, 'long',
                          _cmu_li_test_actions, published_rows, evaluate_cmu_recognition,
                          cmu_li.EVALUATION_SPLITS, dense=True),

@@ -96,6 +96,27 @@ def test_a_copy_missing_files_is_read_without_them_when_asked(tmp_path):
     np.testing.assert_array_equal(data[(6, 'walking', 1)][:, 0], [0, 2, 4])
 
 
+def test_evaluation_splits_offer_the_actions_whose_files_the_protocol_needs(tmp_path):
+    """The test split needs both of S5's files (the eight draws take four from each), the
+    validation split one of S11's; xz-compressed files count as present."""
+    import lzma
+    write_frames(tmp_path / 'S5' / 'walking_1.txt', numbered_frames(4))
+    write_frames(tmp_path / 'S5' / 'walking_2.txt', numbered_frames(4))
+    write_frames(tmp_path / 'S5' / 'eating_1.txt', numbered_frames(4))
+    write_frames(tmp_path / 'S11' / 'eating_2.txt', numbered_frames(4))
+    text = (tmp_path / 'S5' / 'eating_1.txt').read_bytes()
+    (tmp_path / 'S5' / 'smoking_1.txt.xz').write_bytes(lzma.compress(text))
+    (tmp_path / 'S5' / 'smoking_2.txt.xz').write_bytes(lzma.compress(text))
+    actions = ('walking', 'eating', 'smoking')
+    assert h36m.available_actions(tmp_path, actions) == (('walking', 'smoking'), ('eating',))
+    assert h36m.available_actions(tmp_path, actions, 'validation') == (
+        ('eating',), ('walking', 'smoking'))
+    with pytest.raises(ValueError, match='unknown H3.6M split'):
+        h36m.available_actions(tmp_path, actions, 'train')
+    with pytest.raises(UnknownNameError):
+        h36m.available_actions(tmp_path, ['jogging'])
+
+
 @pytest.mark.parametrize('given', ['unpacked', 'unpacked/h3.6m', 'unpacked/h3.6m/dataset'])
 def test_the_archive_unpacked_is_read_from_any_folder_above_the_subjects(tmp_path, given):
     frames = numbered_frames(4)

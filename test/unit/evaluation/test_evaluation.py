@@ -495,14 +495,21 @@ def test_checkpoint_classifier_sees_windows_in_the_body_frame(tmp_path):
     np.testing.assert_array_equal(classifier.classify(shifted), labels)
 
 
+def expmap_model(path: Path, class_names: tuple[str, ...], triples: int, horizon: int
+                 ) -> Path:
+    """A random-init exp-map checkpoint of ``triples`` values-triples per frame."""
+    return save_tiny_model(
+        path, config=dict(num_joints=triples, tau=10, horizon=horizon, edges=(),
+                          num_classes=len(class_names)),
+        representation='expmap', root_relative=False, canonical_heading=False,
+        heading_joints=(0, 0, 0), class_names=class_names,
+        norm_mean=(0.0, 0.0, 0.0), norm_std=(1.0, 1.0, 1.0))
+
+
 def cmu_expmap_model(path: Path, classes: int = 3) -> Path:
     """A random-init CMU exp-map checkpoint whose classes are the first actions of ACTIONS."""
     from ngc_ros.data import cmu_li
-    return save_tiny_model(
-        path, config=dict(num_joints=39, tau=10, horizon=25, edges=(), num_classes=classes),
-        representation='expmap', root_relative=False, canonical_heading=False,
-        heading_joints=(0, 0, 0), class_names=cmu_li.ACTIONS[:classes],
-        norm_mean=(0.0, 0.0, 0.0), norm_std=(1.0, 1.0, 1.0))
+    return expmap_model(path, cmu_li.ACTIONS[:classes], 39, 25)
 
 
 def test_cli_scores_models_side_by_side_with_the_published_rows(cmu_dir, tmp_path, capsys):
@@ -584,6 +591,49 @@ def test_cmu_recognition_scores_every_window_and_whole_files(tmp_path):
     assert results.frame_accuracy == np.trace(results.confusion) / 34
     plot_confusion(results, tmp_path / 'confusion.png', 'tiny')
     assert (tmp_path / 'confusion.png').read_bytes()[:4] == b'\x89PNG'
+
+
+def test_h36m_recognition_scores_every_window_of_every_s5_file_present(tmp_path):
+    from ngc_ros.evaluation.cmu_recognition import file_windows
+    from ngc_ros.evaluation.h36m_recognition import evaluate_h36m_recognition
+    rng = np.random.default_rng(4)
+    # 50 Hz files: 60 and 44 frames give 30 and 22 at 25 fps; eating has one file only.
+    for name, raw in (('walking_1', 60), ('walking_2', 44), ('eating_2', 60)):
+        write_frames(tmp_path / 'S5' / f'{name}.txt', rng.normal(scale=0.3, size=(raw, 99)))
+    write_frames(tmp_path / 'S1' / 'smoking_1.txt', rng.normal(size=(60, 99)))
+    classes = h36m.ACTIONS[:3]
+    runner = ModelRunner.from_checkpoint(expmap_model(tmp_path / 'ngc.pt', classes, 33, 10))
+    results = evaluate_h36m_recognition(runner, tmp_path)
+    assert sorted(results.sequences) == ['S5/eating_2', 'S5/walking_1', 'S5/walking_2']
+    assert 'smoking' in results.unscored_actions and 'walking' not in results.unscored_actions
+    assert results.confusion.sum() == 21 + 13 + 21
+    recordings = h36m.load_h36m(tmp_path, [5], ['walking', 'eating'], missing=[])
+    expected = np.zeros((3, 3), dtype=np.int64)
+    for (_, action, sub), frames in recordings.items():
+        inference = runner.infer(file_windows(frames, 10))
+        expected[classes.index(action)] += np.bincount(inference.label_path[:, -1],
+                                                       minlength=3)
+        evidence = np.log(inference.scores).sum(axis=0)
+        assert results.sequences[f'S5/{action}_{sub}'] == classes[int(np.argmax(evidence))]
+    np.testing.assert_array_equal(results.confusion, expected)
+    with pytest.raises(ValueError, match='trained on its exp-maps'):
+        evaluate_h36m_recognition(
+            ModelRunner.from_checkpoint(cmu_expmap_model(tmp_path / 'cmu.pt')), tmp_path)
+
+
+def test_evaluate_h36m_skips_the_actions_s5_lacks_and_says_so(tmp_path, capsys):
+    rng = np.random.default_rng(5)
+    for sub, raw in H36M_RAW.items():
+        write_frames(tmp_path / 'S5' / f'walking_{sub}.txt', rng.normal(size=(raw, 99)))
+    write_frames(tmp_path / 'S5' / 'eating_1.txt', rng.normal(size=(420, 99)))
+    out = tmp_path / 'zero.json'
+    assert main(['--dataset', 'h36m', '--data-dir', str(tmp_path), '--model',
+                 'zero-velocity', '--json', str(out)]) == 0
+    message = capsys.readouterr().err
+    assert 'skipped (no test files' in message
+    skipped = message.split('): ')[1].strip().split(', ')
+    assert 'eating' in skipped and 'walking' not in skipped and len(skipped) == 14
+    assert set(json.loads(out.read_text())['results']) == {'walking'}
 
 
 def test_file_windows_are_consecutive_frames_as_triples():
