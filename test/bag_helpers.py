@@ -18,6 +18,8 @@ from std_msgs.msg import String
 REPO = Path(__file__).resolve().parents[1]
 #: The CMU benchmark of Li et al. beside the checkout (tests that need it skip without it).
 CMU_LI = REPO.parent / 'shared' / 'data' / 'cmu_li'
+#: Martinez et al.'s Human3.6M release beside the checkout (likewise).
+H36M = REPO.parent / 'shared' / 'data' / 'h36m'
 SKELETON_TOPIC = '/human/skeleton'
 SKELETON_TYPE = 'geometry_msgs/msg/PoseArray'
 LABEL_TOPIC = '/human/action/ground_truth'
