@@ -98,7 +98,7 @@ def write_ntu_checkpoint(path: Path) -> Path:
     layout = get_layout('ntu-25')
     torch.manual_seed(0)
     config = small_config(num_joints=25, tau=10, horizon=10, num_classes=3, lstm_layers=1,
-                          edges=tuple(layout.edges()), unit_penalty=False)
+                          edges=tuple(layout.edges()))
     meta = make_meta(config, layout='ntu-25', joint_names=layout.joint_names,
                      class_names=('walk', 'hop', 'jump'), norm_mean=(0.0, 0.0, 0.0),
                      norm_std=(0.5, 0.5, 0.5), heading_joints=(0, 12, 16),

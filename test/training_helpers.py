@@ -3,6 +3,7 @@ import numpy as np
 from model_helpers import make_meta, small_config
 
 from ngc_ros.data.windows import WindowSet
+from ngc_ros.training.recipe import RECIPE_FIELDS, TrainingConfig
 from ngc_ros.training.trainer import Trainer, TrainSettings
 
 
@@ -21,10 +22,13 @@ def sine_windows(samples: int, seed: int) -> WindowSet:
 
 def make_trainer(out_dir, epochs=4, resume=False, seed=3, lr_step=3, select_by='val_error',
                  keep_epochs=False, device='cpu', data='sine windows', **changes):
-    config = small_config(batch_size=8, epochs=epochs, learning_rate=5e-3, unit_penalty=False,
-                          lr_step_epochs=lr_step, **changes)
+    """A trainer of :func:`small_config` on sine windows; ``changes`` set network and
+    recipe fields alike (the recipe's by their flat names)."""
+    recipe = {name: changes.pop(name) for name in list(changes) if name in RECIPE_FIELDS}
+    recipe = TrainingConfig.from_dict({'batch_size': 8, 'epochs': epochs, 'learning_rate': 5e-3,
+                                       'lr_step_epochs': lr_step, **recipe})
     settings = TrainSettings(out_dir=out_dir, seed=seed, device=device, resume=resume,
                              progress=False, select_by=select_by, keep_epochs=keep_epochs)
-    return Trainer(make_meta(config, norm_mean=(0.0, 0.0, 0.0), norm_std=(1.0, 1.0, 1.0),
-                             training={'data': data}),
-                   sine_windows(192, 0), sine_windows(32, 1), settings)
+    return Trainer(make_meta(small_config(**changes), norm_mean=(0.0, 0.0, 0.0),
+                             norm_std=(1.0, 1.0, 1.0), training={'data': data}),
+                   recipe, sine_windows(192, 0), sine_windows(32, 1), settings)

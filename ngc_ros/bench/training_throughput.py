@@ -16,6 +16,7 @@ from ngc_ros.bench.shapes import bench_meta, skeleton_motion
 from ngc_ros.core.thread_pools import compute_threads
 from ngc_ros.data.windows import WindowSet, sliding_windows
 from ngc_ros.model.devices import inference_device
+from ngc_ros.training.recipe import TrainingConfig
 from ngc_ros.training.trainer import Trainer, TrainSettings
 
 VALIDATION_WINDOWS = 16
@@ -54,7 +55,8 @@ def measure_training(workdir: Path, windows: int, threads: int = 2, num_joints: 
                   for part in (slice(0, windows), slice(windows, windows + VALIDATION_WINDOWS)))
     settings = TrainSettings(out_dir=workdir / 'training_throughput', torch_threads=threads,
                              progress=False, device=device)
+    recipe = TrainingConfig()
     with compute_threads(threads):
-        rows = Trainer(meta, train, val, settings).run(epochs=2)
-    return TrainingResult(num_joints, tau, horizon, meta.config.batch_size, threads, windows,
+        rows = Trainer(meta, recipe, train, val, settings).run(epochs=2)
+    return TrainingResult(num_joints, tau, horizon, recipe.batch_size, threads, windows,
                           rows[-1]['seconds'], str(inference_device(device)))

@@ -1,8 +1,9 @@
 """`train`: fit an NGC model on the CMU clips, H3.6M, CMU (Li et al.) or NTU RGB+D.
 
-Defaults are the paper's recipe (NGCConfig); a YAML file under params/ can set
-any NGCConfig field or training setting, and every field is also a flag
-(flags win over the YAML file, which wins over the defaults).
+Defaults are the paper's: its network (NGCConfig) and its recipe (TrainingConfig:
+losses, optimiser, schedule). A YAML file under params/ can set any field of either
+or a run setting, and every field is also a flag (flags win over the YAML file,
+which wins over the defaults).
 """
 from __future__ import annotations
 
@@ -35,6 +36,7 @@ from ngc_ros.model.ngc import NGCNet
 from ngc_ros.model.runner import ModelRunner
 from ngc_ros.training.data_sources import TrainingData
 from ngc_ros.training.dataset_windows import WINDOWS, windows_of
+from ngc_ros.training.recipe import TrainingConfig
 from ngc_ros.training.trainer import (
     BEST_CHECKPOINT,
     SELECTION_CRITERIA,
@@ -46,8 +48,11 @@ from ngc_ros.training.trainer import (
 )
 from ngc_ros.training.window_dataset import displacement_scale, expmap_stats, window_stats
 
-TUNABLE = [f for f in fields(NGCConfig)
-           if f.name not in ('edges', 'num_joints', 'num_classes')]
+#: The network's settings a run may choose (the data set the joints, bones and classes).
+ARCHITECTURE: dict[str, object] = {f.name: f.default for f in fields(NGCConfig)
+                                   if f.name not in ('edges', 'num_joints', 'num_classes')}
+#: The recipe's settings, flat as in YAML files and flags, with their defaults.
+RECIPE: dict[str, object] = TrainingConfig().to_dict()
 
 
 def _flag_type(default):
@@ -67,7 +72,7 @@ def _default_strides() -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """All flags: data, run settings, and one per NGCConfig hyper-parameter."""
+    """All flags: data, run settings, one per NGCConfig and per TrainingConfig field."""
     parser = argparse.ArgumentParser(
         prog='train', description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -119,10 +124,13 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--storage', choices=STORAGES,
                         help='how the exported file stores its weights (default float32; '
                              'float16 halves the file, int8 quarters its matrices)')
-    hyper = parser.add_argument_group('model and optimisation (NGCConfig; paper defaults)')
-    for f in TUNABLE:
-        hyper.add_argument('--' + f.name.replace('_', '-'), dest=f.name,
-                           type=_flag_type(f.default), help=f'default {f.default}')
+    for title, defaults in (('network (NGCConfig; paper defaults)', ARCHITECTURE),
+                            ('recipe: losses, optimiser, schedule (TrainingConfig; paper '
+                             'defaults)', RECIPE)):
+        group = parser.add_argument_group(title)
+        for name, default in defaults.items():
+            group.add_argument('--' + name.replace('_', '-'), dest=name,
+                               type=_flag_type(default), help=f'default {default}')
     return parser
 
 
@@ -135,7 +143,7 @@ def resolve(args: argparse.Namespace) -> dict:
         loaded = yaml.safe_load(args.config.read_text()) or {}
         if not isinstance(loaded, dict):
             raise ValueError(f'{args.config}: expected a mapping of settings')
-        known = {f.name for f in TUNABLE} | set(vars(args))
+        known = set(ARCHITECTURE) | set(RECIPE) | set(vars(args))
         unknown = sorted(set(k.replace('-', '_') for k in loaded) - known)
         if unknown:
             raise ValueError(f'{args.config}: unknown settings {unknown}')
@@ -179,10 +187,7 @@ def load_data(settings: dict) -> TrainingData:
 
 def make_meta(settings: dict, data: TrainingData, argv: list[str]) -> CheckpointMeta:
     """Checkpoint metadata: config sized to the data, statistics, provenance."""
-    hyper = {f.name: settings[f.name] for f in TUNABLE if f.name in settings}
-    if hyper.get('loss_from_joint') and data.representation != 'expmap':
-        raise ValueError('loss_from_joint leaves exp-maps\' global values out of the loss; '
-                         f'on {data.representation} it would leave joints untrained')
+    hyper = {name: settings[name] for name in ARCHITECTURE if name in settings}
     stats = (expmap_stats(data.train) if data.representation == 'expmap'
              else window_stats(data.train))
     if hyper.get('displacement_scale') == 0:   # 0 = measure it on the training data
@@ -202,9 +207,16 @@ def make_meta(settings: dict, data: TrainingData, argv: list[str]) -> Checkpoint
                   'val_windows': len(data.val), 'refit': bool(settings.get('refit'))})
 
 
+def make_recipe(settings: dict) -> TrainingConfig:
+    """The run's recipe: the defaults, with what the YAML file and flags set."""
+    return TrainingConfig.from_dict({name: settings[name] for name in RECIPE
+                                     if name in settings})
+
+
 def run(argv: list[str]) -> int:
     """Train, report held-out errors next to the baselines, optionally export."""
     settings = resolve(build_parser().parse_args(argv))
+    recipe = make_recipe(settings)      # bad settings refused before any data is read
     refit = bool(settings.get('refit'))
     data = load_data(settings)
     if settings.get('calibrate'):
@@ -215,7 +227,7 @@ def run(argv: list[str]) -> int:
     meta = make_meta(settings, data, argv)
     print(f'{data.description}: {len(data.train)} training / {len(data.val)} validation '
           f'windows, {meta.config.num_joints} joints, classes {list(data.class_names)}')
-    trainer = Trainer(meta, data.train, data.val, TrainSettings(
+    trainer = Trainer(meta, recipe, data.train, data.val, TrainSettings(
         out_dir=settings['out'], seed=settings['seed'], device=settings['device'],
         resume=settings.get('resume', False), torch_threads=settings['torch_threads'],
         select_by=settings['select_by'], keep_epochs=bool(settings['keep_epochs']),

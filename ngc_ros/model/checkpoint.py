@@ -22,7 +22,7 @@ from typing import Any
 
 import torch
 
-from ngc_ros.model.config import NGCConfig
+from ngc_ros.model.config import NGCConfig, legacy_recipe
 from ngc_ros.model.load_refusal import unpickling_failure
 from ngc_ros.model.ngc import NGCNet
 
@@ -178,6 +178,10 @@ class CheckpointMeta:
             if ints:
                 raise CheckpointError(f'checkpoint config fields {ints} must be integers')
             data['config'] = NGCConfig.from_dict(config)
+            recipe = legacy_recipe(config)
+            if recipe and 'recipe' not in data.get('training', {}):
+                # Written before the split: its training settings were in the config.
+                data['training'] = {**data.get('training', {}), 'recipe': recipe}
             for key in ('joint_names', 'class_names', 'norm_mean', 'norm_std', 'heading_joints'):
                 data[key] = tuple(data[key])
             data['taxonomy'] = {str(name): tuple(map(str, sources))

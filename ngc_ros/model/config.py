@@ -1,8 +1,11 @@
-"""One dataclass holding every hyper-parameter of the NGC network and its training.
+"""The NGC network's architecture: every setting that decides its tensors and forward pass.
 
 Defaults are the paper's values (section IV-A); the joint count N, the observed
 length tau, the horizon and the class count are the data-dependent fields.
-The config is plain data (JSON-serialisable) so a checkpoint can carry it.
+The config is plain data (JSON-serialisable) so a checkpoint can carry it. How the
+network is trained (losses, optimiser, schedule) is not part of it: that is the
+training recipe (:class:`~ngc_ros.model.losses.LossConfig`,
+``ngc_ros.training.recipe.TrainingConfig``), recorded in a checkpoint's provenance.
 """
 from __future__ import annotations
 
@@ -10,11 +13,27 @@ from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 ADJACENCY_MODES = ('skeleton', 'full', 'learnable')
+#: Training settings that checkpoints written before the split carried in their config
+#: (the recipe's fields): :meth:`NGCConfig.from_dict` leaves them out of the
+#: architecture and :func:`legacy_recipe` hands them to the checkpoint's provenance.
+LEGACY_RECIPE_FIELDS = (
+    'loss_lambda', 'huber_delta', 'unit_penalty', 'unit_penalty_weight', 'crf_l2',
+    'learning_rate', 'lr_decay', 'lr_step_epochs', 'batch_size', 'epochs',
+    'teacher_forcing_decay', 'teacher_forcing_start')
+#: Flags no recipe, paper ablation or shipped checkpoint used, removed with the split, and
+#: the one value every checkpoint written before it could have used them at: another
+#: value is refused (the network it describes no longer exists here).
+REMOVED_FLAGS: dict[str, Any] = {
+    'velocity_residual': False,     # the decoder's displacement is eq. 14's FC output
+    'scaled_attention': True,       # Q K^T is always divided by sqrt(N*3), eq. 4's 1/Z
+    'weight_decay': 0.0,            # the paper's plain Adam
+    'loss_from_joint': 0,           # the prediction loss counts every joint
+}
 
 
 @dataclass(frozen=True)
 class NGCConfig:
-    """Architecture, loss and optimisation hyper-parameters of one NGC model."""
+    """Architecture hyper-parameters of one NGC model (what its tensors and forward are)."""
 
     # Data shape.
     num_joints: int = 25
@@ -40,19 +59,12 @@ class NGCConfig:
     qk_gcn_dims: tuple[int, int] = (4, 3)      # N*8 -> N*4 -> N*3
     value_gcn_dims: tuple[int, int] = (8, 3)   # N*16 -> N*8 -> N*3
     tc_channels: int = 64                      # TC: tau -> 64 -> tau, kernel 1x1
-    #: Divide Q K^T by sqrt(N*3) before the softmax (the 1/Z of eq. 4).
-    scaled_attention: bool = True
     # Motion decoder (eqs. 12-14): LSTM hidden size N x decoder_hidden_per_joint.
     decoder_hidden_per_joint: int = 8
     #: Typical per-frame displacement in normalised units: the decoder reads
     #: displacements divided by it and scales its output by it, so that
     #: velocities of a few millimetres per frame are O(1) inside the LSTM.
     displacement_scale: float = 1.0
-    #: False (default) = eq. 14: the decoded displacement is the FC output, added
-    #: to the previous pose. True = the displacement is the previous one plus the
-    #: FC output (a silent decoder continues at constant velocity); it diverges
-    #: when the decoder feeds back its own predictions on real angle data.
-    velocity_residual: bool = False
     #: True = a learned linear filter of the observed window, sum_t W[k, t] (x_t - x_tau),
     #: W (horizon x tau) shared by all joints and coordinates, starting at zero (not in
     #: the paper): added to every decoded frame, or with ``baseline_gate`` a fourth
@@ -80,41 +92,12 @@ class NGCConfig:
     action_dims_per_joint: tuple[int, int] = (8, 16)
     action_kernel: int = 3
 
-    # Losses (eqs. 15-18).
-    loss_lambda: float = 0.4        # L = lambda L_pred + (1 - lambda) L_rec
-    huber_delta: float = 1.0        # beta of eq. 15
-    #: gamma_p (x^2+y^2+z^2-1)^2 of eq. 15. Off by default: it assumes unit-norm
-    #: coordinates, which neither z-scored exp-maps nor positions in metres are;
-    #: on such data it pulls even a perfect prediction away from the truth.
-    unit_penalty: bool = False
-    unit_penalty_weight: float = 0.1
-    crf_l2: float = 1e-4            # alpha of eq. 16
-    #: The prediction loss counts joints (coordinate triples) from this index on. 0 =
-    #: every joint (the paper says nothing); 2 for exp-map data leaves out the root
-    #: position and the global rotation, which the literature's angle benchmarks zero
-    #: before scoring (README "choices").
-    loss_from_joint: int = 0
-
-    # Optimisation (section IV-A).
-    learning_rate: float = 1e-3
-    lr_decay: float = 0.1
-    lr_step_epochs: int = 10
-    #: Adam's L2 weight decay; not in the paper (0: its plain Adam). For runs that
-    #: overfit a small training set (README "choices").
-    weight_decay: float = 0.0
-    batch_size: int = 16
-    epochs: int = 100
-    teacher_forcing_decay: float = 0.995   # p = p0 beta^epoch
-    #: p0 of the schedule: 1 = the paper's (all teacher forcing at first); 0 =
-    #: the decoder always feeds back its own predictions, as at inference.
-    teacher_forcing_start: float = 1.0
-
     def __post_init__(self) -> None:
         """Reject configurations that cannot build a network."""
         problems = []
         for name in ('num_joints', 'tau', 'horizon', 'num_classes', 'lstm_layers',
                      'hidden_per_joint', 'tc_channels', 'decoder_hidden_per_joint',
-                     'semantic_channels', 'batch_size', 'lr_step_epochs'):
+                     'semantic_channels'):
             if getattr(self, name) < 1:
                 problems.append(f'{name} must be >= 1 (got {getattr(self, name)})')
         for name in ('qk_gcn_dims', 'value_gcn_dims', 'action_dims_per_joint'):
@@ -125,14 +108,6 @@ class NGCConfig:
             # An even kernel cannot be padded symmetrically: the output would lose a frame.
             problems.append(f'action_kernel must be a positive odd number '
                             f'(got {self.action_kernel})')
-        if not 0.0 < self.teacher_forcing_decay <= 1.0:
-            problems.append(f'teacher_forcing_decay must lie in (0, 1] '
-                            f'(got {self.teacher_forcing_decay})')
-        if not 0.0 <= self.teacher_forcing_start <= 1.0:
-            problems.append(f'teacher_forcing_start must lie in [0, 1] '
-                            f'(got {self.teacher_forcing_start})')
-        if not self.weight_decay >= 0:
-            problems.append(f'weight_decay must be >= 0 (got {self.weight_decay})')
         if not self.displacement_scale > 0:
             problems.append(f'displacement_scale must be > 0 (got {self.displacement_scale})')
         if self.tau < 2:
@@ -143,13 +118,8 @@ class NGCConfig:
         if self.acceleration_expert and not self.baseline_gate:
             problems.append('acceleration_expert is a prediction of the baseline_gate '
                             'mixture: set baseline_gate too')
-        if not 0 <= self.loss_from_joint < self.num_joints:
-            problems.append(f'loss_from_joint must lie in 0..{self.num_joints - 1} '
-                            f'(got {self.loss_from_joint})')
         if self.adjacency not in ADJACENCY_MODES:
             problems.append(f'adjacency must be one of {ADJACENCY_MODES} (got {self.adjacency!r})')
-        if not 0.0 <= self.loss_lambda <= 1.0:
-            problems.append(f'loss_lambda must lie in [0, 1] (got {self.loss_lambda})')
         for child, parent in self.edges:
             if not (0 <= child < self.num_joints and 0 <= parent < self.num_joints):
                 problems.append(f'edge ({child}, {parent}) is outside 0..{self.num_joints - 1}')
@@ -183,12 +153,25 @@ class NGCConfig:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> NGCConfig:
-        """Inverse of :meth:`to_dict`; unknown keys are an error, not ignored."""
+        """Inverse of :meth:`to_dict`; unknown keys are an error, not ignored.
+
+        A config written before the architecture was split from the recipe still reads:
+        its recipe fields (:data:`LEGACY_RECIPE_FIELDS`) are left out, and a removed flag
+        (:data:`REMOVED_FLAGS`) is accepted at the value the network keeps, refused at
+        any other.
+        """
+        removed = [f'{name}={data[name]!r} (now always {value!r})'
+                   for name, value in REMOVED_FLAGS.items()
+                   if name in data and data[name] != value]
+        if removed:
+            raise ValueError(f'this network uses settings that were removed: '
+                             f'{", ".join(removed)}')
         known = {f.name for f in fields(cls)}
-        unknown = sorted(set(data) - known)
+        legacy = set(LEGACY_RECIPE_FIELDS) | set(REMOVED_FLAGS)
+        unknown = sorted(set(data) - known - legacy)
         if unknown:
             raise ValueError(f'unknown NGCConfig fields: {unknown}')
-        values = dict(data)
+        values = {k: v for k, v in data.items() if k in known}
         if 'edges' in values:
             values['edges'] = tuple(tuple(int(v) for v in e) for e in values['edges'])
         for name in ('qk_gcn_dims', 'value_gcn_dims', 'action_dims_per_joint'):
@@ -200,3 +183,9 @@ class NGCConfig:
         """A copy with some fields changed (validated again)."""
         return NGCConfig.from_dict({**self.to_dict(), **changes})
 
+
+
+def legacy_recipe(data: dict[str, Any]) -> dict[str, Any]:
+    """The recipe fields a config dict of a checkpoint written before the split carries
+    (empty for newer ones): its training settings, kept as provenance."""
+    return {name: data[name] for name in LEGACY_RECIPE_FIELDS if name in data}

@@ -5,7 +5,8 @@ gamma_p (x^2 + y^2 + z^2 - 1)^2 on the predicted coordinates, which only makes
 sense for unit-scale angle data and is switchable for positions in metres.
 L_rec: CRF negative log-likelihood plus alpha/2 ||omega||^2.
 L = lambda L_pred + (1 - lambda) L_rec; at lambda = 1 (0) the other branch is
-not evaluated at all, so no gradient can leak through it.
+not evaluated at all, so no gradient can leak through it. Their settings are
+:class:`LossConfig`, part of the training recipe, not of the network.
 """
 from __future__ import annotations
 
@@ -14,8 +15,38 @@ from dataclasses import dataclass
 import torch
 from torch.nn import functional as F
 
-from ngc_ros.model.config import NGCConfig
 from ngc_ros.model.crf import LinearChainCRF
+
+
+@dataclass(frozen=True)
+class LossConfig:
+    """The settings of eqs. 15-18 (paper defaults)."""
+
+    loss_lambda: float = 0.4        # L = lambda L_pred + (1 - lambda) L_rec
+    huber_delta: float = 1.0        # beta of eq. 15
+    #: gamma_p (x^2+y^2+z^2-1)^2 of eq. 15. Off by default: it assumes unit-norm
+    #: coordinates, which neither z-scored exp-maps nor positions in metres are;
+    #: on such data it pulls even a perfect prediction away from the truth.
+    unit_penalty: bool = False
+    unit_penalty_weight: float = 0.1
+    crf_l2: float = 1e-4            # alpha of eq. 16
+
+    def __post_init__(self) -> None:
+        """Reject settings no loss can be computed with."""
+        if not 0.0 <= self.loss_lambda <= 1.0:
+            raise ValueError(f'loss_lambda must lie in [0, 1] (got {self.loss_lambda})')
+        if not self.huber_delta > 0:
+            raise ValueError(f'huber_delta must be > 0 (got {self.huber_delta})')
+
+    @property
+    def predicts(self) -> bool:
+        """Whether the prediction branch is trained (lambda > 0)."""
+        return self.loss_lambda > 0.0
+
+    @property
+    def recognises(self) -> bool:
+        """Whether the recognition branch is trained (lambda < 1)."""
+        return self.loss_lambda < 1.0
 
 
 def prediction_loss(predicted: torch.Tensor, target: torch.Tensor, delta: float = 1.0,
@@ -43,7 +74,7 @@ class LossTerms:
     recognition: torch.Tensor | None
 
 
-def combine_losses(config: NGCConfig, prediction: torch.Tensor | None,
+def combine_losses(config: LossConfig, prediction: torch.Tensor | None,
                    recognition: torch.Tensor | None) -> LossTerms:
     """L = lambda L_pred + (1 - lambda) L_rec, skipping a branch whose weight is 0."""
     lam = config.loss_lambda

@@ -1,13 +1,11 @@
-"""LSTM motion decoder with residual displacements and scheduled sampling (eqs. 12-14).
+"""LSTM motion decoder with residual poses and scheduled sampling (eqs. 12-14).
 
 The NGC map P initialises the decoder state (the "context"); each step feeds
 the previous displacement together with Delta P = P_tau - P_(tau-1) and adds
-the decoded displacement to the previous pose:
-dx_(k) = dx_(k-1) + s FC(LSTM([dx_(k-1) / s, Delta P])), x_(k) = x_(k-1) + dx_(k),
-with x_0 the last observed frame, s the config's displacement_scale (1 = the
-plain equations) and the dx_(k-1) term the LSTM layer's residual connection
-(``velocity_residual``; without it dx_(k) is the FC output alone, eq. 14 read
-literally).
+the decoded displacement to the previous pose (eq. 14 read literally):
+dx_(k) = s FC(LSTM([dx_(k-1) / s, Delta P])), x_(k) = x_(k-1) + dx_(k),
+with x_0 the last observed frame and s the config's displacement_scale (1 = the
+plain equations).
 The residual is taken on poses rather than on P because P is a non-negative
 attention feature (ReLU outputs), not a pose.
 With ``linear_skip`` each decoded frame also gets a learned linear filter of the
@@ -41,7 +39,6 @@ class MotionDecoder(nn.Module):
         hidden = config.num_joints * config.decoder_hidden_per_joint
         self.hidden = hidden
         self.scale = config.displacement_scale
-        self.velocity_residual = config.velocity_residual
         self.context = nn.Linear(config.tau * n3, 2 * hidden)
         self.cell = nn.LSTMCell(2 * n3, hidden)
         self.output = nn.Linear(hidden, n3)
@@ -86,8 +83,7 @@ class MotionDecoder(nn.Module):
                 pose = torch.where(coins[:, k], true_pose, pose)
                 displacement = torch.where(coins[:, k], true_pose - true_prev, displacement)
             h, c = self.cell(torch.cat((displacement / self.scale, delta_p), dim=-1), (h, c))
-            change = self.output(h) * self.scale
-            displacement = displacement + change if self.velocity_residual else change
+            displacement = self.output(h) * self.scale
             pose = pose + displacement
             outputs.append(pose)
         future = torch.stack(outputs, dim=1).reshape(b, horizon, n, 3)

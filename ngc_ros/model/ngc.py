@@ -10,7 +10,13 @@ from ngc_ros.model.action_decoder import ActionDecoder
 from ngc_ros.model.config import NGCConfig
 from ngc_ros.model.encoder import GCNLSTMEncoder
 from ngc_ros.model.graph import normalized_adjacency
-from ngc_ros.model.losses import LossTerms, combine_losses, prediction_loss, recognition_loss
+from ngc_ros.model.losses import (
+    LossConfig,
+    LossTerms,
+    combine_losses,
+    prediction_loss,
+    recognition_loss,
+)
 from ngc_ros.model.motion_decoder import MotionDecoder
 from ngc_ros.model.nonlocal_block import NonLocalGCN
 
@@ -53,21 +59,19 @@ class NGCNet(nn.Module):
         return NGCOutput(motion, emissions, attention)
 
     def loss(self, observed: torch.Tensor, future: torch.Tensor, labels: torch.Tensor,
-             teacher_forcing: float = 0.0) -> LossTerms:
-        """The combined training loss (eq. 18) for one batch.
+             settings: LossConfig, teacher_forcing: float = 0.0) -> LossTerms:
+        """The combined training loss (eq. 18) for one batch, with the recipe's settings.
 
         ``labels`` are per observed frame, (B, tau) class indices.
         """
-        c = self.config
         out = self(observed, future, teacher_forcing,
-                   predict_motion=c.loss_lambda > 0.0, recognise=c.loss_lambda < 1.0)
+                   predict_motion=settings.predicts, recognise=settings.recognises)
         pred = None
         if out.future is not None:
-            weight = c.unit_penalty_weight if c.unit_penalty else 0.0
-            scored = slice(c.loss_from_joint, None)
-            pred = prediction_loss(out.future[:, :, scored], future[:, :, scored],
-                                   c.huber_delta, weight)
+            weight = settings.unit_penalty_weight if settings.unit_penalty else 0.0
+            pred = prediction_loss(out.future, future, settings.huber_delta, weight)
         rec = None
         if out.emissions is not None:
-            rec = recognition_loss(self.action_decoder.crf, out.emissions, labels, c.crf_l2)
-        return combine_losses(c, pred, rec)
+            rec = recognition_loss(self.action_decoder.crf, out.emissions, labels,
+                                   settings.crf_l2)
+        return combine_losses(settings, pred, rec)

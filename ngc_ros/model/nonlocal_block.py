@@ -31,7 +31,7 @@ class NonLocalGCN(nn.Module):
             self.query_tc = TemporalConv(config.tau, config.tc_channels)
             self.key_tc = TemporalConv(config.tau, config.tc_channels)
         qk_features = n * config.qk_gcn_dims[1]
-        self.scale = 1.0 / math.sqrt(qk_features) if config.scaled_attention else 1.0
+        self.scale = 1.0 / math.sqrt(qk_features)   # the 1/Z of eq. 4
 
     def forward(self, o: torch.Tensor, h: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """o (B, tau, N, 2 D_h), h (B, tau, N, D_h) -> (P (B, tau, N, 3), attention)."""

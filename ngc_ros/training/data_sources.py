@@ -87,7 +87,7 @@ def h36m_data(data_dir: Path, tau: int, horizon: int, actions: tuple[str, ...] |
     actions = tuple(actions or h36m.ACTIONS)
     fps = h36m.RECORDED_RATE_HZ / h36m.DOWNSAMPLE
 
-    missing: list[str] = []  # a refit reads S11 twice (training and validation): named once
+    missing: list[str] = []
 
     def load(subjects):
         recordings = h36m.load_h36m(data_dir, subjects, actions, missing=missing)
@@ -97,13 +97,12 @@ def h36m_data(data_dir: Path, tau: int, horizon: int, actions: tuple[str, ...] |
     names = ('root_position',) + H36M_SKELETON.joint_names
     windows = [windows_for(load(subjects), tau, horizon, 1 / fps, (0, 0, 0), False, 1, stride)
                for subjects in (train_subjects, (h36m.VALIDATION_SUBJECT,))]
-    absent = ', '.join(dict.fromkeys(missing))
     return TrainingData(windows[0], windows[1], 'h36m-expmap-33', names,
                         expmap_edges(H36M_SKELETON.parents), actions, 1 / fps, 'expmap',
                         (0, 0, 0), False, f'H3.6M exp-maps from {data_dir}, subjects '
                         f'{train_subjects}, validation S{h36m.VALIDATION_SUBJECT}'
                         f'{REFIT_NOTE if refit else ""}'
-                        f'{"; missing from this copy: " + absent if absent else ""}')
+                        f'{"; missing from this copy: " + ", ".join(missing) if missing else ""}')
 
 
 def cmu_li_data(data_dir: Path, tau: int, horizon: int, actions: tuple[str, ...] | None = None,

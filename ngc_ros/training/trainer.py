@@ -25,6 +25,7 @@ from tqdm import tqdm
 
 from ngc_ros.data.windows import NormStats, WindowSet
 from ngc_ros.model.checkpoint import CheckpointError, CheckpointMeta, save_checkpoint
+from ngc_ros.model.losses import LossConfig
 from ngc_ros.model.motion_decoder import teacher_forcing_probability
 from ngc_ros.model.ngc import NGCNet
 from ngc_ros.training.distributed import (
@@ -35,6 +36,7 @@ from ngc_ros.training.distributed import (
     reduce_sum,
 )
 from ngc_ros.training.loss_plot import plot_losses
+from ngc_ros.training.recipe import TrainingConfig
 from ngc_ros.training.window_dataset import WindowDataset
 
 STATE_FORMAT = 'ngc_ros.train_state/1'
@@ -43,7 +45,7 @@ BEST_CHECKPOINT = 'best.pt'
 #: Validation columns an epoch can be chosen by (lowest wins): the mean joint error
 #: of the predictions, or eq. 18's joint loss (prediction + lambda x recognition).
 SELECTION_CRITERIA = ('val_error', 'val_total')
-#: Config fields a resumed run may change: only the total epoch count (extending a
+#: Recipe settings a resumed run may change: only the total epoch count (extending a
 #: run). The LR step size is not among them: the restored scheduler state keeps it.
 RESUMABLE_CHANGES = ('epochs',)
 LOG_FIELDS = ('epoch', 'lr', 'teacher_forcing', 'train_total', 'train_pred', 'train_rec',
@@ -52,13 +54,13 @@ LOG_FIELDS = ('epoch', 'lr', 'teacher_forcing', 'train_total', 'train_pred', 'tr
 
 @dataclass
 class TrainSettings:
-    """How to run training (the model's own hyper-parameters live in NGCConfig)."""
+    """Where and how to run a training (the network is the checkpoint meta's NGCConfig,
+    how it is fitted the :class:`~ngc_ros.training.recipe.TrainingConfig`)."""
 
     out_dir: Path
     seed: int = 0
     device: str = 'auto'
     resume: bool = False
-    grad_clip: float = 1.0          # max gradient norm; 0 = off
     torch_threads: int = 0          # 0 = torch default
     storage: str = 'float32'
     progress: bool = True
@@ -66,10 +68,6 @@ class TrainSettings:
     keep_epochs: bool = False       # also write every epoch's checkpoint as epoch_NNN.pt
     #: Write best.pt (off for a refit, whose validation data trained: nothing to choose).
     keep_best: bool = True
-    #: Start the motion decoder's output layer at zero, so that the untrained model
-    #: predicts zero velocity (eq. 14: x_k = x_(k-1) + FC(h)) and training can only
-    #: move it away from that baseline where the data pay for it.
-    zero_velocity_start: bool = True
 
 
 def check_selection(criterion: str) -> str:
@@ -94,12 +92,12 @@ def epoch_checkpoint_name(epoch: int) -> str:
 class _LossModule(nn.Module):
     """Puts the loss inside ``forward`` so DistributedDataParallel syncs gradients."""
 
-    def __init__(self, model: NGCNet) -> None:
+    def __init__(self, model: NGCNet, settings: LossConfig) -> None:
         super().__init__()
-        self.model = model
+        self.model, self.settings = model, settings
 
     def forward(self, observed, future, labels, teacher_forcing: float):
-        terms = self.model.loss(observed, future, labels, teacher_forcing)
+        terms = self.model.loss(observed, future, labels, self.settings, teacher_forcing)
         return terms.total, terms.prediction, terms.recognition
 
 
@@ -108,11 +106,17 @@ def _value(t: torch.Tensor | None) -> float:
 
 
 class Trainer:
-    """Trains one NGCNet on window arrays; resumable and deterministic on CPU."""
+    """Trains one NGCNet on window arrays; resumable and deterministic on CPU.
 
-    def __init__(self, meta: CheckpointMeta, train: WindowSet, val: WindowSet,
-                 settings: TrainSettings) -> None:
-        self.meta, self.settings = meta, settings
+    ``meta`` describes the network (its checkpoints' metadata, which gain the recipe as
+    ``training['recipe']``), ``recipe`` how it is fitted, ``settings`` where and how the
+    run goes.
+    """
+
+    def __init__(self, meta: CheckpointMeta, recipe: TrainingConfig, train: WindowSet,
+                 val: WindowSet, settings: TrainSettings) -> None:
+        self.meta = with_training_record(meta, recipe=recipe.to_dict())
+        self.recipe, self.settings = recipe, settings
         check_selection(settings.select_by)    # before any epoch, not after the first
         self.out = Path(settings.out_dir)
         self.group: ProcessGroup = init_process_group(settings.device)
@@ -130,17 +134,16 @@ class Trainer:
         self.train_set = WindowDataset(train, stats)
         self.val_set = WindowDataset(val, stats)
         self.model = NGCNet(config).to(self.device)
-        if settings.zero_velocity_start:
+        if recipe.zero_velocity_start:
             nn.init.zeros_(self.model.motion_decoder.output.weight)
             nn.init.zeros_(self.model.motion_decoder.output.bias)
-        self.optimizer = torch.optim.Adam(self.model.parameters(), lr=config.learning_rate,
-                                          weight_decay=config.weight_decay)
+        self.optimizer = torch.optim.Adam(self.model.parameters(), lr=recipe.learning_rate)
         self.scheduler = torch.optim.lr_scheduler.StepLR(
-            self.optimizer, step_size=config.lr_step_epochs, gamma=config.lr_decay)
+            self.optimizer, step_size=recipe.lr_step_epochs, gamma=recipe.lr_decay)
         self.shuffle = torch.Generator().manual_seed(settings.seed)
-        self.loss_module: nn.Module = _LossModule(self.model)
+        self.loss_module: nn.Module = _LossModule(self.model, recipe.loss)
         if self.group.distributed:
-            unused = config.loss_lambda in (0.0, 1.0)
+            unused = not (recipe.loss.predicts and recipe.loss.recognises)
             self.loss_module = DistributedDataParallel(
                 self.loss_module, find_unused_parameters=unused,
                 device_ids=[self.device.index] if self.device.type == 'cuda' else None)
@@ -186,9 +189,10 @@ class Trainer:
         if state.get('format') != STATE_FORMAT:
             raise CheckpointError(f'{path}: not an ngc_ros training state')
         saved = CheckpointMeta.from_json(state['meta'])
-        current = self.meta.config
-        if saved.config.replace(**{f: getattr(current, f) for f in RESUMABLE_CHANGES}) != current:
-            raise CheckpointError(f'{path}: was trained with another configuration; '
+        changed = self.recipe.differences(saved.training.get('recipe', {}), RESUMABLE_CHANGES)
+        if saved.config != self.meta.config or changed:
+            what = f' ({"; ".join(changed)})' if changed else ' (another network)'
+            raise CheckpointError(f'{path}: was trained with another configuration{what}; '
                                   'resume with the same flags (only --epochs may change) '
                                   'or start a new --out folder')
         data = saved.training.get('data'), self.meta.training.get('data')
@@ -215,7 +219,7 @@ class Trainer:
     # -- loop ------------------------------------------------------------------
 
     def _loader(self, dataset: WindowDataset, train: bool) -> DataLoader:
-        batch = self.meta.config.batch_size
+        batch = self.recipe.batch_size
         if self.group.distributed:
             sampler = DistributedSampler(dataset, self.group.world_size, self.group.rank,
                                          shuffle=train, seed=self.settings.seed)
@@ -235,8 +239,8 @@ class Trainer:
             total, pred, rec = self.loss_module(observed, future, labels, teacher_forcing)
             self.optimizer.zero_grad(set_to_none=True)
             total.backward()
-            if self.settings.grad_clip:
-                nn.utils.clip_grad_norm_(self.model.parameters(), self.settings.grad_clip)
+            if self.recipe.grad_clip:
+                nn.utils.clip_grad_norm_(self.model.parameters(), self.recipe.grad_clip)
             self.optimizer.step()
             sums += (_value(total), _value(pred), _value(rec))
             bar.set_postfix(loss=f'{_value(total):.4f}', refresh=False)
@@ -258,7 +262,7 @@ class Trainer:
         totals = np.zeros(6)
         for observed, future, labels in self._loader(self.val_set, train=False):
             observed, future, labels = (t.to(self.device) for t in (observed, future, labels))
-            terms = self.model.loss(observed, future, labels)
+            terms = self.model.loss(observed, future, labels, self.recipe.loss)
             out = self.model(observed)
             error = ((out.future - future) * self.std)[:, :, self.scored]
             error = error.norm(dim=-1).mean(dim=(1, 2)).sum()
@@ -273,13 +277,12 @@ class Trainer:
                         means.tolist(), strict=True))
 
     def run(self, epochs: int | None = None) -> list[dict[str, float]]:
-        """Train until ``epochs`` (default: the config's) have been completed in total."""
-        target = self.meta.config.epochs if epochs is None else epochs
+        """Train until ``epochs`` (default: the recipe's) have been completed in total."""
+        target = self.recipe.epochs if epochs is None else epochs
         while self.epoch < target:
             start = time.perf_counter()
-            config = self.meta.config
-            tf = teacher_forcing_probability(self.epoch, config.teacher_forcing_decay,
-                                             config.teacher_forcing_start)
+            tf = teacher_forcing_probability(self.epoch, self.recipe.teacher_forcing_decay,
+                                             self.recipe.teacher_forcing_start)
             row = {'epoch': self.epoch + 1, 'lr': self.optimizer.param_groups[0]['lr'],
                    'teacher_forcing': tf}
             row.update(self._train_epoch(tf))

@@ -183,8 +183,9 @@ def test_the_readme_recipes_train_on_the_published_layouts(tmp_path, recipe, wri
     assert main(['--config', str(PARAMS / recipe), '--data-dir', str(data), '--out', str(out),
                  '--window-stride', '1', *extra, *TINY_MODEL]) == 0
     _, meta = read_checkpoint(out / 'model.pt')
-    assert meta.config.teacher_forcing_start == 0.0 and not meta.config.unit_penalty
-    assert meta.config.huber_delta == 0.01 and meta.config.loss_lambda == 0.4
+    recipe = meta.training['recipe']
+    assert recipe['teacher_forcing_start'] == 0.0 and not recipe['unit_penalty']
+    assert recipe['huber_delta'] == 0.01 and recipe['loss_lambda'] == 0.4
 
 
 def write_ntu_archive(root) -> None:

@@ -8,6 +8,7 @@ from model_helpers import small_config
 from training_helpers import make_trainer
 
 from ngc_ros.model.checkpoint import CheckpointError, load_model
+from ngc_ros.training.recipe import TrainingConfig
 from ngc_ros.training.trainer import best_epoch, epoch_checkpoint_name
 
 #: Real trainings: run again on a second float path by scripts/test.sh (pytest.ini).
@@ -45,7 +46,8 @@ def test_a_short_run_lowers_the_loss_and_writes_every_artefact(tmp_path):
         assert [int(r['epoch']) for r in csv.DictReader(f)] == [1, 2, 3, 4]
     assert (tmp_path / 'loss.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
     model, meta = load_model(tmp_path / 'model.pt')
-    assert meta.tau == 6 and model.config.epochs == 4
+    assert meta.tau == 6 and meta.training['recipe']['epochs'] == 4
+    assert model.config == meta.config
 
 
 def test_best_checkpoint_is_the_epoch_with_the_lowest_validation_error(tmp_path):
@@ -135,7 +137,7 @@ def test_same_seed_same_weights_and_resume_continues_exactly(tmp_path):
         assert all(torch.equal(a[k], other[k]) for k in a)
     assert len(resumed.rows) == 4 and len(extended.rows) == 4
     assert [r['lr'] for r in extended.rows] == pytest.approx([5e-3, 5e-3, 5e-3, 5e-4])
-    assert load_model(tmp_path / 'd' / 'model.pt')[1].config.epochs == 4
+    assert load_model(tmp_path / 'd' / 'model.pt')[1].training['recipe']['epochs'] == 4
 
 
 def test_resume_refuses_a_missing_state_another_configuration_or_other_data(tmp_path):
@@ -152,26 +154,49 @@ def test_resume_refuses_a_missing_state_another_configuration_or_other_data(tmp_
 
 @pytest.mark.parametrize('change,message', [
     ({'action_kernel': 4}, 'action_kernel must be a positive odd number'),
-    ({'lr_step_epochs': 0}, 'lr_step_epochs must be >= 1'),
     ({'qk_gcn_dims': (4, 0)}, 'qk_gcn_dims values must all be >= 1'),
     ({'value_gcn_dims': (0, 3)}, 'value_gcn_dims values must all be >= 1'),
     ({'action_dims_per_joint': (8, -1)}, 'action_dims_per_joint values must all be >= 1'),
-    ({'teacher_forcing_decay': 0.0}, r'teacher_forcing_decay must lie in \(0, 1\]'),
-    ({'teacher_forcing_decay': 1.01}, r'teacher_forcing_decay must lie in \(0, 1\]'),
-    ({'weight_decay': -1e-4}, 'weight_decay must be >= 0'),
 ])
-def test_the_config_refuses_values_that_cannot_train(change, message):
+def test_the_config_refuses_values_that_cannot_build_a_network(change, message):
     with pytest.raises(ValueError, match=message):
         small_config(**change)
-    assert small_config(teacher_forcing_decay=1.0, action_kernel=5).action_kernel == 5
+    assert small_config(action_kernel=5).action_kernel == 5
 
 
-def test_weight_decay_reaches_adam_and_shrinks_the_weights(tmp_path):
-    """Two otherwise identical one-epoch runs: with decay the weights end up smaller."""
-    norms = {}
-    for decay in (0.0, 0.5):
-        trainer = make_trainer(tmp_path / str(decay), epochs=1, weight_decay=decay)
-        assert trainer.optimizer.param_groups[0]['weight_decay'] == decay
-        trainer.run()
-        norms[decay] = sum(float(p.detach().norm()) for p in trainer.model.parameters())
-    assert norms[0.5] < 0.9 * norms[0.0]
+@pytest.mark.parametrize('change,message', [
+    ({'lr_step_epochs': 0}, 'lr_step_epochs must be >= 1'),
+    ({'batch_size': 0}, 'batch_size must be >= 1'),
+    ({'learning_rate': 0.0}, 'learning_rate must be > 0'),
+    ({'teacher_forcing_decay': 0.0}, r'teacher_forcing_decay must lie in \(0, 1\]'),
+    ({'teacher_forcing_decay': 1.01}, r'teacher_forcing_decay must lie in \(0, 1\]'),
+    ({'teacher_forcing_start': -0.1}, r'teacher_forcing_start must lie in \[0, 1\]'),
+    ({'grad_clip': -1.0}, 'grad_clip must be >= 0'),
+    ({'loss_lambda': 1.5}, r'loss_lambda must lie in \[0, 1\]'),
+    ({'huber_delta': 0.0}, 'huber_delta must be > 0'),
+    ({'weight_decay': 1e-4}, r"unknown training settings: \['weight_decay'\]"),
+])
+def test_the_recipe_refuses_values_that_cannot_train(change, message):
+    with pytest.raises(ValueError, match=message):
+        TrainingConfig.from_dict(change)
+    assert TrainingConfig.from_dict({'teacher_forcing_decay': 1.0}).teacher_forcing_decay == 1.0
+
+
+def test_the_recipe_is_flat_in_files_and_records_and_round_trips():
+    recipe = TrainingConfig.from_dict({'loss_lambda': 0.7, 'epochs': 3, 'crf_l2': 0.0})
+    assert recipe.loss.loss_lambda == 0.7 and recipe.loss.crf_l2 == 0.0 and recipe.epochs == 3
+    flat = recipe.to_dict()
+    assert flat['loss_lambda'] == 0.7 and 'loss' not in flat
+    assert TrainingConfig.from_dict(flat) == recipe
+    # A record that predates a setting counts it at its default; epochs may be allowed.
+    record = {k: v for k, v in flat.items() if k != 'grad_clip'}
+    assert recipe.differences(record) == []
+    assert recipe.differences({**flat, 'epochs': 9}, allowed=('epochs',)) == []
+    assert recipe.differences({**flat, 'loss_lambda': 0.4}) == ['loss_lambda: 0.4 -> 0.7']
+
+
+def test_the_run_records_its_recipe_in_every_checkpoint(tmp_path):
+    trainer = make_trainer(tmp_path, epochs=1, loss_lambda=0.6)
+    trainer.run()
+    recorded = load_model(tmp_path / 'model.pt')[1].training['recipe']
+    assert recorded == trainer.recipe.to_dict() and recorded['loss_lambda'] == 0.6

@@ -4,8 +4,9 @@ from dataclasses import fields
 import pytest
 from bag_helpers import REPO
 
-from ngc_ros.cli.train import build_parser, main, resolve
+from ngc_ros.cli.train import build_parser, main, make_recipe, resolve
 from ngc_ros.model.config import NGCConfig
+from ngc_ros.training.recipe import RECIPE_FIELDS
 
 
 def settings_for(argv):
@@ -20,11 +21,12 @@ def test_flags_override_the_yaml_file_which_overrides_defaults(tmp_path):
     assert settings['seed'] == 0 and settings['data_dir'] == '/x'
 
 
-def test_every_config_hyper_parameter_is_a_flag():
+def test_every_network_and_recipe_setting_is_a_flag():
     flags = build_parser().format_help()
-    for field in fields(NGCConfig):
-        if field.name not in ('edges', 'num_joints', 'num_classes'):
-            assert f'--{field.name.replace("_", "-")} ' in flags
+    names = [f.name for f in fields(NGCConfig)
+             if f.name not in ('edges', 'num_joints', 'num_classes')] + list(RECIPE_FIELDS)
+    for name in names:
+        assert f'--{name.replace("_", "-")} ' in flags
     settings = settings_for(['--data', 'h36m', '--data-dir', 'd', '--out', 'o',
                              '--qk-gcn-dims', '5,2', '--unit-penalty', 'false'])
     assert settings['qk_gcn_dims'] == (5, 2) and settings['unit_penalty'] is False
@@ -35,8 +37,10 @@ def test_the_default_recipe_names_only_known_settings_and_valid_values():
                              '--data-dir', 'd'])
     hyper = {k: v for k, v in settings.items() if k in NGCConfig.__dataclass_fields__}
     hyper['displacement_scale'] = hyper['displacement_scale'] or 1.0
-    config = NGCConfig(**hyper)
-    assert config.loss_lambda == 0.4 and not config.unit_penalty
+    assert NGCConfig(**hyper).baseline_gate
+    recipe = make_recipe(settings)
+    assert recipe.loss.loss_lambda == 0.4 and not recipe.loss.unit_penalty
+    assert recipe.epochs == settings['epochs'] and recipe.teacher_forcing_start == 0.0
 
 
 @pytest.mark.parametrize('argv,message', [

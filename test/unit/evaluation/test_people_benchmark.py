@@ -33,7 +33,7 @@ def taxonomy_model(tmp_path_factory):
     """A small random ntu-25 model whose classes are the taxonomy's (tau 10, horizon 10)."""
     torch.manual_seed(0)
     config = small_config(num_joints=25, tau=10, horizon=10, num_classes=len(taxonomy.CLASSES),
-                          lstm_layers=1, edges=tuple(NTU.edges()), unit_penalty=False)
+                          lstm_layers=1, edges=tuple(NTU.edges()))
     meta = make_meta(config, layout='ntu-25', joint_names=NTU.joint_names,
                      class_names=taxonomy.CLASSES, norm_mean=(0.0, 0.0, 0.0),
                      norm_std=(0.5, 0.5, 0.5), heading_joints=(0, 12, 16),

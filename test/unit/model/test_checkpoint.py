@@ -4,6 +4,7 @@ import json
 import numpy as np
 import pytest
 import torch
+from bag_helpers import REPO
 from model_helpers import chain_edges, make_meta, small_config
 
 from ngc_ros.model.checkpoint import (
@@ -174,6 +175,45 @@ def test_a_spread_round_trips_and_metadata_from_before_it_reads_as_radii_in_metr
     old = json.loads(meta.to_json())
     del old['bound_spread']                      # written before the scale existed
     assert CheckpointMeta.from_json(json.dumps(old)).bound_spread == ()
+
+
+#: A config as checkpoints wrote it before the architecture was split from the recipe:
+#: the training settings inside, and the four removed flags at the values kept.
+LEGACY_CONFIG_EXTRAS = {
+    'loss_lambda': 0.4, 'huber_delta': 0.01, 'unit_penalty': False, 'unit_penalty_weight': 0.1,
+    'crf_l2': 1e-4, 'learning_rate': 1e-3, 'lr_decay': 0.1, 'lr_step_epochs': 10,
+    'batch_size': 16, 'epochs': 15, 'teacher_forcing_decay': 0.995,
+    'teacher_forcing_start': 0.0, 'velocity_residual': False, 'scaled_attention': True,
+    'weight_decay': 0.0, 'loss_from_joint': 0}
+
+
+def test_metadata_from_before_the_recipe_split_reads_with_its_recipe_as_provenance():
+    meta = make_meta(small_config(), training={'command': 'train ...'})
+    old = json.loads(meta.to_json())
+    old['config'].update(LEGACY_CONFIG_EXTRAS)
+    read = CheckpointMeta.from_json(json.dumps(old))
+    assert read.config == meta.config
+    recipe = read.training['recipe']
+    assert recipe['epochs'] == 15 and recipe['huber_delta'] == 0.01
+    assert 'velocity_residual' not in recipe and read.training['command'] == 'train ...'
+
+
+@pytest.mark.parametrize('flag,value', [('velocity_residual', True),
+                                        ('scaled_attention', False),
+                                        ('weight_decay', 1e-4), ('loss_from_joint', 2)])
+def test_a_checkpoint_using_a_removed_flag_is_refused_by_name(flag, value):
+    old = json.loads(make_meta(small_config()).to_json())
+    old['config'].update({**LEGACY_CONFIG_EXTRAS, flag: value})
+    with pytest.raises(CheckpointError, match=f'removed: {flag}={value!r}'):
+        CheckpointMeta.from_json(json.dumps(old))
+
+
+def test_the_shipped_checkpoints_written_before_the_split_still_load():
+    for path in (REPO / 'ngc_ros' / 'resources' / 'default_model.pt',
+                 *sorted((REPO / 'models').glob('*.pt'))):
+        model, meta = load_model(path)
+        assert meta.training['recipe']['epochs'] >= 1, path.name
+        assert isinstance(model, NGCNet)
 
 
 def test_metadata_json_is_deterministic_and_complete(tiny_checkpoint):

@@ -5,9 +5,8 @@ import pytest
 import torch
 from model_helpers import small_config
 
-from ngc_ros.model.config import NGCConfig
 from ngc_ros.model.crf import LinearChainCRF
-from ngc_ros.model.losses import prediction_loss, recognition_loss
+from ngc_ros.model.losses import LossConfig, prediction_loss, recognition_loss
 from ngc_ros.model.ngc import NGCNet
 
 
@@ -18,7 +17,7 @@ def z_scored_target(seed: int = 0) -> torch.Tensor:
 
 def test_a_perfect_prediction_costs_nothing_with_the_default_loss():
     target = z_scored_target()
-    config = NGCConfig()
+    config = LossConfig()
     weight = config.unit_penalty_weight if config.unit_penalty else 0.0
     predicted = target.clone().requires_grad_(True)
     loss = prediction_loss(predicted, target, config.huber_delta, weight)
@@ -48,7 +47,7 @@ def test_lambda_weighs_two_losses_of_comparable_scale():
     observed, future = torch.randn(8, 10, 5, 3), torch.randn(8, 4, 5, 3)
     labels = torch.randint(0, 4, (8, 10))
     with torch.no_grad():
-        terms = model.loss(observed, future, labels)
+        terms = model.loss(observed, future, labels, LossConfig())
     assert 0.3 * math.log(4) < float(terms.recognition) < 3 * math.log(4)
     assert float(terms.total) == pytest.approx(
         0.4 * float(terms.prediction) + 0.6 * float(terms.recognition), rel=1e-6)
@@ -67,29 +66,28 @@ def test_recognition_loss_adds_the_l2_term_once():
     assert total == pytest.approx(plain + 0.25 * (9 * 1.0 + 3 * 4.0))
 
 
-def test_loss_from_joint_leaves_the_first_joints_out_of_the_prediction_loss():
-    """With loss_from_joint = 2 the model's prediction loss is eq. 15 over joints 2.. only:
-    a target changed in joints 0-1 (exp-maps' root position and global rotation) costs
-    nothing more, one changed in joint 2 does, and the value is the Huber of that slice."""
+def test_the_model_loss_is_eq_15_and_16_with_the_settings_it_is_given():
+    """Huber with the given delta over every joint, the CRF's NLL with the given alpha,
+    weighed by the given lambda: each setting reaches its term."""
     torch.manual_seed(0)
-    config = small_config(tau=10, num_classes=4).replace(loss_from_joint=2)
-    model = NGCNet(config).eval()
+    model = NGCNet(small_config(tau=10, num_classes=4)).eval()
     observed, future = torch.randn(3, 10, 5, 3), torch.randn(3, 4, 5, 3)
     labels = torch.zeros(3, 10, dtype=torch.long)
+    settings = LossConfig(loss_lambda=0.25, huber_delta=0.5, crf_l2=0.3)
     with torch.no_grad():
-        predicted = model(observed).future
-        base = float(model.loss(observed, future, labels).prediction)
-        global_moved = future.clone()
-        global_moved[:, :, :2] += 5.0
-        local_moved = future.clone()
-        local_moved[:, :, 2] += 5.0
-        assert float(model.loss(observed, global_moved, labels).prediction) == base
-        assert float(model.loss(observed, local_moved, labels).prediction) > base + 1.0
-    expected = prediction_loss(predicted[:, :, 2:], future[:, :, 2:], config.huber_delta)
-    assert base == pytest.approx(float(expected), rel=1e-6)
+        out = model(observed)
+        terms = model.loss(observed, future, labels, settings)
+        huber = prediction_loss(out.future, future, 0.5)
+        nll = recognition_loss(model.action_decoder.crf, out.emissions, labels, 0.3)
+    assert float(terms.prediction) == pytest.approx(float(huber), rel=1e-6)
+    assert float(terms.recognition) == pytest.approx(float(nll), rel=1e-6)
+    assert float(terms.total) == pytest.approx(0.25 * float(huber) + 0.75 * float(nll),
+                                               rel=1e-6)
 
 
-@pytest.mark.parametrize('value', [-1, 5])
-def test_loss_from_joint_must_leave_a_joint_to_score(value):
-    with pytest.raises(ValueError, match='loss_from_joint must lie in 0..4'):
-        small_config().replace(loss_from_joint=value)
+@pytest.mark.parametrize('settings,message', [
+    (dict(loss_lambda=-0.1), r'loss_lambda must lie in \[0, 1\]'),
+    (dict(huber_delta=0.0), 'huber_delta must be > 0')])
+def test_the_loss_settings_refuse_values_no_loss_can_use(settings, message):
+    with pytest.raises(ValueError, match=message):
+        LossConfig(**settings)

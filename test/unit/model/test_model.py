@@ -4,6 +4,7 @@ import torch
 from model_helpers import chain_edges, small_config
 
 from ngc_ros.model.config import NGCConfig
+from ngc_ros.model.losses import LossConfig
 from ngc_ros.model.motion_decoder import motion_statistics, teacher_forcing_probability
 from ngc_ros.model.ngc import NGCNet
 
@@ -51,7 +52,7 @@ def test_forward_backward_on_a_batch_of_16_reaches_every_parameter(ablation):
     model = NGCNet(config).train()
     observed, future = torch.randn(16, 10, 25, 3), torch.randn(16, 10, 25, 3)
     labels = torch.randint(0, 5, (16, 10))
-    terms = model.loss(observed, future, labels, teacher_forcing=0.5)
+    terms = model.loss(observed, future, labels, LossConfig(), teacher_forcing=0.5)
     terms.total.backward()
     assert torch.isfinite(terms.total)
     missing = [n for n, p in model.named_parameters()
@@ -62,9 +63,9 @@ def test_forward_backward_on_a_batch_of_16_reaches_every_parameter(ablation):
 @pytest.mark.parametrize('lam,dead_branch', [(1.0, 'action_decoder'), (0.0, 'motion_decoder')])
 def test_lambda_zero_or_one_trains_only_one_branch(lam, dead_branch):
     torch.manual_seed(2)
-    model = NGCNet(small_config(loss_lambda=lam)).train()
+    model = NGCNet(small_config()).train()
     terms = model.loss(torch.randn(4, 6, 5, 3), torch.randn(4, 4, 5, 3),
-                       torch.randint(0, 3, (4, 6)))
+                       torch.randint(0, 3, (4, 6)), LossConfig(loss_lambda=lam))
     terms.total.backward()
     dead = [p.grad for n, p in model.named_parameters() if n.startswith(dead_branch)]
     assert dead and all(g is None for g in dead)
@@ -76,10 +77,10 @@ def test_lambda_zero_or_one_trains_only_one_branch(lam, dead_branch):
 
 def test_combined_loss_is_the_lambda_weighted_sum():
     torch.manual_seed(3)
-    model = NGCNet(small_config(loss_lambda=0.4)).eval()
+    model = NGCNet(small_config()).eval()
     args = (torch.randn(3, 6, 5, 3), torch.randn(3, 4, 5, 3), torch.randint(0, 3, (3, 6)))
     with torch.no_grad():
-        terms = model.loss(*args)
+        terms = model.loss(*args, LossConfig(loss_lambda=0.4))
     assert float(terms.total) == pytest.approx(
         0.4 * float(terms.prediction) + 0.6 * float(terms.recognition), rel=1e-6)
 
@@ -93,11 +94,9 @@ def test_teacher_forcing_schedule_values():
         teacher_forcing_probability(-1)
 
 
-@pytest.mark.parametrize('velocity_residual,shift', [(True, 2.0), (False, 1.0)])
-def test_teacher_forcing_feeds_ground_truth_and_inference_feeds_predictions(velocity_residual,
-                                                                            shift):
+def test_teacher_forcing_feeds_ground_truth_and_inference_feeds_predictions():
     torch.manual_seed(4)
-    model = NGCNet(small_config(velocity_residual=velocity_residual)).eval()
+    model = NGCNet(small_config()).eval()
     observed = torch.randn(2, 6, 5, 3)
     future = torch.randn(2, 4, 5, 3)
     changed = future.clone()
@@ -111,30 +110,24 @@ def test_teacher_forcing_feeds_ground_truth_and_inference_feeds_predictions(velo
     # Steps 1-2 never see truth[1]; step 3 is built on it under full teacher forcing.
     assert torch.equal(forced[:, :2], forced_changed[:, :2])
     assert not torch.allclose(forced[:, 2], forced_changed[:, 2])
-    # Under forcing, step 3 = truth[1] + decoded displacement, so the shift carries over
-    # (twice with the velocity residual: truth[1] - truth[0] moved by 1 as well).
-    assert torch.allclose(forced_changed[:, 2] - forced[:, 2], torch.full((2, 5, 3), shift),
+    # Under forcing, step 3 = truth[1] + decoded displacement, so the shift carries over.
+    assert torch.allclose(forced_changed[:, 2] - forced[:, 2], torch.full((2, 5, 3), 1.0),
                           atol=0.5)
     # Without forcing the ground truth is ignored entirely.
     assert torch.equal(free, free_changed) and torch.equal(free, plain)
 
 
-@pytest.mark.parametrize('velocity_residual', [True, False])
-def test_a_silent_decoder_continues_the_last_motion_or_holds_the_last_pose(velocity_residual):
+def test_a_silent_decoder_holds_the_last_pose():
+    """Eq. 14: the decoded displacement is the output layer's alone, so with that layer
+    at zero (the trainer's zero-velocity start) every step repeats the last pose."""
     torch.manual_seed(5)
-    model = NGCNet(small_config(velocity_residual=velocity_residual,
-                                displacement_scale=0.3)).eval()
+    model = NGCNet(small_config(displacement_scale=0.3)).eval()
     observed = torch.randn(1, 6, 5, 3)
     with torch.no_grad():
-        # Zero the output layer: every decoded change is 0. With the LSTM's
-        # residual connection the motion continues at the last observed
-        # velocity; without it the last observed pose repeats.
         model.motion_decoder.output.weight.zero_()
         model.motion_decoder.output.bias.zero_()
         future = model(observed).future
-    last, velocity = observed[:, -1], observed[:, -1] - observed[:, -2]
-    steps = torch.arange(1, 5, dtype=torch.float32).reshape(1, 4, 1, 1)
-    expected = last[:, None] + (steps * velocity[:, None] if velocity_residual else 0.0)
+    expected = observed[:, -1:].expand(1, 4, 5, 3)
     assert torch.allclose(future, expected, atol=1e-5)
 
 
@@ -291,7 +284,7 @@ def test_the_full_graph_is_a_dense_trainable_matrix(adjacency, trained):
     if adjacency == 'full':
         assert torch.allclose(graphs[0], torch.full((5, 5), 0.2))   # starts as the mean
     terms = model.loss(torch.randn(4, 6, 5, 3), torch.randn(4, 4, 5, 3),
-                       torch.randint(0, 3, (4, 6)))
+                       torch.randint(0, 3, (4, 6)), LossConfig())
     terms.total.backward()
     if trained:
         assert all(a.grad is not None and float(a.grad.abs().sum()) > 0 for a in graphs)

@@ -31,13 +31,12 @@ CONFIGS = {
                           edges=chain_edges(32)),
     'unidirectional LSTM': dict(bidirectional=False),
     'without non-local attention': dict(nonlocal_attention=False),
-    'literal eq. 14 (no velocity residual)': dict(velocity_residual=False,
-                                                  displacement_scale=0.2),
+    'displacement scale': dict(displacement_scale=0.2),
     'linear skip of the window': dict(linear_skip=True, displacement_scale=0.2),
     'baseline gate': dict(baseline_gate=True, displacement_scale=0.3),
     'baseline gate, skip and constant acceleration (the default model)': dict(
         baseline_gate=True, linear_skip=True, acceleration_expert=True),
-    'full graph, unscaled attention': dict(adjacency='full', scaled_attention=False),
+    'full graph': dict(adjacency='full'),
     'learnable graph, odd sizes': dict(adjacency='learnable', qk_gcn_dims=(5, 2),
                                        value_gcn_dims=(6, 3), tc_channels=7, action_kernel=5),
 }
