@@ -34,7 +34,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ngc_ros.core.body_forecast import BodyForecast, Forecast
-from ngc_ros.core.body_frame import BodyFrame, input_body_frame
 from ngc_ros.core.body_labels import BodyLabels, FillingStates
 from ngc_ros.core.frame_buffer import MAX_INPUT_RATE_HZ, FrameBuffer, window_times
 from ngc_ros.core.frame_convention import to_z_up
@@ -48,6 +47,7 @@ from ngc_ros.core.label_filter import (
 from ngc_ros.core.online_blend import BlendSettings
 from ngc_ros.core.online_bounds import BoundSettings, offline_radii
 from ngc_ros.core.untracked import is_untracked
+from ngc_ros.data.body_frame import BodyFrame, input_body_frame
 from ngc_ros.data.interpolation import interpolate_frames
 from ngc_ros.data.layouts import JOINT_MAPS, JointMap, get_layout, joint_mapping, remap
 from ngc_ros.data.taxonomy import UNKNOWN, label_of_classes

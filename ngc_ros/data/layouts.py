@@ -43,7 +43,7 @@ package reads, below, and those of the body trackers of
 
 Every layout also names its *lateral pairs*: (left, right) joints across the
 hips and the shoulders, from which the body's heading is found
-(:mod:`ngc_ros.core.body_frame` uses the first pair).
+(:mod:`ngc_ros.data.body_frame` uses the first pair).
 
 :func:`joint_mapping` builds the map of one layout onto another: each destination joint
 copied from a source joint or synthesised as a fixed blend of source joints, as the

@@ -6,7 +6,7 @@
   JSON-serialisable dicts, so it can be stored in a checkpoint.
 
 The body-centred frame that windows are expressed in before the model sees
-them is :mod:`ngc_ros.core.body_frame`, shared by training and inference.
+them is :mod:`ngc_ros.data.body_frame`, shared by training and inference.
 """
 from __future__ import annotations
 

@@ -22,15 +22,15 @@ from typing import Any
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
+from ngc_ros.data.clip_windows import LabelledClip
 from ngc_ros.data.real_sensors import SensorRecording
 from ngc_ros.data.sensor_noise import KINECT_V2_RATE_HZ, kinect_like_stream
 from ngc_ros.data.tracker_stream import TrackerImperfections, capture_times, sample_motion
+from ngc_ros.data.tracker_views import LAYOUT
 from ngc_ros.evaluation.bound_coverage import BoundCoverage
 from ngc_ros.evaluation.stream_scoring import StreamScore, score_stream
 from ngc_ros.evaluation.tracker_benchmark import unseen_sources
 from ngc_ros.evaluation.tracker_measures import WINDOW_FRAMES, detrending
-from ngc_ros.training.clip_windows import LabelledClip
-from ngc_ros.training.cmu_positions import LAYOUT
 
 #: Seed of the drawn trackers (fixed: every run scores the same streams).
 SEED = 2929

@@ -75,7 +75,7 @@ class CheckpointClassifier:
         return int(self.runner.meta.tau)
 
     def _body_frame(self, observed: np.ndarray) -> np.ndarray:
-        from ngc_ros.core.body_frame import body_frame
+        from ngc_ros.data.body_frame import body_frame
 
         meta = self.runner.meta
         if not meta.root_relative:

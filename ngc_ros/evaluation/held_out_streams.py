@@ -16,9 +16,9 @@ from typing import Any
 import numpy as np
 
 from ngc_ros.core.predictor_core import CoreConfig, Prediction, PredictorCore
+from ngc_ros.data.clip_windows import LabelledClip
 from ngc_ros.data.sensor_noise import kinect_like_stream
 from ngc_ros.evaluation.stream_scoring import stream_predictions
-from ngc_ros.training.clip_windows import LabelledClip
 
 #: Seconds streamed per held-out clip (the start of each: the calibrations' cost bound).
 SECONDS_PER_CLIP = 10.0

@@ -29,14 +29,14 @@ from typing import Any
 import numpy as np
 
 from ngc_ros.data import h36m, taxonomy
+from ngc_ros.data.clip_windows import LabelledClip
 from ngc_ros.data.motion_segments import equal_runs
 from ngc_ros.data.sensor_noise import kinect_like_stream
+from ngc_ros.data.tracker_views import LAYOUT, windows_of
 from ngc_ros.evaluation.bound_benchmark import BoundSet, evaluate_bounds
 from ngc_ros.evaluation.cmu_recognition import RecognitionResults, score_recognition
 from ngc_ros.evaluation.stream_scoring import StreamScore, score_stream
 from ngc_ros.evaluation.tracker_benchmark import ConditionResult, evaluate_conditions
-from ngc_ros.training.clip_windows import LabelledClip
-from ngc_ros.training.cmu_positions import LAYOUT, windows_of
 from ngc_ros.training.people_positions import h36m_clips
 
 #: The S5 conditions: clean mocap, a Kinect-like tracker, a person held still under it.

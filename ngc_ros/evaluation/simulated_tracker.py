@@ -35,7 +35,7 @@ from ngc_ros.data.tracker_stream import (
     capture_times,
     sample_motion,
 )
-from ngc_ros.training.cmu_positions import TrackerConditions
+from ngc_ros.data.tracker_views import TrackerConditions
 
 HOLD_S = 10.0
 #: The mocap recordings whose poses are held (under the shared data folder), and the reader.

@@ -3,7 +3,7 @@
 Sources: the CMU test files of Li et al. (forward kinematics, 120 Hz, NTU-25)
 and the real CMU clips beside the repository (BVH, ASF/AMC), none of which a
 default-model run trains on. Each source is scored as the node would see it
-under every condition of :data:`~ngc_ros.training.cmu_positions.CONDITIONS`:
+under every condition of :data:`~ngc_ros.data.tracker_views.CONDITIONS`:
 clean, through a 30 Hz tracker with noise, slowed down, both, and a person
 standing still. The error is the mean per-joint position error in the body
 frame (mm) at every predicted frame, for the model and the zero- and
@@ -19,15 +19,9 @@ from typing import Any
 import numpy as np
 
 from ngc_ros.data import cmu_li
+from ngc_ros.data.clip_windows import LabelledClip
 from ngc_ros.data.taxonomy import taxonomy_class
-from ngc_ros.evaluation.cmu_recognition import (
-    RecognitionResults,
-    score_recognition,
-    scored_test_actions,
-)
-from ngc_ros.evaluation.heldout import compare_on_windows
-from ngc_ros.training.clip_windows import LabelledClip
-from ngc_ros.training.cmu_positions import (
+from ngc_ros.data.tracker_views import (
     CONDITIONS,
     STILL,
     TrackerConditions,
@@ -35,6 +29,12 @@ from ngc_ros.training.cmu_positions import (
     recorded_clips,
     windows_of,
 )
+from ngc_ros.evaluation.cmu_recognition import (
+    RecognitionResults,
+    score_recognition,
+    scored_test_actions,
+)
+from ngc_ros.evaluation.heldout import compare_on_windows
 
 SEED = 2024
 
@@ -76,7 +76,7 @@ def evaluate_conditions(runner: Any, sources: dict[str, list[LabelledClip]],
                         stride: int = 2, names: tuple[str, ...] = CMU_CONDITIONS
                         ) -> list[ConditionResult]:
     """Model and baselines on every source under every named condition (of
-    :data:`~ngc_ros.training.cmu_positions.CONDITIONS`)."""
+    :data:`~ngc_ros.data.tracker_views.CONDITIONS`)."""
     meta = runner.meta
     still = meta.class_names.index(STILL) if STILL in meta.class_names else 0
     unknown = set(names) - set(CONDITIONS)

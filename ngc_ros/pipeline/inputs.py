@@ -29,7 +29,7 @@ INPUT_TYPES = ('pose_array', 'body_markers')
 SINGLE_BODY_ID = 0
 
 #: One body's frame of an input message: (body id, frame). Not the rigid transform
-#: ``ngc_ros.core.body_frame.BodyFrame``.
+#: ``ngc_ros.data.body_frame.BodyFrame``.
 FrameOfBody = tuple[int, Frame]
 
 

@@ -12,9 +12,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ngc_ros.data.layouts import Layout, get_layout
+from ngc_ros.data.clip_windows import LabelledClip, heading_joints, windows_for
+from ngc_ros.data.layouts import get_layout
 from ngc_ros.data.windows import WindowSet
-from ngc_ros.training.clip_windows import LabelledClip, clip_windows
 
 #: What a refit run's description adds: its validation data are among its training data.
 REFIT_NOTE = ' (refit: also trained on, so validation chooses nothing)'
@@ -40,21 +40,6 @@ class TrainingData:
     #: The held-out recordings behind ``val`` (labels index ``class_names``), where a
     #: builder has them as clips: ``train`` calibrates the label's ``unknown`` floor on them.
     held_out_clips: list[LabelledClip] = field(default_factory=list)
-
-
-def heading_joints(layout: Layout) -> tuple[int, int, int]:
-    """(root, left hip, right hip) indices from a layout's first lateral pair."""
-    left, right = layout.lateral_pairs[0]
-    return layout.root, layout.index(left), layout.index(right)
-
-
-def windows_for(clips: list[LabelledClip], tau: int, horizon: int, period_s: float,
-                heading: tuple[int, int, int], body_relative: bool, phases: int,
-                stride: int) -> WindowSet:
-    """clip_windows with this module's conventions (z up, canonical heading when body-relative)."""
-    return clip_windows(clips, tau, horizon, period_s, heading, 'z', phases=phases,
-                        stride=stride, canonical_heading=body_relative,
-                        body_relative=body_relative)
 
 
 def expmap_edges(parents: tuple[int, ...]) -> tuple[tuple[int, int], ...]:

@@ -40,20 +40,15 @@ import numpy as np
 
 from ngc_ros.data import cmu_li, h36m, taxonomy
 from ngc_ros.data.body_proportions import Proportions, kinect_like, person_skeleton
+from ngc_ros.data.clip_windows import LabelledClip, heading_joints
 from ngc_ros.data.expmap_skeletons import CMU_LI_SKELETON, H36M_SKELETON, ExpmapSkeleton
 from ngc_ros.data.layouts import get_layout, joint_mapping, remap
 from ngc_ros.data.motion_segments import locomotion_mask
 from ngc_ros.data.motion_text import MissingMotionFileError
+from ngc_ros.data.tracker_views import LAYOUT, TrackerConditions, condition_clips, windows_of
 from ngc_ros.data.windows import WindowSet
-from ngc_ros.training.clip_windows import LabelledClip
-from ngc_ros.training.cmu_positions import (
-    LAYOUT,
-    TRAINING_CONDITIONS,
-    TrackerConditions,
-    condition_clips,
-    windows_of,
-)
-from ngc_ros.training.data_sources import REFIT_NOTE, TrainingData, heading_joints
+from ngc_ros.training.cmu_positions import TRAINING_CONDITIONS
+from ngc_ros.training.data_sources import REFIT_NOTE, TrainingData
 
 #: The drawn bodies: wider than real people's spread (stature sd 6 %, segments a few %),
 #: so that proportions do not tell the two releases apart either.

@@ -12,9 +12,9 @@ import sys
 import numpy as np
 
 from ngc_ros.data import cmu_li
+from ngc_ros.data.tracker_views import recorded_clips
 from ngc_ros.evaluation.tracker_benchmark import evaluate_conditions
 from ngc_ros.model.runner import ModelRunner
-from ngc_ros.training.cmu_positions import recorded_clips
 
 DATA = '../shared/data/cmu_li'
 

@@ -1,7 +1,7 @@
 """A checkpoint scored by ``evaluate`` and run by the node gives the same predictions.
 
 ``evaluate`` scores position models on body-frame windows cut from whole clips
-(:func:`~ngc_ros.training.cmu_positions.windows_of`, batched through ``runner.predict``);
+(:func:`~ngc_ros.data.tracker_views.windows_of`, batched through ``runner.predict``);
 the node streams frames into the inference core, which keeps per-body buffers, resamples
 them to the model's period, moves each window into the body frame, runs the network one
 tick at a time and returns the future in the input frame. On a clip recorded at the
@@ -12,13 +12,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from ngc_ros.core.body_frame import body_frame
 from ngc_ros.core.predictor_core import CoreConfig, Frame, PredictorCore
+from ngc_ros.data.body_frame import body_frame
+from ngc_ros.data.clip_windows import LabelledClip, heading_joints
 from ngc_ros.data.layouts import get_layout
 from ngc_ros.data.synthetic import generate_sequence
+from ngc_ros.data.tracker_views import LAYOUT, windows_of
 from ngc_ros.model.runner import ModelRunner
-from ngc_ros.training.clip_windows import LabelledClip
-from ngc_ros.training.cmu_positions import LAYOUT, heading_joints, windows_of
 
 START_NS = 1_000_000_000
 

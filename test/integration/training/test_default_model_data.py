@@ -4,10 +4,8 @@ import numpy as np
 import pytest
 from bag_helpers import CMU_LI
 
-from ngc_ros.training.cmu_positions import (
-    STILL,
-    cmu_li_positions_data,
-)
+from ngc_ros.data.tracker_views import STILL
+from ngc_ros.training.cmu_positions import cmu_li_positions_data
 
 
 @pytest.mark.skipif(not CMU_LI.is_dir(), reason='needs ../shared/data/cmu_li')

@@ -3,9 +3,9 @@ import numpy as np
 import pytest
 from model_helpers import make_meta, small_config
 
-from ngc_ros.core.body_frame import body_frame, cross3
 from ngc_ros.core.frame_buffer import window_times
 from ngc_ros.core.predictor_core import CoreConfig, Frame, PredictorCore, infer_plans
+from ngc_ros.data.body_frame import body_frame, cross3
 from ngc_ros.data.interpolation import interpolate_frames
 from ngc_ros.model.checkpoint import save_checkpoint
 from ngc_ros.model.ngc import NGCNet

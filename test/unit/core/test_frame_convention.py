@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 from bag_helpers import write_ntu_checkpoint
 
-from ngc_ros.core.body_frame import body_frame, input_body_frame
 from ngc_ros.core.frame_convention import HANDEDNESS, UP_AXES, to_z_up
 from ngc_ros.core.predictor_core import CoreConfig, Frame, PredictorCore
 from ngc_ros.data import ntu
+from ngc_ros.data.body_frame import body_frame, input_body_frame
 from ngc_ros.data.cmu_clips import default_cmu_dir, load_clip
 from ngc_ros.data.datasets import load_motion
 from ngc_ros.data.kinematics import y_up_to_z_up

@@ -5,14 +5,14 @@ import pytest
 from bag_helpers import CMU_LI
 
 from ngc_ros.data import cmu_li
+from ngc_ros.data.clip_windows import LabelledClip
 from ngc_ros.data.tracker_stream import (
     JointNoise,
     TrackerImperfections,
     add_joint_noise,
     tracker_view,
 )
-from ngc_ros.training.clip_windows import LabelledClip
-from ngc_ros.training.cmu_positions import (
+from ngc_ros.data.tracker_views import (
     TrackerConditions,
     condition_clips,
     ntu_positions,

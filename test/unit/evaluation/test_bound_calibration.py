@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from ngc_ros.core.online_bounds import spread_scale
+from ngc_ros.data.clip_windows import LabelledClip
 from ngc_ros.data.cmu_clips import default_cmu_dir, load_clip
 from ngc_ros.evaluation import held_out_streams
 from ngc_ros.evaluation.bound_calibration import (
@@ -19,7 +20,6 @@ from ngc_ros.evaluation.bound_calibration import (
 )
 from ngc_ros.evaluation.held_out_streams import stream_held_out
 from ngc_ros.model.runner import ModelRunner
-from ngc_ros.training.clip_windows import LabelledClip
 
 CLIP = default_cmu_dir() / '131_01.bvh'
 needs_clip = pytest.mark.skipif(not CLIP.is_file(), reason='CMU clip 131_01.bvh not present')

@@ -106,7 +106,7 @@ def test_the_layer_graph_counts_a_tree_whose_imports_are_known(tmp_path):
      ['ngc_ros.evaluation.predictors', 'ngc_ros.evaluation.predictors.BASELINES']),
     ('ngc_ros.evaluation', 'import ngc_ros.bench.report\n', ['ngc_ros.bench.report']),
     ('ngc_ros.bench', 'def f():\n    import ngc_ros.cli.bench\n', ['ngc_ros.cli.bench']),
-    ('ngc_ros.evaluation', 'from ngc_ros.training.clip_windows import LabelledClip\n', []),
+    ('ngc_ros.evaluation', 'from ngc_ros.training.recipe import TrainingConfig\n', []),
     ('ngc_ros.data', "PROTOCOL = 'ngc_ros.evaluation.motion:evaluate_h36m'\n",
      ['ngc_ros.evaluation.motion', 'ngc_ros.evaluation.motion.evaluate_h36m']),
 ])

@@ -11,8 +11,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ngc_ros.core.body_frame import body_frame
+from ngc_ros.data.body_frame import body_frame
 from ngc_ros.data.interpolation import interpolate_frames
+from ngc_ros.data.layouts import Layout
 from ngc_ros.data.windows import WindowSet, sliding_windows
 
 
@@ -75,3 +76,19 @@ def clip_windows(clips: list[LabelledClip], tau: int, horizon: int, period_s: fl
     if not sets or sum(len(s) for s in sets) == 0:
         raise ValueError(f'no clip is long enough for a window of {tau + horizon} frames')
     return WindowSet.concatenate(sets)
+
+
+def heading_joints(layout: Layout) -> tuple[int, int, int]:
+    """(root, left hip, right hip) indices from a layout's first lateral pair."""
+    left, right = layout.lateral_pairs[0]
+    return layout.root, layout.index(left), layout.index(right)
+
+
+def windows_for(clips: list[LabelledClip], tau: int, horizon: int, period_s: float,
+                heading: tuple[int, int, int], body_relative: bool, phases: int,
+                stride: int) -> WindowSet:
+    """clip_windows with the training conventions (z up, canonical heading when
+    body-relative)."""
+    return clip_windows(clips, tau, horizon, period_s, heading, 'z', phases=phases,
+                        stride=stride, canonical_heading=body_relative,
+                        body_relative=body_relative)
