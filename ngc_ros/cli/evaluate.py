@@ -27,6 +27,7 @@ from ngc_ros.evaluation.report import (
     format_markdown_comparison,
     format_motion_table,
     motion_record,
+    ratio_lines,
 )
 from ngc_ros.evaluation.sequences import TARGET_LENGTHS
 from ngc_ros.model.device_names import DEVICE_HELP, device_name
@@ -193,11 +194,14 @@ def _run_motion(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
         published = ({a: published_rows(a) for a in (*actions, AVERAGE)}
                      if published_rows else {})
         args.markdown.write_text(format_markdown_comparison(results, args.metric, published))
+        ratios = ratio_lines(results, args.metric, published.get(AVERAGE, {}))
+    else:
+        ratios = []
     records = [motion_record(r, args.metric) for r in results]
     record = records[0] if len(records) == 1 else {'runs': records}
     record['split'] = args.split
     record['dense'] = bool(args.dense)
-    text = f'{title}\n\n{table}'
+    text = f'{title}\n\n{table}' + ''.join(f'\n{line}' for line in ratios)
     if args.confusion is not None:
         recognition, summary = _run_recognition(args, evaluation)
         record['recognition'] = recognition

@@ -125,5 +125,23 @@ def format_markdown_comparison(results: Sequence[MotionResults], metric: str,
     best = {ms: min(row[ms] for _, row in average if ms in row) for ms in horizons}
     lines = ['### average over these actions', '', header, rule]
     lines += [_markdown_row(name, row, horizons, best) for name, row in average]
+    ratios = ratio_lines(results, metric, published.get(AVERAGE, {}))
+    if ratios:
+        lines += ['', *(f'- {line}' for line in ratios)]
     sections.append('\n'.join(lines))
     return '\n\n'.join(sections) + '\n'
+
+
+def ratio_lines(results: Sequence[MotionResults], metric: str,
+                published_average: Mapping[str, Mapping[int, float]]) -> list[str]:
+    """Per measured model and published average row (e.g. Table IV's lambda = 0.4): the
+    model's average over the row's, per horizon and their mean, one line each."""
+    lines = []
+    for row_name, row in published_average.items():
+        for result in results:
+            mine = result.average(metric)
+            ratios = [mine[ms] / row[ms] for ms in result.horizons_ms if ms in row and row[ms]]
+            if ratios:
+                lines.append(f'{result.model} / {row_name}: mean {sum(ratios) / len(ratios):.2f}'
+                             f' ({" / ".join(f"{r:.2f}" for r in ratios)})')
+    return lines

@@ -544,7 +544,7 @@ def test_markdown_puts_the_published_rows_under_their_action():
 
 
 
-def test_h36m_markdown_sets_table_ii_and_table_iv_beside_ours(h36m_dir, tmp_path):
+def test_h36m_markdown_sets_table_ii_and_table_iv_beside_ours(h36m_dir, tmp_path, capsys):
     """evaluate --dataset h36m --markdown: Table II's rows under walking (as printed, Res-sup
     eating's 2.23 too), Table IV's lambda = 0.4 row beside the average."""
     from ngc_ros.evaluation.published import TABLE_II, table_ii_rows
@@ -559,6 +559,24 @@ def test_h36m_markdown_sets_table_ii_and_table_iv_beside_ours(h36m_dir, tmp_path
     assert '| Sym-GNN (paper) | 0.17 | 0.31 | 0.50 | 0.60 |' in walking
     assert ('| NGC-Seq2Seq, Table IV lambda = 0.4 (paper) | 0.20 | 0.31 | 0.45 | 0.61 |'
             in average) and 'ZeroV (paper)' not in average
+    zero = evaluate_h36m(ZeroVelocity(), h36m_dir, ['walking'], 10).average('euler')
+    ratios = [zero[ms] / t for ms, t in zip((80, 160, 320, 400), (0.20, 0.31, 0.45, 0.61),
+                                            strict=True)]
+    line = (f'zero-velocity / NGC-Seq2Seq, Table IV lambda = 0.4 (paper): mean '
+            f'{sum(ratios) / 4:.2f} ({" / ".join(f"{r:.2f}" for r in ratios)})')
+    assert f'- {line}' in average and line in capsys.readouterr().out
+
+
+def test_the_ratio_to_a_published_average_is_per_horizon_and_their_mean():
+    from ngc_ros.evaluation.motion import MotionResults
+    from ngc_ros.evaluation.report import ratio_lines
+    horizons = (80, 160, 320, 400)
+    ours = MotionResults('h36m', 'ours', horizons, {'euler': {
+        'walking': dict(zip(horizons, (0.4, 0.62, 0.9, 1.83), strict=True))}})
+    row = dict(zip(horizons, (0.20, 0.31, 0.45, 0.61), strict=True))
+    assert ratio_lines([ours], 'euler', {'Table IV': row}) == [
+        'ours / Table IV: mean 2.25 (2.00 / 2.00 / 2.00 / 3.00)']
+    assert ratio_lines([ours], 'euler', {}) == []
 
 def test_cmu_recognition_scores_every_window_and_whole_files(tmp_path):
     from ngc_ros.data import cmu_li
