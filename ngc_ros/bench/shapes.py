@@ -11,12 +11,12 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from ngc_ros.data.clip_windows import heading_joints
 from ngc_ros.data.layouts import get_layout
 from ngc_ros.data.synthetic import SYNTHETIC_CLASSES, generate_sequence
 from ngc_ros.model.checkpoint import CheckpointMeta, save_checkpoint
 from ngc_ros.model.config import NGCConfig
 from ngc_ros.model.ngc import NGCNet
-from ngc_ros.training.data_sources import heading_joints
 
 BASE_LAYOUT = 'ntu-25'
 FRAME_PERIOD_S = 0.04

@@ -238,6 +238,8 @@ def _run_recognition(args: argparse.Namespace, evaluation: Evaluation
     unscored = (f'; not scored (no class of the model, or no test file here): '
                 f'{", ".join(results.unscored_actions)}'
                 if results.unscored_actions else '')
+    if results.absent_files:
+        unscored += f'; absent files: {", ".join(results.absent_files)}'
     summary = (f'recognition of {name}: per frame {results.frame_accuracy:.3f}, per sequence '
                f'{results.sequence_accuracy:.3f} ({files}){unscored}; confusion matrix '
                f'{args.confusion}')

@@ -102,8 +102,10 @@ def available_actions(data_dir: Path | str, actions: Iterable[str] = ACTIONS,
 
     ``test``: both of S5's files (Martinez et al.'s draws take four sequences from
     each); ``validation``: at least one of S11's (its dense sequences use what is
-    there). This copy of the release lacks S5's discussion files, so evaluation scores
-    the other 14 actions and names the rest instead of stopping.
+    there). A copy of the release may lack files (``../shared/data/h36m`` has neither
+    of S5's discussion nor waiting files, and no ``directions_1`` nor
+    ``sittingdown_1``): evaluation scores the actions it can and names the rest
+    instead of stopping.
     """
     actions = check_names(actions, ACTIONS, 'H3.6M action')
     if split not in EVALUATION_SPLITS:

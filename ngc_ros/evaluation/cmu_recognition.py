@@ -33,6 +33,8 @@ class RecognitionResults:
     confusion: np.ndarray
     sequences: dict[str, str]          # test file -> predicted class
     unscored_actions: tuple[str, ...]
+    #: Test files of scored actions that this copy of the data lacks (named, not scored).
+    absent_files: tuple[str, ...] = ()
 
     def frame_accuracy_in(self, label_set: str) -> float:
         """Per-frame accuracy once truth and prediction are both published in ``label_set``
@@ -47,7 +49,8 @@ class RecognitionResults:
                 'frame_accuracy_controller': self.frame_accuracy_in('controller'),
                 'sequence_accuracy': self.sequence_accuracy,
                 'class_names': list(self.class_names), 'confusion': self.confusion.tolist(),
-                'sequences': self.sequences, 'unscored_actions': list(self.unscored_actions)}
+                'sequences': self.sequences, 'unscored_actions': list(self.unscored_actions),
+                'absent_files': list(self.absent_files)}
 
 
 def file_windows(frames: np.ndarray, tau: int) -> np.ndarray:

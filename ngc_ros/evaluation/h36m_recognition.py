@@ -5,10 +5,13 @@ per frame, every ``tau``-frame window of every S5 file at 25 fps, labelled by th
 frame of its Viterbi path; per sequence, each file (``S5/walking_1`` ...) gets the class
 with the largest summed log newest-frame probability. The paper trains recognition
 jointly with prediction, so Table IV's H3.6M column is read with these accuracies
-beside it. Actions whose S5 files this copy lacks (discussion) are listed, not scored.
+beside it. Actions without any S5 file here (``../shared/data/h36m``: discussion,
+waiting) are listed, not scored, and so are the absent files of the others
+(``directions_1``, ``sittingdown_1``).
 """
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -34,4 +37,6 @@ def evaluate_h36m_recognition(runner: Any, data_dir: Path | str) -> RecognitionR
              for (subject, action, sub), frames in sorted(recordings.items())}
     scored = {action for _, action, _ in recordings}
     unscored = tuple(a for a in h36m.ACTIONS if a not in scored)
-    return score_recognition(runner, files, classes, unscored)
+    results = score_recognition(runner, files, classes, unscored)
+    return replace(results, absent_files=tuple(m for m in missing
+                                               if m.split('/')[1].rsplit('_', 1)[0] in scored))

@@ -137,9 +137,9 @@ def ratio_lines(results: Sequence[MotionResults], metric: str,
     """Per measured model and published average row (e.g. Table IV's lambda = 0.4): the
     model's average over the row's, per horizon and their mean, one line each."""
     lines = []
+    averages = [(result, result.average(metric)) for result in results]
     for row_name, row in published_average.items():
-        for result in results:
-            mine = result.average(metric)
+        for result, mine in averages:
             ratios = [mine[ms] / row[ms] for ms in result.horizons_ms if ms in row and row[ms]]
             if ratios:
                 lines.append(f'{result.model} / {row_name}: mean {sum(ratios) / len(ratios):.2f}'

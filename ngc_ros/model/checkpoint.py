@@ -22,7 +22,7 @@ from typing import Any
 
 import torch
 
-from ngc_ros.model.config import NGCConfig, legacy_recipe
+from ngc_ros.model.config import NGCConfig, split_legacy_config
 from ngc_ros.model.load_refusal import unpickling_failure
 from ngc_ros.model.ngc import NGCNet
 
@@ -177,8 +177,8 @@ class CheckpointMeta:
             ints = [k for k, v in config.items() if k in _INT_FIELDS and type(v) is not int]
             if ints:
                 raise CheckpointError(f'checkpoint config fields {ints} must be integers')
-            data['config'] = NGCConfig.from_dict(config)
-            recipe = legacy_recipe(config)
+            architecture, recipe = split_legacy_config(config)
+            data['config'] = NGCConfig.from_dict(architecture)
             if recipe and 'recipe' not in data.get('training', {}):
                 # Written before the split: its training settings were in the config.
                 data['training'] = {**data.get('training', {}), 'recipe': recipe}

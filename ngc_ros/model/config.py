@@ -14,20 +14,19 @@ from typing import Any
 
 ADJACENCY_MODES = ('skeleton', 'full', 'learnable')
 #: Training settings that checkpoints written before the split carried in their config
-#: (the recipe's fields): :meth:`NGCConfig.from_dict` leaves them out of the
-#: architecture and :func:`legacy_recipe` hands them to the checkpoint's provenance.
+#: (the recipe's fields, and two settings since retired from it: ``weight_decay`` and
+#: ``loss_from_joint`` changed how a network was trained, not the network):
+#: :func:`split_legacy_config` hands them to the checkpoint's provenance.
 LEGACY_RECIPE_FIELDS = (
     'loss_lambda', 'huber_delta', 'unit_penalty', 'unit_penalty_weight', 'crf_l2',
     'learning_rate', 'lr_decay', 'lr_step_epochs', 'batch_size', 'epochs',
-    'teacher_forcing_decay', 'teacher_forcing_start')
-#: Flags no recipe, paper ablation or shipped checkpoint used, removed with the split, and
-#: the one value every checkpoint written before it could have used them at: another
-#: value is refused (the network it describes no longer exists here).
+    'teacher_forcing_decay', 'teacher_forcing_start', 'weight_decay', 'loss_from_joint')
+#: Network flags no recipe, paper ablation or shipped checkpoint used, removed with the
+#: split, and the one value the network keeps: a checkpoint written with another value
+#: is refused (the network it describes no longer exists here).
 REMOVED_FLAGS: dict[str, Any] = {
     'velocity_residual': False,     # the decoder's displacement is eq. 14's FC output
     'scaled_attention': True,       # Q K^T is always divided by sqrt(N*3), eq. 4's 1/Z
-    'weight_decay': 0.0,            # the paper's plain Adam
-    'loss_from_joint': 0,           # the prediction loss counts every joint
 }
 
 
@@ -153,25 +152,13 @@ class NGCConfig:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> NGCConfig:
-        """Inverse of :meth:`to_dict`; unknown keys are an error, not ignored.
-
-        A config written before the architecture was split from the recipe still reads:
-        its recipe fields (:data:`LEGACY_RECIPE_FIELDS`) are left out, and a removed flag
-        (:data:`REMOVED_FLAGS`) is accepted at the value the network keeps, refused at
-        any other.
-        """
-        removed = [f'{name}={data[name]!r} (now always {value!r})'
-                   for name, value in REMOVED_FLAGS.items()
-                   if name in data and data[name] != value]
-        if removed:
-            raise ValueError(f'this network uses settings that were removed: '
-                             f'{", ".join(removed)}')
+        """Inverse of :meth:`to_dict`; unknown keys are an error, not ignored (a config
+        written before the split: :func:`split_legacy_config` first)."""
         known = {f.name for f in fields(cls)}
-        legacy = set(LEGACY_RECIPE_FIELDS) | set(REMOVED_FLAGS)
-        unknown = sorted(set(data) - known - legacy)
+        unknown = sorted(set(data) - known)
         if unknown:
             raise ValueError(f'unknown NGCConfig fields: {unknown}')
-        values = {k: v for k, v in data.items() if k in known}
+        values = dict(data)
         if 'edges' in values:
             values['edges'] = tuple(tuple(int(v) for v in e) for e in values['edges'])
         for name in ('qk_gcn_dims', 'value_gcn_dims', 'action_dims_per_joint'):
@@ -184,8 +171,17 @@ class NGCConfig:
         return NGCConfig.from_dict({**self.to_dict(), **changes})
 
 
-
-def legacy_recipe(data: dict[str, Any]) -> dict[str, Any]:
-    """The recipe fields a config dict of a checkpoint written before the split carries
-    (empty for newer ones): its training settings, kept as provenance."""
-    return {name: data[name] for name in LEGACY_RECIPE_FIELDS if name in data}
+def split_legacy_config(data: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``(architecture, recipe)`` of a checkpoint's config dict: for one written before the
+    architecture was split from the recipe, its training settings
+    (:data:`LEGACY_RECIPE_FIELDS`) go to the recipe, kept as provenance, and a removed
+    flag (:data:`REMOVED_FLAGS`) is dropped at the value the network keeps and refused
+    (ValueError) at any other; a newer config is returned as it is, with no recipe."""
+    removed = [f'{name}={data[name]!r} (now always {value!r})'
+               for name, value in REMOVED_FLAGS.items() if name in data and data[name] != value]
+    if removed:
+        raise ValueError(f'this network uses settings that were removed: {", ".join(removed)}')
+    recipe = {name: data[name] for name in LEGACY_RECIPE_FIELDS if name in data}
+    architecture = {name: value for name, value in data.items()
+                    if name not in recipe and name not in REMOVED_FLAGS}
+    return architecture, recipe

@@ -37,6 +37,9 @@ class LossConfig:
             raise ValueError(f'loss_lambda must lie in [0, 1] (got {self.loss_lambda})')
         if not self.huber_delta > 0:
             raise ValueError(f'huber_delta must be > 0 (got {self.huber_delta})')
+        for name in ('crf_l2', 'unit_penalty_weight'):
+            if not getattr(self, name) >= 0:
+                raise ValueError(f'{name} must be >= 0 (got {getattr(self, name)})')
 
     @property
     def predicts(self) -> bool:

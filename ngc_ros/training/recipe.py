@@ -18,6 +18,9 @@ from ngc_ros.model.losses import LossConfig
 
 #: The flat names of the loss settings, as YAML files and flags give them.
 LOSS_FIELDS = tuple(f.name for f in fields(LossConfig))
+#: Settings older recipes had, and the value at which they changed nothing: a recorded
+#: run that used another value is not this recipe (``--resume`` refuses it).
+RETIRED_SETTINGS: dict[str, Any] = {'weight_decay': 0.0, 'loss_from_joint': 0}
 
 
 @dataclass(frozen=True)
@@ -77,11 +80,15 @@ class TrainingConfig:
     def differences(self, recorded: dict[str, Any], allowed: tuple[str, ...] = ()
                     ) -> list[str]:
         """Settings of a recorded recipe (an older run's flat dict) that differ from this
-        one, ``allowed`` aside; a name the record lacks counts at its default."""
+        one, ``allowed`` aside; a name the record lacks counts at its default, and a
+        retired setting (:data:`RETIRED_SETTINGS`) at its neutral value."""
         defaults, mine = TrainingConfig().to_dict(), self.to_dict()
-        return [f'{name}: {recorded.get(name, defaults[name])!r} -> {mine[name]!r}'
-                for name in mine
-                if name not in allowed and recorded.get(name, defaults[name]) != mine[name]]
+        changed = [f'{name}: {recorded.get(name, defaults[name])!r} -> {mine[name]!r}'
+                   for name in mine
+                   if name not in allowed and recorded.get(name, defaults[name]) != mine[name]]
+        return changed + [f'{name}: {recorded[name]!r} (no longer a setting)'
+                          for name, neutral in RETIRED_SETTINGS.items()
+                          if recorded.get(name, neutral) != neutral]
 
 
 #: Every flat recipe name, in the order of :meth:`TrainingConfig.to_dict`.

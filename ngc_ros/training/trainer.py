@@ -190,8 +190,10 @@ class Trainer:
             raise CheckpointError(f'{path}: not an ngc_ros training state')
         saved = CheckpointMeta.from_json(state['meta'])
         changed = self.recipe.differences(saved.training.get('recipe', {}), RESUMABLE_CHANGES)
-        if saved.config != self.meta.config or changed:
-            what = f' ({"; ".join(changed)})' if changed else ' (another network)'
+        if saved.config != self.meta.config:
+            changed.insert(0, 'another network')
+        if changed:
+            what = f' ({"; ".join(changed)})'
             raise CheckpointError(f'{path}: was trained with another configuration{what}; '
                                   'resume with the same flags (only --epochs may change) '
                                   'or start a new --out folder')

@@ -174,6 +174,7 @@ def test_the_config_refuses_values_that_cannot_build_a_network(change, message):
     ({'grad_clip': -1.0}, 'grad_clip must be >= 0'),
     ({'loss_lambda': 1.5}, r'loss_lambda must lie in \[0, 1\]'),
     ({'huber_delta': 0.0}, 'huber_delta must be > 0'),
+    ({'crf_l2': -1e-4}, 'crf_l2 must be >= 0'),
     ({'weight_decay': 1e-4}, r"unknown training settings: \['weight_decay'\]"),
 ])
 def test_the_recipe_refuses_values_that_cannot_train(change, message):
@@ -193,6 +194,10 @@ def test_the_recipe_is_flat_in_files_and_records_and_round_trips():
     assert recipe.differences(record) == []
     assert recipe.differences({**flat, 'epochs': 9}, allowed=('epochs',)) == []
     assert recipe.differences({**flat, 'loss_lambda': 0.4}) == ['loss_lambda: 0.4 -> 0.7']
+    # A run recorded with a retired setting at another value than its neutral one.
+    assert recipe.differences({**flat, 'weight_decay': 0.0, 'loss_from_joint': 0}) == []
+    assert recipe.differences({**flat, 'weight_decay': 1e-4}) == [
+        'weight_decay: 0.0001 (no longer a setting)']
 
 
 def test_the_run_records_its_recipe_in_every_checkpoint(tmp_path):

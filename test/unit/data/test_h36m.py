@@ -222,7 +222,7 @@ def test_a_constant_step_and_turn_walk_a_circle_of_the_known_radius():
                                rtol=1e-9)
 
 
-@pytest.mark.skipif(not (h36m.dataset_root(SHARED_H36M) / 'S1').is_dir(),
+@pytest.mark.skipif(not (SHARED_H36M / 'S1').is_dir(),
                     reason='the Human3.6M release is not in ../shared/data/h36m')
 def test_a_real_walker_travels_and_the_stance_foot_stays_planted():
     frames = h36m.read_recording(h36m.recording_path(h36m.dataset_root(SHARED_H36M), 1,

@@ -624,6 +624,7 @@ def test_h36m_recognition_scores_every_window_of_every_s5_file_present(tmp_path)
     results = evaluate_h36m_recognition(runner, tmp_path)
     assert sorted(results.sequences) == ['S5/eating_2', 'S5/walking_1', 'S5/walking_2']
     assert 'smoking' in results.unscored_actions and 'walking' not in results.unscored_actions
+    assert results.absent_files == ('S5/eating_1',)
     assert results.confusion.sum() == 21 + 13 + 21
     recordings = h36m.load_h36m(tmp_path, [5], ['walking', 'eating'], missing=[])
     expected = np.zeros((3, 3), dtype=np.int64)

@@ -199,13 +199,28 @@ def test_metadata_from_before_the_recipe_split_reads_with_its_recipe_as_provenan
 
 
 @pytest.mark.parametrize('flag,value', [('velocity_residual', True),
-                                        ('scaled_attention', False),
-                                        ('weight_decay', 1e-4), ('loss_from_joint', 2)])
-def test_a_checkpoint_using_a_removed_flag_is_refused_by_name(flag, value):
+                                        ('scaled_attention', False)])
+def test_a_checkpoint_using_a_removed_network_flag_is_refused_by_name(flag, value):
     old = json.loads(make_meta(small_config()).to_json())
     old['config'].update({**LEGACY_CONFIG_EXTRAS, flag: value})
     with pytest.raises(CheckpointError, match=f'removed: {flag}={value!r}'):
         CheckpointMeta.from_json(json.dumps(old))
+
+
+def test_a_checkpoint_trained_with_a_retired_setting_loads_and_records_it():
+    """weight_decay and loss_from_joint changed the training, not the network."""
+    old = json.loads(make_meta(small_config()).to_json())
+    old['config'].update({**LEGACY_CONFIG_EXTRAS, 'weight_decay': 1e-4, 'loss_from_joint': 2})
+    read = CheckpointMeta.from_json(json.dumps(old))
+    assert read.config == small_config()
+    assert read.training['recipe']['weight_decay'] == 1e-4
+    assert read.training['recipe']['loss_from_joint'] == 2
+
+
+def test_the_network_config_refuses_recipe_names():
+    for name in ('loss_lambda', 'epochs', 'batch_size', 'weight_decay'):
+        with pytest.raises(ValueError, match='unknown NGCConfig fields'):
+            small_config().replace(**{name: 1})
 
 
 def test_the_shipped_checkpoints_written_before_the_split_still_load():
