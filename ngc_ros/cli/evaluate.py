@@ -125,14 +125,15 @@ def _checkpoint_path(model: str) -> Path:
     return path
 
 
-def _motion_actions(args: argparse.Namespace, split: dict[str, str]) -> tuple[str, ...]:
-    """The requested actions, or every one the test split has (skipped ones are reported)."""
+def _motion_actions(args: argparse.Namespace) -> tuple[str, ...]:
+    """The requested actions, or every one the split has files of (skipped ones are
+    reported)."""
     known, discover = dataset(args.dataset).actions, _evaluation(args).test_actions
     if args.actions is not None:
         return tuple(a.strip() for a in args.actions.split(',') if a.strip())
     if discover is None:
         return known
-    present, absent = discover(args.data_dir, known, **split)
+    present, absent = discover(args.data_dir, args.split, known)
     if absent:
         print(f'evaluate: skipped (no {args.split} files in {args.data_dir}): '
               f'{", ".join(absent)}', file=sys.stderr)
@@ -174,9 +175,9 @@ def _run_motion(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
     evaluation = _evaluation(args)
     evaluate = evaluation.function()
     predictors = [_motion_predictor(model, args.device) for model in args.model]
-    split = _split(args)
+    _split(args)    # a split this dataset lacks: refused before any file is read
     _warn_if_refit(args, predictors)
-    actions = _motion_actions(args, split)
+    actions = _motion_actions(args)
     target_length = TARGET_LENGTHS[args.horizon or evaluation.horizon]
     options = _protocol_options(args)
     results = [evaluate(predictor, args.data_dir, actions, target_length, **options)

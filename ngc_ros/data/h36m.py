@@ -96,9 +96,10 @@ def recording_path(data_dir: Path | str, subject: int, action: str, subaction: i
     return Path(data_dir) / f'S{subject}' / f'{action}_{subaction}.txt'
 
 
-def available_actions(data_dir: Path | str, actions: Iterable[str] = ACTIONS,
-                      split: str = 'test') -> tuple[tuple[str, ...], tuple[str, ...]]:
-    """``(present, absent)`` of ``actions`` for an evaluation split of ``data_dir``.
+def available_actions(data_dir: Path | str, split: str = 'test',
+                      actions: Iterable[str] = ACTIONS) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """``(present, absent)`` of ``actions`` for an evaluation split of ``data_dir`` (the
+    arguments of :func:`ngc_ros.data.cmu_li.available_actions`).
 
     ``test``: both of S5's files (Martinez et al.'s draws take four sequences from
     each); ``validation``: at least one of S11's (its dense sequences use what is

@@ -22,12 +22,6 @@ from ngc_ros.evaluation.published import published_rows, table_ii_rows
 from ngc_ros.evaluation.recognition import evaluate_ntu
 
 
-def _cmu_li_test_actions(data_dir: Path, known: tuple[str, ...], split: str = 'test'
-                         ) -> tuple[tuple[str, ...], tuple[str, ...]]:
-    """(present, absent) of ``known`` in an evaluation split: the release lacks some."""
-    return cmu_li.available_actions(data_dir, split, known)
-
-
 @dataclass(frozen=True)
 class Evaluation:
     """The benchmark ``evaluate`` runs on a dataset.
@@ -47,9 +41,10 @@ class Evaluation:
     protocol: Callable[..., Any] | None = None
     horizon: str | None = None
     """motion: the default horizon, ``short`` or ``long``."""
-    test_actions: Callable[[Path, tuple[str, ...]],
+    test_actions: Callable[[Path, str, tuple[str, ...]],
                            tuple[tuple[str, ...], tuple[str, ...]]] | None = None
-    """motion: (present, absent) actions of the test files, where some may be missing."""
+    """motion: ``(data_dir, split, actions) -> (present, absent)`` actions of a split's
+    files, where some may be missing."""
     published: Callable[..., Any] | None = None
     """motion: ``action -> {row: {ms: error}}`` of the paper's table, set beside ours."""
     recognition: Callable[..., Any] | None = None
@@ -76,7 +71,7 @@ BENCHMARKS: dict[str, Evaluation] = {
                        h36m.available_actions, table_ii_rows, evaluate_h36m_recognition,
                        h36m.EVALUATION_SPLITS),
     'cmu-li': Evaluation('motion', 'DIR/test/{action}/{action}_N.txt', evaluate_cmu, 'long',
-                         _cmu_li_test_actions, published_rows, evaluate_cmu_recognition,
+                         cmu_li.available_actions, published_rows, evaluate_cmu_recognition,
                          cmu_li.EVALUATION_SPLITS, dense=True),
     'cmu-li-positions': Evaluation('tracker', 'DIR/test/{action}/{action}_N.txt'),
     'h36m-cmu-positions': Evaluation(

@@ -108,13 +108,14 @@ def test_evaluation_splits_offer_the_actions_whose_files_the_protocol_needs(tmp_
     (tmp_path / 'S5' / 'smoking_1.txt.xz').write_bytes(lzma.compress(text))
     (tmp_path / 'S5' / 'smoking_2.txt.xz').write_bytes(lzma.compress(text))
     actions = ('walking', 'eating', 'smoking')
-    assert h36m.available_actions(tmp_path, actions) == (('walking', 'smoking'), ('eating',))
-    assert h36m.available_actions(tmp_path, actions, 'validation') == (
+    assert h36m.available_actions(tmp_path, 'test', actions) == (
+        ('walking', 'smoking'), ('eating',))
+    assert h36m.available_actions(tmp_path, 'validation', actions) == (
         ('eating',), ('walking', 'smoking'))
     with pytest.raises(ValueError, match='unknown H3.6M split'):
-        h36m.available_actions(tmp_path, actions, 'train')
+        h36m.available_actions(tmp_path, 'train', actions)
     with pytest.raises(UnknownNameError):
-        h36m.available_actions(tmp_path, ['jogging'])
+        h36m.available_actions(tmp_path, 'test', ['jogging'])
 
 
 @pytest.mark.parametrize('given', ['unpacked', 'unpacked/h3.6m', 'unpacked/h3.6m/dataset'])
