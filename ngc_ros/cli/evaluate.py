@@ -348,7 +348,11 @@ def _run_people(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
             f'S5 walking takes streamed through the core (30 Hz Kinect-like tracker): '
             f'walking on {100 * results.walking_share():.1f} % of the ticks where the person '
             f'walks, {100 * results.take_share():.1f} % of all ({walking})\n'
-            f'{delay_summary(results.change_delays())}\n')
+            f'{delay_summary(results.change_delays())}\n'
+            'the same takes as other walkers and trackers give them (walking on the ticks '
+            'where the person walks): '
+            + ', '.join(f'{view} {100 * results.walking_share(view):.1f} %'
+                        for view in results.walker_views) + '\n')
     if results.sensors:
         text += ('\nreal sensor recordings, streamed at their own stamps and scored against '
                  f'their own later frames (mm)\n\n{format_stream_scores(results.sensors, period)}')
@@ -365,6 +369,8 @@ def _run_people(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
                    for r in results.motion],
         'recognition': recognition.record(), 'walking_share': results.walking_share(),
         'walking_share_of_takes': results.take_share(),
+        'walking_share_by_view': {view: results.walking_share(view)
+                                  for view in results.walker_views},
         'walk_change_delays': [vars(d) for d in results.change_delays()],
         'walking': [s.record() for s in results.walking],
         'sensors': [s.record() for s in results.sensors],

@@ -21,6 +21,7 @@ import numpy as np
 from ngc_ros.data import cmu_li
 from ngc_ros.data.clip_windows import LabelledClip, heading_joints, windows_for
 from ngc_ros.data.layouts import get_layout, joint_mapping, remap
+from ngc_ros.data.ntu_joint_maps import TO_NTU_25
 from ngc_ros.data.sensor_noise import sampled_tracker_noise
 from ngc_ros.data.tracker_stream import (
     JointNoise,
@@ -61,6 +62,21 @@ def recorded_clips(data_dir: Path | str, split: str, actions: tuple[str, ...],
                                  np.full(len(frames), class_names.index(a)),
                                  cmu_li.RECORDED_RATE_HZ, f'{split}/{a}_{n}')
             for (a, n), frames in recordings.items()}
+
+
+def tracker_joints(positions: np.ndarray, layout: str) -> np.ndarray:
+    """``positions (T, 25, 3)`` on NTU-25 as a tracker of ``layout`` reports them: each of its
+    joints the NTU-25 joint its built-in table copies it into (a Kinect v1's HIP_CENTER is
+    SpineBase, NiTE's FOOT the ankle; :mod:`ngc_ros.data.ntu_joint_maps`), so that mapping
+    the result back onto NTU-25 is what the node does with that tracker's frames."""
+    target = get_layout(layout)
+    table = TO_NTU_25.get(layout, {})
+    copied = {source: joint for joint, source in table.items() if isinstance(source, str)}
+    absent = [joint for joint in target.joint_names if joint not in copied]
+    if absent:
+        raise ValueError(f'{layout}: joints {absent} are not copied into {LAYOUT}')
+    ntu = get_layout(LAYOUT)
+    return np.asarray(positions)[:, [ntu.index(copied[j]) for j in target.joint_names]]
 
 
 def tracked_clip(clip: LabelledClip, period_s: float, rate_hz: float,

@@ -12,6 +12,10 @@
 * **S5 walking takes, streamed**: each take of the ``walking`` class through a Kinect-like
   30 Hz tracker into the core, tick by tick, as the node runs (label filter included):
   the share of ticks published ``walking`` and the label changes per minute.
+* **Other walkers and trackers**: the same takes streamed as people who walk otherwise
+  (knees bent, trunk leant, hands held in front: :data:`WALKER_VIEWS`) and as trackers
+  with other joint sets report them (Kinect v1, NiTE), mapped onto NTU-25 by the node's
+  tables: none of these was trained on.
 * **Real sensors** (``real_sensors/``, where present): every recording streamed through
   the core at its real stamps and scored against its own later frames
   (:mod:`ngc_ros.evaluation.stream_scoring`): what a user replaying the converted bag
@@ -32,7 +36,8 @@ from ngc_ros.data import h36m, taxonomy
 from ngc_ros.data.clip_windows import LabelledClip
 from ngc_ros.data.motion_segments import equal_runs
 from ngc_ros.data.sensor_noise import kinect_like_stream
-from ngc_ros.data.tracker_views import LAYOUT, windows_of
+from ngc_ros.data.tracker_views import LAYOUT, tracker_joints, windows_of
+from ngc_ros.data.walking_styles import WalkingStyle, restyle
 from ngc_ros.evaluation.bound_benchmark import BoundSet, evaluate_bounds
 from ngc_ros.evaluation.cmu_recognition import RecognitionResults, score_recognition
 from ngc_ros.evaluation.stream_scoring import StreamScore, score_stream
@@ -46,6 +51,21 @@ SEED = 2025
 #: A walk or a stop shorter than this is not a change of activity (the ground-truth rule
 #: flickers where a walk slows down).
 MIN_STRETCH_S = 1.0
+#: S5's walking takes as other people and other trackers would give them (none of them
+#: trained on): each view's walking style (:mod:`ngc_ros.data.walking_styles`; None: the
+#: take as recorded) and the tracker's joint layout, mapped onto NTU-25 by the node's
+#: own tables.
+WALKER_VIEWS: dict[str, tuple[WalkingStyle | None, str]] = {
+    'knees bent (pelvis 12 % lower)': (WalkingStyle(0.12, 0.0), LAYOUT),
+    'trunk leant 20 deg forward': (WalkingStyle(0.0, np.radians(20.0)), LAYOUT),
+    'hands held in front (carrying)': (WalkingStyle(0.0, 0.0, np.radians(20.0),
+                                                    np.radians(90.0), np.radians(30.0)),
+                                       LAYOUT),
+    'all three': (WalkingStyle(0.12, np.radians(20.0), np.radians(20.0), np.radians(90.0),
+                               np.radians(30.0)), LAYOUT),
+    'Kinect v1 joints (kinect-v1-20)': (None, 'kinect-v1-20'),
+    'NiTE joints (openni-15)': (None, 'openni-15'),
+}
 
 
 @dataclass(frozen=True)
@@ -108,14 +128,19 @@ class PeopleResults:
     #: The bounds' coverage per data set (empty: not asked for, or no bounds).
     bounds: list[BoundSet] = field(default_factory=list)
 
-    def walking_share(self) -> float:
+    #: Per :data:`WALKER_VIEWS` name: the same takes, streamed as that view gives them.
+    walker_views: dict[str, list[StreamScore]] = field(default_factory=dict)
+
+    def walking_share(self, view: str | None = None) -> float:
         """Share of the ticks of S5's walking takes at which the person walks (the pelvis
         travels) that are published ``walking``: a walking take's stops (``walkingdog``
-        stands for about half of its frames) are ``standing`` by the same rule."""
+        stands for about half of its frames) are ``standing`` by the same rule. ``view``:
+        as one of :data:`WALKER_VIEWS` streams them (None: as recorded)."""
+        scores = self.walking if view is None else self.walker_views[view]
         ticks = sum(int(w.sum()) for w in self.walks)
         hits = sum(int(sum(label == 'walking' for label, walks in
                            zip(s.labels, w, strict=True) if walks))
-                   for s, w in zip(self.walking, self.walks, strict=True))
+                   for s, w in zip(scores, self.walks, strict=True))
         return hits / max(ticks, 1)
 
     def change_delays(self) -> list[ChangeDelay]:
@@ -164,12 +189,18 @@ def s5_recognition(runner: Any, clips: list[LabelledClip], stride: int = 2
     return score_recognition(runner, files, tuple(meta.class_names))
 
 
-def streamed_take(runner: Any, clip: LabelledClip, seed: int
+def streamed_take(runner: Any, clip: LabelledClip, seed: int,
+                  style: WalkingStyle | None = None, layout: str = LAYOUT
                   ) -> tuple[StreamScore, np.ndarray]:
     """One take as a drawn Kinect-like tracker delivers it (30 Hz), through the core; and
-    per tick whether the take's label at that instant is ``walking``."""
-    times, frames = kinect_like_stream(clip.positions, clip.fps, seed)
-    score = score_stream(clip.name, runner, times, frames, LAYOUT)
+    per tick whether the take's label at that instant is ``walking``. With ``style`` the
+    person moves so (the labels stay the take's); with another ``layout`` the tracker
+    reports that layout's joints (:func:`~ngc_ros.data.tracker_views.tracker_joints`)."""
+    positions = clip.positions if style is None else restyle(clip.positions, style)
+    times, frames = kinect_like_stream(positions, clip.fps, seed)
+    if layout != LAYOUT:
+        frames = tracker_joints(frames, layout)
+    score = score_stream(clip.name, runner, times, frames, layout)
     frame = np.clip(np.rint(np.asarray(score.stamps_s) * clip.fps).astype(np.int64), 0,
                     len(clip.labels) - 1)
     return score, clip.labels[frame] == taxonomy.class_index('walking')
@@ -191,9 +222,12 @@ def evaluate_people(runner: Any, data_dir: Path | str, sensors: list | None = No
     walks = [c for c in clips if taxonomy.taxonomy_class(c.name.split('/')[1].rsplit('_', 1)[0])
              == 'walking']
     streamed = [streamed_take(runner, clip, SEED + i) for i, clip in enumerate(walks)]
+    views = {name: [streamed_take(runner, clip, SEED + i, style, layout)[0]
+                    for i, clip in enumerate(walks)]
+             for name, (style, layout) in WALKER_VIEWS.items()}
     scored = [score_stream(r.name, runner, r.stamps_s, r.positions, r.layout, r.up_axis)
               for r in sensors or []]
     coverage = (evaluate_bounds(runner, data_dir, clips, sensors or [], scored)
                 if bounds and meta.bound_levels else [])
     return PeopleResults(motion, recognition, [score for score, _ in streamed], scored,
-                         [truth for _, truth in streamed], coverage)
+                         [truth for _, truth in streamed], coverage, views)

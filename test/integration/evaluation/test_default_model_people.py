@@ -15,7 +15,7 @@ from bag_helpers import REPO
 from ngc_ros.bags.offline_replay import load_parameters, run_offline_replay
 from ngc_ros.data import taxonomy
 from ngc_ros.data.real_sensors import load_real_sensors
-from ngc_ros.evaluation.people_benchmark import evaluate_people
+from ngc_ros.evaluation.people_benchmark import WALKER_VIEWS, evaluate_people
 from ngc_ros.model.runner import ModelRunner
 
 DATA = REPO.parent / 'shared' / 'data'
@@ -62,6 +62,15 @@ def test_s5_held_still_is_not_worse_than_standing_still(results):
 @needs_h36m
 def test_s5_walking_takes_are_walking_on_most_ticks_where_the_person_walks(results):
     assert results.walking_share() >= 0.8, [s.label_shares() for s in results.walking]
+
+
+@needs_h36m
+@pytest.mark.parametrize('view', list(WALKER_VIEWS))
+def test_s5_walks_are_walking_as_other_walkers_and_trackers_give_them(results, view):
+    """People who walk otherwise (knees bent, leant, carrying) and trackers with other
+    joint sets (Kinect v1, NiTE): none was trained on."""
+    assert results.walking_share(view) >= 0.8, [s.label_shares()
+                                                 for s in results.walker_views[view]]
 
 
 @needs_sensors

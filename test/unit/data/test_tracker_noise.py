@@ -6,6 +6,8 @@ from bag_helpers import CMU_LI
 
 from ngc_ros.data import cmu_li
 from ngc_ros.data.clip_windows import LabelledClip
+from ngc_ros.data.layouts import get_layout, joint_mapping, remap
+from ngc_ros.data.ntu_joint_maps import TO_NTU_25
 from ngc_ros.data.tracker_stream import (
     JointNoise,
     TrackerImperfections,
@@ -17,6 +19,7 @@ from ngc_ros.data.tracker_views import (
     condition_clips,
     ntu_positions,
     slow_clip,
+    tracker_joints,
 )
 
 
@@ -73,3 +76,22 @@ def test_real_cmu_walk_is_a_person_walking_at_120_hz():
     assert 0.5 < np.median(speed) < 2.0       # m/s: a walk only at the true 120 Hz
 
 
+
+
+@pytest.mark.parametrize('layout', ['kinect-v1-20', 'openni-15'])
+def test_other_trackers_report_the_joints_their_tables_copy(layout):
+    """An NTU-25 body as a Kinect v1 / NiTE tracker reports it: mapped back by the node's
+    table, every joint the table copies is the body's own; the rest are synthesised."""
+    body = np.random.default_rng(1).normal(size=(4, 25, 3))
+    seen = tracker_joints(body, layout)
+    assert seen.shape == (4, len(get_layout(layout).joint_names), 3)
+    back = remap(seen, joint_mapping(get_layout(layout), get_layout('ntu-25')))
+    ntu = get_layout('ntu-25')
+    copied = [ntu.index(j) for j, source in TO_NTU_25[layout].items() if isinstance(source, str)]
+    np.testing.assert_array_equal(back[:, copied], body[:, copied])
+    assert not np.allclose(back, body)          # synthesised joints are not the body's
+
+
+def test_a_tracker_whose_joints_ntu_lacks_is_refused():
+    with pytest.raises(ValueError, match='SPINE_CHEST'):
+        tracker_joints(np.zeros((1, 25, 3)), 'k4abt-32')
