@@ -13,9 +13,9 @@
   30 Hz tracker into the core, tick by tick, as the node runs (label filter included):
   the share of ticks published ``walking`` and the label changes per minute.
 * **Other walkers and trackers**: the same takes streamed as people who walk otherwise
-  (knees bent, trunk leant, hands held in front: :data:`WALKER_VIEWS`) and as trackers
-  with other joint sets report them (Kinect v1, NiTE), mapped onto NTU-25 by the node's
-  tables: none of these was trained on.
+  (knees bent, trunk leant, hands held in front, at half the speed: :data:`WALKER_VIEWS`)
+  and as trackers with other joint sets report them (Kinect v1, NiTE), mapped onto
+  NTU-25 by the node's tables: none of these was trained on.
 * **Real sensors** (``real_sensors/``, where present): every recording streamed through
   the core at its real stamps and scored against its own later frames
   (:mod:`ngc_ros.evaluation.stream_scoring`): what a user replaying the converted bag
@@ -34,7 +34,8 @@ import numpy as np
 
 from ngc_ros.data import h36m, taxonomy
 from ngc_ros.data.clip_windows import LabelledClip
-from ngc_ros.data.motion_segments import equal_runs
+from ngc_ros.data.layouts import get_layout
+from ngc_ros.data.motion_segments import equal_runs, locomotion_mask
 from ngc_ros.data.sensor_noise import kinect_like_stream
 from ngc_ros.data.tracker_views import LAYOUT, tracker_joints, windows_of
 from ngc_ros.data.walking_styles import WalkingStyle, restyle
@@ -51,20 +52,30 @@ SEED = 2025
 #: A walk or a stop shorter than this is not a change of activity (the ground-truth rule
 #: flickers where a walk slows down).
 MIN_STRETCH_S = 1.0
+@dataclass(frozen=True)
+class WalkerView:
+    """How another person or tracker would give a walking take: the person's walking style
+    (:mod:`ngc_ros.data.walking_styles`; None: as recorded), their speed (a factor on the
+    take's), and the tracker's joint layout, mapped onto NTU-25 by the node's own tables."""
+
+    style: WalkingStyle | None = None
+    speed: float = 1.0
+    layout: str = LAYOUT
+
+
 #: S5's walking takes as other people and other trackers would give them (none of them
-#: trained on): each view's walking style (:mod:`ngc_ros.data.walking_styles`; None: the
-#: take as recorded) and the tracker's joint layout, mapped onto NTU-25 by the node's
-#: own tables.
-WALKER_VIEWS: dict[str, tuple[WalkingStyle | None, str]] = {
-    'knees bent (pelvis 12 % lower)': (WalkingStyle(0.12, 0.0), LAYOUT),
-    'trunk leant 20 deg forward': (WalkingStyle(0.0, np.radians(20.0)), LAYOUT),
-    'hands held in front (carrying)': (WalkingStyle(0.0, 0.0, np.radians(20.0),
-                                                    np.radians(90.0), np.radians(30.0)),
-                                       LAYOUT),
-    'all three': (WalkingStyle(0.12, np.radians(20.0), np.radians(20.0), np.radians(90.0),
-                               np.radians(30.0)), LAYOUT),
-    'Kinect v1 joints (kinect-v1-20)': (None, 'kinect-v1-20'),
-    'NiTE joints (openni-15)': (None, 'openni-15'),
+#: trained on). A slower take is labelled by the ground truth's rule at its own speed: its
+#: walking frames stay ``walking`` where the pelvis still travels over 0.3 m/s.
+WALKER_VIEWS: dict[str, WalkerView] = {
+    'knees bent (pelvis 12 % lower)': WalkerView(WalkingStyle(0.12, 0.0)),
+    'trunk leant 20 deg forward': WalkerView(WalkingStyle(0.0, np.radians(20.0))),
+    'hands held in front (carrying)': WalkerView(WalkingStyle(
+        0.0, 0.0, np.radians(20.0), np.radians(90.0), np.radians(30.0))),
+    'all three': WalkerView(WalkingStyle(
+        0.12, np.radians(20.0), np.radians(20.0), np.radians(90.0), np.radians(30.0))),
+    'at half the speed': WalkerView(speed=0.5),
+    'Kinect v1 joints (kinect-v1-20)': WalkerView(layout='kinect-v1-20'),
+    'NiTE joints (openni-15)': WalkerView(layout='openni-15'),
 }
 
 
@@ -128,19 +139,22 @@ class PeopleResults:
     #: The bounds' coverage per data set (empty: not asked for, or no bounds).
     bounds: list[BoundSet] = field(default_factory=list)
 
-    #: Per :data:`WALKER_VIEWS` name: the same takes, streamed as that view gives them.
-    walker_views: dict[str, list[StreamScore]] = field(default_factory=dict)
+    #: Per :data:`WALKER_VIEWS` name: the same takes streamed as that view gives them, and
+    #: per take and tick whether the person walks.
+    walker_views: dict[str, tuple[list[StreamScore], list[np.ndarray]]] = field(
+        default_factory=dict)
 
     def walking_share(self, view: str | None = None) -> float:
         """Share of the ticks of S5's walking takes at which the person walks (the pelvis
         travels) that are published ``walking``: a walking take's stops (``walkingdog``
         stands for about half of its frames) are ``standing`` by the same rule. ``view``:
         as one of :data:`WALKER_VIEWS` streams them (None: as recorded)."""
-        scores = self.walking if view is None else self.walker_views[view]
-        ticks = sum(int(w.sum()) for w in self.walks)
-        hits = sum(int(sum(label == 'walking' for label, walks in
-                           zip(s.labels, w, strict=True) if walks))
-                   for s, w in zip(scores, self.walks, strict=True))
+        scores, walks = ((self.walking, self.walks) if view is None
+                         else self.walker_views[view])
+        ticks = sum(int(w.sum()) for w in walks)
+        hits = sum(int(sum(label == 'walking' for label, walking in
+                           zip(s.labels, w, strict=True) if walking))
+                   for s, w in zip(scores, walks, strict=True))
         return hits / max(ticks, 1)
 
     def change_delays(self) -> list[ChangeDelay]:
@@ -189,18 +203,33 @@ def s5_recognition(runner: Any, clips: list[LabelledClip], stride: int = 2
     return score_recognition(runner, files, tuple(meta.class_names))
 
 
+def slowed(clip: LabelledClip, speed: float) -> LabelledClip:
+    """``clip`` played at ``speed`` times its pace, its ``walking`` frames ``standing``
+    where the pelvis no longer travels fast enough to count as walking
+    (:func:`~ngc_ros.data.motion_segments.locomotion_mask`)."""
+    fps = clip.fps * speed
+    moving = locomotion_mask(clip.positions, fps, get_layout(LAYOUT).index('SpineBase'))
+    walking = clip.labels == taxonomy.class_index('walking')
+    labels = np.where(walking & ~moving, taxonomy.class_index('standing'), clip.labels)
+    return LabelledClip(clip.positions, labels, fps, clip.name)
+
+
 def streamed_take(runner: Any, clip: LabelledClip, seed: int,
-                  style: WalkingStyle | None = None, layout: str = LAYOUT
-                  ) -> tuple[StreamScore, np.ndarray]:
+                  view: WalkerView = WalkerView()) -> tuple[StreamScore, np.ndarray]:
     """One take as a drawn Kinect-like tracker delivers it (30 Hz), through the core; and
-    per tick whether the take's label at that instant is ``walking``. With ``style`` the
-    person moves so (the labels stay the take's); with another ``layout`` the tracker
-    reports that layout's joints (:func:`~ngc_ros.data.tracker_views.tracker_joints`)."""
-    positions = clip.positions if style is None else restyle(clip.positions, style)
-    times, frames = kinect_like_stream(positions, clip.fps, seed)
-    if layout != LAYOUT:
-        frames = tracker_joints(frames, layout)
-    score = score_stream(clip.name, runner, times, frames, layout)
+    per tick whether the take's label at that instant is ``walking``. Another ``view``
+    restyles the person (the labels stay the take's), slows them down (:func:`slowed`)
+    and has the tracker report its layout's joints
+    (:func:`~ngc_ros.data.tracker_views.tracker_joints`)."""
+    if view.style is not None:
+        clip = LabelledClip(restyle(clip.positions, view.style), clip.labels, clip.fps,
+                            clip.name)
+    if view.speed != 1.0:
+        clip = slowed(clip, view.speed)
+    times, frames = kinect_like_stream(clip.positions, clip.fps, seed)
+    if view.layout != LAYOUT:
+        frames = tracker_joints(frames, view.layout)
+    score = score_stream(clip.name, runner, times, frames, view.layout)
     frame = np.clip(np.rint(np.asarray(score.stamps_s) * clip.fps).astype(np.int64), 0,
                     len(clip.labels) - 1)
     return score, clip.labels[frame] == taxonomy.class_index('walking')
@@ -222,9 +251,10 @@ def evaluate_people(runner: Any, data_dir: Path | str, sensors: list | None = No
     walks = [c for c in clips if taxonomy.taxonomy_class(c.name.split('/')[1].rsplit('_', 1)[0])
              == 'walking']
     streamed = [streamed_take(runner, clip, SEED + i) for i, clip in enumerate(walks)]
-    views = {name: [streamed_take(runner, clip, SEED + i, style, layout)[0]
-                    for i, clip in enumerate(walks)]
-             for name, (style, layout) in WALKER_VIEWS.items()}
+    views = {}
+    for name, view in WALKER_VIEWS.items():
+        taken = [streamed_take(runner, clip, SEED + i, view) for i, clip in enumerate(walks)]
+        views[name] = ([score for score, _ in taken], [truth for _, truth in taken])
     scored = [score_stream(r.name, runner, r.stamps_s, r.positions, r.layout, r.up_axis)
               for r in sensors or []]
     coverage = (evaluate_bounds(runner, data_dir, clips, sensors or [], scored)

@@ -67,10 +67,10 @@ def test_s5_walking_takes_are_walking_on_most_ticks_where_the_person_walks(resul
 @needs_h36m
 @pytest.mark.parametrize('view', list(WALKER_VIEWS))
 def test_s5_walks_are_walking_as_other_walkers_and_trackers_give_them(results, view):
-    """People who walk otherwise (knees bent, leant, carrying) and trackers with other
-    joint sets (Kinect v1, NiTE): none was trained on."""
+    """People who walk otherwise (knees bent, leant, carrying, slower) and trackers with
+    other joint sets (Kinect v1, NiTE): none was trained on."""
     assert results.walking_share(view) >= 0.8, [s.label_shares()
-                                                 for s in results.walker_views[view]]
+                                                 for s in results.walker_views[view][0]]
 
 
 @needs_sensors
