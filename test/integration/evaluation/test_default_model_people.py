@@ -131,8 +131,8 @@ def test_after_the_first_label_at_most_six_changes_a_minute(results, name):
     assert score.changes_after_first_label_per_minute <= 6.0, (name, score.label_shares())
 
 
-@pytest.mark.xfail(strict=True, reason='not reached: 11 % agreement, ball_sports on the crouched '
-                                       'walk of CMU subject 131 (README)')
+@pytest.mark.xfail(strict=True, reason='not reached: 11 % agreement on a stylised clip (lifted '
+                                       'knees, a squat, raised hands: README)')
 def test_the_demo_walk_is_walking(tmp_path):
     summary = run_offline_replay(REPO / 'bags' / 'demo_walk', tmp_path / 'out',
                                  load_parameters(), progress=False)
