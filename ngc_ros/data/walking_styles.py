@@ -27,7 +27,7 @@ from ngc_ros.data.layouts import get_layout
 
 LAYOUT = 'ntu-25'
 SIDES = ('Left', 'Right')
-#: Joints that hang from each hip and are moved by the knee's inverse kinematics.
+#: Each leg from the hip down: the knee is re-solved, the ankle and foot stay.
 LEG = ('Hip', 'Knee', 'Ankle', 'Foot')
 #: Each arm from the shoulder out, with the thumb hanging from the wrist.
 ARM = ('Shoulder', 'Elbow', 'Wrist', 'Hand', 'HandTip')
@@ -37,8 +37,8 @@ STRAIGHT_M = 0.01
 
 @dataclass(frozen=True)
 class WalkingStyle:
-    """One drawn person's style: how far the pelvis drops, how far the trunk leans, how
-    the arms are held (or ``None``: the clip's own arm motion)."""
+    """One person's way of walking: how far the pelvis drops, how far the trunk leans, how
+    the arms are held (or not: the clip's own arm motion)."""
 
     knee_drop: float
     """Pelvis lowered by this fraction of the clip's median hip-to-ankle distance."""
@@ -49,15 +49,17 @@ class WalkingStyle:
     elbow_rad: float = 1.4
     """Held arms: the elbow's bend (pi/2: forearm at a right angle to the upper arm), in
     the plane of the forearm's heading."""
-    inward: float = 0.3
+    inward_rad: float = 0.3
     """Held arms: the forearm's turn towards the body's midline (0 straight ahead)."""
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
+    """``v (..., 3)`` scaled to unit length (a zero vector stays near zero)."""
     return v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-9)
 
 
 def _index(*names: str) -> list[int]:
+    """The NTU-25 indices of ``names``."""
     layout = get_layout(LAYOUT)
     return [layout.index(name) for name in names]
 
@@ -180,5 +182,5 @@ def restyle(positions: np.ndarray, style: WalkingStyle) -> np.ndarray:
     out = bend_knees(positions, style.knee_drop * hip_to_ankle(positions))
     out = lean_trunk(out, style.lean_rad)
     if style.upper_arm_rad is not None:
-        out = hold_arms(out, style.upper_arm_rad, style.elbow_rad, style.inward)
+        out = hold_arms(out, style.upper_arm_rad, style.elbow_rad, style.inward_rad)
     return out
