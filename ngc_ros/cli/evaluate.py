@@ -318,6 +318,12 @@ def _position_runner(args: argparse.Namespace) -> tuple[str, Any]:
 
 
 
+def _ratio_range(errors: dict[str, Any]) -> str:
+    """'a-b': the lowest and highest ratio of NGC's error to zero velocity's per horizon."""
+    ratio = errors['NGC'] / errors['zero-velocity']
+    return f'{ratio.min():.2f}-{ratio.max():.2f}'
+
+
 def _run_people(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
     """The default model on H3.6M's test subject and on real tracker recordings."""
     from ngc_ros.data.real_sensors import load_real_sensors
@@ -350,8 +356,9 @@ def _run_people(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
             f'walks, {100 * results.take_share():.1f} % of all ({walking})\n'
             f'{delay_summary(results.change_delays())}\n'
             'the same takes as other walkers and trackers give them (walking on the ticks '
-            'where the person walks): '
-            + ', '.join(f'{view} {100 * results.walking_share(view):.1f} %'
+            'where the person walks; NGC over zero velocity, over the horizons): '
+            + ', '.join(f'{view} {100 * results.walking_share(view):.1f} % '
+                        f'({_ratio_range(results.view_errors(view))})'
                         for view in results.walker_views) + '\n')
     if results.sensors:
         text += ('\nreal sensor recordings, streamed at their own stamps and scored against '
@@ -371,6 +378,8 @@ def _run_people(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
         'walking_share_of_takes': results.take_share(),
         'walking_share_by_view': {view: results.walking_share(view)
                                   for view in results.walker_views},
+        'errors_by_view': {view: {k: v.tolist() for k, v in results.view_errors(view).items()}
+                           for view in results.walker_views},
         'walk_change_delays': [vars(d) for d in results.change_delays()],
         'walking': [s.record() for s in results.walking],
         'sensors': [s.record() for s in results.sensors],

@@ -157,6 +157,14 @@ class PeopleResults:
                    for s, w in zip(scores, walks, strict=True))
         return hits / max(ticks, 1)
 
+    def view_errors(self, view: str) -> dict[str, np.ndarray]:
+        """Per predictor, the mean joint error per horizon (m) over every scored tick of
+        the takes as :data:`WALKER_VIEWS` ``view`` streams them."""
+        scores = self.walker_views[view][0]
+        scored = sum(s.scored for s in scores)
+        return {name: sum(s.errors[name] * s.scored for s in scores) / np.maximum(scored, 1)
+                for name in scores[0].errors}
+
     def change_delays(self) -> list[ChangeDelay]:
         """How fast the label followed each walk's start and stop on S5's streamed takes."""
         return [delay for score, walks in zip(self.walking, self.walks, strict=True)

@@ -66,11 +66,15 @@ def test_s5_walking_takes_are_walking_on_most_ticks_where_the_person_walks(resul
 
 @needs_h36m
 @pytest.mark.parametrize('view', list(WALKER_VIEWS))
-def test_s5_walks_are_walking_as_other_walkers_and_trackers_give_them(results, view):
+def test_s5_walks_as_other_walkers_and_trackers_give_them_are_walking_and_predicted(results, view):
     """People who walk otherwise (knees bent, leant, carrying, slower) and trackers with
-    other joint sets (Kinect v1, NiTE): none was trained on."""
+    other joint sets (Kinect v1, NiTE), none trained on: said ``walking``, and predicted
+    better than zero and constant velocity at every horizon."""
     assert results.walking_share(view) >= 0.8, [s.label_shares()
                                                  for s in results.walker_views[view][0]]
+    errors = results.view_errors(view)
+    for baseline in ('zero-velocity', 'constant-velocity'):
+        assert np.all(errors['NGC'] < errors[baseline]), (view, baseline, errors)
 
 
 @needs_sensors
