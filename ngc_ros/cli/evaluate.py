@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from ngc_ros.data import h36m
 from ngc_ros.data.datasets import DATASETS, dataset, dataset_choice
 from ngc_ros.evaluation.checkpoint import CheckpointClassifier, CheckpointPredictor, load_runner
 from ngc_ros.evaluation.cmu_recognition import plot_confusion
@@ -86,7 +87,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help='cmu-li: validation = the same protocol on the training files '
                              'that training holds out (one per action); h36m: validation = '
                              'the held-out subject S11, every 10th sequence of every file; '
-                             'to compare settings without the test files (default: test)')
+                             'h36m-cmu-positions: validation = the people benchmark on S11 '
+                             'instead of S5, without the bounds; to compare settings '
+                             'without the test files (default: test)')
     parser.add_argument('--dense', action='store_true',
                         help='cmu-li: every 10th sequence of every file instead of the '
                              "literature's eight per file (not the published protocol: "
@@ -340,18 +343,21 @@ def _run_people(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
     if not sensors:
         print(f'evaluate: no real sensor recordings in {sensors_dir}: not scored',
               file=sys.stderr)
-    results = evaluate_people(runner, args.data_dir, sensors, bounds=True)
+    subject = h36m.split_subject(args.split)
+    results = evaluate_people(runner, args.data_dir, sensors, bounds=args.split == 'test',
+                              subject=subject)
     period = runner.meta.frame_period_s
     recognition = results.recognition
     walking = ', '.join(f'{s.name} {100 * s.labels.count("walking") / len(s.labels):.0f} % '
                         f'({s.label_changes_per_minute:.1f} changes/min)'
                         for s in results.walking)
-    text = (f'{args.dataset}: mean per-joint position error (mm), body frame, H3.6M S5\n\n'
+    text = (f'{args.dataset}: mean per-joint position error (mm), body frame, H3.6M '
+            f'S{subject}\n\n'
             f'{format_conditions(results.motion, period)}\n'
-            f'recognition on S5 (clean): per frame {recognition.frame_accuracy:.3f}, per '
+            f'recognition on S{subject} (clean): per frame {recognition.frame_accuracy:.3f}, per '
             f'sequence {recognition.sequence_accuracy:.3f}; per frame in the controller '
             f"label set {recognition.frame_accuracy_in('controller'):.3f}\n"
-            f'S5 walking takes streamed through the core (30 Hz Kinect-like tracker): '
+            f'S{subject} walking takes streamed through the core (30 Hz Kinect-like tracker): '
             f'walking on {100 * results.walking_share():.1f} % of the ticks where the person '
             f'walks, {100 * results.take_share():.1f} % of all ({walking})\n'
             f'{delay_summary(results.change_delays())}\n'
@@ -370,7 +376,8 @@ def _run_people(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
         plot_coverage(rows, period, args.coverage_plot)
         text += f'\ncoverage plot {args.coverage_plot}\n'
     record: dict[str, Any] = {
-        'dataset': args.dataset, 'model': model, 'unit': 'm',
+        'dataset': args.dataset, 'model': model, 'unit': 'm', 'split': args.split,
+        'subject': subject,
         'motion': [{'source': r.source, 'condition': r.condition, 'windows': r.windows,
                     'errors': {k: v.tolist() for k, v in r.errors.items()}}
                    for r in results.motion],

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ngc_ros.data.body_frame import body_frame
-from ngc_ros.data.interpolation import interpolate_frames
+from ngc_ros.data.interpolation import interpolate_frames, span_grid
 from ngc_ros.data.layouts import Layout
 from ngc_ros.data.windows import WindowSet, sliding_windows
 
@@ -47,8 +47,8 @@ def resample_clip(clip: LabelledClip, period_s: float, offset_s: float = 0.0
     Labels take the nearest original frame.
     """
     stamps = np.arange(len(clip.positions)) / clip.fps
-    grid = np.arange(offset_s, stamps[-1] + 1e-9, period_s)
-    positions = interpolate_frames(stamps, clip.positions, np.minimum(grid, stamps[-1]))
+    grid = span_grid(offset_s, stamps[-1], period_s)
+    positions = interpolate_frames(stamps, clip.positions, grid)
     nearest = np.clip(np.rint(grid * clip.fps).astype(int), 0, len(clip.labels) - 1)
     return positions, clip.labels[nearest]
 

@@ -109,14 +109,19 @@ def available_actions(data_dir: Path | str, split: str = 'test',
     instead of stopping.
     """
     actions = check_names(actions, ACTIONS, 'H3.6M action')
-    if split not in EVALUATION_SPLITS:
-        raise ValueError(f'unknown H3.6M split {split!r}; known: {", ".join(EVALUATION_SPLITS)}')
-    subject, needed = (TEST_SUBJECT, all) if split == 'test' else (VALIDATION_SUBJECT, any)
+    subject, needed = split_subject(split), (all if split == 'test' else any)
     root = dataset_root(data_dir)
     present = tuple(a for a in actions if needed(
         existing_motion_file(recording_path(root, subject, a, sub)).is_file()
         for sub in SUBACTIONS))
     return present, tuple(a for a in actions if a not in present)
+
+
+def split_subject(split: str) -> int:
+    """The subject an ``evaluate --split`` scores: S5 for ``test``, S11 for ``validation``."""
+    if split not in EVALUATION_SPLITS:
+        raise ValueError(f'unknown H3.6M split {split!r}; known: {", ".join(EVALUATION_SPLITS)}')
+    return TEST_SUBJECT if split == 'test' else VALIDATION_SUBJECT
 
 
 def read_recording(path: Path | str) -> np.ndarray:

@@ -22,3 +22,12 @@ def interpolate_frames(stamps: np.ndarray, frames: np.ndarray, times: np.ndarray
     span = (stamps[right] - stamps[left]).astype(np.float64)
     weight = ((times - stamps[left]) / span).reshape((-1,) + (1,) * (np.ndim(frames) - 1))
     return frames[left] * (1.0 - weight) + frames[right] * weight
+
+
+def span_grid(start_s: float, end_s: float, period_s: float) -> np.ndarray:
+    """``start_s, start_s + period_s, ...`` up to ``end_s`` and never past it: a step whose
+    product rounds up (``3 * 0.04 > 0.12`` in floating point) is pulled back onto the span's
+    end, which interpolation must not leave."""
+    count = int(np.floor((end_s - start_s) / period_s + 1e-9)) + 1
+    return np.minimum(start_s + np.arange(count) * period_s, end_s)
+

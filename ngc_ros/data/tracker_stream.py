@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ngc_ros.data.interpolation import interpolate_frames
+from ngc_ros.data.interpolation import interpolate_frames, span_grid
 
 
 @dataclass(frozen=True)
@@ -165,5 +165,4 @@ def tracker_view(positions: np.ndarray, fps: float, period_s: float, rate_hz: fl
     """
     times = capture_times((len(positions) - 1) / fps, rate_hz, imperfections)
     captured = add_joint_noise(sample_motion(positions, fps, times), noise)
-    grid = np.arange(times[0], times[-1] + 1e-9, period_s)
-    return interpolate_frames(times, captured, grid)
+    return interpolate_frames(times, captured, span_grid(times[0], times[-1], period_s))

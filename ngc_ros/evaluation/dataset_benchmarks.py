@@ -51,8 +51,9 @@ class Evaluation:
     """motion: ``(runner, data_dir) -> RecognitionResults`` of a checkpoint on the test
     files (``evaluate --confusion``)."""
     splits: tuple[str, ...] = ('test',)
-    """motion: the splits ``evaluate --split`` scores; beside ``test``, ``validation`` (the
-    files training holds out), given to ``protocol`` and ``test_actions`` as ``split``."""
+    """motion and people: the splits ``evaluate --split`` scores; beside ``test``,
+    ``validation`` (the files training holds out), given to ``protocol`` and
+    ``test_actions`` as ``split`` (people: H3.6M's validation subject for its test one)."""
     dense: bool = False
     """motion: whether ``protocol`` takes ``dense=True`` (``evaluate --dense``: every 10th
     sequence of every file instead of the published draws)."""
@@ -77,7 +78,9 @@ BENCHMARKS: dict[str, Evaluation] = {
     'h36m-cmu-positions': Evaluation(
         'people', 'DIR/h36m/S5/{action}_{1,2}.txt[.xz] (the test subject), '
         'DIR/real_sensors/ (real Kinect v2 and Azure Kinect recordings, where '
-        "present) and, for the bounds' coverage, DIR/cmu_li/test/ (where present)"),
+        "present) and, for the bounds' coverage, DIR/cmu_li/test/ (where present); "
+        '--split validation: DIR/h36m/S11/ instead, without the bounds',
+        splits=h36m.EVALUATION_SPLITS),
     'ntu': Evaluation('recognition', 'DIR/*.skeleton or DIR/nturgb+d_skeletons/*.skeleton '
                       '(the CS and CV test samples)', evaluate_ntu),
 }

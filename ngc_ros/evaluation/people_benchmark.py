@@ -175,12 +175,13 @@ class PeopleResults:
         return sum(s.labels.count('walking') for s in self.walking) / max(ticks, 1)
 
 
-def s5_clips(data_dir: Path, actions: tuple[str, ...] = h36m.ACTIONS) -> list[LabelledClip]:
-    """S5's takes (of ``actions``) present in this copy, on NTU-25 at 50 Hz."""
-    clips, _ = h36m_clips(Path(data_dir), (h36m.TEST_SUBJECT,), SEED, own_bodies=False,
+def subject_clips(data_dir: Path, subject: int = h36m.TEST_SUBJECT,
+                  actions: tuple[str, ...] = h36m.ACTIONS) -> list[LabelledClip]:
+    """``subject``'s takes (of ``actions``) present in this copy, on NTU-25 at 50 Hz."""
+    clips, _ = h36m_clips(Path(data_dir), (subject,), SEED, own_bodies=False,
                           actions=actions)
     if not clips:
-        raise ValueError(f'{data_dir}: no H3.6M S5 takes of {", ".join(actions)}')
+        raise ValueError(f'{data_dir}: no H3.6M S{subject} takes of {", ".join(actions)}')
     return clips
 
 
@@ -231,26 +232,38 @@ def streamed_take(runner: Any, clip: LabelledClip, seed: int,
     return score, clip.labels[frame] == taxonomy.class_index('walking')
 
 
+def walker_views(runner: Any, walks: list[LabelledClip]
+                 ) -> dict[str, tuple[list[StreamScore], list[np.ndarray]]]:
+    """Per :data:`WALKER_VIEWS` name: each walking take streamed in that view
+    (:func:`streamed_take`), its scores and per tick whether the person walks. S5's takes
+    make the benchmark; S11's (the validation subject) are the ones to choose on."""
+    views = {}
+    for name, view in WALKER_VIEWS.items():
+        taken = [streamed_take(runner, clip, SEED + i, view) for i, clip in enumerate(walks)]
+        views[name] = ([score for score, _ in taken], [truth for _, truth in taken])
+    return views
+
+
 def evaluate_people(runner: Any, data_dir: Path | str, sensors: list | None = None,
-                    stride: int = 4, bounds: bool = False) -> PeopleResults:
+                    stride: int = 4, bounds: bool = False,
+                    subject: int = h36m.TEST_SUBJECT) -> PeopleResults:
     """Score a position checkpoint on S5 (``data_dir/h36m``) and on ``sensors``
     (:class:`~ngc_ros.data.real_sensors.SensorRecording`, e.g. ``load_real_sensors``);
-    with ``bounds``, its bounds' coverage too (minutes more: every S5 take streamed)."""
+    with ``bounds``, its bounds' coverage too (minutes more: every S5 take streamed).
+    ``subject`` 11, the validation subject, scores the same on S11 instead: the numbers
+    to choose a training on."""
     meta = runner.meta
     if meta.layout != LAYOUT or meta.representation != 'positions':
         raise ValueError(f'this benchmark scores {LAYOUT} position models; the checkpoint '
                          f'is {meta.layout} ({meta.representation})')
-    clips = s5_clips(Path(data_dir) / 'h36m')
-    motion = evaluate_conditions(runner, {'H3.6M S5': clips}, stride=stride,
+    clips = subject_clips(Path(data_dir) / 'h36m', subject)
+    motion = evaluate_conditions(runner, {f'H3.6M S{subject}': clips}, stride=stride,
                                  names=S5_CONDITIONS)
     recognition = s5_recognition(runner, clips, max(1, stride // 2))
     walks = [c for c in clips if taxonomy.taxonomy_class(c.name.split('/')[1].rsplit('_', 1)[0])
              == 'walking']
     streamed = [streamed_take(runner, clip, SEED + i) for i, clip in enumerate(walks)]
-    views = {}
-    for name, view in WALKER_VIEWS.items():
-        taken = [streamed_take(runner, clip, SEED + i, view) for i, clip in enumerate(walks)]
-        views[name] = ([score for score, _ in taken], [truth for _, truth in taken])
+    views = walker_views(runner, walks)
     scored = [score_stream(r.name, runner, r.stamps_s, r.positions, r.layout, r.up_axis)
               for r in sensors or []]
     coverage = (evaluate_bounds(runner, data_dir, clips, sensors or [], scored)

@@ -6,6 +6,7 @@ from bag_helpers import CMU_LI
 
 from ngc_ros.data import cmu_li
 from ngc_ros.data.clip_windows import LabelledClip
+from ngc_ros.data.interpolation import span_grid
 from ngc_ros.data.layouts import get_layout, joint_mapping, remap
 from ngc_ros.data.ntu_joint_maps import TO_NTU_25
 from ngc_ros.data.tracker_stream import (
@@ -47,6 +48,21 @@ def test_a_perfect_tracker_view_is_the_motion_on_the_model_grid():
         [1.0, -2.0, 0.5]) + np.zeros((1, 4, 3))
     np.testing.assert_allclose(view, expected, atol=1e-12)
     assert 3.0 - period < start + (len(view) - 1) * period <= 3.0
+
+
+@pytest.mark.parametrize('frames', [36, 42, 71, 84])
+def test_a_view_ending_on_a_grid_step_that_rounds_past_it_keeps_its_last_frame(frames):
+    """25 fps motions whose span is a whole number of 40 ms steps, e.g. 1.4 s, where
+    ``35 * 0.04`` rounds past 1.4: the last frame is the motion's last, never refused as
+    outside the span (a half-speed H3.6M take once stopped a training here)."""
+    fps, period = 25.0, 0.04
+    motion = (np.arange(frames) / fps)[:, None, None] * np.ones((1, 2, 3))
+    view = tracker_view(motion, fps, period, 25.0, TrackerImperfections(),
+                        JointNoise(jitter_m=0.0, hold_prob=0.0))
+    assert len(view) == frames
+    np.testing.assert_allclose(view[-1], motion[-1], atol=1e-12)
+    grid = span_grid(0.0, 1.4, period)
+    assert len(grid) == 36 and grid[-1] == 1.4 and np.all(np.diff(grid) > 0)
 
 
 def test_conditions_slow_the_motion_and_hold_real_poses():
