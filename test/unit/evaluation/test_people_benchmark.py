@@ -128,6 +128,31 @@ def test_evaluate_scores_s5_and_the_real_recordings(taxonomy_model, tmp_path):
     assert np.sum(recognition['confusion']) > 0
 
 
+def test_the_validation_split_scores_s11_and_never_reads_s5(taxonomy_model, tmp_path, capsys):
+    """``--split validation`` streams the validation subject's takes (S11, the ones to
+    choose a training on) and no S5 file: the tree has S11 only; a confusion matrix (of
+    the test subject) is refused."""
+    rng = np.random.default_rng(1)
+    for take in ('walking_1', 'eating_2'):
+        frames = rng.normal(scale=0.05, size=(150, 99)).cumsum(axis=0) * 0.1
+        frames[:, :3] = np.linspace(0.0, 400.0, 150)[:, None] * [1.0, 0.0, 0.0]
+        write_take(tmp_path / 'h36m' / 'S11' / f'{take}.txt.xz', frames)
+    out = tmp_path / 'people.json'
+    assert evaluate.main(['--dataset', 'h36m-cmu-positions', '--data-dir', str(tmp_path),
+                          '--model', str(taxonomy_model), '--split', 'validation',
+                          '--json', str(out)]) == 0
+    record = json.loads(out.read_text())
+    assert (record['split'], record['subject']) == ('validation', 11)
+    assert [w['name'] for w in record['walking']] == ['S11/walking_1']
+    assert {m['source'] for m in record['motion']} == {'H3.6M S11'}
+    assert record['bounds'] == [] and set(record['walking_share_by_view'])
+    assert 'H3.6M S11' in capsys.readouterr().out
+    assert evaluate.main(['--dataset', 'h36m-cmu-positions', '--data-dir', str(tmp_path),
+                          '--model', str(taxonomy_model), '--split', 'validation',
+                          '--confusion', str(tmp_path / 'c.png')]) == 2
+    assert '--confusion' in capsys.readouterr().err
+
+
 def test_evaluate_refuses_a_model_without_the_taxonomys_layout(tiny_checkpoint, tmp_path,
                                                                 capsys):
     assert evaluate.main(['--dataset', 'h36m-cmu-positions', '--data-dir', str(tmp_path),
