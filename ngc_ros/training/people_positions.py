@@ -71,7 +71,7 @@ VALIDATION_VIEWS = ('clean', 'kinect', 'kinect-still')
 #: (playback speed, stride multiplier) in training; validation uses twice the stride.
 H36M_SLOWED = (0.5, 3)
 #: Held poses per clip: H3.6M has long takes of few subjects, CMU short files.
-H36M_STILLS = TrackerConditions(still_seconds=2.0, stills_per_clip=4)
+H36M_STILLS = TrackerConditions(still_seconds=2.0, stills_per_clip=6)
 
 
 def posture_labels(positions: np.ndarray, fps: float) -> np.ndarray:
