@@ -30,4 +30,3 @@ def span_grid(start_s: float, end_s: float, period_s: float) -> np.ndarray:
     end, which interpolation must not leave."""
     count = int(np.floor((end_s - start_s) / period_s + 1e-9)) + 1
     return np.minimum(start_s + np.arange(count) * period_s, end_s)
-

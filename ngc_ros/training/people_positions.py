@@ -95,20 +95,6 @@ def h36m_labels(action: str, positions: np.ndarray, fps: float) -> np.ndarray:
     return labels
 
 
-def slowed(clip: LabelledClip, speed: float) -> LabelledClip:
-    """``clip`` played at ``speed`` times its pace, its ``walking`` frames ``standing``
-    where the pelvis no longer travels fast enough to count as walking
-    (:func:`~ngc_ros.data.motion_segments.locomotion_mask`): the rule of
-    :func:`h36m_labels` at the slowed take's own speed (the people benchmark's slow
-    walkers; training recipes with slowed H3.6M takes were tried in
-    ``docs/runs/default_slowed_walkers/``)."""
-    fps = clip.fps * speed
-    moving = locomotion_mask(clip.positions, fps, get_layout(LAYOUT).index('SpineBase'))
-    walking = clip.labels == taxonomy.class_index('walking')
-    labels = np.where(walking & ~moving, taxonomy.class_index('standing'), clip.labels)
-    return LabelledClip(clip.positions, labels, fps, clip.name)
-
-
 #: Per take, points whose definition differs between skeletons and trackers slide along a
 #: reference bone by a drawn factor: (joint, bone start, low, high). The releases place
 #: them differently (CMU's thumb and finger tips are end sites, H3.6M's are synthesised;
