@@ -118,14 +118,19 @@ predictor:
     # Per body, horizon step and joint, the radius (m) around the published prediction that
     # holds the joint (where the tracker reports it then) with probability bound_coverage:
     # the checkpoint's split-conformal radii of held-out errors to start, then per body the
-    # quantile tracker log r += rate / sqrt(k) * (miss - (1 - coverage)) at step k as each
-    # prediction's future arrives (ngc_ros/core/online_bounds.py states its guarantee). A
-    # checkpoint without calibrated bounds publishes none (warned once at start-up).
+    # quantile tracker on two log factors as each prediction's future arrives, at step k
+    # log h[k, j] += rate / sqrt(k) * (miss_j - (1 - coverage)) per joint and
+    # log g[k] += pooled / sqrt(k) * (share missed - (1 - coverage)) shared by the joints
+    # (within x0.5-x2; ngc_ros/core/online_bounds.py states its guarantee). A checkpoint
+    # without calibrated bounds publishes none (warned once at start-up).
     bound_coverage: 0.9       # within the checkpoint's calibrated levels (0.5-0.99 for the
                               # default model) (range in (0, 1))
-    bound_adaptation_rate: 0.3  # the tracker's step on the log radius per scored prediction
-                              # at the first step (step k: it / sqrt(k)); 0 = the
-                              # checkpoint's radii, fixed (range in [0, 10])
+    bound_adaptation_rate: 0.1  # the tracker's step on a joint's log factor per scored
+                              # prediction at the first step (step k: it / sqrt(k)); 0 =
+                              # not adapted (range in [0, 10])
+    bound_pooled_rate: 0.3    # its step on a horizon step's shared log factor (step k: it /
+                              # sqrt(k)); 0 = none; both 0 = the checkpoint's radii, fixed
+                              # (range in [0, 10])
 
     # --- outputs ---
     # Body 0 (and all PoseArray input) publishes on these topics; body k != 0 on the same

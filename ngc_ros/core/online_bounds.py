@@ -31,44 +31,56 @@ exchangeable with the held-out ones they cover with at least that probability.
 **Online**, each body's multipliers start there and follow the quantile tracker of
 Angelopoulos, Candès & Tibshirani (2023, "Conformal PID control for time series
 prediction", the P part; adaptive conformal inference, Gibbs & Candès 2021) on the log
-multiplier: when step ``k`` of an earlier prediction is scored (its instant reached, see
+multiplier, in two factors, ``log q[k, j] = log g[k] + log h[k, j]``: when step ``k`` of
+an earlier prediction is scored (its instant reached, see
 :mod:`ngc_ros.core.pending_futures`),
 
-    log q[k, j] <- log q[k, j] + rate_k * (miss - (1 - coverage))
+    log h[k, j] <- log h[k, j] + rate_k * (miss_j - (1 - coverage))
+    log g[k]    <- log g[k] + pooled_k * (mean_j miss_j - (1 - coverage)),  |log g| <= G
 
-with ``miss`` = 1 when joint ``j`` lay farther from that prediction than the radius
-``q s`` published with it; after a tick's updates no log multiplier stays below ``log
-MIN_RADIUS_M``. The log scale lets one rate serve steps whose radii differ tenfold and
-follows a change of scale (a noisier sensor, a faster person) in proportion. Step ``k``
-(counted from 1) takes ``rate_k = rate / sqrt(k)``: its errors are seen ``k`` frame
-periods late, so more of its predictions are in flight when one misses, and a rate that
-suits the first step (quick to follow a new person) overshoots at the last. On held-out
-streams (S11, the CMU validation files; docs/bounds.md; radii in metres, before the
-scale) one rate of 0.3 for every step
-kept the coverage but more than doubled the mean radius at 400 ms, one of 0.1 was slow
-to shrink at 40 ms, and 0.3 / sqrt(k) kept 0.90 at every step.
+with ``miss_j`` = 1 when joint ``j`` lay farther from that prediction than the radius
+``q s`` published with it; after a tick's updates no ``log h`` stays below ``log
+MIN_RADIUS_M`` and ``log g`` is clipped to ``[-G, G]`` (:data:`POOLED_BOUND`, a factor
+of 2). The joint's own factor ``h`` keeps each joint's coverage; the step's shared factor
+``g`` learns from the misses of all joints at once (25 times the evidence per scored
+prediction), so it follows a noisier sensor or another person within a second, while a
+burst of misses on one hand (all of its predictions in flight miss before the first
+raise is felt) moves it little. With one per-joint factor at 0.3 the 6-s held-out
+segments and the short real recordings were over-covered after such bursts (a
+multiplier comes down nine times slower than it goes up); with ``h`` at 0.1 and ``g`` at
+0.3 more segments stay within 0.03 of the target and the mean radius is smaller
+(docs/bounds.md, ``docs/runs/bound_pooling_study.py``). The log scale lets one rate
+serve steps whose radii differ tenfold and follows a change of scale in proportion.
+Step ``k`` (counted from 1) takes ``rate_k = rate / sqrt(k)`` and ``pooled_k = pooled
+/ sqrt(k)``: its errors are seen ``k`` frame periods late, so more of its predictions
+are in flight when one misses, and a rate that suits the first step (quick to follow a
+new person) overshoots at the last.
 
 **Guarantee** (no assumption on the errors: any person, sensor, noise or motion, chosen
 adversarially or not). For one body, step ``k`` and joint ``j``, let ``e_t`` be the score
 (error over its scale; the error itself for scale 1) of the ``t``-th scored prediction,
-``r_t`` the multiplier published with it, ``alpha = 1 - coverage``, ``eta = rate_k``,
-and ``d`` the most predictions published but not yet scored
-at once (at most :data:`~ngc_ros.core.pending_futures.MAX_PENDING`; the input rate times
-``k dt``, plus one: 13 at 30 Hz for 400 ms). Between a prediction's publication and its
-own update at most ``d`` updates move ``log r`` by at most ``eta`` each, so a radius
-that misses was below ``max e`` when published and ``log r`` never exceeds
-``max(log r_1, log max e) + (d + 1) eta``; the updates telescope to
-``eta * sum_t (miss_t - alpha) <= log r_(T+1) - log r_1``, hence after ``T`` scored
-predictions
+``r_t = h_t g_t`` the multiplier published with it, ``alpha = 1 - coverage``, ``eta =
+rate_k`` > 0, and ``d`` the most predictions published but not yet scored at once (at
+most :data:`~ngc_ros.core.pending_futures.MAX_PENDING`; the input rate times ``k dt``,
+plus one: 13 at 30 Hz for 400 ms). ``log h`` moves only with the joint's own misses, by
+at most ``eta`` per update (the floor only raises it), so ``eta * sum_t (miss_t - alpha)
+<= log h_(T+1) - log h_1``. A radius that misses was below ``max e`` when published, so
+then ``log h < log max e - log g <= log max e + G``; between a prediction's publication
+and its own update at most ``d`` updates move ``log h``, so ``log h`` never exceeds
+``max(log h_1, log max e + G) + (d + 1) eta``. With ``h_1 = r_1`` (``g`` starts at 1),
+after ``T`` scored predictions
 
-    (1/T) sum_t miss_t  <=  alpha + (max(0, log(max e / r_1)) + (d + 1) eta) / (eta T),
+    (1/T) sum_t miss_t  <=  alpha + (max(0, log(max e / r_1) + G) + (d + 1) eta) / (eta T),
 
-the miss rate never exceeds ``1 - coverage`` by more than ``O(1 / (eta T))``. Where
-every error is at least ``b >= MIN_RADIUS_M * exp((d + 1) eta)`` the floor never binds
-and the same argument bounds it from below: ``|miss rate - alpha| <= (log(B / b) + (d +
-1) eta) / (eta T)`` for errors in ``[b, B]`` and ``r_1`` between them. The average over
-joints (what ``/diagnostics`` reports per step) obeys the same bounds. ``rate`` 0 keeps
-the offline radii (their split-conformal coverage, no online guarantee).
+the miss rate never exceeds ``1 - coverage`` by more than ``O(1 / (eta T))``, whatever
+the other joints do to ``g``. Where every error is at least ``b >= MIN_RADIUS_M * exp(G +
+(d + 1) eta)`` the floor never binds and the same argument bounds it from below (a radius
+that covers was above ``b`` when published): ``|miss rate - alpha| <= (log(B / b) + G +
+(d + 1) eta) / (eta T)`` for errors in ``[b, B]`` and ``r_1`` between them. The average
+over joints (what ``/diagnostics`` reports per step) obeys the same bounds. ``rate`` 0
+with ``pooled`` 0 keeps the offline radii (their split-conformal coverage, no online
+guarantee); ``rate`` 0 alone keeps only the shared factor, which ``G`` bounds (no
+per-joint guarantee).
 """
 from __future__ import annotations
 
@@ -81,6 +93,9 @@ import numpy as np
 #: when a stream is predicted perfectly.
 MIN_RADIUS_M = 0.001
 _LOG_MIN_RADIUS = float(np.log(MIN_RADIUS_M))
+#: ``G``: the shared factor of a step scales its radii by at most this log, up or down
+#: (a factor of 2: enough for a sensor of twice the noise, docs/bounds.md).
+POOLED_BOUND = float(np.log(2.0))
 
 
 @dataclass(frozen=True)
@@ -89,16 +104,21 @@ class BoundSettings:
 
     coverage: float = 0.9
     """Probability that the true joint lies within the radius."""
-    rate: float = 0.3
-    """Step of the log multiplier per scored prediction at the first horizon step; step k
-    (from 1) takes ``rate / sqrt(k)`` (0: the offline multipliers, fixed)."""
+    rate: float = 0.1
+    """Step of a joint's log factor per scored prediction at the first horizon step; step k
+    (from 1) takes ``rate / sqrt(k)`` (0: fixed)."""
+    pooled_rate: float = 0.3
+    """Step of a horizon step's shared log factor per scored prediction, times the share of
+    joints that missed minus ``1 - coverage``; step k takes ``pooled_rate / sqrt(k)`` (0:
+    none; both 0: the offline multipliers, fixed)."""
     spread: tuple[tuple[float, float], ...] = ()
     """Per horizon step ``(a_k, b_k)`` of the motion scale, the checkpoint's
     ``bound_spread`` (empty: scale 1, the multipliers are radii in metres)."""
 
     def __post_init__(self) -> None:
-        if not (0.0 < self.coverage < 1.0 and np.isfinite(self.rate) and self.rate >= 0):
-            raise ValueError(f'need a coverage in (0, 1) and a finite rate >= 0, got {self}')
+        if not (0.0 < self.coverage < 1.0 and all(np.isfinite(r) and r >= 0 for r in (
+                self.rate, self.pooled_rate))):
+            raise ValueError(f'need a coverage in (0, 1) and finite rates >= 0, got {self}')
         if not all(len(pair) == 2 and np.isfinite(pair).all() and pair[0] > 0
                    and pair[1] >= 0 for pair in self.spread):
             raise ValueError(f'each spread pair needs a > 0 and b >= 0, got {self.spread}')
@@ -149,31 +169,38 @@ def offline_radii(levels: tuple[float, ...], radii: tuple, coverage: float
 
 
 class BodyBounds:
-    """One body's multipliers (H, N): :meth:`radii` to publish, :meth:`learn` per scored
-    step."""
+    """One body's multipliers (H, N), the product of a per-joint and a per-step factor:
+    :meth:`radii` to publish, :meth:`learn` per scored step."""
 
     def __init__(self, initial: np.ndarray, settings: BoundSettings = BoundSettings()) -> None:
         self.settings = settings
-        self._log_multiplier = np.log(np.maximum(np.asarray(initial, dtype=np.float64),
-                                                 MIN_RADIUS_M))
-        #: (H, 1) each step's rate.
-        steps = np.arange(1, len(self._log_multiplier) + 1)
-        self._rates = settings.rate / np.sqrt(steps)[:, None]
+        #: (H, N) ``log h``, each joint's factor, from the offline multipliers.
+        self._log_joint = np.log(np.maximum(np.asarray(initial, dtype=np.float64),
+                                            MIN_RADIUS_M))
+        #: (H,) ``log g``, each step's shared factor.
+        self._log_shared = np.zeros(len(self._log_joint))
+        sqrt_k = np.sqrt(np.arange(1, len(self._log_joint) + 1))
+        #: (H, 1) and (H,) each step's rates.
+        self._rates = settings.rate / sqrt_k[:, None]
+        self._pooled_rates = settings.pooled_rate / sqrt_k
 
     def radii(self, scale: np.ndarray | None = None) -> np.ndarray:
         """(H, N) the radii to publish with this tick's prediction (a new array): the
         multipliers times the tick's ``scale`` (:func:`motion_scale`; None: 1)."""
-        multipliers = np.exp(self._log_multiplier)
+        multipliers = np.exp(self._log_joint + self._log_shared[:, None])
         return multipliers if scale is None else multipliers * scale
 
     def learn(self, steps: np.ndarray, truth: np.ndarray, future: np.ndarray,
               radii: np.ndarray) -> np.ndarray:
         """Score the steps one tick reached of earlier predictions (in publication order):
         per scored step ``steps`` (M,) its published ``future`` (M, N, 3) and ``radii``
-        (M, N) against the ``truth`` (M, N, 3) seen; update the multipliers by the tracker,
-        one update per scored step in that order, and return the misses (M, N)."""
+        (M, N) against the ``truth`` (M, N, 3) seen; update both factors by the tracker,
+        one update per scored step, and return the misses (M, N)."""
         miss = np.linalg.norm(future - truth, axis=-1) > radii
         alpha = 1.0 - self.settings.coverage
-        np.add.at(self._log_multiplier, steps, self._rates[steps] * (miss - alpha))
-        np.maximum(self._log_multiplier, _LOG_MIN_RADIUS, out=self._log_multiplier)
+        np.add.at(self._log_joint, steps, self._rates[steps] * (miss - alpha))
+        np.maximum(self._log_joint, _LOG_MIN_RADIUS, out=self._log_joint)
+        np.add.at(self._log_shared, steps,
+                  self._pooled_rates[steps] * (miss.mean(axis=1) - alpha))
+        np.clip(self._log_shared, -POOLED_BOUND, POOLED_BOUND, out=self._log_shared)
         return miss

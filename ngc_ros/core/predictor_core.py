@@ -176,9 +176,12 @@ class CoreConfig:
     #: The probability that a joint lies within its published bound
     #: (:mod:`ngc_ros.core.online_bounds`); within the checkpoint's calibrated levels.
     bound_coverage: float = BoundSettings.coverage
-    #: The quantile tracker's step on the log radius per scored prediction at the first
-    #: horizon step, ``/ sqrt(k)`` at step k (0: the checkpoint's radii, not adapted).
+    #: The quantile tracker's step on each joint's log factor per scored prediction at
+    #: the first horizon step, ``/ sqrt(k)`` at step k (0: not adapted).
     bound_adaptation_rate: float = BoundSettings.rate
+    #: Its step on each horizon step's shared log factor, times the share of joints that
+    #: missed (0: none; both 0: the checkpoint's radii, fixed).
+    bound_pooled_rate: float = BoundSettings.pooled_rate
 
 
 @dataclass(frozen=True)
@@ -282,6 +285,7 @@ class PredictorCore:
         bounds = (None if self.offline_bounds is None else
                   (self.offline_bounds, BoundSettings(self.config.bound_coverage,
                                                       self.config.bound_adaptation_rate,
+                                                      self.config.bound_pooled_rate,
                                                       meta.bound_spread)))
         #: Whether any per-body forecast state is kept (blend or bounds).
         self._forecasting = blend is not None or bounds is not None

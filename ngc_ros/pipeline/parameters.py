@@ -310,9 +310,15 @@ class PredictorParameters:
              'model)', within=Interval(0.0, 1.0, low_open=True, high_open=True),
         read_only=_BOUNDS)
     bound_adaptation_rate: float = _param(
-        0.3, "how fast each body's bounds adapt to keep bound_coverage on it: the quantile "
-             "tracker's step on the log radius per scored prediction at the first horizon "
-             'step (step k takes it / sqrt(k)); 0 = the checkpoint\'s radii, fixed',
+        0.1, "how fast each joint's bound adapts to keep bound_coverage on it: the quantile "
+             "tracker's step on the joint's log factor per scored prediction at the first "
+             'horizon step (step k takes it / sqrt(k)); 0 = not adapted',
+        within=Interval(0.0, 10.0), read_only=_BOUNDS)
+    bound_pooled_rate: float = _param(
+        0.3, "how fast each horizon step's shared factor of all joints' bounds adapts: its "
+             'step on the log factor per scored prediction, times the share of joints that '
+             'missed minus 1 - bound_coverage (step k: it / sqrt(k); the factor stays within '
+             "x0.5-x2); 0 = none; both rates 0 = the checkpoint's radii, fixed",
         within=Interval(0.0, 10.0), read_only=_BOUNDS)
     inference_threads: int = _param(
         1, "ONNX Runtime's intra-op threads for the network (inter-op 1, sequential); 0 = "

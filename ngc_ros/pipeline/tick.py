@@ -67,7 +67,8 @@ def build_core(params: PredictorParameters) -> PredictorCore:
             label_unknown_below=_unknown_below(params), label_set=params.label_set,
             online_blend=params.online_blend, blend_half_life_s=params.blend_half_life_s,
             bound_coverage=params.bound_coverage,
-            bound_adaptation_rate=params.bound_adaptation_rate))
+            bound_adaptation_rate=params.bound_adaptation_rate,
+            bound_pooled_rate=params.bound_pooled_rate))
     except ValueError as error:  # CheckpointError, CheckpointMismatch, LayoutError
         raise StartupError(f'cannot use {model}: {error}') from error
 

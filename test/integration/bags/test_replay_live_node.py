@@ -38,7 +38,7 @@ def test_live_node_and_offline_replay_agree(tmp_path, capsys):
     # (bit for bit: test/unit/core/test_core_bounds.py).
     overrides = {'model_path': str(checkpoint), 'input_layout': 'ntu-25',
                  'use_sim_time': 'true', 'qos_depth': '1000', 'online_blend': 'false',
-                 'bound_adaptation_rate': '0.0'}
+                 'bound_adaptation_rate': '0.0', 'bound_pooled_rate': '0.0'}
     with NodeProcess(PARAMS_FILE, overrides, tmp_path / 'node.log') as node:
         with BagWriter(live) as writer:
             result = play_live(BagReader(bag), PlaybackSettings(wait_s=60, linger_s=2),
@@ -47,7 +47,7 @@ def test_live_node_and_offline_replay_agree(tmp_path, capsys):
     assert not result.not_ready, node.log_tail()
     params = dataclasses.replace(load_parameters(PARAMS_FILE, str(checkpoint)),
                                  input_layout='ntu-25', online_blend=False,
-                                 bound_adaptation_rate=0.0)
+                                 bound_adaptation_rate=0.0, bound_pooled_rate=0.0)
     run_offline_replay(bag, tmp_path / 'offline', params, progress=False, batch_size=1)
     comparison = compare_predictions(BagReader(live), BagReader(tmp_path / 'offline'))
     offline_ticks = len(predicted_motions(BagReader(tmp_path / 'offline')))

@@ -72,8 +72,8 @@ def test_the_first_bounds_are_the_checkpoints_then_the_tracker_moves_them(bounde
     assert all(0 <= missed[k] <= scored[k] for k in scored)
 
 
-def test_rate_zero_publishes_the_checkpoints_radii_on_every_tick(bounded):
-    core = core_of(bounded, bound_adaptation_rate=0.0)
+def test_rates_zero_publish_the_checkpoints_radii_on_every_tick(bounded):
+    core = core_of(bounded, bound_adaptation_rate=0.0, bound_pooled_rate=0.0)
     for prediction in one_by_one(core, stamps(40)):
         np.testing.assert_allclose(prediction.bounds, core.offline_bounds, rtol=1e-12)
 
@@ -85,7 +85,7 @@ def test_a_checkpoint_with_a_spread_scales_its_multipliers_by_each_ticks_motion(
     meta = make_meta(config, bound_levels=BOUND_LEVELS, bound_radii=bound_table(config),
                      bound_spread=spread)
     path = save_checkpoint(tmp_path / 'spread.pt', NGCNet(config).eval(), meta)
-    core = core_of(path, bound_adaptation_rate=0.0)
+    core = core_of(path, bound_adaptation_rate=0.0, bound_pooled_rate=0.0)
     made = one_by_one(core, stamps(40))
     for prediction in made:
         speeds = np.linalg.norm(prediction.observed[-1] - prediction.observed[-2],

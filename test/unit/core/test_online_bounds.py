@@ -7,6 +7,7 @@ import pytest
 from ngc_ros.core.body_forecast import BodyForecast
 from ngc_ros.core.online_bounds import (
     MIN_RADIUS_M,
+    POOLED_BOUND,
     BodyBounds,
     BoundSettings,
     motion_scale,
@@ -19,7 +20,7 @@ H, N = 3, 4
 
 
 def test_a_miss_raises_the_log_radius_by_the_steps_rate_times_coverage_a_hit_lowers_it():
-    settings = BoundSettings(coverage=0.8, rate=0.5)
+    settings = BoundSettings(coverage=0.8, rate=0.5, pooled_rate=0.0)
     bounds = BodyBounds(np.full((H, N), 0.1), settings)
     future = np.zeros((H, N, 3))
     truth = np.zeros((2, N, 3))
@@ -35,7 +36,8 @@ def test_a_miss_raises_the_log_radius_by_the_steps_rate_times_coverage_a_hit_low
 
 
 def test_each_scored_step_of_a_tick_counts_even_when_two_predictions_share_it():
-    bounds = BodyBounds(np.full((H, N), 0.1), BoundSettings(coverage=0.9, rate=0.4))
+    bounds = BodyBounds(np.full((H, N), 0.1),
+                        BoundSettings(coverage=0.9, rate=0.4, pooled_rate=0.0))
     truth = np.zeros((2, N, 3))
     truth[0, :, 0] = 0.5                    # the older prediction misses step 1, the newer hits
     bounds.learn(np.array([0, 0]), truth, np.zeros((2, N, 3)), np.full((2, N), 0.1))
@@ -44,15 +46,46 @@ def test_each_scored_step_of_a_tick_counts_even_when_two_predictions_share_it():
 
 
 def test_the_radius_never_falls_below_the_floor():
-    bounds = BodyBounds(np.full((H, N), 2 * MIN_RADIUS_M), BoundSettings(0.9, rate=5.0))
+    bounds = BodyBounds(np.full((H, N), 2 * MIN_RADIUS_M),
+                        BoundSettings(0.9, rate=5.0, pooled_rate=0.0))
     for _ in range(10):      # perfect predictions: every step a hit
         bounds.learn(np.arange(H), np.zeros((H, N, 3)), np.zeros((H, N, 3)), bounds.radii())
     np.testing.assert_allclose(bounds.radii(), MIN_RADIUS_M)
 
 
+def test_the_shared_factor_follows_the_share_of_joints_that_missed():
+    """``log g[k] += pooled / sqrt(k) * (mean_j miss - alpha)``, one factor for every joint
+    of the step, on top of each joint's own factor."""
+    settings = BoundSettings(coverage=0.8, rate=0.5, pooled_rate=0.3)
+    bounds = BodyBounds(np.full((H, N), 0.1), settings)
+    truth = np.zeros((2, N, 3))
+    truth[0, :2, 0] = 0.3            # step 1: half the joints miss
+    bounds.learn(np.array([0, 2]), truth, np.zeros((2, N, 3)), np.full((2, N), 0.1))
+    expected = np.log(np.full((H, N), 0.1))
+    expected[0, :2] += 0.5 * 0.8
+    expected[0, 2:] -= 0.5 * 0.2
+    expected[0] += 0.3 * (0.5 - 0.2)                # shared: half missed, alpha 0.2
+    expected[2] -= (0.5 + 0.3) / np.sqrt(3) * 0.2   # step 3: every joint hit
+    np.testing.assert_allclose(np.log(bounds.radii()), expected)
+
+
+def test_the_shared_factor_stays_within_its_bound():
+    """However long every joint misses (or hits), the shared factor alone scales the
+    offline radii by at most exp(POOLED_BOUND) either way."""
+    initial = np.full((H, N), 0.1)
+    bounds = BodyBounds(initial, BoundSettings(0.9, rate=0.0, pooled_rate=2.0))
+    for truth_m in (5.0, 0.0):
+        for _ in range(50):
+            truth = np.zeros((H, N, 3))
+            truth[:, :, 0] = truth_m
+            bounds.learn(np.arange(H), truth, np.zeros((H, N, 3)), bounds.radii())
+        factor = np.exp(POOLED_BOUND if truth_m else -POOLED_BOUND)
+        np.testing.assert_allclose(bounds.radii(), initial * factor)
+
+
 def test_rate_zero_keeps_the_offline_radii():
     initial = np.linspace(0.01, 0.2, H * N).reshape(H, N)
-    bounds = BodyBounds(initial, BoundSettings(0.9, rate=0.0))
+    bounds = BodyBounds(initial, BoundSettings(0.9, rate=0.0, pooled_rate=0.0))
     bounds.learn(np.arange(H), np.ones((H, N, 3)), np.zeros((H, N, 3)), initial)
     np.testing.assert_allclose(bounds.radii(), initial)
 
@@ -81,20 +114,21 @@ def stream_miss_rate(errors_m: np.ndarray, settings: BoundSettings, initial_m: f
 def test_the_long_run_miss_rate_meets_the_stated_bound(coverage, pattern):
     """Whatever the errors (drawn, or a cycle of tiny and large ones that no fixed radius
     covers at the target), the miss rate per step lies within the guarantee's bound of
-    1 - coverage: (log(B / b) + (d + 1) eta) / (eta T), eta = rate / sqrt(k)."""
+    1 - coverage: (log(B / b) + G + (d + 1) eta) / (eta T), eta = rate / sqrt(k), with
+    the shared factor of the joints moving as well (it may take any value within G)."""
     rng = np.random.default_rng(3)
     ticks = 6000
     if pattern == 'exponential':
-        errors = rng.exponential(0.05, size=(ticks, N)) + 0.005
+        errors = rng.exponential(0.05, size=(ticks, N)) + 0.006
     else:
-        cycle = np.array([0.005] * 7 + [0.5] * 3)
+        cycle = np.array([0.006] * 7 + [0.5] * 3)
         errors = np.tile(cycle, ticks // len(cycle))[:, None] * np.ones((1, N))
-    settings = BoundSettings(coverage, rate=0.2)
+    settings = BoundSettings(coverage, rate=0.2, pooled_rate=0.6)
     missed, scored, in_flight = stream_miss_rate(errors, settings, initial_m=0.1)
     low, high = errors.min(), errors.max()
     eta = settings.rate / np.sqrt(np.arange(1, H + 1))
-    assert low >= MIN_RADIUS_M * np.exp((in_flight + 1) * eta.max())   # the floor is idle
-    bound = (np.log(high / low) + (in_flight + 1) * eta) / (eta * scored / N)
+    assert low >= MIN_RADIUS_M * np.exp(POOLED_BOUND + (in_flight + 1) * eta.max())  # idle floor
+    bound = (np.log(high / low) + POOLED_BOUND + (in_flight + 1) * eta) / (eta * scored / N)
     miss_rate = missed / scored
     assert (np.abs(miss_rate - (1 - coverage)) <= bound).all(), (miss_rate, bound)
     assert (np.abs(miss_rate - (1 - coverage)) < 0.02).all()     # and it has converged
@@ -148,7 +182,8 @@ def test_the_motion_scale_is_each_steps_line_in_the_joints_last_speed():
 
 
 def test_the_published_radius_is_the_multiplier_times_the_scale_and_misses_move_it():
-    bounds = BodyBounds(np.full((2, 3), 2.0), BoundSettings(coverage=0.9, rate=0.5))
+    bounds = BodyBounds(np.full((2, 3), 2.0),
+                        BoundSettings(coverage=0.9, rate=0.5, pooled_rate=0.0))
     scale = np.array([[0.01, 0.02, 0.03], [0.1, 0.2, 0.3]])
     radii = bounds.radii(scale)
     np.testing.assert_allclose(radii, 2.0 * scale)
