@@ -34,7 +34,8 @@ import numpy as np
 
 from ngc_ros.data import h36m, taxonomy
 from ngc_ros.data.clip_windows import LabelledClip
-from ngc_ros.data.motion_segments import equal_runs
+from ngc_ros.data.layouts import get_layout
+from ngc_ros.data.motion_segments import equal_runs, locomotion_mask
 from ngc_ros.data.sensor_noise import kinect_like_stream
 from ngc_ros.data.tracker_views import LAYOUT, tracker_joints, windows_of
 from ngc_ros.data.walking_styles import WalkingStyle, restyle
@@ -42,7 +43,7 @@ from ngc_ros.evaluation.bound_benchmark import BoundSet, evaluate_bounds
 from ngc_ros.evaluation.cmu_recognition import RecognitionResults, score_recognition
 from ngc_ros.evaluation.stream_scoring import StreamScore, score_stream
 from ngc_ros.evaluation.tracker_benchmark import ConditionResult, evaluate_conditions
-from ngc_ros.training.people_positions import h36m_clips, slowed
+from ngc_ros.training.people_positions import h36m_clips
 
 #: The S5 conditions: clean mocap, a Kinect-like tracker, a person held still under it.
 S5_CONDITIONS = ('clean', 'kinect', 'kinect-still')
@@ -209,6 +210,17 @@ def s5_recognition(runner: Any, clips: list[LabelledClip], stride: int = 2
                 files[name] = (resampled.observed[first:last:stride],
                                meta.class_names.index(taxonomy.CLASSES[label]))
     return score_recognition(runner, files, tuple(meta.class_names))
+
+
+def slowed(clip: LabelledClip, speed: float) -> LabelledClip:
+    """``clip`` played at ``speed`` times its pace, its ``walking`` frames ``standing``
+    where the pelvis no longer travels fast enough to count as walking
+    (:func:`~ngc_ros.data.motion_segments.locomotion_mask`)."""
+    fps = clip.fps * speed
+    moving = locomotion_mask(clip.positions, fps, get_layout(LAYOUT).index('SpineBase'))
+    walking = clip.labels == taxonomy.class_index('walking')
+    labels = np.where(walking & ~moving, taxonomy.class_index('standing'), clip.labels)
+    return LabelledClip(clip.positions, labels, fps, clip.name)
 
 
 def streamed_take(runner: Any, clip: LabelledClip, seed: int,

@@ -29,15 +29,11 @@ travel, and so do its traffic directors).
 Each clip is seen clean, through a tracker drawn around the measured Kinect v2
 (:mod:`ngc_ros.data.sensor_noise`: rate, stamp jitter, lost frames, per-joint and
 correlated noise, inferred joints), and as real poses held still with that noise
-(``still``); the takes of H3.6M's walking scripts also at half their pace through the
-drawn Kinect-like tracker, their ``walking`` frames ``standing`` where the slowed pelvis
-no longer travels (:func:`slowed`: slow walkers, a weak spot of a model trained without
-them); the CMU clips also through the 1 cm white-noise tracker and
-slowed down, as the previous default model was trained (its benchmark conditions).
+(``still``); the CMU clips also through the 1 cm white-noise tracker and slowed down,
+as the previous default model was trained (its benchmark conditions).
 """
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
 import numpy as np
@@ -67,12 +63,6 @@ H36M_VIEWS = (('clean', 1, 1), ('kinect', 1, 1), ('kinect-still', 1, 1))
 CMU_VIEWS = (('clean', 1, 2), ('slow', 2, 1), ('tracker', 1, 1), ('slow+tracker', 2, 1),
              ('still', 1, 1), ('kinect', 1, 1), ('kinect-still', 1, 1))
 VALIDATION_VIEWS = ('clean', 'kinect', 'kinect-still')
-#: The takes of H3.6M's walking scripts also slowed down (a 0.3-0.5 m/s shuffle), seen
-#: through a Kinect-like tracker and relabelled by the walking rule at that speed
-#: (:func:`slowed`): (playback speed, stride multiplier) in training; validation uses
-#: twice the stride. Only the walking scripts: every script slowed (all 15, +20 % of
-#: moving windows) made held-still people worse (docs/runs/default_slowed_walkers).
-H36M_SLOWED = (0.5, 3)
 #: Held poses per clip: H3.6M has long takes of few subjects, CMU short files.
 H36M_STILLS = TrackerConditions(still_seconds=2.0, stills_per_clip=4)
 
@@ -103,19 +93,6 @@ def h36m_labels(action: str, positions: np.ndarray, fps: float) -> np.ndarray:
     labels[upright & moving] = walking
     labels[upright & ~moving & (labels == walking)] = standing
     return labels
-
-
-def slowed(clip: LabelledClip, speed: float) -> LabelledClip:
-    """``clip`` played at ``speed`` times its pace, its ``walking`` frames ``standing``
-    where the pelvis no longer travels fast enough to count as walking
-    (:func:`~ngc_ros.data.motion_segments.locomotion_mask`): the rule of
-    :func:`h36m_labels` at the slowed take's own speed (training's slowed walking
-    scripts, the people benchmark's slow walkers)."""
-    fps = clip.fps * speed
-    moving = locomotion_mask(clip.positions, fps, get_layout(LAYOUT).index('SpineBase'))
-    walking = clip.labels == taxonomy.class_index('walking')
-    labels = np.where(walking & ~moving, taxonomy.class_index('standing'), clip.labels)
-    return LabelledClip(clip.positions, labels, fps, clip.name)
 
 
 #: Per take, points whose definition differs between skeletons and trackers slide along a
@@ -209,22 +186,6 @@ def _view_windows(clips: list[LabelledClip], views, tau: int, horizon: int, peri
             for k, (name, step, phases) in enumerate(views)]
 
 
-def walking_scripts(clips: list[LabelledClip]) -> list[LabelledClip]:
-    """The H3.6M takes (named ``S<n>/<action>_<sub>``) of the taxonomy's walking scripts."""
-    take = re.compile(r'S\d+/(?P<script>\w+)_\d+')
-    walking = set(taxonomy.TAXONOMY['walking'])
-    return [c for c in clips
-            if (name := take.fullmatch(c.name)) and name['script'] in walking]
-
-
-def _slowed_windows(clips: list[LabelledClip], tau: int, horizon: int, period_s: float,
-                    stride: int, seed: int) -> list[WindowSet]:
-    speed, step = H36M_SLOWED
-    return _view_windows([slowed(c, speed) for c in walking_scripts(clips)],
-                         (('kinect', step, 1),), tau, horizon, period_s, stride,
-                         H36M_STILLS, seed)
-
-
 def people_positions_data(data_dir: Path, tau: int, horizon: int, stride: int = 10,
                           seed: int = 0, refit: bool = False, period_s: float = 0.04
                           ) -> TrainingData:
@@ -242,15 +203,13 @@ def people_positions_data(data_dir: Path, tau: int, horizon: int, stride: int = 
     train = (_view_windows(h36m_train, H36M_VIEWS, tau, horizon, period_s, stride,
                            H36M_STILLS, seed)
              + _view_windows(cmu_train, CMU_VIEWS, tau, horizon, period_s, cmu_stride,
-                             TRAINING_CONDITIONS, seed + 1)
-             + _slowed_windows(h36m_train, tau, horizon, period_s, stride, seed + 3))
+                             TRAINING_CONDITIONS, seed + 1))
     val = [windows_of(condition_clips(clips, name, period_s, conditions,
                                       taxonomy.class_index('still'), seed + 2),
                       tau, horizon, period_s, step)
            for clips, conditions, step in ((h36m_val, H36M_STILLS, 2 * stride),
                                            (cmu_val, TRAINING_CONDITIONS, 1))
            for name in VALIDATION_VIEWS]
-    val += _slowed_windows(h36m_val, tau, horizon, period_s, 2 * stride, seed + 4)
     layout = get_layout(LAYOUT)
     absent = missing + missing_val
     return TrainingData(
@@ -263,8 +222,7 @@ def people_positions_data(data_dir: Path, tau: int, horizon: int, stride: int = 
         f'shoulders drawn between the release\'s and Kinect v2\'s spacing, the joints of '
         f'differing definitions drawn along their bones), metres, '
         f'{1 / period_s:g} fps, H3.6M window stride {stride}, CMU {cmu_stride}; views: '
-        f'H3.6M {", ".join(n for n, _, _ in H36M_VIEWS)}, its walking scripts also kinect '
-        f'at x{H36M_SLOWED[0]:g} speed (walking relabelled by the rule at that speed); CMU '
+        f'H3.6M {", ".join(n for n, _, _ in H36M_VIEWS)}; CMU '
         f'{", ".join(n for n, _, _ in CMU_VIEWS)}; labels: the taxonomy '
         f'{", ".join(taxonomy.CLASSES)}; validation S{h36m.VALIDATION_SUBJECT} and CMU '
         f'files {", ".join(c.name for c in cmu_val)}'

@@ -18,8 +18,9 @@ from sensor_files import write_kinect_v2_csv
 
 from ngc_ros.cli import evaluate
 from ngc_ros.data import taxonomy
+from ngc_ros.data.clip_windows import LabelledClip
 from ngc_ros.data.layouts import get_layout
-from ngc_ros.evaluation.people_benchmark import PeopleResults
+from ngc_ros.evaluation.people_benchmark import PeopleResults, slowed
 from ngc_ros.evaluation.stream_scoring import StreamScore, score_stream, targets_at
 from ngc_ros.model.checkpoint import save_checkpoint
 from ngc_ros.model.ngc import NGCNet
@@ -192,3 +193,22 @@ def test_change_delays_time_the_label_from_each_walk_start_and_stop():
     line = delay_summary(delays + [start])
     assert 'after a walk starts (2 changes) median 0.30 s' in line
     assert 'not followed within the stretch 1' in line
+
+
+def test_a_slowed_walk_is_labelled_by_the_walking_rule_at_its_own_speed():
+    """A pelvis travelling at 0.5 m/s, labelled walking, then sitting: at 0.8 of its pace
+    (0.4 m/s) it still walks; at half its pace (0.25 m/s, under the rule's 0.3) it stands;
+    other classes keep their labels either way."""
+    fps, frames = 50.0, 300
+    positions = np.zeros((frames, 25, 3))
+    positions[:, :, 0] = (0.5 / fps) * np.arange(frames)[:, None]
+    walking, sitting = taxonomy.class_index('walking'), taxonomy.class_index('sitting')
+    labels = np.where(np.arange(frames) < 200, walking, sitting)
+    clip = LabelledClip(positions, labels, fps, 'walker')
+    faster = slowed(clip, 0.8)
+    assert faster.fps == pytest.approx(40.0)
+    np.testing.assert_array_equal(faster.labels, labels)
+    slow = slowed(clip, 0.5)
+    assert slow.fps == pytest.approx(25.0)
+    np.testing.assert_array_equal(slow.labels[:200], taxonomy.class_index('standing'))
+    np.testing.assert_array_equal(slow.labels[200:], sitting)

@@ -13,19 +13,12 @@ import pytest
 
 from ngc_ros.data import h36m, taxonomy
 from ngc_ros.data.body_proportions import Proportions, person_skeleton, segment_name
-from ngc_ros.data.clip_windows import LabelledClip
 from ngc_ros.data.expmap_skeletons import CMU_LI_SKELETON, H36M_SKELETON, forward_kinematics
 from ngc_ros.data.layouts import get_layout
 from ngc_ros.data.motion_text import read_motion_text
 from ngc_ros.data.sensor_noise import NoiseSpread, sampled_tracker_noise
 from ngc_ros.data.tracker_stream import JointNoise, add_joint_noise
-from ngc_ros.training.people_positions import (
-    h36m_labels,
-    people_positions_data,
-    posture_labels,
-    slowed,
-    walking_scripts,
-)
+from ngc_ros.training.people_positions import h36m_labels, people_positions_data, posture_labels
 
 NTU = get_layout('ntu-25')
 
@@ -251,32 +244,3 @@ def test_a_seated_or_sitting_down_frame_keeps_its_class_while_the_pelvis_travels
     seated[:100, get_layout('ntu-25').index('SpineBase'), 2] = 1.0   # stood, then sat
     labels = h36m_labels('eating', seated, 50.0)
     assert set(labels[150:]) == {taxonomy.class_index('sitting')}
-
-
-def test_a_slowed_walk_is_labelled_by_the_walking_rule_at_its_own_speed():
-    """A pelvis travelling at 0.5 m/s, labelled walking, then sitting: at 0.8 of its pace
-    (0.4 m/s) it still walks; at half its pace (0.25 m/s, under the rule's 0.3) it stands;
-    other classes keep their labels either way."""
-    fps, frames = 50.0, 300
-    positions = np.zeros((frames, 25, 3))
-    positions[:, :, 0] = (0.5 / fps) * np.arange(frames)[:, None]
-    walking, sitting = taxonomy.class_index('walking'), taxonomy.class_index('sitting')
-    labels = np.where(np.arange(frames) < 200, walking, sitting)
-    clip = LabelledClip(positions, labels, fps, 'walker')
-    faster = slowed(clip, 0.8)
-    assert faster.fps == pytest.approx(40.0)
-    np.testing.assert_array_equal(faster.labels, labels)
-    slow = slowed(clip, 0.5)
-    assert slow.fps == pytest.approx(25.0)
-    np.testing.assert_array_equal(slow.labels[:200], taxonomy.class_index('standing'))
-    np.testing.assert_array_equal(slow.labels[200:], sitting)
-
-
-def test_only_the_walking_scripts_are_slowed():
-    """Of takes named as H3.6M's are, the walking, walkingdog and walkingtogether ones
-    are picked (whatever their subject and sub-take), no other script and no CMU file."""
-    still = np.zeros((5, 25, 3))
-    names = ('S1/walking_1', 'S11/walkingdog_2', 'S6/walkingtogether_1', 'S1/sitting_1',
-             'S7/sittingdown_2', 'S8/waiting_1', 'cmu train/walking_3')
-    clips = [LabelledClip(still, np.zeros(5, dtype=int), 50.0, name) for name in names]
-    assert [c.name for c in walking_scripts(clips)] == list(names[:3])
