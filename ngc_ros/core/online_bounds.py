@@ -43,7 +43,7 @@ with ``miss_j`` = 1 when joint ``j`` lay farther from that prediction than the r
 MIN_RADIUS_M`` and ``log g`` is clipped to ``[-G, G]`` (:data:`POOLED_BOUND`, a factor
 of 2). The joint's own factor ``h`` keeps each joint's coverage; the step's shared factor
 ``g`` learns from the misses of all joints at once (25 times the evidence per scored
-prediction), so it follows a noisier sensor or another person within a second, while a
+prediction), so it follows a noisier sensor or another person quickly, while a
 burst of misses on one hand (all of its predictions in flight miss before the first
 raise is felt) moves it little. With one per-joint factor at 0.3 the 6-s held-out
 segments and the short real recordings were over-covered after such bursts (a
