@@ -20,6 +20,11 @@ takes, started afresh) from the checkpoint's offline multipliers at 0.9:
   (mean_j miss - 0.1)`` (``|log g|`` at most a bound), and the joint's ``h`` following
   its own misses as the shipped tracker does, at rate ``r / sqrt(k)``.
 
+``--current`` replays instead the shipped pair of rates with each update's miss judged
+against the multiplier current when the step is scored rather than the one published with
+the prediction (what a tracker without the delay's overshoot would do; coverage is still
+that of the published radii).
+
 Printed per tracker: the share of S11 (segment, step) cells and of real recordings whose
 coverage after a 1-s warm-up is within 0.03 of 0.9 at every step, the mean radius at 40
 and 400 ms, and the 400 ms coverage of the joints moving faster than 0.5 m/s.
@@ -95,16 +100,17 @@ def load(path: Path) -> list[tuple[str, dict]]:
 
 
 def replay(stream: dict, start: int, end: int, offline: np.ndarray, spread, rate: float,
-           pooled: float, clip: float) -> dict:
+           pooled: float, clip: float, current: bool = False) -> dict:
     """Ticks ``start:end`` of a stream from the offline multipliers; per step coverage and
-    radius sums after the warm-up, and the moving joints' coverage at the last step."""
+    radius sums after the warm-up, and the moving joints' coverage at the last step.
+    ``current``: a miss is judged against the multiplier at scoring time."""
     horizon, joints = offline.shape
     sqrt_k = np.sqrt(np.arange(1, horizon + 1))[:, None]
     alpha = 1 - TARGET
     log_h = np.log(offline).copy()
     log_g = np.zeros((horizon, 1))
     pending: dict[int, list[tuple[int, int]]] = {}
-    radii_of = {}
+    radii_of, scale_of = {}, {}
     hits = np.zeros(horizon)
     scored = np.zeros(horizon)
     radius = np.zeros(horizon)
@@ -112,14 +118,16 @@ def replay(stream: dict, start: int, end: int, offline: np.ndarray, spread, rate
     t0 = stream['tick_s'][start]
     for t in range(start, end):
         for (u, k) in pending.pop(t, []):            # publication order, then step
-            miss = stream['errors'][u, k] > radii_of[u][k]
+            judged = (np.exp(log_h[k] + log_g[k]) * scale_of[u][k] if current
+                      else radii_of[u][k])
+            miss = stream['errors'][u, k] > judged
             log_h[k] += rate / sqrt_k[k] * (miss - alpha)
             log_g[k] = np.clip(log_g[k] + pooled / sqrt_k[k] * (miss.mean() - alpha),
                                -clip, clip)
         np.maximum(log_h, np.log(1e-3), out=log_h)
         scale = spread_scale(stream['speeds'][t], spread)
         radii = np.exp(log_h + log_g) * scale
-        radii_of[t] = radii
+        radii_of[t], scale_of[t] = radii, scale
         for k in range(horizon):
             at = int(stream['scored_at'][t, k])
             if stream['ok'][t, k] and at < end:
@@ -154,25 +162,26 @@ def summary(results: list[dict]) -> tuple[float, np.ndarray, float]:
     return float(np.mean(within)), radius, moving
 
 
-def study(path: Path) -> None:
+def study(path: Path, current: bool = False) -> None:
     runner = load_runner(None)
     meta = runner.meta
     levels = list(meta.bound_levels)
     offline = np.asarray(meta.bound_radii)[levels.index(TARGET)]
     spread = meta.bound_spread
     streams = load(path)
-    trackers = TRACKERS
+    trackers = TRACKERS if not current else ((0.1, 0.3, np.log(2.0)), (0.1, 1.0, np.log(2.0)),
+                                             (0.3, 0.0, 0.0))
     print('rate pooled clip | S11 6-s cells within | real within | mean r 40/400 mm (S11) '
           '| real r 40/400 | moving cov 400 S11 / real')
     for rate, pooled, clip in trackers:
         cells, real = [], []
         for kind, s in streams:
             if kind == 's11':
-                cells += [replay(s, a, b, offline, spread, rate, pooled, clip)
+                cells += [replay(s, a, b, offline, spread, rate, pooled, clip, current)
                           for a, b in segments(s)]
             else:
                 real.append(replay(s, 0, len(s['tick_s']), offline, spread, rate, pooled,
-                                   clip))
+                                   clip, current))
         cell_share = np.mean([np.abs(c['coverage'] - TARGET) <= 0.03 for c in cells])
         _, r_s11, m_s11 = summary(cells)
         within, r_real, m_real = summary(real)
@@ -189,10 +198,11 @@ def main() -> None:
     parser.add_argument('data_dir', type=Path)
     parser.add_argument('streams', type=Path)
     parser.add_argument('--collect', action='store_true')
+    parser.add_argument('--current', action='store_true')
     args = parser.parse_args()
     if args.collect:
         collect(args.data_dir, args.streams)
-    study(args.streams)
+    study(args.streams, args.current)
 
 
 if __name__ == '__main__':
