@@ -51,6 +51,8 @@ TRACKERS = ((0.3, 0.0, 0.0), (0.1, 0.0, 0.0),
             *((r, p, np.inf) for r in (0.1, 0.05) for p in (0.3, 1.0, 3.0)),
             *((0.0, p, np.inf) for p in (1.0, 3.0)),
             *((r, p, np.log(c)) for r in (0.3, 0.1) for p in (0.3, 1.0) for c in (2.0, 3.0)))
+#: Replayed with ``--current``: the shipped pair, a fast shared factor, the old tracker.
+CURRENT_TRACKERS = ((0.1, 0.3, np.log(2.0)), (0.1, 1.0, np.log(2.0)), (0.3, 0.0, 0.0))
 
 
 def _collect_one(runner, name, stamps, frames, layout, up_axis='z') -> dict:
@@ -169,8 +171,7 @@ def study(path: Path, current: bool = False) -> None:
     offline = np.asarray(meta.bound_radii)[levels.index(TARGET)]
     spread = meta.bound_spread
     streams = load(path)
-    trackers = TRACKERS if not current else ((0.1, 0.3, np.log(2.0)), (0.1, 1.0, np.log(2.0)),
-                                             (0.3, 0.0, 0.0))
+    trackers = CURRENT_TRACKERS if current else TRACKERS
     print('rate pooled clip | S11 6-s cells within | real within | mean r 40/400 mm (S11) '
           '| real r 40/400 | moving cov 400 S11 / real')
     for rate, pooled, clip in trackers:
