@@ -25,6 +25,11 @@ against the multiplier current when the step is scored rather than the one publi
 the prediction (what a tracker without the delay's overshoot would do; coverage is still
 that of the published radii).
 
+``--converged`` replays only the shipped tracker on the S11 segments, started afresh on
+each and running through the whole take, and prints how many segments each keeps within
+0.03 at every step: how much of a short recording's miss is its start, how much the
+sampling noise of a few seconds' estimate.
+
 Printed per tracker: the share of S11 (segment, step) cells and of real recordings whose
 coverage after a 1-s warm-up is within 0.03 of 0.9 at every step, the mean radius at 40
 and 400 ms, and the 400 ms coverage of the joints moving faster than 0.5 m/s.
@@ -51,8 +56,10 @@ TRACKERS = ((0.3, 0.0, 0.0), (0.1, 0.0, 0.0),
             *((r, p, np.inf) for r in (0.1, 0.05) for p in (0.3, 1.0, 3.0)),
             *((0.0, p, np.inf) for p in (1.0, 3.0)),
             *((r, p, np.log(c)) for r in (0.3, 0.1) for p in (0.3, 1.0) for c in (2.0, 3.0)))
+#: The tracker the node ships (``BoundSettings``' defaults, ``POOLED_BOUND``).
+SHIPPED = (0.1, 0.3, np.log(2.0))
 #: Replayed with ``--current``: the shipped pair, a fast shared factor, the old tracker.
-CURRENT_TRACKERS = ((0.1, 0.3, np.log(2.0)), (0.1, 1.0, np.log(2.0)), (0.3, 0.0, 0.0))
+CURRENT_TRACKERS = (SHIPPED, (0.1, 1.0, np.log(2.0)), (0.3, 0.0, 0.0))
 
 
 def _collect_one(runner, name, stamps, frames, layout, up_axis='z') -> dict:
@@ -116,6 +123,8 @@ def replay(stream: dict, start: int, end: int, offline: np.ndarray, spread, rate
     hits = np.zeros(horizon)
     scored = np.zeros(horizon)
     radius = np.zeros(horizon)
+    tick_hits = np.zeros((end - start, horizon))
+    tick_ok = np.zeros((end - start, horizon))
     moving_hits = moving_scored = 0.0
     t0 = stream['tick_s'][start]
     for t in range(start, end):
@@ -134,9 +143,10 @@ def replay(stream: dict, start: int, end: int, offline: np.ndarray, spread, rate
             at = int(stream['scored_at'][t, k])
             if stream['ok'][t, k] and at < end:
                 pending.setdefault(max(at, t + 1), []).append((t, k))
+        ok = stream['ok'][t]
+        covered = stream['errors'][t] <= radii
+        tick_hits[t - start], tick_ok[t - start] = ok * covered.mean(axis=1), ok
         if stream['tick_s'][t] - t0 >= WARMUP_S:
-            ok = stream['ok'][t]
-            covered = stream['errors'][t] <= radii
             hits += ok * covered.mean(axis=1)
             scored += ok
             radius += ok * radii.mean(axis=1)
@@ -146,7 +156,8 @@ def replay(stream: dict, start: int, end: int, offline: np.ndarray, spread, rate
                 moving_scored += moving.sum()
     with np.errstate(invalid='ignore'):
         return {'coverage': hits / scored, 'radius': radius / scored, 'scored': scored,
-                'hits': hits, 'radius_sum': radius, 'moving': (moving_hits, moving_scored)}
+                'hits': hits, 'radius_sum': radius, 'moving': (moving_hits, moving_scored),
+                'tick_hits': tick_hits, 'tick_ok': tick_ok}
 
 
 def segments(stream: dict) -> list[tuple[int, int]]:
@@ -194,16 +205,49 @@ def study(path: Path, current: bool = False) -> None:
             print(f'    {s["name"]}: {r["coverage"].min():.3f}-{r["coverage"].max():.3f}')
 
 
+def converged(path: Path) -> None:
+    """The shipped tracker on the S11 segments two ways: started afresh on each (1-s
+    warm-up, as the recordings are scored) and running through the whole take, the
+    segment's coverage read off the ticks it holds (the tracker has already seen the
+    take's first seconds). What the second misses of +-0.03 is the sampling noise of a
+    6-s estimate, not the start."""
+    runner = load_runner(None)
+    meta = runner.meta
+    offline = np.asarray(meta.bound_radii)[list(meta.bound_levels).index(TARGET)]
+    rate, pooled, clip = SHIPPED
+    afresh, through = [], []
+    for kind, s in load(path):
+        if kind != 's11':
+            continue
+        whole = replay(s, 0, len(s['tick_s']), offline, meta.bound_spread, rate, pooled, clip)
+        for a, b in segments(s):
+            afresh.append(replay(s, a, b, offline, meta.bound_spread, rate, pooled,
+                                 clip)['coverage'])
+            through.append(whole['tick_hits'][a:b].sum(0) / whole['tick_ok'][a:b].sum(0))
+    print(f'shipped tracker {rate:g} / {pooled:g} / {np.exp(clip):.3g}x, {len(afresh)} S11 '
+          f'segments of {SEGMENT_S:g} s | cells within 0.03 | segments within at every step')
+    for label, cover in (('started afresh, 1-s warm-up', afresh),
+                         ('running through the take', through)):
+        within = np.abs(np.array(cover) - TARGET) <= 0.03
+        print(f'{label} | {100 * within.mean():.0f} % | {100 * within.all(axis=1).mean():.0f} %'
+              f' | coverage per segment, min-max over steps and segments '
+              f'{np.min(cover):.3f}-{np.max(cover):.3f}')
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('data_dir', type=Path)
     parser.add_argument('streams', type=Path)
     parser.add_argument('--collect', action='store_true')
     parser.add_argument('--current', action='store_true')
+    parser.add_argument('--converged', action='store_true')
     args = parser.parse_args()
     if args.collect:
         collect(args.data_dir, args.streams)
-    study(args.streams, args.current)
+    if args.converged:
+        converged(args.streams)
+    else:
+        study(args.streams, args.current)
 
 
 if __name__ == '__main__':
