@@ -8,7 +8,8 @@ under four ways of waiting for the next frame, in turns, in one process.
 * ``sleep``: the node's way, the thread sleeps until the next 30 Hz frame is due;
 * ``spin``: the thread busy-waits the whole gap (keeps the core awake: an upper bound on
   what staying warm buys, at the price of a whole core);
-* ``sleep+spin N ms``: sleeps, then busy-waits the last ``N`` ms before the frame is due;
+* ``sleep+spin N ms``: sleeps, then busy-waits the last ``N`` ms before the frame is due
+  (2, 5, 15);
 * ``sleep+touch``: sleeps, then re-reads the model's weights (a pass over the ONNX
   initialisers) 2 ms before the frame, to tell a cold cache from a cold core.
 
@@ -63,7 +64,8 @@ def waiters(weights: list[np.ndarray]) -> dict[str, Callable[[float], None]]:
 
     return {'back-to-back': lambda deadline: None, 'sleep': _sleep_until,
             'spin': _spin_until, 'sleep+spin 2 ms': sleep_spin(0.002),
-            'sleep+spin 5 ms': sleep_spin(0.005), 'sleep+touch': sleep_touch}
+            'sleep+spin 5 ms': sleep_spin(0.005), 'sleep+spin 15 ms': sleep_spin(0.015),
+            'sleep+touch': sleep_touch}
 
 
 def run_mode(core: PredictorCore, motion: np.ndarray, wait: Callable[[float], None],
