@@ -27,7 +27,12 @@ linear_skip: true       # a learned linear filter of the window added to each fr
 baseline_gate: true     # per window and step: decoder / window mean / constant velocity
 acceleration_expert: true  # ... / constant acceleration: the gate sets its damping (README)
 epochs: 5
-select_by: val_total    # export the epoch of lowest eq. 18 joint loss (prediction + lambda x
-                        # recognition) on the validation windows
+select_by: val_error_near_best_accuracy
+                        # export the epoch of lowest mean joint error on the validation
+                        # windows among those within 1 point of the best validation
+                        # accuracy. The embedded file was chosen by val_total (eq. 18's
+                        # joint loss), which takes the same epoch (5) of its run; in two of
+                        # five later runs val_total took epoch 2, chosen by the classifier's
+                        # overfitting (docs/runs/default_slowed_walkers/README.md)
 keep_epochs: true       # every epoch kept as runs/default/epoch_NNN.pt, to compare afterwards
 lr_step_epochs: 10      # the paper's x0.1 every 10 epochs

@@ -116,9 +116,12 @@ def build_parser() -> argparse.ArgumentParser:
                              "anew on this recipe's held-out recordings and rewrite it, "
                              'weights unchanged')
     parser.add_argument('--select-by', choices=SELECTION_CRITERIA,
-                        help='validation column that picks the exported epoch (lowest): '
-                             "'val_error' (default, mean joint error) or 'val_total' "
-                             "(eq. 18's joint loss, prediction + lambda x recognition)")
+                        help='how the exported epoch is chosen on the validation '
+                             "windows: 'val_error' (default, the lowest mean joint error), "
+                             "'val_total' (eq. 18's joint loss, prediction + lambda x "
+                             "recognition) or 'val_error_near_best_accuracy' (the lowest "
+                             'error among the epochs within 1 point of the best accuracy; '
+                             'needs --keep-epochs)')
     parser.add_argument('--keep-epochs', action=argparse.BooleanOptionalAction,
                         help='also keep every epoch as OUT/epoch_NNN.pt')
     parser.add_argument('--storage', choices=STORAGES,
@@ -155,7 +158,8 @@ def resolve(args: argparse.Namespace) -> dict:
     if settings['storage'] not in STORAGES:
         raise ValueError(f"storage must be one of {', '.join(STORAGES)} "
                          f"(got {settings['storage']!r})")
-    check_selection(settings['select_by'])
+    check_selection(settings['select_by'], bool(settings['keep_epochs']) or bool(
+        settings.get('refit')))
     if settings.get('refit') and settings['select_by'] != 'val_error':
         raise ValueError('--refit exports the last epoch (its validation data trained): '
                          f"select_by {settings['select_by']!r} does not apply")

@@ -2,9 +2,10 @@
 
 Every epoch writes ``model.pt`` (the self-describing inference checkpoint of the
 latest epoch), ``best.pt`` (the same for the best epoch so far by the run's
-selection criterion, ``val_error`` or eq. 18's ``val_total``: early stopping
-chosen on the validation split only), optionally ``epoch_NNN.pt`` (every
-epoch's checkpoint, to compare epochs afterwards on held-out benchmarks),
+selection criterion, ``val_error``, eq. 18's ``val_total`` or
+``val_error_near_best_accuracy``: early stopping chosen on the validation split
+only), optionally ``epoch_NNN.pt`` (every epoch's checkpoint, to compare epochs
+afterwards on held-out benchmarks),
 ``state.pt`` (optimiser, scheduler, RNG states: everything ``--resume`` needs
 to continue exactly), ``log.csv`` and ``loss.png`` into the output folder.
 """
@@ -12,6 +13,7 @@ from __future__ import annotations
 
 import csv
 import json
+import shutil
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -42,9 +44,20 @@ from ngc_ros.training.window_dataset import WindowDataset
 STATE_FORMAT = 'ngc_ros.train_state/1'
 #: The checkpoint of the best epoch by the run's selection criterion.
 BEST_CHECKPOINT = 'best.pt'
-#: Validation columns an epoch can be chosen by (lowest wins): the mean joint error
-#: of the predictions, or eq. 18's joint loss (prediction + lambda x recognition).
-SELECTION_CRITERIA = ('val_error', 'val_total')
+#: The criterion that takes the lowest ``val_error`` among the epochs whose
+#: ``val_accuracy`` is within :data:`ACCURACY_MARGIN` of the run's best. ``val_total``
+#: adds lambda times the recognition loss, which rises once the classifier overfits the
+#: training people while the prediction still improves: it chose the second epoch of
+#: five in two of five default-model runs, each worse on held-out prediction than the
+#: epoch this criterion chooses (docs/runs/default_slowed_walkers/README.md); the
+#: accuracy margin keeps an epoch whose labels lag far behind from being chosen.
+NEAR_BEST_ACCURACY = 'val_error_near_best_accuracy'
+#: How far below the run's best validation accuracy an epoch may be and still be chosen.
+ACCURACY_MARGIN = 0.01
+#: How an epoch is chosen (lowest wins): the mean joint error of the predictions, eq.
+#: 18's joint loss (prediction + lambda x recognition), or the error among the epochs
+#: near the best accuracy.
+SELECTION_CRITERIA = ('val_error', 'val_total', NEAR_BEST_ACCURACY)
 #: Recipe settings a resumed run may change: only the total epoch count (extending a
 #: run). The LR step size is not among them: the restored scheduler state keeps it.
 RESUMABLE_CHANGES = ('epochs',)
@@ -70,18 +83,31 @@ class TrainSettings:
     keep_best: bool = True
 
 
-def check_selection(criterion: str) -> str:
-    """``criterion`` if it is one of SELECTION_CRITERIA, else a ValueError saying which are."""
+def check_selection(criterion: str, keep_epochs: bool = True) -> str:
+    """``criterion`` if it is one of SELECTION_CRITERIA, else a ValueError saying which are;
+    :data:`NEAR_BEST_ACCURACY` also needs the kept epochs (``keep_epochs``)."""
     if criterion not in SELECTION_CRITERIA:
         raise ValueError(f"select_by must be one of {', '.join(SELECTION_CRITERIA)} "
                          f'(got {criterion!r})')
+    if criterion == NEAR_BEST_ACCURACY and not keep_epochs:
+        raise ValueError(f'select_by {NEAR_BEST_ACCURACY} needs keep_epochs: a later epoch '
+                         'of higher accuracy can make an earlier one the best, and best.pt '
+                         'is then copied from its kept file')
     return criterion
 
 
 def best_epoch(rows: list[dict[str, float]], criterion: str = 'val_error') -> int:
-    """The 1-based epoch whose ``criterion`` column is lowest (the latest among ties)."""
-    values = [row[check_selection(criterion)] for row in rows]
-    return max(i for i, v in enumerate(values, 1) if v <= min(values))
+    """The 1-based epoch whose ``criterion`` column is lowest (the latest among ties); for
+    :data:`NEAR_BEST_ACCURACY` the lowest ``val_error`` among the epochs whose
+    ``val_accuracy`` is at most :data:`ACCURACY_MARGIN` below the best of ``rows``."""
+    if check_selection(criterion) == NEAR_BEST_ACCURACY:
+        top = max(row['val_accuracy'] for row in rows)
+        values = {i: row['val_error'] for i, row in enumerate(rows, 1)
+                  if row['val_accuracy'] >= top - ACCURACY_MARGIN}
+    else:
+        values = {i: row[criterion] for i, row in enumerate(rows, 1)}
+    lowest = min(values.values())
+    return max(i for i, v in values.items() if v <= lowest)
 
 
 def epoch_checkpoint_name(epoch: int) -> str:
@@ -117,7 +143,8 @@ class Trainer:
                  val: WindowSet, settings: TrainSettings) -> None:
         self.meta = with_training_record(meta, recipe=recipe.to_dict())
         self.recipe, self.settings = recipe, settings
-        check_selection(settings.select_by)    # before any epoch, not after the first
+        # Before any epoch, not after the first (no best.pt: nothing to copy from).
+        check_selection(settings.select_by, settings.keep_epochs or not settings.keep_best)
         self.out = Path(settings.out_dir)
         self.group: ProcessGroup = init_process_group(settings.device)
         self.device = pick_device(settings.device, self.group)
@@ -172,14 +199,24 @@ class Trainer:
         # save_checkpoint copies each tensor to the CPU: the live model stays where it is.
         save_checkpoint(self.out / 'model.pt', self.model, self.meta,
                         self.settings.storage)
-        if (self.settings.keep_best and self.rows
-                and best_epoch(self.rows, self.settings.select_by) == len(self.rows)):
-            save_checkpoint(self.out / BEST_CHECKPOINT, self.model, self.meta,
-                            self.settings.storage)
         if self.settings.keep_epochs:
             save_checkpoint(self.out / epoch_checkpoint_name(self.epoch), self.model,
                             self.meta, self.settings.storage)
+        if self.settings.keep_best and self.rows:
+            self._keep_best()
         self._write_log()
+
+    def _keep_best(self) -> None:
+        """Make best.pt the best epoch's checkpoint: this epoch's weights when it is the
+        best, else (only :data:`NEAR_BEST_ACCURACY` moves back) the kept file of the
+        earlier epoch that became the best."""
+        best = best_epoch(self.rows, self.settings.select_by)
+        held = best_epoch(self.rows[:-1], self.settings.select_by) if self.rows[:-1] else 0
+        if best == len(self.rows):
+            save_checkpoint(self.out / BEST_CHECKPOINT, self.model, self.meta,
+                            self.settings.storage)
+        elif best != held:
+            shutil.copyfile(self.out / epoch_checkpoint_name(best), self.out / BEST_CHECKPOINT)
 
     def _load_state(self) -> None:
         path = self._state_path()

@@ -9,7 +9,7 @@ from training_helpers import make_trainer
 
 from ngc_ros.model.checkpoint import CheckpointError, load_model
 from ngc_ros.training.recipe import TrainingConfig
-from ngc_ros.training.trainer import best_epoch, epoch_checkpoint_name
+from ngc_ros.training.trainer import NEAR_BEST_ACCURACY, best_epoch, epoch_checkpoint_name
 
 #: Real trainings: run again on a second float path by scripts/test.sh (pytest.ini).
 pytestmark = pytest.mark.trains
@@ -70,6 +70,58 @@ def test_best_epoch_picks_the_lowest_value_of_the_chosen_column_latest_on_ties()
     assert best_epoch(rows, 'val_total') == 3
     with pytest.raises(ValueError, match='select_by must be one of'):
         best_epoch(rows, 'val_accuracy')
+
+
+def test_the_error_near_the_best_accuracy_skips_epochs_whose_labels_lag_behind():
+    """The lowest val_error among the epochs within 0.01 of the run's best accuracy,
+    latest on ties; epochs further below are not chosen however low their error."""
+    rows = [{'val_error': e, 'val_accuracy': a} for e, a in (
+        (0.5, 0.80), (0.3, 0.795), (0.9, 0.81), (0.1, 0.70), (0.3, 0.805))]
+    assert best_epoch(rows, NEAR_BEST_ACCURACY) == 5      # 2 (0.795) and 4 are too far below
+    assert best_epoch(rows[:2], NEAR_BEST_ACCURACY) == 2  # before epoch 3 raised the best
+    assert best_epoch(rows[:4], NEAR_BEST_ACCURACY) == 1
+    assert best_epoch(rows) == 4                          # the error alone
+    # The logs of the embedded default model (seed 0) and of seed 1 of its recipe
+    # (docs/runs/default_people_model/, default_slowed_walkers/seed1_log.csv), rounded:
+    # the error alone would take epoch 3 of seed 0 (2 points below the best accuracy).
+    seed0 = [{'val_error': e, 'val_accuracy': a} for e, a in (
+        (0.036831, 0.6924), (0.036068, 0.7291), (0.035007, 0.7566), (0.035139, 0.7587),
+        (0.035016, 0.7777))]
+    seed1 = [{'val_error': e, 'val_accuracy': a} for e, a in (
+        (0.037603, 0.6790), (0.036472, 0.7168), (0.035935, 0.7429), (0.036010, 0.7710),
+        (0.035527, 0.7637))]
+    assert best_epoch(seed0) == 3 and best_epoch(seed0, NEAR_BEST_ACCURACY) == 5
+    assert best_epoch(seed1, NEAR_BEST_ACCURACY) == 5
+
+
+def test_an_earlier_epoch_that_becomes_the_best_is_copied_to_best_pt(tmp_path, monkeypatch):
+    """Scripted columns (as below): epoch 2 is the best after epoch 2; epoch 3's higher
+    accuracy leaves out epoch 2, so epoch 1 becomes the best and best.pt its kept file."""
+    with pytest.raises(ValueError, match='needs keep_epochs'):
+        make_trainer(tmp_path / 'no', select_by=NEAR_BEST_ACCURACY)
+    trainer = make_trainer(tmp_path, epochs=4, seed=1, select_by=NEAR_BEST_ACCURACY,
+                           keep_epochs=True)
+    scripted = {'val_accuracy': [0.80, 0.795, 0.81, 0.70], 'val_error': [0.5, 0.3, 0.9, 0.1]}
+    measured = trainer.evaluate
+    held = []
+
+    def evaluate():
+        if trainer.epoch:
+            held.append(_weights(tmp_path / 'best.pt'))
+        row = measured()
+        row.update({column: values[trainer.epoch] for column, values in scripted.items()})
+        return row
+
+    def same(a, b):
+        return all(torch.equal(x, y) for x, y in zip(a.values(), b.values(), strict=True))
+
+    monkeypatch.setattr(trainer, 'evaluate', evaluate)
+    trainer.run()
+    kept = {e: _weights(tmp_path / epoch_checkpoint_name(e)) for e in range(1, 5)}
+    assert not any(same(kept[a], kept[b]) for a, b in ((1, 2), (1, 4)))  # the epochs differ
+    # best.pt after epochs 1, 2 and 3, then at the end: epochs 1, 2, 1, 1.
+    assert [same(w, kept[e]) for w, e in zip(held, (1, 2, 1), strict=True)] == [True] * 3
+    assert same(_weights(tmp_path / 'best.pt'), kept[1])
 
 
 def test_selection_by_the_joint_loss_keeps_that_epoch_and_every_epoch_on_request(

@@ -69,6 +69,10 @@ def test_the_epoch_criterion_defaults_to_the_error_and_a_bad_one_is_one_line(tmp
     assert settings_for(base)['keep_epochs'] is False
     chosen = settings_for([*base, '--select-by', 'val_total', '--keep-epochs'])
     assert chosen['select_by'] == 'val_total' and chosen['keep_epochs'] is True
+    near = [*base, '--select-by', 'val_error_near_best_accuracy']
+    assert settings_for([*near, '--keep-epochs'])['select_by'] == near[-1]
+    assert main(near) == 2      # refused before any data is read: best.pt copies kept epochs
+    assert 'val_error_near_best_accuracy needs keep_epochs' in capsys.readouterr().err
     config = tmp_path / 'c.yaml'
     config.write_text('data: cmu-clips\ndata_dir: d\nout: o\nselect_by: val_accuracy\n')
     assert main(['--config', str(config)]) == 2
