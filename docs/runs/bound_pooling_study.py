@@ -28,7 +28,9 @@ that of the published radii).
 ``--converged`` replays only the shipped tracker on the S11 segments, started afresh on
 each and running through the whole take, and prints how many segments each keeps within
 0.03 at every step: how much of a short recording's miss is its start, how much the
-sampling noise of a few seconds' estimate.
+sampling noise of a few seconds' estimate; and fixed multipliers chosen in hindsight per
+take (each take covered at 0.9 exactly), what a bound without adaptation could at best
+give.
 
 Printed per tracker: the share of S11 (segment, step) cells and of real recordings whose
 coverage after a 1-s warm-up is within 0.03 of 0.9 at every step, the mean radius at 40
@@ -234,6 +236,28 @@ def converged(path: Path) -> None:
               f'{np.min(cover):.3f}-{np.max(cover):.3f}')
 
 
+def hindsight(path: Path) -> None:
+    """The best fixed multipliers in hindsight: per S11 take, step and joint the 0.9
+    quantile of the take's own scores, so each take is covered at 0.9 exactly; printed,
+    how many of its 6-s segments that keeps within 0.03 (what no adaptation gives)."""
+    spread = load_runner(None).meta.bound_spread
+    cover = []
+    for kind, s in load(path):
+        if kind != 's11':
+            continue
+        score = s['errors'] / spread_scale(s['speeds'], spread)          # (T, H, N)
+        ok = s['ok']
+        multipliers = np.stack([np.quantile(score[ok[:, k], k], TARGET, axis=0)
+                                for k in range(score.shape[1])])
+        covered = (score <= multipliers).mean(axis=2) * ok
+        cover += [covered[a:b].sum(0) / ok[a:b].sum(0) for a, b in segments(s)]
+    within = np.abs(np.array(cover) - TARGET) <= 0.03
+    print(f'fixed multipliers in hindsight (each S11 take at 0.9), {len(cover)} segments of '
+          f'{SEGMENT_S:g} s | {100 * within.mean():.0f} % of cells | '
+          f'{100 * within.all(axis=1).mean():.0f} % of segments within 0.03 at every step | '
+          f'coverage {np.min(cover):.3f}-{np.max(cover):.3f}')
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('data_dir', type=Path)
@@ -246,6 +270,7 @@ def main() -> None:
         collect(args.data_dir, args.streams)
     if args.converged:
         converged(args.streams)
+        hindsight(args.streams)
     else:
         study(args.streams, args.current)
 
