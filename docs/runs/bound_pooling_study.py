@@ -212,15 +212,13 @@ def converged(path: Path) -> None:
     warm-up, as the recordings are scored) and running through the whole take, the
     segment's coverage read off the ticks it holds (the tracker has already seen the
     take's first seconds). What the second misses of +-0.03 is the sampling noise of a
-    6-s estimate, not the start."""
-    runner = load_runner(None)
-    meta = runner.meta
+    6-s estimate, not the start. Then :func:`hindsight` on the same streams."""
+    meta = load_runner(None).meta
     offline = np.asarray(meta.bound_radii)[list(meta.bound_levels).index(TARGET)]
     rate, pooled, clip = SHIPPED
+    takes = [s for kind, s in load(path) if kind == 's11']
     afresh, through = [], []
-    for kind, s in load(path):
-        if kind != 's11':
-            continue
+    for s in takes:
         whole = replay(s, 0, len(s['tick_s']), offline, meta.bound_spread, rate, pooled, clip)
         for a, b in segments(s):
             afresh.append(replay(s, a, b, offline, meta.bound_spread, rate, pooled,
@@ -234,17 +232,15 @@ def converged(path: Path) -> None:
         print(f'{label} | {100 * within.mean():.0f} % | {100 * within.all(axis=1).mean():.0f} %'
               f' | coverage per segment, min-max over steps and segments '
               f'{np.min(cover):.3f}-{np.max(cover):.3f}')
+    hindsight(takes, meta.bound_spread)
 
 
-def hindsight(path: Path) -> None:
+def hindsight(takes: list[dict], spread) -> None:
     """The best fixed multipliers in hindsight: per S11 take, step and joint the 0.9
     quantile of the take's own scores, so each take is covered at 0.9 exactly; printed,
     how many of its 6-s segments that keeps within 0.03 (what no adaptation gives)."""
-    spread = load_runner(None).meta.bound_spread
     cover = []
-    for kind, s in load(path):
-        if kind != 's11':
-            continue
+    for s in takes:
         score = s['errors'] / spread_scale(s['speeds'], spread)          # (T, H, N)
         ok = s['ok']
         multipliers = np.stack([np.quantile(score[ok[:, k], k], TARGET, axis=0)
@@ -270,7 +266,6 @@ def main() -> None:
         collect(args.data_dir, args.streams)
     if args.converged:
         converged(args.streams)
-        hindsight(args.streams)
     else:
         study(args.streams, args.current)
 

@@ -1,6 +1,6 @@
 """Why a tick paced at 30 Hz is slower than ticks back to back (issue 25, the cold-cache
 effect between frames): the shipped default model's core tick, one thread, ONNX Runtime,
-under four ways of waiting for the next frame, in turns, in one process.
+with no gap and under six ways of waiting for the next frame, in turns, in one process.
 
     python docs/runs/paced_tick_study.py [--ticks 150] [--rounds 3]
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import sys
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 
@@ -103,7 +104,7 @@ def main(argv: list[str]) -> None:
     if len(argv) < 2 or len(argv) % 2:
         raise SystemExit(__doc__)
     names = argv[0::2]
-    scorings = [json.loads(open(path).read()) for path in argv[1::2]]
+    scorings = [json.loads(Path(path).read_text()) for path in argv[1::2]]
     print('| S11 / real recordings | ' + ' | '.join(names) + ' |')
     print('|---|' + '---:|' * len(names))
     for label, cell in ROWS:
