@@ -223,6 +223,9 @@ def answer_delays(arrived: dict[int, float], outputs: list[tuple[int, float]]
 #: below the 2-4 s stall of decoding every marker, so the test still fails on that.
 SCHEDULING_SLACK_S = 0.25
 
+#: Body 0's frames between two 1000-body messages (2 s at 30 Hz).
+BIG_EVERY_FRAMES = 60
+
 
 def test_a_thousand_body_message_does_not_stall_body_0(
         ros_context, k4abt_model, tmp_path):
@@ -261,24 +264,25 @@ def test_a_thousand_body_message_does_not_stall_body_0(
             lambda m: outputs.append((header_fields(m.header)[0], time.monotonic())),
             QoSProfile(depth=1000))
 
-        def play(phase: str, seconds: float) -> None:
+        def play(phase: str, frames: int) -> None:
+            """``frames`` of body 0; in the big phase a big message before every 60th
+            (counted in frames, not seconds, so that a slow machine sends as many)."""
             nonlocal stamp
-            start = next_big = time.monotonic()
-            while time.monotonic() - start < seconds:
-                if phase == 'big' and time.monotonic() >= next_big:
+            for frame in range(frames):
+                if phase == 'big' and frame % BIG_EVERY_FRAMES == 0:
                     sent = time.monotonic()
                     probe.publish(big)
                     publishing.append(time.monotonic() - sent)
-                    next_big += 2.0
                 stamp += round(period_s * NS_PER_S)
                 probe.publish(body_marker_array({0: skeleton(32, stamp)}, stamp, SENSOR_FRAME))
                 phases[phase].append(stamp)
                 probe.spin_for(period_s)
 
-        play('calm', 6.0)
-        play('big', 6.2)
+        play('calm', 180)
+        play('big', 3 * BIG_EVERY_FRAMES + 6)
         values = quiet_diagnostics(probe)
-        assert int(values['messages_over_cap']) == 4, values   # at 0, 2, 4, 6 s
+        assert len(publishing) == 4
+        assert int(values['messages_over_cap']) == 4, values   # frames 0, 60, 120, 180
         assert int(values['markers_over_cap']) == 4 * (1000 - 16) * 32, values
         decode_s = float(values['input_handling_max_ms']) / 1e3
         calm, stalled = (max(answer_delays({s: arrived[s] for s in phases[phase] if s in arrived},
