@@ -14,7 +14,7 @@ data: h36m-cmu-positions
 out: runs/default
 export: ngc_ros/resources/default_model.pt
 storage: float16        # float16 weights: the file stays under 16 MB
-seed: 0
+seed: 4
 torch_threads: 2          # training: torch CPU threads (both cores of this machine)
 tau: 10                 # 400 ms observed
 horizon: 10             # 400 ms predicted (1000 ms: 2.5x the decoder steps, see README)

@@ -78,7 +78,7 @@ def test_s5_walks_as_other_walkers_and_trackers_give_them_are_walking_and_predic
 
 
 @needs_sensors
-@pytest.mark.xfail(strict=True, reason='not reached: 0.98-1.01x zero velocity on Ges06, a '
+@pytest.mark.xfail(strict=True, reason='not reached: 0.97-1.001x zero velocity on Ges06, a '
                                        'periodic arm flap (README)')
 def test_every_real_recording_is_not_worse_than_standing_still(results):
     for score in results.sensors:
@@ -102,11 +102,6 @@ RECORDINGS = tuple(f'kinect_v2_laban/{name}' for name in (
 #: the pelvis, then walking up to 0.8 m from the sensor): ``sitting_down`` both times.
 LEGS_LOST = 'kinect_v2_laban/KinectReader_joints'
 LEGS = 'not reached: sitting_down where the tracker loses the legs'
-#: This person's first window gives ``standing`` 0.54, under the first tick's calibrated
-#: floor (0.58): ``unknown`` for two ticks (0.07 s), then the label; on a 6.4-s
-#: recording that one change is already 9.4 a minute.
-UNSURE_START = 'kinect_v2_laban/Ges05_demopoint'
-FIRST_TICK = 'not reached: the one change out of unknown at the start is 9.4 a minute'
 
 
 def sensor(results, name):
@@ -117,9 +112,8 @@ def sensor(results, name):
 
 @needs_sensors
 @pytest.mark.parametrize('name', [
-    pytest.param(name, marks=pytest.mark.xfail(
-        strict=True, reason=LEGS if name == LEGS_LOST else FIRST_TICK))
-    if name in (LEGS_LOST, UNSURE_START) else name for name in RECORDINGS])
+    pytest.param(name, marks=pytest.mark.xfail(strict=True, reason=LEGS))
+    if name == LEGS_LOST else name for name in RECORDINGS])
 def test_labels_change_at_most_six_times_a_minute(results, name):
     score = sensor(results, name)
     assert score.label_changes_per_minute <= 6.0, (name, score.label_shares())
@@ -135,7 +129,7 @@ def test_after_the_first_label_at_most_six_changes_a_minute(results, name):
     assert score.changes_after_first_label_per_minute <= 6.0, (name, score.label_shares())
 
 
-@pytest.mark.xfail(strict=True, reason='not reached: 11 % agreement on a stylised clip (lifted '
+@pytest.mark.xfail(strict=True, reason='not reached: 43 % agreement on a stylised clip (lifted '
                                        'knees, a squat, raised hands: README)')
 def test_the_demo_walk_is_walking(tmp_path):
     summary = run_offline_replay(REPO / 'bags' / 'demo_walk', tmp_path / 'out',
