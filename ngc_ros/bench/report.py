@@ -73,8 +73,16 @@ def tick_rows(results: list[TickResult], floors: list[Floor | None] | None = Non
         rows.append(('core tick (push + step), batch 1',
                      f'N {s.num_joints}, τ {s.tau}, H {s.horizon}, {_threads(s.threads)}, {s.path}',
                      f'{_latency(r.wall)}{_vs_floor(r.wall, floor)} · CPU p50 '
-                     f'{r.cpu_p50_ms:.2f} ms · {r.wall.count} ticks'))
+                     f'{r.cpu_p50_ms:.2f} ms · {r.wall.count} ticks{_stage_times(r)}'))
     return rows
+
+
+def _stage_times(result: TickResult) -> str:
+    """' · by stage, p50: push 0.11 · prepare 0.21 · network 3.57 · finish 0.92 ms'."""
+    if not result.stage_p50_ms:
+        return ''
+    parts = ' · '.join(f'{name} {ms:.2f}' for name, ms in result.stage_p50_ms.items())
+    return f' · by stage, p50: {parts} ms'
 
 
 def bound_rows(cost: BoundCost) -> list[Row]:

@@ -6,9 +6,11 @@ graph stored beside the checkpoint could drift from the weights it was made from
 would be a second artefact to ship and check; exporting takes about a second.
 
 The graph takes the observed windows in the caller's units (B, tau, N, 3) float32 and
-returns the future in the caller's units (B, H, N, 3) and the CRF emissions
-(B, tau, C): the checkpoint's coordinate normalisation is part of it, so a tick is one
-runtime call. The batch axis is dynamic. The export is the TorchScript-based one
+returns the future in the caller's units (B, H, N, 3), the CRF emissions (B, tau, C), and
+the CRF's Viterbi path (B, tau) and newest-frame marginals (B, C): the checkpoint's
+coordinate normalisation and the torch CRF's own decoding (its recursions unrolled over
+the tau frames) are part of it, so a tick is one runtime call and no second copy of the
+CRF's recursions exists. The batch axis is dynamic. The export is the TorchScript-based one
 (``dynamo=False``): it writes one ONNX ``LSTM`` node per LSTM layer, and it is
 deterministic (the same model gives the same bytes; test/unit/model/test_onnx_runner.py).
 """
@@ -26,7 +28,7 @@ from ngc_ros.model.ngc import NGCNet
 #: The ONNX opset the graph is written in (ONNX Runtime 1.30 runs up to 23).
 OPSET = 17
 INPUT = 'observed'
-OUTPUTS = ('future', 'emissions')
+OUTPUTS = ('future', 'emissions', 'label_path', 'scores')
 
 
 class GraphError(ValueError):
@@ -34,7 +36,8 @@ class GraphError(ValueError):
 
 
 class _InCallerUnits(nn.Module):
-    """NGCNet between the checkpoint's normalisation and its inverse, eval mode."""
+    """NGCNet between the checkpoint's normalisation and its inverse, with its CRF's
+    decoding, eval mode."""
 
     def __init__(self, model: NGCNet, mean: Sequence[float], std: Sequence[float]) -> None:
         super().__init__()
@@ -43,10 +46,15 @@ class _InCallerUnits(nn.Module):
         self.register_buffer('mean', torch.tensor(mean, dtype=torch.float32).reshape(shape))
         self.register_buffer('std', torch.tensor(std, dtype=torch.float32).reshape(shape))
 
-    def forward(self, observed: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """(B, tau, N, 3) -> future (B, H, N, 3), emissions (B, tau, C)."""
+    def forward(self, observed: torch.Tensor
+                ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
+        """(B, tau, N, 3) -> future (B, H, N, 3), emissions (B, tau, C), Viterbi path
+        (B, tau), newest-frame marginals (B, C)."""
         out = self.model((observed - self.mean) / self.std)
-        return out.future * self.std + self.mean, out.emissions
+        crf = self.model.action_decoder.crf
+        path, _ = crf.viterbi(out.emissions)
+        return (out.future * self.std + self.mean, out.emissions, path,
+                crf.last_frame_marginals(out.emissions))
 
 
 def export_graph(model: NGCNet, mean: Sequence[float], std: Sequence[float],

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import os
 import weakref
+from typing import NamedTuple
 
 import numpy as np
 import onnxruntime as ort
@@ -35,8 +36,17 @@ def cuda_provider_available() -> bool:
     return CUDA_PROVIDER in ort.get_available_providers()
 
 
+class GraphOutputs(NamedTuple):
+    """One run of the graph (:data:`~ngc_ros.model.onnx_graph.OUTPUTS`), numpy arrays."""
+
+    future: np.ndarray       # (B, H, N, 3) float32, the caller's units
+    emissions: np.ndarray    # (B, tau, C) float32
+    label_path: np.ndarray   # (B, tau) int64, the CRF's Viterbi path
+    scores: np.ndarray       # (B, C) float32, the CRF's newest-frame marginals
+
+
 class OnnxNetwork:
-    """``graph`` in an InferenceSession: observed windows -> (future, emissions)."""
+    """``graph`` in an InferenceSession: observed windows -> :class:`GraphOutputs`."""
 
     def __init__(self, graph: bytes, threads: int = 0, gpu_index: int | None = None) -> None:
         """Open the session now (an unloadable graph raises GraphError here, not later);
@@ -77,10 +87,9 @@ class OnnxNetwork:
             raise GraphError(f'ONNX Runtime cannot load the graph: {first_line(error)}') \
                 from None
 
-    def __call__(self, observed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(B, tau, N, 3) float32 windows -> future (B, H, N, 3), emissions (B, tau, C)."""
-        future, emissions = self.session.run(list(OUTPUTS), {INPUT: observed})
-        return future, emissions
+    def __call__(self, observed: np.ndarray) -> GraphOutputs:
+        """(B, tau, N, 3) float32 windows -> the graph's outputs."""
+        return GraphOutputs(*self.session.run(list(OUTPUTS), {INPUT: observed}))
 
 
 def _close_across_forks(network: OnnxNetwork) -> None:

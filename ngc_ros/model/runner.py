@@ -5,8 +5,9 @@ Two engines run the same torch network:
 * ``onnx`` (a loaded checkpoint's default): the network exported to ONNX at load time
   (:mod:`ngc_ros.model.onnx_graph`) in an ONNX Runtime session
   (:mod:`ngc_ros.model.onnx_session`), coordinate normalisation included, at the
-  requested precision (:mod:`ngc_ros.model.precision`); the CRF decodes its emissions
-  in numpy (:mod:`ngc_ros.model.crf_decoder`). On a GPU it needs onnxruntime-gpu;
+  requested precision (:mod:`ngc_ros.model.precision`), the CRF's Viterbi path and
+  newest-frame marginals included (the torch CRF's recursions, exported with the
+  network). On a GPU it needs onnxruntime-gpu;
 * ``torch``: the torch modules themselves, for a model that may still train (the
   export is a snapshot of the weights) and for a GPU without onnxruntime-gpu.
 
@@ -23,7 +24,6 @@ import numpy as np
 import torch
 
 from ngc_ros.model.checkpoint import CheckpointError, CheckpointMeta, load_model
-from ngc_ros.model.crf_decoder import CRFDecoder
 from ngc_ros.model.devices import inference_device, strict_float32
 from ngc_ros.model.ngc import NGCNet
 from ngc_ros.model.onnx_graph import GraphError, export_graph
@@ -89,14 +89,12 @@ class ModelRunner:
                              'torch engine)')
         self.engine, self.precision, self.threads, self.meta = engine, precision, threads, meta
         self.model = model.eval()
-        #: The ONNX Runtime session (None on the torch engine) and the CRF it decodes with.
+        #: The ONNX Runtime session (None on the torch engine).
         self.network: OnnxNetwork | None = None
-        self._crf: CRFDecoder | None = None
         if engine == 'onnx':
             graph = graph_at(export_graph(self.model, meta.norm_mean, meta.norm_std), precision)
             self.network = OnnxNetwork(graph, threads,
                                        (self.device.index or 0) if on_gpu else None)
-            self._crf = CRFDecoder(self.model.action_decoder.crf)
             return
         self.model.to(self.device)
         shape = (-1, 3) if len(meta.norm_mean) == meta.config.pose_size else (3,)
@@ -144,10 +142,12 @@ class ModelRunner:
         """Predict the future and decode the action path for a batch of windows."""
         x = self._windows(observed)
         if self.network is not None:
-            future, emissions = self.network(x)
+            out = self.network(x)
+            future = out.future.astype(np.float64)
             if not recognise:
-                return _motion_only(future.astype(np.float64))
-            return Inference(future.astype(np.float64), *self._crf.decode(emissions))
+                return _motion_only(future)
+            return Inference(future, out.label_path.astype(np.int64),
+                             out.scores.astype(np.float64))
         return self._infer_torch(x, recognise)
 
     @torch.inference_mode()

@@ -4,7 +4,7 @@ import os
 import numpy as np
 import pytest
 
-from ngc_ros.bench.core_ticks import TickShape, measure_ticks
+from ngc_ros.bench.core_ticks import STAGES, TickShape, measure_ticks
 from ngc_ros.bench.proc_stats import cpu_percent, sample_process
 from ngc_ros.bench.shapes import bench_checkpoint, skeleton_motion
 from ngc_ros.cli import bench
@@ -46,10 +46,13 @@ def test_bench_checkpoints_predict_from_the_bench_motion(tmp_path, joints):
 
 def test_measure_ticks_times_only_ticks_that_infer(ntu_model):
     core = PredictorCore(ModelRunner.from_checkpoint(ntu_model))
-    wall, cpu_ms = measure_ticks(core, skeleton_motion(25, fps=30.0), ticks=15, warmup=3,
-                                 budget_s=60.0)
+    wall, cpu_ms, stages = measure_ticks(core, skeleton_motion(25, fps=30.0), ticks=15,
+                                         warmup=3, budget_s=60.0)
     assert wall.count == 15 and core.stats.inferences == 18
     assert 0 < wall.p50_ms <= wall.p99_ms <= wall.max_ms and cpu_ms > 0
+    assert tuple(stages) == STAGES and all(ms > 0 for ms in stages.values())
+    # the stages are the tick's parts: their medians cannot add up to far more than it
+    assert sum(stages.values()) <= 2 * wall.max_ms
 
 
 def test_full_grid_covers_every_requested_shape():

@@ -84,6 +84,12 @@ def test_rows_print_their_ratio_to_the_floor():
     result = TickResult(TickShape(5, 6, 4, 1), latency, 1.0)
     (row,) = report.tick_rows([result], [floor])
     assert f'p50 2.00x / p99 3.00x floor ({floor.ms:.2f} ms)' in row[2]
+    assert 'by stage' not in row[2]
+    staged = TickResult(TickShape(5, 6, 4, 1), latency, 1.0,
+                        {'push': 0.1, 'prepare': 0.25, 'network': 3.0, 'finish': 0.5})
+    (row,) = report.tick_rows([staged], [floor])
+    assert row[2].endswith('by stage, p50: push 0.10 · prepare 0.25 · network 3.00 · '
+                           'finish 0.50 ms')
     peak_rows = report.roofline_rows(Peak(8, {'numpy': 100.0, 'torch': 90.0}), [floor])
     assert peak_rows[0][2] == '100.0 GFLOP/s (numpy 100.0 · torch 90.0 GFLOP/s)'
     assert 'ms per window' in peak_rows[1][2]

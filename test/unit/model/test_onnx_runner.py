@@ -81,7 +81,7 @@ def assert_same_outputs(onnx_runner: ModelRunner, torch_runner: ModelRunner,
     ours, theirs = onnx_runner.infer(windows), torch_runner.infer(windows)
     scale = max(1.0, float(np.abs(theirs.future).max()))
     np.testing.assert_allclose(ours.future, theirs.future, rtol=0, atol=FUTURE_ATOL * scale)
-    _, emissions = onnx_runner.network(windows.astype(np.float32))
+    emissions = onnx_runner.network(windows.astype(np.float32)).emissions
     np.testing.assert_allclose(emissions, torch_emissions(torch_runner, windows), rtol=0,
                                atol=EMISSIONS_ATOL * max(1.0, float(np.abs(emissions).max())))
     assert np.array_equal(ours.label_path, theirs.label_path)
