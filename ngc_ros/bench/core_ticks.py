@@ -95,7 +95,7 @@ def measure_ticks(core: PredictorCore, motion: np.ndarray, ticks: int, warmup: i
         prepared = time.perf_counter()
         out = infer_plans(core.runner, [plan])[0]
         inferred = time.perf_counter()
-        (prediction,) = core.finish(plan, out)
+        core.finish(plan, out)
         cpu_end, end = time.thread_time(), time.perf_counter()
         if out is not None:
             wall.append(end - start)

@@ -5,7 +5,8 @@
   LSTM layers (:data:`INT8_OPS`), which hold most of its products: int8 weights per
   tensor, activations quantised per call, products in int32; everything else float32.
   Quantising the matrix products and convolutions too changed 4.3 % of the held-out
-  CMU labels (LSTM only: 1.2 %; per-channel weights: 42 %; all 255 windows in one call)
+  CMU labels of the default model of then (LSTM only: 1.2 %; per-channel weights: 42 %;
+  all 255 windows in one call)
   for no lower error (docs/benchmark.md). ONNX Runtime runs it on any x86-64 or ARM CPU.
 
 ``bfloat16`` is refused (:data:`ngc_ros.model.precision_names.REFUSED`): ONNX's LSTM

@@ -139,7 +139,10 @@ class ModelRunner:
         return x
 
     def infer(self, observed: np.ndarray, recognise: bool = True) -> Inference:
-        """Predict the future and decode the action path for a batch of windows."""
+        """Predict the future and decode the action path for a batch of windows.
+
+        Without ``recognise`` no path or scores are returned; on ``onnx`` the graph still
+        computes them (one graph for both; its CRF is a few percent of a call)."""
         x = self._windows(observed)
         if self.network is not None:
             out = self.network(x)

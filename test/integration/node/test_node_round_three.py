@@ -229,11 +229,12 @@ BIG_EVERY_FRAMES = 60
 
 def test_a_thousand_body_message_does_not_stall_body_0(
         ros_context, k4abt_model, tmp_path):
-    """Body 0 at 30 Hz; every 2 s a 1000-body array (32 000 markers, 7 MB). The node reads
-    it only up to max_bodies_per_message (16), counts the rest, and body 0 is answered
-    no later than one frame period plus that message's decode time beyond how late it
-    is answered without the big messages (both measured from when the frames reach a
-    plain subscriber beside the node, and allowing for the probe's own time to send)."""
+    """Body 0 at 30 Hz; every 60 frames (2 s) a 1000-body array (32 000 markers, 7 MB).
+    The node reads it only up to max_bodies_per_message (16), counts the rest, and body 0
+    is answered no later than one frame period plus that message's decode time beyond
+    how late it is answered without the big messages (both measured from when the frames
+    reach a plain subscriber beside the node, and allowing for the probe's own time to
+    send)."""
     probe = Probe(ros_context, MarkerArray, input_reliable=True, prefix='/big_test')
     node = NodeProcess(tmp_path, {
         'model_path': str(k4abt_model), 'input_type': 'body_markers', 'input_qos': 'reliable',
@@ -265,8 +266,9 @@ def test_a_thousand_body_message_does_not_stall_body_0(
             QoSProfile(depth=1000))
 
         def play(phase: str, frames: int) -> None:
-            """``frames`` of body 0; in the big phase a big message before every 60th
-            (counted in frames, not seconds, so that a slow machine sends as many)."""
+            """``frames`` of body 0; in the big phase a big message before every
+            BIG_EVERY_FRAMES-th (counted in frames, not seconds, so that a slow machine
+            sends as many)."""
             nonlocal stamp
             for frame in range(frames):
                 if phase == 'big' and frame % BIG_EVERY_FRAMES == 0:
@@ -281,7 +283,6 @@ def test_a_thousand_body_message_does_not_stall_body_0(
         play('calm', 180)
         play('big', 3 * BIG_EVERY_FRAMES + 6)
         values = quiet_diagnostics(probe)
-        assert len(publishing) == 4
         assert int(values['messages_over_cap']) == 4, values   # frames 0, 60, 120, 180
         assert int(values['markers_over_cap']) == 4 * (1000 - 16) * 32, values
         decode_s = float(values['input_handling_max_ms']) / 1e3

@@ -1,5 +1,6 @@
 """The CRF decoding inside the ONNX graph against brute-force enumeration of every label
 path of the graph's own emissions."""
+import copy
 import math
 
 import numpy as np
@@ -30,7 +31,7 @@ def test_path_and_newest_marginals_match_enumeration(num_classes, tau, seed):
     """Per window of a batch: the graph's Viterbi path is the best-scoring path of its
     emissions and its marginals the enumerated ones (float32 sums: 1e-5)."""
     runner = graph_runner(num_classes, tau, seed)
-    crf = runner.model.action_decoder.crf.double()
+    crf = copy.deepcopy(runner.model.action_decoder.crf).double()
     windows = np.random.default_rng(seed).normal(scale=0.3, size=(3, tau, 5, 3))
     out = runner.network(windows.astype(np.float32))
     assert out.label_path.shape == (3, tau) and out.scores.shape == (3, num_classes)
@@ -42,9 +43,9 @@ def test_path_and_newest_marginals_match_enumeration(num_classes, tau, seed):
         brute = [sum(math.exp(s - log_z) for p, s in scores.items() if p[-1] == c)
                  for c in range(num_classes)]
         np.testing.assert_allclose(out.scores[b], brute, rtol=0, atol=1e-5)
-    inferred = runner.infer(windows)
-    np.testing.assert_array_equal(inferred.label_path, out.label_path)
-    np.testing.assert_array_equal(inferred.scores, out.scores)
+    theirs = ModelRunner(runner.model, runner.meta, 'torch').infer(windows)
+    np.testing.assert_array_equal(runner.infer(windows).label_path, theirs.label_path)
+    np.testing.assert_allclose(runner.infer(windows).scores, theirs.scores, rtol=0, atol=1e-5)
 
 
 def test_a_forbidden_transition_is_never_taken_and_huge_emissions_stay_finite():

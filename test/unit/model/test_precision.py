@@ -22,7 +22,8 @@ from ngc_ros.model.runner import ModelRunner
 from ngc_ros.pipeline.parameters import PredictorParameters
 from ngc_ros.training.data_sources import cmu_clips_data
 
-#: int8 against float32 on the 255 held-out CMU windows (default model, 32 per call),
+#: int8 against float32 on the 255 held-out CMU windows (the seed-0 default model of then,
+#: 32 per call),
 #: metres: measured on a 2-core AMD EPYC (AVX2, no VNNI) with ONNX Runtime 1.30: largest
 #: coordinate difference 57 mm (one coordinate of one window, far out in the tail), mean
 #: 0.11 mm; mean joint error per horizon -0.02 to -0.03 %; 99.6 % of the Viterbi labels
