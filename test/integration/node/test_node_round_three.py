@@ -219,9 +219,10 @@ def answer_delays(arrived: dict[int, float], outputs: list[tuple[int, float]]
     return delays
 
 
-#: Scheduling noise allowed on top of the big-message bound (s): an order of magnitude
-#: below the 2-4 s stall of decoding every marker, so the test still fails on that.
-SCHEDULING_SLACK_S = 0.25
+#: Scheduling noise allowed on top of the big-message bound (s): a quarter of the 2-4 s
+#: stall of decoding every marker, so the test still fails on that (0.25 s was passed by
+#: 16 ms on a 2-core machine running the whole suite, session 22).
+SCHEDULING_SLACK_S = 0.5
 
 #: Body 0's frames between two 1000-body messages (2 s at 30 Hz).
 BIG_EVERY_FRAMES = 60
