@@ -30,9 +30,9 @@ epochs: 5
 select_by: val_error_near_best_accuracy
                         # export the epoch of lowest mean joint error on the validation
                         # windows among those within 1 point of the best validation
-                        # accuracy. The embedded file was chosen by val_total (eq. 18's
-                        # joint loss), which takes the same epoch (5) of its run; in two of
-                        # five later runs val_total took epoch 2, chosen by the classifier's
-                        # overfitting (docs/runs/default_slowed_walkers/README.md)
+                        # accuracy (the embedded file, seed 4: epoch 5, where val_total,
+                        # eq. 18's joint loss, would have taken epoch 3; in two of five
+                        # runs of this recipe val_total took epoch 2, chosen by the
+                        # classifier's overfitting: docs/runs/default_slowed_walkers/)
 keep_epochs: true       # every epoch kept as runs/default/epoch_NNN.pt, to compare afterwards
 lr_step_epochs: 10      # the paper's x0.1 every 10 epochs

@@ -43,9 +43,10 @@ def test_path_and_newest_marginals_match_enumeration(num_classes, tau, seed):
         brute = [sum(math.exp(s - log_z) for p, s in scores.items() if p[-1] == c)
                  for c in range(num_classes)]
         np.testing.assert_allclose(out.scores[b], brute, rtol=0, atol=1e-5)
+    ours = runner.infer(windows)
     theirs = ModelRunner(runner.model, runner.meta, 'torch').infer(windows)
-    np.testing.assert_array_equal(runner.infer(windows).label_path, theirs.label_path)
-    np.testing.assert_allclose(runner.infer(windows).scores, theirs.scores, rtol=0, atol=1e-5)
+    np.testing.assert_array_equal(ours.label_path, theirs.label_path)
+    np.testing.assert_allclose(ours.scores, theirs.scores, rtol=0, atol=1e-5)
 
 
 def test_a_forbidden_transition_is_never_taken_and_huge_emissions_stay_finite():
