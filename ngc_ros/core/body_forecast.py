@@ -11,7 +11,6 @@ reset, a forgotten or an evicted body starts afresh, and memory stays bounded.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
@@ -21,9 +20,8 @@ from ngc_ros.core.online_bounds import BodyBounds, BoundSettings, motion_scale
 from ngc_ros.core.pending_futures import PendingFutures
 
 
-@dataclass(frozen=True)
-class _Published:
-    """What one tick published, kept until its future is seen."""
+class _Published(NamedTuple):
+    """What one tick published, kept until its future is seen (a field per array)."""
 
     network: np.ndarray         # (H, N, 3) the network's own future
     held: np.ndarray            # (N, 3) the newest observed pose (zero velocity's guess)
@@ -72,15 +70,13 @@ class BodyForecast:
         reached = self._pending.score(stamps_ns, frames)
         if reached.steps.size:
             # every step this tick reached, in publication order, for both learners at once
-            records, which, steps = reached.records, reached.which, reached.steps
+            kept, rows, steps = reached.kept, reached.rows, reached.steps
             if self.blend is not None:
-                self.blend.learn(steps, reached.truth,
-                                 np.stack([r.network for r in records])[which, steps],
-                                 np.stack([r.held for r in records])[which])
+                self.blend.learn(steps, reached.truth, kept.network[rows, steps],
+                                 kept.held[rows])
             if self.bounds is not None:
-                misses = self.bounds.learn(
-                    steps, reached.truth, np.stack([r.future for r in records])[which, steps],
-                    np.stack([r.radii for r in records])[which, steps])
+                misses = self.bounds.learn(steps, reached.truth, kept.future[rows, steps],
+                                           kept.radii[rows, steps])
                 np.add.at(scored, steps, misses.shape[1])
                 np.add.at(missed, steps, misses.sum(axis=1))
         network, held = np.array(network), np.array(frames[-1])

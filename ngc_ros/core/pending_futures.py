@@ -15,6 +15,10 @@ offline replay and batched replay (ticks finished in order) see the same truths 
 bit. Each predicted instant is scored once, at the first tick whose frames reach it; an
 instant before the oldest buffered frame (lost in a gap) is never scored. Memory is
 bounded (:data:`MAX_PENDING` predictions; the oldest is dropped first).
+
+What each prediction published is kept in one stacked array per field, rows appended
+and cut without restacking (:class:`Rows`): a tick reads what every prediction it reached
+published at those steps by one index into each field.
 """
 from __future__ import annotations
 
@@ -27,15 +31,16 @@ from ngc_ros.data.interpolation import interpolate_frames
 #: Predictions kept per body while their future is not seen yet (400 ms at 500 Hz = 200).
 MAX_PENDING = 256
 
-Record = TypeVar('Record')
+#: A NamedTuple of arrays (or None fields): what one prediction published.
+Record = TypeVar('Record', bound=tuple)
 
 
 class Reached(NamedTuple, Generic[Record]):
     """Every step of the kept predictions that one tick's frames have just reached,
     oldest prediction first and, within one, by increasing step."""
 
-    records: list[Record]   # what was kept with each prediction that has a step here
-    which: np.ndarray       # (M,) per reached step, its prediction's index in ``records``
+    kept: Record            # each field stacked over the kept predictions, oldest first
+    rows: np.ndarray        # (M,) per reached step, its prediction's row in ``kept``
     steps: np.ndarray       # (M,) horizon step indices
     truth: np.ndarray       # (M, N, 3) the joints seen at those steps' instants
 
@@ -43,44 +48,114 @@ class Reached(NamedTuple, Generic[Record]):
 class PendingFutures(Generic[Record]):
     """One body's predictions, oldest first, each with a record of what it published.
 
-    Their predicted instants and whether each was scored are kept as (P, H) arrays, so
-    that a tick scores every kept prediction in a few array operations."""
+    A record is a NamedTuple of arrays (a field may be None in every record). Each field
+    is kept stacked over the predictions in :class:`Rows`, beside their predicted
+    instants and whether each was scored, so that a tick scores every kept prediction,
+    and reads what they published at the steps it reached, in a few array operations
+    (no per-tick stacking of records)."""
 
     def __init__(self, horizon: int, dt_s: float) -> None:
         self._steps_ns = np.rint(np.arange(1, horizon + 1) * dt_s * 1e9).astype(np.int64)
-        self._targets_ns = np.empty((0, horizon), dtype=np.int64)   # (P, H) predicted stamps
-        self._scored = np.empty((0, horizon), dtype=bool)           # (P, H)
-        self._records: list[Record] = []
+        self._rows = Rows()     # columns: (H,) predicted stamps, (H,) scored, record fields
+        self._record_type: type | None = None
 
     def __len__(self) -> int:
         """Predictions still waiting for (part of) their future."""
-        return len(self._records)
+        return len(self._rows)
 
     def add(self, stamp_ns: int, record: Record) -> None:
         """Keep the prediction made at ``stamp_ns`` (its step k lies (k + 1) dt later); past
         :data:`MAX_PENDING` kept, the oldest is dropped."""
-        keep = max(len(self) + 1 - MAX_PENDING, 0)      # the first row kept
-        self._targets_ns = np.concatenate([self._targets_ns[keep:],
-                                           (stamp_ns + self._steps_ns)[None]])
-        self._scored = np.concatenate([self._scored[keep:],
-                                       np.zeros((1, len(self._steps_ns)), dtype=bool)])
-        self._records = [*self._records[keep:], record]
+        if len(self) == MAX_PENDING:
+            self._rows.drop_front(1)
+        self._record_type = type(record)
+        self._rows.append((stamp_ns + self._steps_ns,
+                           np.zeros(len(self._steps_ns), dtype=bool), *record))
 
     def score(self, stamps_ns: np.ndarray, frames: np.ndarray) -> Reached[Record]:
         """The steps of the kept predictions whose instants the buffered ``frames (M, N, 3)``
         at ``stamps_ns`` (increasing) now reach, with the joints seen there; each step
         once. An instant before the oldest frame (lost in a gap) is never scored."""
+        if self._record_type is None:          # nothing was ever kept
+            none = np.empty(0, dtype=np.int64)
+            return Reached(None, none, none, np.empty((0, *np.shape(frames)[1:])))
         first, last = int(stamps_ns[0]), int(stamps_ns[-1])
-        due = ~self._scored & (self._targets_ns <= last)
-        rows, steps = np.nonzero(due & (self._targets_ns >= first))    # row-major: in order
-        self._scored |= due
+        targets_ns, scored, *fields = self._rows.columns()
+        due = ~scored & (targets_ns <= last)
+        rows, steps = np.nonzero(due & (targets_ns >= first))    # row-major: in order
+        scored |= due                                            # a view: kept
         # one interpolation for every instant reached (the same numbers as one by one)
-        truth = interpolate_frames(stamps_ns, frames, self._targets_ns[rows, steps])
-        used, which = np.unique(rows, return_inverse=True)
-        reached = Reached([self._records[r] for r in used], which.astype(np.int64), steps,
-                          truth)
-        finished = self._scored.all(axis=1)      # drop the oldest ones that are done
-        done = len(finished) if finished.all() else int(np.argmin(finished))
-        self._targets_ns, self._scored = self._targets_ns[done:], self._scored[done:]
-        self._records = self._records[done:]
-        return reached
+        truth = interpolate_frames(stamps_ns, frames, targets_ns[rows, steps])
+        kept = self._record_type(*fields)
+        finished = scored.all(axis=1)      # drop the oldest ones that are done
+        self._rows.drop_front(len(finished) if finished.all() else int(np.argmin(finished)))
+        return Reached(kept, rows, steps, truth)
+
+
+class Rows:
+    """Arrays of equal length ("columns", or None) grown at the back, cut at the front.
+
+    The rows live between a start and an end index of preallocated arrays: an append
+    writes one row, a cut moves the start. Only an append to full arrays moves the live
+    rows to the front, into arrays twice as long when more than half was live, so each
+    row is copied a bounded number of times on average. A row must match the columns'
+    shapes and None fields (a silent broadcast would change the data); a row of a wider
+    dtype widens its column, as stacking the rows would.
+    """
+
+    def __init__(self, capacity: int = 16) -> None:
+        if capacity < 1:
+            raise ValueError(f'capacity must be >= 1 (got {capacity})')
+        self._capacity = capacity
+        self._columns: list[np.ndarray | None] = []
+        self._start = self._end = 0
+
+    def __len__(self) -> int:
+        return self._end - self._start
+
+    def columns(self) -> list[np.ndarray | None]:
+        """Writable views of the live rows of each column, oldest first."""
+        return [None if c is None else c[self._start:self._end] for c in self._columns]
+
+    def append(self, row: tuple[np.ndarray | None, ...]) -> None:
+        """Add ``row`` (one array, or None, per column) at the back."""
+        if not self._columns:
+            self._columns = [None if v is None else np.empty((self._capacity, *v.shape), v.dtype)
+                             for v in row]
+        if len(row) != len(self._columns):
+            raise ValueError(f'a row of {len(row)} values for {len(self._columns)} columns')
+        if self._end == self._capacity:
+            self._make_room()
+        for index, (column, value) in enumerate(zip(self._columns, row, strict=True)):
+            if column is None or value is None or value.shape != column.shape[1:]:
+                if column is None and value is None:
+                    continue
+                raise ValueError(f'column {index}: a row of shape {np.shape(value)} for rows '
+                                 f'of shape {None if column is None else column.shape[1:]}')
+            if value.dtype != column.dtype:
+                column = self._columns[index] = column.astype(np.result_type(column, value))
+            column[self._end] = value
+        self._end += 1
+
+    def drop_front(self, count: int) -> None:
+        """Cut the ``count`` oldest rows."""
+        if not 0 <= count <= len(self):
+            raise ValueError(f'cannot drop {count} of {len(self)} rows')
+        self._start += count
+
+    def _make_room(self) -> None:
+        """Move the live rows to the front, of arrays twice as long if over half is live."""
+        live = len(self)
+        if 2 * live > self._capacity:
+            self._capacity *= 2
+        self._columns = [None if c is None else _moved(c, self._start, self._end,
+                                                       self._capacity)
+                         for c in self._columns]
+        self._start, self._end = 0, live
+
+
+def _moved(column: np.ndarray, start: int, end: int, capacity: int) -> np.ndarray:
+    """``column[start:end]`` at the front of an array of ``capacity`` rows."""
+    out = np.empty((capacity, *column.shape[1:]), column.dtype)
+    out[:end - start] = column[start:end]
+    return out

@@ -1,6 +1,8 @@
 """The online factor on the network's predicted motion, against its equations."""
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 import pytest
 
@@ -21,20 +23,40 @@ def blend_of(settings: BlendSettings) -> BodyForecast:
     return BodyForecast(H, 0.04, settings, None)
 
 
+class Tag(NamedTuple):
+    """A record of one field: the prediction's name."""
+
+    name: np.ndarray
+
+
+def tag(name: str) -> Tag:
+    return Tag(np.array(name))
+
+
+def names(reached) -> list[str]:
+    """The record of each reached step's prediction, read as the core reads them."""
+    return [] if reached.kept is None else reached.kept.name[reached.rows].tolist()
+
+
 def test_each_predicted_instant_is_scored_once_read_linearly_between_frames():
     pending = PendingFutures(H, 0.04)
-    pending.add(10 * DT_NS, 'first')
+    pending.add(10 * DT_NS, tag('first'))
     frames = np.arange(TAU, dtype=float)[:, None, None] * np.ones((TAU, N, 3))
     # Frames a quarter period later than the grid: step 1 (t + dt) lies 3/4 of the way
     # from the second newest frame to the newest; steps 2 and 3 are not reached yet.
     reached = pending.score(grid(11 * DT_NS) + DT_NS // 4, frames)
-    assert reached.records == ['first'] and reached.which.tolist() == [0]
-    assert reached.steps.tolist() == [0]
+    assert names(reached) == ['first'] and reached.steps.tolist() == [0]
     np.testing.assert_allclose(reached.truth, np.full((1, N, 3), TAU - 2 + 0.75))
     again = pending.score(grid(11 * DT_NS) + DT_NS // 4, frames)      # scored already
-    assert again.records == [] and again.steps.size == 0 and again.truth.shape == (0, N, 3)
+    assert names(again) == [] and again.steps.size == 0 and again.truth.shape == (0, N, 3)
     reached = pending.score(grid(13 * DT_NS), frames)
     assert reached.steps.tolist() == [1, 2] and len(pending) == 0      # done: dropped
+
+
+def test_nothing_is_reached_before_anything_was_kept():
+    reached = PendingFutures(H, 0.04).score(grid(10 * DT_NS), np.zeros((TAU, N, 3)))
+    assert reached.kept is None and reached.rows.size == reached.steps.size == 0
+    assert reached.truth.shape == (0, N, 3)
 
 
 def test_predictions_are_scored_oldest_first_and_dropped_only_when_done():
@@ -42,25 +64,39 @@ def test_predictions_are_scored_oldest_first_and_dropped_only_when_done():
     oldest, 1-2 of the middle one, 1 of the newest: in that order, each with its record."""
     pending = PendingFutures(H, 0.04)
     for k, name in enumerate('abc'):
-        pending.add((10 + k) * DT_NS, name)
+        pending.add((10 + k) * DT_NS, tag(name))
     frames = np.arange(TAU, dtype=float)[:, None, None] * np.ones((TAU, N, 3))
     reached = pending.score(grid(13 * DT_NS), frames)
-    assert reached.records == ['a', 'b', 'c']
-    assert reached.which.tolist() == [0, 0, 0, 1, 1, 2]
+    assert names(reached) == ['a', 'a', 'a', 'b', 'b', 'c']
     assert reached.steps.tolist() == [0, 1, 2, 0, 1, 0]
     # frame j of the window holds the value j at stamp (4 + j) dt: instant t + (k + 1) dt
     stamps = np.array([11, 12, 13, 12, 13, 13])
     np.testing.assert_allclose(reached.truth[:, 0, 0], stamps - 4)
     assert len(pending) == 2                       # 'a' is done, 'b' and 'c' wait
     reached = pending.score(grid(15 * DT_NS), frames)
-    assert reached.records == ['b', 'c'] and reached.steps.tolist() == [2, 1, 2]
+    assert names(reached) == ['b', 'c', 'c'] and reached.steps.tolist() == [2, 1, 2]
     assert len(pending) == 0
+
+
+def test_records_stay_with_their_predictions_across_many_adds_and_drops():
+    """A prediction every dt for 200 ticks, scored as it goes: the record read at each
+    reached step is always that step's own prediction's (its stamp), whatever the rows'
+    storage moved meanwhile."""
+    pending = PendingFutures(H, 0.04)
+    frames = np.zeros((TAU, N, 3))
+    for k in range(200):
+        reached = pending.score(grid((10 + k) * DT_NS), frames)
+        made_ns = reached.kept.name[reached.rows] if reached.kept is not None else []
+        expected = (10 + k) * DT_NS - (reached.steps + 1) * DT_NS
+        assert np.array_equal(np.asarray(made_ns, dtype=np.int64), expected)
+        pending.add((10 + k) * DT_NS, Tag(np.array((10 + k) * DT_NS)))
+        assert len(pending) <= H
 
 
 def test_an_instant_lost_in_a_gap_is_never_scored():
     pending = PendingFutures(H, 0.04)
-    pending.add(10 * DT_NS, 'lost')
-    assert pending.score(grid(30 * DT_NS), np.zeros((TAU, N, 3))).records == []
+    pending.add(10 * DT_NS, tag('lost'))
+    assert names(pending.score(grid(30 * DT_NS), np.zeros((TAU, N, 3)))) == []
     assert len(pending) == 0
 
 
