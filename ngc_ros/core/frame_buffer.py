@@ -27,6 +27,8 @@ from collections import deque
 
 import numpy as np
 
+from ngc_ros.core.stacked_rows import Rows
+
 #: The highest input rate a tracker plausibly publishes at (Hz): it sizes the buffers,
 #: and one period of it is the shortest ``max_gap_s`` the parameters accept.
 MAX_INPUT_RATE_HZ = 500.0
@@ -42,7 +44,7 @@ class FrameBuffer:
         self.max_gap_ns = int(round(max_gap_s * 1e9))
         self.max_frames = max_frames
         self._stamps: deque[int] = deque()
-        self._frames: deque[np.ndarray] = deque()
+        self._frames = Rows()          # (N, 3) per stamp, kept stacked
         self.frame_id = ''
 
     def __len__(self) -> int:
@@ -100,7 +102,7 @@ class FrameBuffer:
     def clear(self) -> None:
         """Drop every frame."""
         self._stamps.clear()
-        self._frames.clear()
+        self._frames = Rows()          # views handed out keep the old rows
 
     def append(self, stamp_ns: int, joints: np.ndarray, frame_id: str) -> int:
         """Add a validated frame, drop frames no window can reach any more; return overflow.
@@ -111,7 +113,7 @@ class FrameBuffer:
         are held: their number (0 or 1) is returned, for the caller to count.
         """
         self._stamps.append(stamp_ns)
-        self._frames.append(joints)
+        self._frames.append((np.asarray(joints),))
         self.frame_id = frame_id
         cutoff = stamp_ns - self.span_ns
         while len(self._stamps) > 2 and self._stamps[1] <= cutoff:
@@ -124,11 +126,14 @@ class FrameBuffer:
 
     def _drop_oldest(self) -> None:
         self._stamps.popleft()
-        self._frames.popleft()
+        self._frames.drop_front(1)
 
     def arrays(self) -> tuple[np.ndarray, np.ndarray]:
-        """(stamps (M,) int64, frames (M, N, 3))."""
-        return np.fromiter(self._stamps, np.int64, len(self._stamps)), np.stack(self._frames)
+        """(stamps (M,) int64, frames (M, N, 3) read-only: the buffer's own rows, which
+        later frames never overwrite)."""
+        (frames,) = self._frames.columns()
+        frames.flags.writeable = False
+        return np.fromiter(self._stamps, np.int64, len(self._stamps)), frames
 
 
 def window_times(newest_ns: int, count: int, period_s: float) -> np.ndarray:

@@ -1,10 +1,10 @@
-"""The stacked rows that keep the pending predictions' records, against plain lists."""
+"""Rows stacked per column, grown at the back and cut at the front, against plain lists."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from ngc_ros.core.pending_futures import Rows
+from ngc_ros.core.stacked_rows import Rows
 
 
 def test_rows_equal_a_list_appended_at_the_back_and_cut_at_the_front():
