@@ -130,7 +130,8 @@ def test_after_the_first_label_at_most_six_changes_a_minute(results, name):
 
 
 @pytest.mark.xfail(strict=True, reason='not reached: 43 % agreement on a stylised clip (lifted '
-                                       'knees, a squat, raised hands: README)')
+                                       'knees, a squat, raised hands: README); and no '
+                                       'labelling meets both goals on this bag (below)')
 def test_the_demo_walk_is_walking(tmp_path):
     summary = run_offline_replay(REPO / 'bags' / 'demo_walk', tmp_path / 'out',
                                  load_parameters(), progress=False)
@@ -138,3 +139,17 @@ def test_the_demo_walk_is_walking(tmp_path):
     assert summary.agreement() >= 0.8, summary.timeline
     minutes = (summary.last_ns - summary.first_ns) / 60e9
     assert summary.label_changes(0) / minutes <= 6.0, summary.timeline
+
+
+def test_no_labelling_meets_both_demo_goals_on_this_bag(tmp_path):
+    """The demo's own ground truth (still, walk, still) changes twice in its 8.3 s: a label
+    that never changes agrees on at most the share of the commonest true class, under 80 %,
+    and a single change is already more than 6 a minute. Whatever the model, the two
+    goals of the test above exclude each other on this bag."""
+    summary = run_offline_replay(REPO / 'bags' / 'demo_walk', tmp_path / 'out',
+                                 load_parameters(), progress=False)
+    truths = [true for _, true in summary.compared_ticks()]
+    best_constant = max(truths.count(name) for name in set(truths)) / len(truths)
+    minutes = (summary.last_ns - summary.first_ns) / 60e9
+    assert len(summary.truth) == 3 and best_constant < 0.8, (summary.truth, best_constant)
+    assert 1 / minutes > 6.0, minutes
