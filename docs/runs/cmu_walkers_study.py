@@ -9,7 +9,11 @@ published labels when the file is streamed through a drawn Kinect-like tracker i
 core (30 Hz, controller label set; walking files only), and simple gait measures (the
 pelvis's horizontal speed, its height over the lower ankle, the hands' mean height over
 the pelvis, the hands' mean speed, the trunk's lean from vertical, the hip line's mean
-turning rate), to see whether the test walker lies outside what the training walkers span.
+turning rate), to see whether the test walker lies outside what the training walkers span. Then the
+mean newest-frame scores of every clean window of the test walker and of the held-out
+validation walker (``walking_5``), as they are, mirrored, played at 0.8x and 1.25x, and
+with the upper body (above the hips, turned to the other's heading) of the other: which
+part of the body carries the verdict.
 """
 from __future__ import annotations
 
@@ -18,8 +22,9 @@ import collections
 import numpy as np
 
 from ngc_ros.data import taxonomy
+from ngc_ros.data.clip_windows import LabelledClip
 from ngc_ros.data.layouts import get_layout
-from ngc_ros.data.tracker_views import recorded_clips
+from ngc_ros.data.tracker_views import recorded_clips, windows_of
 from ngc_ros.evaluation.people_benchmark import streamed_take
 from ngc_ros.model.runner import ModelRunner
 
@@ -44,6 +49,62 @@ def gait(positions: np.ndarray, fps: float) -> str:
             f'lean {lean:.0f} deg, hip line turning {turning * fps:.0f} deg/s')
 
 
+def mean_scores(runner: ModelRunner, clip: LabelledClip) -> str:
+    """The three likeliest classes of the mean newest-frame scores over ``clip``'s windows."""
+    windows = windows_of([clip], runner.meta.tau, 0, runner.meta.frame_period_s, 1).observed
+    scores = runner.infer(windows.astype(np.float32)).scores.mean(axis=0)
+    return ', '.join(f'{runner.meta.class_names[i]} {scores[i]:.2f}'
+                     for i in np.argsort(-scores)[:3])
+
+
+def mirrored(clip: LabelledClip) -> LabelledClip:
+    """``clip`` reflected left to right (y negated, left and right joints swapped)."""
+    layout = get_layout('ntu-25')
+    order = [layout.index(n.replace('Left', '#').replace('Right', 'Left').replace('#', 'Right'))
+             for n in layout.joint_names]
+    positions = clip.positions * np.array([1.0, -1.0, 1.0])
+    return LabelledClip(positions[:, order], clip.labels, clip.fps, clip.name)
+
+
+def with_upper_body_of(clip: LabelledClip, donor: LabelledClip) -> LabelledClip:
+    """``clip``'s hips and legs with ``donor``'s upper body, relative to the pelvis and
+    turned by the difference of their hip lines' headings, frame by frame."""
+    layout = get_layout('ntu-25')
+    count = min(len(clip.positions), len(donor.positions))
+    own, other = np.array(clip.positions[:count]), donor.positions[:count]
+    upper = [layout.index(n) for n in layout.joint_names
+             if not any(part in n for part in ('Hip', 'Knee', 'Ankle', 'Foot', 'SpineBase'))]
+    pelvis = layout.index('SpineBase')
+
+    def heading(positions: np.ndarray) -> np.ndarray:
+        left, right = layout.index('HipLeft'), layout.index('HipRight')
+        line = positions[:, left, :2] - positions[:, right, :2]
+        return np.arctan2(line[:, 1], line[:, 0])
+
+    turn = (heading(own) - heading(other))[:, None]
+    rel = other[:, upper] - other[:, pelvis, None]
+    x = rel[..., 0] * np.cos(turn) - rel[..., 1] * np.sin(turn)
+    y = rel[..., 0] * np.sin(turn) + rel[..., 1] * np.cos(turn)
+    own[:, upper] = np.stack([x, y, rel[..., 2]], axis=-1) + own[:, pelvis, None]
+    return LabelledClip(own, clip.labels[:count], clip.fps, clip.name)
+
+
+def probes(runner: ModelRunner, names: tuple[str, ...]) -> None:
+    """The second table of the module text."""
+    test = recorded_clips(DATA, 'test', ('walking',), names)[('walking', 1)]
+    held_out = recorded_clips(DATA, 'train', ('walking',), names)[('walking', 5)]
+    print('\n# clean windows, mean newest-frame scores')
+    for name, clip, other in (('test/walking_1', test, held_out),
+                              ('train/walking_5 (validation)', held_out, test)):
+        print(f'{name}: {mean_scores(runner, clip)}')
+        print(f'  mirrored: {mean_scores(runner, mirrored(clip))}')
+        for factor in (0.8, 1.25):
+            paced = LabelledClip(clip.positions, clip.labels, clip.fps * factor, clip.name)
+            print(f'  at {factor}x: {mean_scores(runner, paced)}')
+        swapped = with_upper_body_of(clip, other)
+        print(f'  with the other\'s upper body: {mean_scores(runner, swapped)}')
+
+
 def main() -> None:
     runner = ModelRunner.from_checkpoint(None, 'float32', threads=1)
     names = (*taxonomy.CLASSES, 'basketball', 'soccer')
@@ -59,6 +120,7 @@ def main() -> None:
                                    for label, n in counts.most_common(2))
             print(f'{split}/{action}_{number} ({len(clip.positions) / clip.fps:.1f} s): '
                   f'{labels} | {gait(clip.positions, clip.fps)}')
+    probes(runner, names)
 
 
 if __name__ == '__main__':
