@@ -107,6 +107,10 @@ def build_parser() -> argparse.ArgumentParser:
                              'training file; S11 with the other five) for --epochs and '
                              'export the last epoch (validation then measures seen data and '
                              'chooses nothing)')
+    parser.add_argument('--mirror', action=argparse.BooleanOptionalAction,
+                        help='h36m-cmu-positions: mirror a drawn half of the training takes '
+                             'and files left to right (handedness and turning balanced; '
+                             'validation stays as recorded)')
     parser.add_argument('--synthetic', type=int,
                         help='cmu-clips: synthetic labelled sequences added to training')
     parser.add_argument('--export', type=Path, help='also write the final model here')
@@ -176,7 +180,7 @@ def load_data(settings: dict) -> TrainingData:
     defaults = NGCConfig()
     tau, horizon = settings.get('tau', defaults.tau), settings.get('horizon', defaults.horizon)
     training = windows_of(settings['data'])
-    for option, flag in (('phases', '--phases'), ('refit', '--refit')):
+    for option, flag in (('phases', '--phases'), ('refit', '--refit'), ('mirror', '--mirror')):
         given = settings.get(option)
         if given is not None and given is not False and option not in training.options:
             applies = ', '.join(name for name, entry in WINDOWS.items()
@@ -186,7 +190,8 @@ def load_data(settings: dict) -> TrainingData:
         'actions': tuple(settings['actions'].split(',')) if settings.get('actions') else None,
         'stride': settings.get('window_stride') or None, 'protocol': settings['protocol'],
         'seed': settings['seed'], 'synthetic_count': settings['synthetic'],
-        'phases': settings.get('phases'), 'refit': settings.get('refit')})
+        'phases': settings.get('phases'), 'refit': settings.get('refit'),
+        'mirror': settings.get('mirror')})
 
 
 def make_meta(settings: dict, data: TrainingData, argv: list[str]) -> CheckpointMeta:

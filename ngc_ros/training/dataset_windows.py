@@ -30,8 +30,8 @@ class DatasetWindows:
     """How ``train`` builds windows: ``builder(data_dir, tau, horizon, **options)``.
 
     ``options`` names the settings the builder takes, of ``actions``, ``stride``,
-    ``phases``, ``refit``, ``protocol``, ``seed`` and ``synthetic_count``; the others do
-    not apply to it.
+    ``phases``, ``refit``, ``mirror``, ``protocol``, ``seed`` and ``synthetic_count``; the
+    others do not apply to it.
     """
 
     builder: Callable[..., TrainingData]
@@ -53,7 +53,8 @@ WINDOWS: dict[str, DatasetWindows] = {
     'h36m': DatasetWindows(h36m_data, ('actions', 'stride', 'refit')),
     'cmu-li': DatasetWindows(cmu_li_data, ('actions', 'stride', 'phases', 'refit')),
     'cmu-li-positions': DatasetWindows(cmu_li_positions_data, ('stride', 'seed')),
-    'h36m-cmu-positions': DatasetWindows(people_positions_data, ('stride', 'seed', 'refit')),
+    'h36m-cmu-positions': DatasetWindows(people_positions_data,
+                                         ('stride', 'seed', 'refit', 'mirror')),
     'cmu-clips': DatasetWindows(cmu_clips_data, ('synthetic_count', 'seed')),
     'ntu': DatasetWindows(ntu_data, ('protocol', 'seed', 'stride'), validation_is_test=True),
 }

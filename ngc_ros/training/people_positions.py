@@ -31,6 +31,12 @@ Each clip is seen clean, through a tracker drawn around the measured Kinect v2
 correlated noise, inferred joints), and as real poses held still with that noise
 (``still``); the CMU clips also through the 1 cm white-noise tracker and slowed down,
 as the previous default model was trained (its benchmark conditions).
+
+With ``mirror``, a drawn half of the training takes and files is reflected left to right
+(:func:`mirrored`): people are left- or right-handed and turn either way, while each
+release's few performers gesture, dribble and turn with the hands and to the sides they
+happen to favour (the default model's scores on a CMU walker change by up to 0.2 when it
+is mirrored, ``docs/runs/cmu_walkers_study.txt``). Validation stays as recorded.
 """
 from __future__ import annotations
 
@@ -121,6 +127,22 @@ def jitter_definitions(positions: np.ndarray, seed: int) -> np.ndarray:
     return out
 
 
+def mirrored(positions: np.ndarray) -> np.ndarray:
+    """``positions (T, 25, 3)`` on NTU-25 (z up) reflected left to right: y negated and each
+    left joint swapped with its right one, so the mirror image is again a person."""
+    layout = get_layout(LAYOUT)
+    order = [layout.index(name.replace('Left', '#').replace('Right', 'Left')
+                          .replace('#', 'Right')) for name in layout.joint_names]
+    return positions[:, order] * np.array([1.0, -1.0, 1.0])
+
+
+def mirror_drawn(positions: np.ndarray, seed: int, mirror: bool) -> np.ndarray:
+    """``positions``, or (``mirror``, with probability 1/2 drawn from ``seed``) its mirror."""
+    if mirror and np.random.default_rng(seed + 313).random() < 0.5:
+        return mirrored(positions)
+    return positions
+
+
 def performer(skeleton: ExpmapSkeleton, seed: int) -> tuple[ExpmapSkeleton, float]:
     """One drawn performer's body: the release's hips and shoulders moved a drawn part of
     the way (uniform in [0, 1]) to Kinect v2's spacing, then the person's own bones
@@ -131,11 +153,12 @@ def performer(skeleton: ExpmapSkeleton, seed: int) -> tuple[ExpmapSkeleton, floa
 
 
 def h36m_clips(data_dir: Path, subjects: tuple[int, ...], seed: int,
-               own_bodies: bool = True, actions: tuple[str, ...] = h36m.ACTIONS
-               ) -> tuple[list[LabelledClip], list[str]]:
+               own_bodies: bool = True, actions: tuple[str, ...] = h36m.ACTIONS,
+               mirror: bool = False) -> tuple[list[LabelledClip], list[str]]:
     """Every take of ``subjects`` (of ``actions``) at 50 Hz on NTU-25, each with a drawn
     body of its own (``own_bodies``: more bodies than the five performers; else the
-    release's skeleton); and the takes missing from this copy."""
+    release's skeleton) and, with ``mirror``, half of them mirrored (:func:`mirror_drawn`);
+    and the takes missing from this copy."""
     to_ntu = joint_mapping(get_layout('h36m-32'), get_layout(LAYOUT))
     root = h36m.dataset_root(data_dir)
     clips, missing = [], []
@@ -151,17 +174,20 @@ def h36m_clips(data_dir: Path, subjects: tuple[int, ...], seed: int,
                     missing.append(f'S{subject}/{action}_{sub}')
                     continue
                 positions = remap(h36m.recording_positions(frames, skeleton, stature), to_ntu)
+                take_seed = seed * 10000 + subject * 100 + 2 * number + sub
                 if own_bodies:
-                    positions = jitter_definitions(
-                        positions, seed * 10000 + subject * 100 + 2 * number + sub)
+                    positions = jitter_definitions(positions, take_seed)
+                positions = mirror_drawn(positions, take_seed, mirror)
                 clips.append(LabelledClip(positions, h36m_labels(action, positions,
                                                                  h36m.RECORDED_RATE_HZ),
                                           h36m.RECORDED_RATE_HZ, f'S{subject}/{action}_{sub}'))
     return clips, missing
 
 
-def cmu_clips(data_dir: Path, seed: int) -> tuple[list[LabelledClip], list[LabelledClip]]:
-    """(training, validation) CMU train-split files at 120 Hz on NTU-25, one body per file."""
+def cmu_clips(data_dir: Path, seed: int, mirror: bool = False
+              ) -> tuple[list[LabelledClip], list[LabelledClip]]:
+    """(training, validation) CMU train-split files at 120 Hz on NTU-25, one body per file;
+    with ``mirror``, half of the training files mirrored (:func:`mirror_drawn`)."""
     to_ntu = joint_mapping(get_layout('cmu-38'), get_layout(LAYOUT))
     present, _ = cmu_li.available_actions(data_dir, 'train')
     recordings = cmu_li.load_cmu_li(data_dir, 'train', present, downsample=1)
@@ -172,9 +198,12 @@ def cmu_clips(data_dir: Path, seed: int) -> tuple[list[LabelledClip], list[Label
         positions = jitter_definitions(
             remap(cmu_li.recording_positions(frames, skeleton, stature), to_ntu),
             seed * 1000 + 500 + index)
+        validation = held_out.get(action) == n
+        if not validation:
+            positions = mirror_drawn(positions, seed * 1000 + 500 + index, mirror)
         clip = LabelledClip(positions, np.full(len(frames), taxonomy.class_index(action)),
                             cmu_li.RECORDED_RATE_HZ, f'cmu train/{action}_{n}')
-        (val if held_out.get(action) == n else train).append(clip)
+        (val if validation else train).append(clip)
     return train, val
 
 
@@ -187,18 +216,19 @@ def _view_windows(clips: list[LabelledClip], views, tau: int, horizon: int, peri
 
 
 def people_positions_data(data_dir: Path, tau: int, horizon: int, stride: int = 10,
-                          seed: int = 0, refit: bool = False, period_s: float = 0.04
-                          ) -> TrainingData:
+                          seed: int = 0, refit: bool = False, period_s: float = 0.04,
+                          mirror: bool = False) -> TrainingData:
     """Training windows of the default model from ``DIR/h36m`` and ``DIR/cmu_li``.
 
     ``stride`` is the H3.6M window stride at the model's rate (its takes are long);
-    CMU's files are short and use a third of it (at least 1).
+    CMU's files are short and use a third of it (at least 1). ``mirror``: half of the
+    training takes and files mirrored (module doc).
     """
     data_dir = Path(data_dir)
     train_subjects = h36m.train_subjects(hold_out_validation=not refit)
-    h36m_train, missing = h36m_clips(data_dir / 'h36m', train_subjects, seed)
+    h36m_train, missing = h36m_clips(data_dir / 'h36m', train_subjects, seed, mirror=mirror)
     h36m_val, missing_val = h36m_clips(data_dir / 'h36m', (h36m.VALIDATION_SUBJECT,), seed)
-    cmu_train, cmu_val = cmu_clips(data_dir / 'cmu_li', seed)
+    cmu_train, cmu_val = cmu_clips(data_dir / 'cmu_li', seed, mirror)
     cmu_stride = max(1, stride // 3)
     train = (_view_windows(h36m_train, H36M_VIEWS, tau, horizon, period_s, stride,
                            H36M_STILLS, seed)
@@ -221,7 +251,9 @@ def people_positions_data(data_dir: Path, tau: int, horizon: int, stride: int = 
         f'onto {LAYOUT} with Kinect-like trunk points, a body per take or file (hips and '
         f'shoulders drawn between the release\'s and Kinect v2\'s spacing, the joints of '
         f'differing definitions drawn along their bones), metres, '
-        f'{1 / period_s:g} fps, H3.6M window stride {stride}, CMU {cmu_stride}; views: '
+        f'{1 / period_s:g} fps, H3.6M window stride {stride}, CMU {cmu_stride}; '
+        f'{"half of the training takes and files mirrored left to right; " if mirror else ""}'
+        f'views: '
         f'H3.6M {", ".join(n for n, _, _ in H36M_VIEWS)}; CMU '
         f'{", ".join(n for n, _, _ in CMU_VIEWS)}; labels: the taxonomy '
         f'{", ".join(taxonomy.CLASSES)}; validation S{h36m.VALIDATION_SUBJECT} and CMU '

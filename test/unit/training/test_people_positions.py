@@ -18,7 +18,14 @@ from ngc_ros.data.layouts import get_layout
 from ngc_ros.data.motion_text import read_motion_text
 from ngc_ros.data.sensor_noise import NoiseSpread, sampled_tracker_noise
 from ngc_ros.data.tracker_stream import JointNoise, add_joint_noise
-from ngc_ros.training.people_positions import h36m_labels, people_positions_data, posture_labels
+from ngc_ros.training.people_positions import (
+    h36m_clips,
+    h36m_labels,
+    mirror_drawn,
+    mirrored,
+    people_positions_data,
+    posture_labels,
+)
 
 NTU = get_layout('ntu-25')
 
@@ -244,3 +251,51 @@ def test_a_seated_or_sitting_down_frame_keeps_its_class_while_the_pelvis_travels
     seated[:100, get_layout('ntu-25').index('SpineBase'), 2] = 1.0   # stood, then sat
     labels = h36m_labels('eating', seated, 50.0)
     assert set(labels[150:]) == {taxonomy.class_index('sitting')}
+
+
+def test_the_mirror_image_of_a_person_swaps_sides_and_keeps_every_bone():
+    rng = np.random.default_rng(3)
+    pose = rng.normal(size=(4, NTU.num_joints, 3))
+    image = mirrored(pose)
+    left, right = NTU.index('HandLeft'), NTU.index('HandRight')
+    np.testing.assert_array_equal(image[:, left], pose[:, right] * [1, -1, 1])
+    np.testing.assert_array_equal(image[:, NTU.index('Head')], pose[:, NTU.index('Head')]
+                                  * [1, -1, 1])
+    np.testing.assert_array_equal(mirrored(image), pose)
+    lengths = [np.linalg.norm(pose[:, a] - pose[:, b], axis=-1) for a, b in NTU.edges()]
+    imaged = {frozenset((NTU.joint_names[a], NTU.joint_names[b])):
+              np.linalg.norm(image[:, a] - image[:, b], axis=-1) for a, b in NTU.edges()}
+    for (a, b), length in zip(NTU.edges(), lengths, strict=True):
+        twin = frozenset(NTU.joint_names[j].replace('Left', '#').replace('Right', 'Left')
+                         .replace('#', 'Right') for j in (a, b))
+        np.testing.assert_allclose(imaged[twin], length)      # its side's twin bone
+
+
+def test_mirroring_is_drawn_for_half_of_the_takes_and_only_when_asked():
+    pose = np.random.default_rng(4).normal(size=(2, NTU.num_joints, 3))
+    flipped = [not np.array_equal(mirror_drawn(pose, seed, True), pose) for seed in range(400)]
+    assert 0.4 < np.mean(flipped) < 0.6
+    assert all(np.array_equal(mirror_drawn(pose, seed, False), pose) for seed in range(50))
+    assert [not np.array_equal(mirror_drawn(pose, seed, True), pose)
+            for seed in range(400)] == flipped                     # reproducible per seed
+
+
+def test_mirroring_touches_training_takes_and_files_only(tmp_path):
+    """``mirror`` reflects some training takes and CMU files; the validation takes (S11,
+    the held-out CMU file) and the default recipe's windows stay as they were."""
+    _release_tree(tmp_path)
+    plain = people_positions_data(tmp_path, tau=10, horizon=10, stride=4)
+    mirror = people_positions_data(tmp_path, tau=10, horizon=10, stride=4, mirror=True)
+    np.testing.assert_array_equal(mirror.val.observed, plain.val.observed)
+    assert len(mirror.train) == len(plain.train)
+    assert not np.array_equal(mirror.train.observed, plain.train.observed)
+    assert 'mirrored' in mirror.description and 'mirrored' not in plain.description
+    takes = h36m_clips(tmp_path / 'h36m', (1, 6, 7, 8, 9), 0)[0]
+    flipped = h36m_clips(tmp_path / 'h36m', (1, 6, 7, 8, 9), 0, mirror=True)[0]
+    changed = [not np.array_equal(a.positions, b.positions) for a, b in zip(takes, flipped,
+                                                                            strict=True)]
+    assert any(changed) and not all(changed)
+    for a, b, was in zip(takes, flipped, changed, strict=True):
+        np.testing.assert_array_equal(b.positions, mirrored(a.positions) if was else
+                                      a.positions)
+        np.testing.assert_array_equal(a.labels, b.labels)
