@@ -1,6 +1,8 @@
 """Session 23: why is CMU's held-out test walker ``ball_sports``? (issue 24, a lead, no fix)
 
-    .venv/bin/python docs/runs/cmu_walkers_study.py > docs/runs/cmu_walkers_study.txt
+    .venv/bin/python docs/runs/cmu_walkers_study.py [MODEL] > docs/runs/cmu_walkers_study.txt
+
+MODEL: a checkpoint (default: the embedded default model).
 
 The default model calls the CMU (Li et al.) test file ``walking_1`` ``ball_sports`` (88 %
 of its clean frames in ``docs/runs/default_cmu.json``). This prints, per CMU walking,
@@ -18,6 +20,7 @@ part of the body carries the verdict.
 from __future__ import annotations
 
 import collections
+import sys
 
 import numpy as np
 
@@ -106,8 +109,10 @@ def probes(runner: ModelRunner, names: tuple[str, ...]) -> None:
 
 
 def main() -> None:
-    runner = ModelRunner.from_checkpoint(None, 'float32', threads=1)
+    model = sys.argv[1] if len(sys.argv) > 1 else None
+    runner = ModelRunner.from_checkpoint(model, 'float32', threads=1)
     names = (*taxonomy.CLASSES, 'basketball', 'soccer')
+    print(f'# model: {model or "the embedded default"}')
     print('# file (seconds): published labels, streamed (walking files) | gait')
     for split in ('train', 'test'):
         clips = recorded_clips(DATA, split, ACTIONS, names)
