@@ -30,6 +30,7 @@ from ngc_ros.data.layouts import get_layout
 from ngc_ros.data.tracker_views import recorded_clips, windows_of
 from ngc_ros.evaluation.people_benchmark import streamed_take
 from ngc_ros.model.runner import ModelRunner
+from ngc_ros.training.people_positions import mirrored
 
 DATA = '../shared/data/cmu_li'
 ACTIONS = ('walking', 'basketball', 'soccer')
@@ -58,15 +59,6 @@ def mean_scores(runner: ModelRunner, clip: LabelledClip) -> str:
     scores = runner.infer(windows.astype(np.float32)).scores.mean(axis=0)
     return ', '.join(f'{runner.meta.class_names[i]} {scores[i]:.2f}'
                      for i in np.argsort(-scores)[:3])
-
-
-def mirrored(clip: LabelledClip) -> LabelledClip:
-    """``clip`` reflected left to right (y negated, left and right joints swapped)."""
-    layout = get_layout('ntu-25')
-    order = [layout.index(n.replace('Left', '#').replace('Right', 'Left').replace('#', 'Right'))
-             for n in layout.joint_names]
-    positions = clip.positions * np.array([1.0, -1.0, 1.0])
-    return LabelledClip(positions[:, order], clip.labels, clip.fps, clip.name)
 
 
 def with_upper_body_of(clip: LabelledClip, donor: LabelledClip) -> LabelledClip:
@@ -100,7 +92,8 @@ def probes(runner: ModelRunner, names: tuple[str, ...]) -> None:
     for name, clip, other in (('test/walking_1', test, held_out),
                               ('train/walking_5 (validation)', held_out, test)):
         print(f'{name}: {mean_scores(runner, clip)}')
-        print(f'  mirrored: {mean_scores(runner, mirrored(clip))}')
+        image = LabelledClip(mirrored(clip.positions), clip.labels, clip.fps, clip.name)
+        print(f'  mirrored: {mean_scores(runner, image)}')
         for factor in (0.8, 1.25):
             paced = LabelledClip(clip.positions, clip.labels, clip.fps * factor, clip.name)
             print(f'  at {factor}x: {mean_scores(runner, paced)}')

@@ -149,7 +149,7 @@ class ModelRunner:
             future = out.future.astype(np.float64)
             if not recognise:
                 return _motion_only(future)
-            return Inference(future, out.label_path.astype(np.int64),
+            return Inference(future, out.label_path.astype(np.int64, copy=False),
                              out.scores.astype(np.float64))
         return self._infer_torch(x, recognise)
 
