@@ -111,6 +111,10 @@ def build_parser() -> argparse.ArgumentParser:
                         help='h36m-cmu-positions: mirror a drawn half of the training takes '
                              'and files left to right (handedness and turning balanced; '
                              'validation stays as recorded)')
+    parser.add_argument('--locomotion-labels', action=argparse.BooleanOptionalAction,
+                        help="h36m-cmu-positions: label CMU's upright frames (walking, "
+                             'gesturing, ball sports) by locomotion as H3.6M\'s are: '
+                             '`walking` where the pelvis travels over 0.3 m/s')
     parser.add_argument('--synthetic', type=int,
                         help='cmu-clips: synthetic labelled sequences added to training')
     parser.add_argument('--export', type=Path, help='also write the final model here')
@@ -180,7 +184,8 @@ def load_data(settings: dict) -> TrainingData:
     defaults = NGCConfig()
     tau, horizon = settings.get('tau', defaults.tau), settings.get('horizon', defaults.horizon)
     training = windows_of(settings['data'])
-    for option, flag in (('phases', '--phases'), ('refit', '--refit'), ('mirror', '--mirror')):
+    for option, flag in (('phases', '--phases'), ('refit', '--refit'), ('mirror', '--mirror'),
+                         ('locomotion_labels', '--locomotion-labels')):
         given = settings.get(option)
         if given is not None and given is not False and option not in training.options:
             applies = ', '.join(name for name, entry in WINDOWS.items()
@@ -191,7 +196,8 @@ def load_data(settings: dict) -> TrainingData:
         'stride': settings.get('window_stride') or None, 'protocol': settings['protocol'],
         'seed': settings['seed'], 'synthetic_count': settings['synthetic'],
         'phases': settings.get('phases'), 'refit': settings.get('refit'),
-        'mirror': settings.get('mirror')})
+        'mirror': settings.get('mirror'),
+        'locomotion_labels': settings.get('locomotion_labels')})
 
 
 def make_meta(settings: dict, data: TrainingData, argv: list[str]) -> CheckpointMeta:

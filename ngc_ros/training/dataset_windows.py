@@ -30,8 +30,8 @@ class DatasetWindows:
     """How ``train`` builds windows: ``builder(data_dir, tau, horizon, **options)``.
 
     ``options`` names the settings the builder takes, of ``actions``, ``stride``,
-    ``phases``, ``refit``, ``mirror``, ``protocol``, ``seed`` and ``synthetic_count``; the
-    others do not apply to it.
+    ``phases``, ``refit``, ``mirror``, ``locomotion_labels``, ``protocol``, ``seed`` and
+    ``synthetic_count``; the others do not apply to it.
     """
 
     builder: Callable[..., TrainingData]
@@ -54,7 +54,8 @@ WINDOWS: dict[str, DatasetWindows] = {
     'cmu-li': DatasetWindows(cmu_li_data, ('actions', 'stride', 'phases', 'refit')),
     'cmu-li-positions': DatasetWindows(cmu_li_positions_data, ('stride', 'seed')),
     'h36m-cmu-positions': DatasetWindows(people_positions_data,
-                                         ('stride', 'seed', 'refit', 'mirror')),
+                                         ('stride', 'seed', 'refit', 'mirror',
+                                          'locomotion_labels')),
     'cmu-clips': DatasetWindows(cmu_clips_data, ('synthetic_count', 'seed')),
     'ntu': DatasetWindows(ntu_data, ('protocol', 'seed', 'stride'), validation_is_test=True),
 }

@@ -24,7 +24,11 @@ the standing and gesturing scripts), and stop in the walking ones: a controller'
 kinematic rule the bags' ground truth uses (:func:`~ngc_ros.data.motion_segments.
 locomotion_mask`, pelvis speed over 0.3 m/s): ``walking`` where the person travels,
 ``standing`` where a walking script stands. CMU's files keep their action (its sports
-travel, and so do its traffic directors).
+travel, and so do its traffic directors); with ``locomotion_labels`` their upright frames
+(walking, gesturing, ball sports) are labelled by the same rule: CMU's basketball players
+dribble across the court at a walker's pace (1.1-1.4 m/s), and kept ``ball_sports`` they
+teach the network to call a walker whose gait resembles theirs ``ball_sports``
+(``docs/runs/cmu_walkers_study.txt``).
 
 Each clip is seen clean, through a tracker drawn around the measured Kinect v2
 (:mod:`ngc_ros.data.sensor_noise`: rate, stamp jitter, lost frames, per-joint and
@@ -93,12 +97,33 @@ def h36m_labels(action: str, positions: np.ndarray, fps: float) -> np.ndarray:
         labels = posture_labels(positions, fps)
     else:
         labels = np.full(len(positions), taxonomy.class_index(action))
+    return by_locomotion(labels, positions, fps, ('walking', 'standing', 'gesturing'))
+
+
+def by_locomotion(labels: np.ndarray, positions: np.ndarray, fps: float,
+                  upright: tuple[str, ...]) -> np.ndarray:
+    """``labels`` (T,) with the frames of the ``upright`` classes relabelled by locomotion
+    (:func:`~ngc_ros.data.motion_segments.locomotion_mask` on the pelvis of the NTU-25
+    ``positions``, z up): ``walking`` where the person travels, ``standing`` where a
+    ``walking`` frame does not."""
+    labels = np.array(labels)
     walking, standing = taxonomy.class_index('walking'), taxonomy.class_index('standing')
-    upright = np.isin(labels, (walking, standing, taxonomy.class_index('gesturing')))
+    chosen = np.isin(labels, [taxonomy.class_index(name) for name in upright])
     moving = locomotion_mask(positions, fps, get_layout(LAYOUT).index('SpineBase'))
-    labels[upright & moving] = walking
-    labels[upright & ~moving & (labels == walking)] = standing
+    labels[chosen & ~moving & (labels == walking)] = standing
+    labels[chosen & moving] = walking
     return labels
+
+
+def cmu_labels(action: str, positions: np.ndarray, fps: float, locomotion: bool
+               ) -> np.ndarray:
+    """Per frame of a CMU file on NTU-25 (z up): its action's class index; with
+    ``locomotion``, its upright frames (walking, gesturing and the ball sports) relabelled
+    by :func:`by_locomotion`, as H3.6M's are (module doc)."""
+    labels = np.full(len(positions), taxonomy.class_index(action))
+    if not locomotion:
+        return labels
+    return by_locomotion(labels, positions, fps, ('walking', 'gesturing', 'ball_sports'))
 
 
 #: Per take, points whose definition differs between skeletons and trackers slide along a
@@ -184,10 +209,11 @@ def h36m_clips(data_dir: Path, subjects: tuple[int, ...], seed: int,
     return clips, missing
 
 
-def cmu_clips(data_dir: Path, seed: int, mirror: bool = False
+def cmu_clips(data_dir: Path, seed: int, mirror: bool = False, locomotion: bool = False
               ) -> tuple[list[LabelledClip], list[LabelledClip]]:
     """(training, validation) CMU train-split files at 120 Hz on NTU-25, one body per file;
-    with ``mirror``, half of the training files mirrored (:func:`mirror_drawn`)."""
+    with ``mirror``, half of the training files mirrored (:func:`mirror_drawn`); with
+    ``locomotion``, the upright frames of both labelled by :func:`cmu_labels`."""
     to_ntu = joint_mapping(get_layout('cmu-38'), get_layout(LAYOUT))
     present, _ = cmu_li.available_actions(data_dir, 'train')
     recordings = cmu_li.load_cmu_li(data_dir, 'train', present, downsample=1)
@@ -201,7 +227,8 @@ def cmu_clips(data_dir: Path, seed: int, mirror: bool = False
         validation = held_out.get(action) == n
         if not validation:
             positions = mirror_drawn(positions, seed * 1000 + 500 + index, mirror)
-        clip = LabelledClip(positions, np.full(len(frames), taxonomy.class_index(action)),
+        clip = LabelledClip(positions, cmu_labels(action, positions, cmu_li.RECORDED_RATE_HZ,
+                                                  locomotion),
                             cmu_li.RECORDED_RATE_HZ, f'cmu train/{action}_{n}')
         (val if validation else train).append(clip)
     return train, val
@@ -217,18 +244,20 @@ def _view_windows(clips: list[LabelledClip], views, tau: int, horizon: int, peri
 
 def people_positions_data(data_dir: Path, tau: int, horizon: int, stride: int = 10,
                           seed: int = 0, refit: bool = False, period_s: float = 0.04,
-                          mirror: bool = False) -> TrainingData:
+                          mirror: bool = False, locomotion_labels: bool = False
+                          ) -> TrainingData:
     """Training windows of the default model from ``DIR/h36m`` and ``DIR/cmu_li``.
 
     ``stride`` is the H3.6M window stride at the model's rate (its takes are long);
     CMU's files are short and use a third of it (at least 1). ``mirror``: half of the
-    training takes and files mirrored (module doc).
+    training takes and files mirrored; ``locomotion_labels``: CMU's upright frames labelled
+    by locomotion, as H3.6M's (module doc).
     """
     data_dir = Path(data_dir)
     train_subjects = h36m.train_subjects(hold_out_validation=not refit)
     h36m_train, missing = h36m_clips(data_dir / 'h36m', train_subjects, seed, mirror=mirror)
     h36m_val, missing_val = h36m_clips(data_dir / 'h36m', (h36m.VALIDATION_SUBJECT,), seed)
-    cmu_train, cmu_val = cmu_clips(data_dir / 'cmu_li', seed, mirror)
+    cmu_train, cmu_val = cmu_clips(data_dir / 'cmu_li', seed, mirror, locomotion_labels)
     cmu_stride = max(1, stride // 3)
     train = (_view_windows(h36m_train, H36M_VIEWS, tau, horizon, period_s, stride,
                            H36M_STILLS, seed)
@@ -253,6 +282,7 @@ def people_positions_data(data_dir: Path, tau: int, horizon: int, stride: int = 
         f'differing definitions drawn along their bones), metres, '
         f'{1 / period_s:g} fps, H3.6M window stride {stride}, CMU {cmu_stride}; '
         f'{"half of the training takes and files mirrored left to right; " if mirror else ""}'
+        f'{"CMU upright frames labelled by locomotion; " if locomotion_labels else ""}'
         f'views: '
         f'H3.6M {", ".join(n for n, _, _ in H36M_VIEWS)}; CMU '
         f'{", ".join(n for n, _, _ in CMU_VIEWS)}; labels: the taxonomy '
