@@ -94,10 +94,10 @@ def test_refit_is_refused_where_nothing_is_held_out_or_an_epoch_would_be_chosen(
     assert main(['--data', 'ntu', *args]) == 2
     assert ('--refit applies to h36m, cmu-li, h36m-cmu-positions only, not to ntu'
             in capsys.readouterr().err)
-    mirror = [a for a in args if a != '--refit'] + ['--mirror']
-    assert main(['--data', 'ntu', *mirror]) == 2
-    assert ('--mirror applies to h36m-cmu-positions only, not to ntu'
-            in capsys.readouterr().err)
+    for flag in ('--mirror', '--locomotion-labels'):
+        assert main(['--data', 'ntu', *[a for a in args if a != '--refit'], flag]) == 2
+        assert (f'{flag} applies to h36m-cmu-positions only, not to ntu'
+                in capsys.readouterr().err)
     assert main(['--data', 'h36m', *args, '--select-by', 'val_total']) == 2
     assert "select_by 'val_total' does not apply" in capsys.readouterr().err
     assert main(['--data', 'h36m', *args[:-len(TINY_MODEL) - 1], '--phases', '0',

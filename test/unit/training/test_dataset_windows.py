@@ -12,8 +12,8 @@ from ngc_ros.data.errors import UnknownDatasetError
 from ngc_ros.training.dataset_windows import WINDOWS, DatasetWindows, windows_of
 
 #: The settings ``train`` hands a builder, by the name of the builder's parameter.
-SETTINGS = {'actions', 'stride', 'phases', 'refit', 'mirror', 'protocol', 'seed',
-            'synthetic_count'}
+SETTINGS = {'actions', 'stride', 'phases', 'refit', 'mirror', 'locomotion_labels',
+            'protocol', 'seed', 'synthetic_count'}
 
 
 def test_every_dataset_has_windows_in_the_registry_order():

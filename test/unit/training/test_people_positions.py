@@ -13,12 +13,15 @@ import pytest
 
 from ngc_ros.data import h36m, taxonomy
 from ngc_ros.data.body_proportions import Proportions, person_skeleton, segment_name
+from ngc_ros.data.bvh import CGSPEED_METRES_PER_UNIT
 from ngc_ros.data.expmap_skeletons import CMU_LI_SKELETON, H36M_SKELETON, forward_kinematics
 from ngc_ros.data.layouts import get_layout
 from ngc_ros.data.motion_text import read_motion_text
 from ngc_ros.data.sensor_noise import NoiseSpread, sampled_tracker_noise
 from ngc_ros.data.tracker_stream import JointNoise, add_joint_noise
 from ngc_ros.training.people_positions import (
+    cmu_clips,
+    cmu_labels,
     h36m_clips,
     h36m_labels,
     mirror_drawn,
@@ -251,6 +254,49 @@ def test_a_seated_or_sitting_down_frame_keeps_its_class_while_the_pelvis_travels
     seated[:100, get_layout('ntu-25').index('SpineBase'), 2] = 1.0   # stood, then sat
     labels = h36m_labels('eating', seated, 50.0)
     assert set(labels[150:]) == {taxonomy.class_index('sitting')}
+
+
+@pytest.mark.parametrize('action, kept', [('basketball', 'ball_sports'),
+                                           ('directing_traffic', 'gesturing'),
+                                           ('walking', 'standing')])
+def test_cmu_upright_frames_are_walking_exactly_where_the_pelvis_travels_when_asked(action,
+                                                                                  kept):
+    names = [taxonomy.CLASSES[c] for c in cmu_labels(action, _take(1.0), 50.0, True)]
+    assert names[:180] == [kept] * 180 and names[220:380] == ['walking'] * 160
+    assert names[420:] == [kept] * 80
+    assert set(cmu_labels(action, _take(1.0), 50.0, False)) == {taxonomy.class_index(action)}
+
+
+@pytest.mark.parametrize('action', ['running', 'jumping'])
+def test_cmu_running_and_jumping_keep_their_class_while_the_pelvis_travels(action):
+    assert set(cmu_labels(action, _take(1.0), 50.0, True)) == {taxonomy.class_index(action)}
+
+
+def test_locomotion_labels_relabel_both_cmu_splits_and_move_no_joint(tmp_path):
+    """A dribbler crossing at 1.2 m/s for 2 s, then standing 2 s: with the option, both
+    basketball files (one trains, the highest-numbered validates) are ``walking`` where
+    the pelvis travels and ``ball_sports`` where it stands; the positions and the jumping
+    files' labels are those without it."""
+    _release_tree(tmp_path)
+    rng = np.random.default_rng(1)
+    for n in (1, 2):
+        frames = rng.normal(scale=0.002, size=(480, 117))   # a steady body ...
+        frames[:, :6] = 0.0      # ... whose root does not turn, on the path below
+        frames[:, 0] = np.minimum(np.arange(480), 240) * 0.01 / CGSPEED_METRES_PER_UNIT
+        write_motion(tmp_path / 'cmu_li' / 'train' / 'basketball' / f'basketball_{n}.txt',
+                     frames, compressed=False)
+    plain_train, plain_val = cmu_clips(tmp_path / 'cmu_li', 0)
+    train, val = cmu_clips(tmp_path / 'cmu_li', 0, locomotion=True)
+    assert {c.name for c in val} >= {'cmu train/basketball_2'}
+    walking, ball = taxonomy.class_index('walking'), taxonomy.class_index('ball_sports')
+    for a, b in zip(plain_train + plain_val, train + val, strict=True):
+        np.testing.assert_array_equal(a.positions, b.positions)
+        if 'basketball' not in a.name:
+            np.testing.assert_array_equal(a.labels, b.labels)
+            continue
+        assert set(a.labels) == {ball}
+        np.testing.assert_array_equal(b.labels[:200], walking)
+        np.testing.assert_array_equal(b.labels[280:], ball)
 
 
 def test_the_mirror_image_of_a_person_swaps_sides_and_keeps_every_bone():
