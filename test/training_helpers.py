@@ -21,14 +21,17 @@ def sine_windows(samples: int, seed: int) -> WindowSet:
 
 
 def make_trainer(out_dir, epochs=4, resume=False, seed=3, lr_step=3, select_by='val_error',
-                 keep_epochs=False, device='cpu', data='sine windows', **changes):
+                 keep_epochs=False, device='cpu', data='sine windows', initial_state=None,
+                 train_only=None, **changes):
     """A trainer of :func:`small_config` on sine windows; ``changes`` set network and
-    recipe fields alike (the recipe's by their flat names)."""
+    recipe fields alike (the recipe's by their flat names); ``initial_state`` and
+    ``train_only`` as :class:`TrainSettings`'."""
     recipe = {name: changes.pop(name) for name in list(changes) if name in RECIPE_FIELDS}
     recipe = TrainingConfig.from_dict({'batch_size': 8, 'epochs': epochs, 'learning_rate': 5e-3,
                                        'lr_step_epochs': lr_step, **recipe})
     settings = TrainSettings(out_dir=out_dir, seed=seed, device=device, resume=resume,
-                             progress=False, select_by=select_by, keep_epochs=keep_epochs)
+                             progress=False, select_by=select_by, keep_epochs=keep_epochs,
+                             initial_state=initial_state, train_only=train_only)
     return Trainer(make_meta(small_config(**changes), norm_mean=(0.0, 0.0, 0.0),
                              norm_std=(1.0, 1.0, 1.0), training={'data': data}),
                    recipe, sine_windows(192, 0), sine_windows(32, 1), settings)

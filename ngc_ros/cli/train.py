@@ -118,6 +118,12 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--synthetic', type=int,
                         help='cmu-clips: synthetic labelled sequences added to training')
     parser.add_argument('--export', type=Path, help='also write the final model here')
+    parser.add_argument('--recognition-from', type=Path, metavar='CHECKPOINT',
+                        help="start from CHECKPOINT's weights and train only its recognition "
+                             'branch (action decoder and CRF) on these windows: the trunk and '
+                             'the prediction branch stay bit for bit, so every predicted '
+                             'future is unchanged (use with --loss-lambda 0, and --select-by '
+                             'val_total: the recognition loss)')
     parser.add_argument('--calibrate', type=Path, metavar='CHECKPOINT',
                         help="train nothing: calibrate the 'unknown' floor (for the node's "
                              'default label set) and the prediction bounds of CHECKPOINT '
@@ -222,6 +228,29 @@ def make_meta(settings: dict, data: TrainingData, argv: list[str]) -> Checkpoint
                   'val_windows': len(data.val), 'refit': bool(settings.get('refit'))})
 
 
+#: The submodule ``--recognition-from`` trains: the action decoder with its CRF.
+RECOGNITION_BRANCH = 'action_decoder'
+
+
+def recognition_start(path: Path, meta: CheckpointMeta
+                      ) -> tuple[CheckpointMeta, dict[str, torch.Tensor]]:
+    """(``meta`` with the network and normalisation of checkpoint ``path``, its weights)
+    for a run that retrains only the recognition branch on this run's windows; the
+    checkpoint's own provenance is kept under ``training['recognition_from']``. Refused
+    unless it reads the windows as this run does (layout, joints, classes, rate, frame)."""
+    model, base = load_model(path)
+    reads = ('layout', 'joint_names', 'class_names', 'frame_period_s', 'representation',
+             'root_relative', 'canonical_heading', 'heading_joints')
+    differ = [name for name in reads if getattr(base, name) != getattr(meta, name)]
+    if differ:
+        raise ValueError(f'--recognition-from {path}: it reads windows otherwise than this '
+                         f'run ({", ".join(differ)} differ)')
+    training = dict(meta.training, recognition_from={'file': str(path),
+                                                     'training': base.training})
+    return replace(meta, config=base.config, norm_mean=base.norm_mean,
+                   norm_std=base.norm_std, training=training), model.state_dict()
+
+
 def make_recipe(settings: dict) -> TrainingConfig:
     """The run's recipe: the defaults, with what the YAML file and flags set."""
     return TrainingConfig.from_dict({name: settings[name] for name in RECIPE
@@ -239,14 +268,17 @@ def run(argv: list[str]) -> int:
     # An epoch is chosen on the validation windows only when they are held out: not
     # after a refit (they trained) nor where they are the benchmark's test data.
     chooses = not (refit or windows_of(settings['data']).validation_is_test)
-    meta = make_meta(settings, data, argv)
+    meta, initial = make_meta(settings, data, argv), None
+    if settings.get('recognition_from'):
+        meta, initial = recognition_start(Path(settings['recognition_from']), meta)
     print(f'{data.description}: {len(data.train)} training / {len(data.val)} validation '
           f'windows, {meta.config.num_joints} joints, classes {list(data.class_names)}')
     trainer = Trainer(meta, recipe, data.train, data.val, TrainSettings(
         out_dir=settings['out'], seed=settings['seed'], device=settings['device'],
         resume=settings.get('resume', False), torch_threads=settings['torch_threads'],
         select_by=settings['select_by'], keep_epochs=bool(settings['keep_epochs']),
-        keep_best=chooses))
+        keep_best=chooses, initial_state=initial,
+        train_only=None if initial is None else RECOGNITION_BRANCH))
     start = time.perf_counter()
     rows = trainer.run()
     if not trainer.group.is_main:

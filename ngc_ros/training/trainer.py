@@ -81,6 +81,12 @@ class TrainSettings:
     keep_epochs: bool = False       # also write every epoch's checkpoint as epoch_NNN.pt
     #: Write best.pt (off for a refit, whose validation data trained: nothing to choose).
     keep_best: bool = True
+    #: Start from these weights (a checkpoint's state dict) instead of a fresh network.
+    initial_state: dict[str, torch.Tensor] | None = None
+    #: Train only the submodule of this name (e.g. ``action_decoder``, the recognition
+    #: branch); every other parameter and normalisation statistic stays as it started,
+    #: its modules in eval mode. None: train the whole network.
+    train_only: str | None = None
 
 
 def check_selection(criterion: str, keep_epochs: bool = True) -> str:
@@ -161,10 +167,18 @@ class Trainer:
         self.train_set = WindowDataset(train, stats)
         self.val_set = WindowDataset(val, stats)
         self.model = NGCNet(config).to(self.device)
-        if recipe.zero_velocity_start:
+        if settings.initial_state is not None:
+            self.model.load_state_dict(settings.initial_state)
+        elif recipe.zero_velocity_start:
             nn.init.zeros_(self.model.motion_decoder.output.weight)
             nn.init.zeros_(self.model.motion_decoder.output.bias)
-        self.optimizer = torch.optim.Adam(self.model.parameters(), lr=recipe.learning_rate)
+        self.trained = (self.model if settings.train_only is None
+                        else self.model.get_submodule(settings.train_only))
+        for parameter in self.model.parameters():
+            parameter.requires_grad_(False)
+        for parameter in self.trained.parameters():
+            parameter.requires_grad_(True)
+        self.optimizer = torch.optim.Adam(self.trained.parameters(), lr=recipe.learning_rate)
         self.scheduler = torch.optim.lr_scheduler.StepLR(
             self.optimizer, step_size=recipe.lr_step_epochs, gamma=recipe.lr_decay)
         self.shuffle = torch.Generator().manual_seed(settings.seed)
@@ -268,7 +282,8 @@ class Trainer:
                           generator=self.shuffle if train else None)
 
     def _train_epoch(self, teacher_forcing: float) -> dict[str, float]:
-        self.model.train()
+        self.model.eval()       # the frozen modules keep their batch-norm statistics
+        self.trained.train()
         sums = np.zeros(3)
         batches = self._loader(self.train_set, train=True)
         bar = tqdm(batches, desc=f'epoch {self.epoch + 1}', leave=False,
@@ -279,7 +294,7 @@ class Trainer:
             self.optimizer.zero_grad(set_to_none=True)
             total.backward()
             if self.recipe.grad_clip:
-                nn.utils.clip_grad_norm_(self.model.parameters(), self.recipe.grad_clip)
+                nn.utils.clip_grad_norm_(self.trained.parameters(), self.recipe.grad_clip)
             self.optimizer.step()
             sums += (_value(total), _value(pred), _value(rec))
             bar.set_postfix(loss=f'{_value(total):.4f}', refresh=False)

@@ -257,3 +257,27 @@ def test_the_run_records_its_recipe_in_every_checkpoint(tmp_path):
     trainer.run()
     recorded = load_model(tmp_path / 'model.pt')[1].training['recipe']
     assert recorded == trainer.recipe.to_dict() and recorded['loss_lambda'] == 0.6
+
+
+def test_training_only_the_recognition_branch_keeps_every_other_weight_and_statistic(
+        tmp_path):
+    """From a trained network, a run that trains only ``action_decoder`` changes its
+    weights but no other parameter or batch-norm statistic: the predicted futures are
+    bit for bit the starting network's."""
+    first = make_trainer(tmp_path / 'first', epochs=1)
+    first.run()
+    start = {k: v.clone() for k, v in first.model.state_dict().items()}
+    head = make_trainer(tmp_path / 'head', epochs=2, initial_state=start,
+                        train_only='action_decoder', loss_lambda=0.0)
+    head.run()
+    after = head.model.state_dict()
+    frozen = [k for k in start if not k.startswith('action_decoder.')]
+    assert any('running_mean' in k for k in frozen)
+    for key in frozen:
+        assert torch.equal(after[key], start[key]), key
+    assert any(not torch.equal(after[k], start[k]) for k in start if k not in frozen)
+    observed = torch.randn(6, 6, 5, 3)      # (B, tau, N, 3) of small_config
+    first.model.eval()
+    head.model.eval()
+    assert torch.equal(first.model(observed).future, head.model(observed).future)
+    assert not torch.equal(first.model(observed).emissions, head.model(observed).emissions)
