@@ -8,6 +8,10 @@ only), optionally ``epoch_NNN.pt`` (every epoch's checkpoint, to compare epochs
 afterwards on held-out benchmarks),
 ``state.pt`` (optimiser, scheduler, RNG states: everything ``--resume`` needs
 to continue exactly), ``log.csv`` and ``loss.png`` into the output folder.
+
+A run may start from a checkpoint's weights and train only one submodule
+(:attr:`TrainSettings.train_only`, e.g. the recognition branch): the other parameters
+are frozen and their modules kept in eval mode, so their batch-norm statistics stay too.
 """
 from __future__ import annotations
 
