@@ -10,6 +10,7 @@ from dataset_files import body_block, write_frames
 from ngc_ros.cli.train import main
 from ngc_ros.data.ntu import NTU60_ACTIONS
 from ngc_ros.model.checkpoint import read_checkpoint
+from ngc_ros.model.runner import default_model_path
 from ngc_ros.training.data_sources import ntu_data
 from ngc_ros.training.dataset_windows import windows_of
 
@@ -94,10 +95,16 @@ def test_refit_is_refused_where_nothing_is_held_out_or_an_epoch_would_be_chosen(
     assert main(['--data', 'ntu', *args]) == 2
     assert ('--refit applies to h36m, cmu-li, h36m-cmu-positions only, not to ntu'
             in capsys.readouterr().err)
+    plain = [a for a in args if a != '--refit']
     for flag in ('--mirror', '--locomotion-labels'):
-        assert main(['--data', 'ntu', *[a for a in args if a != '--refit'], flag]) == 2
+        assert main(['--data', 'ntu', *plain, flag]) == 2
         assert (f'{flag} applies to h36m-cmu-positions only, not to ntu'
                 in capsys.readouterr().err)
+    # the default model's nine classes are not NTU's 60: its recognition branch cannot
+    # be retrained on these windows
+    assert main(['--data', 'ntu', *plain, '--recognition-from', str(default_model_path())]) == 2
+    err = capsys.readouterr().err
+    assert 'reads windows otherwise than this run' in err and 'class_names' in err, err
     assert main(['--data', 'h36m', *args, '--select-by', 'val_total']) == 2
     assert "select_by 'val_total' does not apply" in capsys.readouterr().err
     assert main(['--data', 'h36m', *args[:-len(TINY_MODEL) - 1], '--phases', '0',
