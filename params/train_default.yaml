@@ -1,5 +1,8 @@
-# Recipe of the embedded default model (ngc_ros/resources/default_model.pt):
+# Recipe of the embedded default model (ngc_ros/resources/default_model.pt), stage 1:
 #   train --config params/train_default.yaml --data-dir ../shared/data
+# the jointly trained network (runs/default/export.pt). Stage 2 retrains its recognition
+# branch on the locomotion labels with these settings and flags; both stages, resumable:
+#   scripts/train_default_model.sh ../shared/data
 # Real people: Human3.6M subjects 1, 6, 7, 8, 9 (S11 validates; S5, the test subject, is
 # never read) and the train split of Li et al.'s CMU files, through forward kinematics
 # onto the NTU/Kinect-v2 25-joint layout with Kinect-like trunk points and a body of its
@@ -12,7 +15,7 @@
 # Architecture and loss weight are the paper's; the schedule is cut for 2 CPU cores.
 data: h36m-cmu-positions
 out: runs/default
-export: ngc_ros/resources/default_model.pt
+export: runs/default/export.pt   # stage 2 writes ngc_ros/resources/default_model.pt
 storage: float16        # float16 weights: the file stays under 16 MB
 seed: 4
 torch_threads: 2          # training: torch CPU threads (both cores of this machine)

@@ -236,8 +236,10 @@ def recognition_start(path: Path, meta: CheckpointMeta
                       ) -> tuple[CheckpointMeta, dict[str, torch.Tensor]]:
     """(``meta`` with the network and normalisation of checkpoint ``path``, its weights)
     for a run that retrains only the recognition branch on this run's windows; the
-    checkpoint's own provenance is kept under ``training['recognition_from']``. Refused
-    unless it reads the windows as this run does (layout, joints, classes, rate, frame)."""
+    checkpoint's own provenance is kept under ``training['recognition_from']``, and its
+    prediction bounds (they bound its predictions, which the run does not change). Refused
+    unless it reads the windows as this run does (layout, joints, classes, rate, frame,
+    tau and horizon)."""
     model, base = load_model(path)
     reads = ('layout', 'joint_names', 'class_names', 'frame_period_s', 'representation',
              'root_relative', 'canonical_heading', 'heading_joints')
@@ -245,10 +247,18 @@ def recognition_start(path: Path, meta: CheckpointMeta
     if differ:
         raise ValueError(f'--recognition-from {path}: it reads windows otherwise than this '
                          f'run ({", ".join(differ)} differ)')
+    if (base.config.tau, base.config.horizon) != (meta.config.tau, meta.config.horizon):
+        raise ValueError(f'--recognition-from {path}: its windows are tau {base.config.tau}, '
+                         f'horizon {base.config.horizon}; this run\'s tau {meta.config.tau}, '
+                         f'horizon {meta.config.horizon}')
     training = dict(meta.training, recognition_from={'file': str(path),
                                                      'training': base.training})
+    if 'bound_calibration' in base.training:
+        training['bound_calibration'] = base.training['bound_calibration']
     return replace(meta, config=base.config, norm_mean=base.norm_mean,
-                   norm_std=base.norm_std, training=training), model.state_dict()
+                   norm_std=base.norm_std, bound_levels=base.bound_levels,
+                   bound_radii=base.bound_radii, bound_spread=base.bound_spread,
+                   training=training), model.state_dict()
 
 
 def make_recipe(settings: dict) -> TrainingConfig:
@@ -323,16 +333,19 @@ def run(argv: list[str]) -> int:
                                       for k, v in results.items()},
             heldout_error_unit=unit)
         if data.taxonomy and data.held_out_clips:
-            final = calibrated(model, final, data)
+            final = calibrated(model, final, data, bounds=initial is None)
         save_checkpoint(settings['export'], model, final, settings['storage'])
         print(f'exported {settings["export"]}')
     return 0
 
 
-def calibrated(model: NGCNet, meta: CheckpointMeta, data: TrainingData) -> CheckpointMeta:
-    """``meta`` with the ``unknown`` floor and the prediction bounds calibrated on the
-    held-out recordings, streamed once, each recorded in its provenance
-    (:mod:`ngc_ros.evaluation.label_calibration`, :mod:`~ngc_ros.evaluation.bound_calibration`)."""
+def calibrated(model: NGCNet, meta: CheckpointMeta, data: TrainingData,
+               bounds: bool = True) -> CheckpointMeta:
+    """``meta`` with the ``unknown`` floor and (``bounds``) the prediction bounds
+    calibrated on the held-out recordings, streamed once, each recorded in its provenance
+    (:mod:`ngc_ros.evaluation.label_calibration`, :mod:`~ngc_ros.evaluation.bound_calibration`).
+    Without ``bounds`` the meta's own are kept (a retrained recognition branch: the
+    predictions they bound are its start checkpoint's)."""
     from ngc_ros.evaluation.bound_calibration import calibrate_bounds
     from ngc_ros.evaluation.held_out_streams import stream_held_out
     from ngc_ros.evaluation.label_calibration import calibrate_unknown
@@ -343,15 +356,17 @@ def calibrated(model: NGCNet, meta: CheckpointMeta, data: TrainingData) -> Check
           f'ticks: accuracy {calibration.accuracy:.3f}, {calibration.unknown_share:.1%} '
           f'become unknown, accuracy of the rest {calibration.accepted_accuracy:.3f}; '
           f'first ticks: {", ".join(f"{v:.3f}" for v in calibration.unknown_below_first)}')
-    bounds = calibrate_bounds(streams)
-    print(bounds.summary(meta.frame_period_s))
-    bound_levels, bound_radii = bounds.as_meta()
-    return replace(with_training_record(meta, unknown_calibration=calibration.record(),
-                                        bound_calibration=bounds.record()),
+    meta = replace(with_training_record(meta, unknown_calibration=calibration.record()),
                    unknown_below=calibration.unknown_below,
-                   unknown_below_first=calibration.unknown_below_first,
-                   bound_levels=bound_levels,
-                   bound_radii=bound_radii, bound_spread=bounds.spread)
+                   unknown_below_first=calibration.unknown_below_first)
+    if not bounds:
+        return meta
+    fitted = calibrate_bounds(streams)
+    print(fitted.summary(meta.frame_period_s))
+    bound_levels, bound_radii = fitted.as_meta()
+    return replace(with_training_record(meta, bound_calibration=fitted.record()),
+                   bound_levels=bound_levels, bound_radii=bound_radii,
+                   bound_spread=fitted.spread)
 
 
 def recalibrate(path: Path, data: TrainingData, storage: str) -> int:

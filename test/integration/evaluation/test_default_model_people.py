@@ -129,9 +129,10 @@ def test_after_the_first_label_at_most_six_changes_a_minute(results, name):
     assert score.changes_after_first_label_per_minute <= 6.0, (name, score.label_shares())
 
 
-@pytest.mark.xfail(strict=True, reason='not reached: 43 % agreement on a stylised clip (lifted '
-                                       'knees, a squat, raised hands: README); and no '
-                                       'labelling meets both goals on this bag (below)')
+@pytest.mark.xfail(strict=True, reason='not reached: 62 % agreement, `walking` from 0.37 s to '
+                                       '8.17 s while the bag\'s truth walks from 1.37 s to '
+                                       '6.64 s (README); and no labelling meets both goals '
+                                       'on this bag (below)')
 def test_the_demo_walk_is_walking(tmp_path):
     summary = run_offline_replay(REPO / 'bags' / 'demo_walk', tmp_path / 'out',
                                  load_parameters(), progress=False)
