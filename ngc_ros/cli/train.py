@@ -122,8 +122,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help="start from CHECKPOINT's weights and train only its recognition "
                              'branch (action decoder and CRF) on these windows: the trunk and '
                              'the prediction branch stay bit for bit, so every predicted '
-                             'future is unchanged (use with --loss-lambda 0, and --select-by '
-                             'val_total: the recognition loss)')
+                             'future is unchanged, and its bounds are kept (an exported file; '
+                             'needs --loss-lambda 0; --select-by val_total chooses by the '
+                             'recognition loss)')
     parser.add_argument('--calibrate', type=Path, metavar='CHECKPOINT',
                         help="train nothing: calibrate the 'unknown' floor (for the node's "
                              'default label set) and the prediction bounds of CHECKPOINT '
@@ -174,6 +175,10 @@ def resolve(args: argparse.Namespace) -> dict:
                          f"(got {settings['storage']!r})")
     check_selection(settings['select_by'], bool(settings['keep_epochs']) or bool(
         settings.get('refit')))
+    weight = settings.get('loss_lambda', RECIPE['loss_lambda'])
+    if settings.get('recognition_from') and weight != 0:
+        raise ValueError('--recognition-from trains the recognition branch alone: give '
+                         f'--loss-lambda 0 (got {weight})')
     if settings.get('refit') and settings['select_by'] != 'val_error':
         raise ValueError('--refit exports the last epoch (its validation data trained): '
                          f"select_by {settings['select_by']!r} does not apply")
@@ -333,7 +338,8 @@ def run(argv: list[str]) -> int:
                                       for k, v in results.items()},
             heldout_error_unit=unit)
         if data.taxonomy and data.held_out_clips:
-            final = calibrated(model, final, data, bounds=initial is None)
+            final = calibrated(model, final, data,
+                               bounds=initial is None or final.bound_levels is None)
         save_checkpoint(settings['export'], model, final, settings['storage'])
         print(f'exported {settings["export"]}')
     return 0

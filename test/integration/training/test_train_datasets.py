@@ -87,6 +87,29 @@ def test_an_h36m_refit_trains_on_s11_too_and_exports_its_last_epoch(tmp_path, ca
     assert all(torch.equal(last[k], exported[k]) for k in last)
 
 
+def test_a_retrained_recognition_branch_keeps_the_start_files_trunk_and_records_it(
+        tmp_path):
+    """``--recognition-from``: the exported file's weights outside the action decoder,
+    its config and normalisation are the start file's; the decoder's are not; the start
+    file's training record is kept in the new one's provenance."""
+    write_h36m(tmp_path / 'h36m')
+    data = ['--data', 'h36m', '--data-dir', str(tmp_path / 'h36m'), '--actions',
+            'walking,eating', *TINY_MODEL]
+    first, second = tmp_path / 'first.pt', tmp_path / 'second.pt'
+    assert main([*data, '--out', str(tmp_path / 'a'), '--export', str(first)]) == 0
+    assert main([*data, '--out', str(tmp_path / 'b'), '--export', str(second),
+                 '--recognition-from', str(first), '--loss-lambda', '0',
+                 '--select-by', 'val_total', '--learning-rate', '0.01']) == 0
+    (before, start), (after, meta) = read_checkpoint(first), read_checkpoint(second)
+    head = [k for k in before if k.startswith('action_decoder.')]
+    assert head and all(torch.equal(before[k], after[k]) for k in before if k not in head)
+    assert any(not torch.equal(before[k], after[k]) for k in head)
+    assert (meta.config, meta.norm_mean, meta.norm_std) == (start.config, start.norm_mean,
+                                                            start.norm_std)
+    assert meta.training['recognition_from'] == {'file': str(first),
+                                                 'training': start.training}
+
+
 def test_refit_is_refused_where_nothing_is_held_out_or_an_epoch_would_be_chosen(tmp_path,
                                                                                 capsys):
     write_ntu(tmp_path / 'ntu')
@@ -102,9 +125,12 @@ def test_refit_is_refused_where_nothing_is_held_out_or_an_epoch_would_be_chosen(
                 in capsys.readouterr().err)
     # the default model's nine classes are not NTU's 60: its recognition branch cannot
     # be retrained on these windows
-    assert main(['--data', 'ntu', *plain, '--recognition-from', str(default_model_path())]) == 2
+    start = ['--recognition-from', str(default_model_path())]
+    assert main(['--data', 'ntu', *plain, *start, '--loss-lambda', '0']) == 2
     err = capsys.readouterr().err
     assert 'reads windows otherwise than this run' in err and 'class_names' in err, err
+    assert main(['--data', 'ntu', *plain, *start]) == 2      # the prediction loss: refused
+    assert 'give --loss-lambda 0 (got 0.4)' in capsys.readouterr().err
     assert main(['--data', 'h36m', *args, '--select-by', 'val_total']) == 2
     assert "select_by 'val_total' does not apply" in capsys.readouterr().err
     assert main(['--data', 'h36m', *args[:-len(TINY_MODEL) - 1], '--phases', '0',

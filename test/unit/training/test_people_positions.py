@@ -272,19 +272,24 @@ def test_cmu_running_and_jumping_keep_their_class_while_the_pelvis_travels(actio
     assert set(cmu_labels(action, _take(1.0), 50.0, True)) == {taxonomy.class_index(action)}
 
 
-def test_locomotion_labels_relabel_both_cmu_splits_and_move_no_joint(tmp_path):
-    """A dribbler crossing at 1.2 m/s for 2 s, then standing 2 s: with the option, both
-    basketball files (one trains, the highest-numbered validates) are ``walking`` where
-    the pelvis travels and ``ball_sports`` where it stands; the positions and the jumping
-    files' labels are those without it."""
-    _release_tree(tmp_path)
+def _dribblers(root) -> None:
+    """Two CMU basketball files in the release tree ``root``: a dribbler crossing at
+    1.2 m/s for 2 s, then standing 2 s (120 Hz)."""
     rng = np.random.default_rng(1)
     for n in (1, 2):
         frames = rng.normal(scale=0.002, size=(480, 117))   # a steady body ...
         frames[:, :6] = 0.0      # ... whose root does not turn, on the path below
         frames[:, 0] = np.minimum(np.arange(480), 240) * 0.01 / CGSPEED_METRES_PER_UNIT
-        write_motion(tmp_path / 'cmu_li' / 'train' / 'basketball' / f'basketball_{n}.txt',
+        write_motion(root / 'cmu_li' / 'train' / 'basketball' / f'basketball_{n}.txt',
                      frames, compressed=False)
+
+
+def test_locomotion_labels_relabel_both_cmu_splits_and_move_no_joint(tmp_path):
+    """With the option, both basketball files (one trains, the highest-numbered
+    validates) are ``walking`` where the pelvis travels and ``ball_sports`` where it
+    stands; the positions and the jumping files' labels are those without it."""
+    _release_tree(tmp_path)
+    _dribblers(tmp_path)
     plain_train, plain_val = cmu_clips(tmp_path / 'cmu_li', 0)
     train, val = cmu_clips(tmp_path / 'cmu_li', 0, locomotion=True)
     assert {c.name for c in val} >= {'cmu train/basketball_2'}
@@ -297,6 +302,22 @@ def test_locomotion_labels_relabel_both_cmu_splits_and_move_no_joint(tmp_path):
         assert set(a.labels) == {ball}
         np.testing.assert_array_equal(b.labels[:200], walking)
         np.testing.assert_array_equal(b.labels[280:], ball)
+
+
+def test_the_training_data_takes_the_locomotion_labels_only_when_asked(tmp_path):
+    _release_tree(tmp_path)
+    _dribblers(tmp_path)
+    plain = people_positions_data(tmp_path, tau=10, horizon=10, stride=4)
+    relabelled = people_positions_data(tmp_path, tau=10, horizon=10, stride=4,
+                                       locomotion_labels=True)
+    for split in ('train', 'val'):
+        before, after = getattr(plain, split), getattr(relabelled, split)
+        np.testing.assert_array_equal(before.observed, after.observed)
+        changed = before.labels != after.labels
+        assert changed.any(), split
+        assert set(before.labels[changed]) == {taxonomy.class_index('ball_sports')}
+        assert set(after.labels[changed]) == {taxonomy.class_index('walking')}
+    assert 'locomotion' in relabelled.description and 'locomotion' not in plain.description
 
 
 def test_the_mirror_image_of_a_person_swaps_sides_and_keeps_every_bone():
