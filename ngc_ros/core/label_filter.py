@@ -48,6 +48,15 @@ a near tie. A robot controller needs a label that changes when the person does, 
     (into ``unknown`` after a dwell below it, straight out again), a label taking over
     from another waits one dwell, not two.
 
+(d) **A sure candidate waits less.** A candidate whose filtered probability has stayed
+    above ``sure_above`` at every tick for ``sure_dwell_s`` is published then, without
+    waiting out the whole dwell (``sure_above`` 1: never). The dwell is there for
+    near-ties, whose leader alternates tick by tick; once the forward filter, which
+    already weighs the CRF's stickiness against the evidence, holds a new label at
+    0.99, waiting a second more only delays it: a person who starts to walk was
+    published ``walking`` 1.4 s after the first step on held-out people, of which 1.0 s
+    was the dwell (``docs/runs/label_sure_switch/``). ``unknown`` is never sure.
+
 The state is a few numbers per body (belief, stamps, the label and its candidate); the
 core keeps one filter per filling of a body's buffer, so a reset starts a fresh one
 (:mod:`ngc_ros.core.body_labels`).
@@ -76,6 +85,11 @@ class LabelFilterSettings:
     #: ... but at a filter's ``n``-th tick below ``unknown_below_first[n - 1]``, while
     #: there is one (the floors of a young filter, whose belief has seen fewer ticks).
     unknown_below_first: tuple[float, ...] = ()
+    #: A candidate whose filtered probability stays above this (1: never) for
+    #: ``sure_dwell_s`` is published without waiting out ``dwell_s``.
+    sure_above: float = 1.0
+    #: Seconds a candidate must stay above ``sure_above`` to be published early.
+    sure_dwell_s: float = 0.0
 
     def __post_init__(self) -> None:
         """Refuse settings the filter cannot run with, naming them."""
@@ -89,6 +103,10 @@ class LabelFilterSettings:
         if not all(math.isfinite(v) and 0 <= v < 1 for v in self.unknown_below_first):
             problems.append(f'unknown_below_first must lie in [0, 1) '
                             f'(got {self.unknown_below_first})')
+        if not (math.isfinite(self.sure_above) and 0 < self.sure_above <= 1):
+            problems.append(f'sure_above must be in (0, 1] (got {self.sure_above})')
+        if not (math.isfinite(self.sure_dwell_s) and self.sure_dwell_s >= 0):
+            problems.append(f'sure_dwell_s must be finite and >= 0 (got {self.sure_dwell_s})')
         if problems:
             raise ValueError('label filter: ' + '; '.join(problems))
 
@@ -153,6 +171,7 @@ class LabelFilter:
         self._group = np.array([self._labels.index(label) for label in label_of_class])
         self._frame_ns = int(round(frame_period_s * 1e9))
         self._dwell_ns = int(round(settings.dwell_s * 1e9))
+        self._sure_dwell_ns = int(round(settings.sure_dwell_s * 1e9))
         self._belief: np.ndarray | None = None
         self._stamp_ns = 0
         #: Elapsed time not yet applied to the chain: under one frame period.
@@ -163,12 +182,15 @@ class LabelFilter:
         #: The candidate other than the published label, and since when it has been.
         self._candidate: str | None = None
         self._candidate_since_ns = 0
+        #: Since when the candidate has stayed above ``sure_above`` (None: it is not).
+        self._sure_since_ns: int | None = None
 
     def retune(self, settings: LabelFilterSettings) -> None:
         """Go on under ``settings`` (a runtime change of the node's ``label_*``): the belief
         and the published label are kept; a dwell under way is measured against the new one."""
         self._settings = settings
         self._dwell_ns = int(round(settings.dwell_s * 1e9))
+        self._sure_dwell_ns = int(round(settings.sure_dwell_s * 1e9))
 
     def update(self, stamp_ns: int, scores: np.ndarray) -> FilteredLabel:
         """Take the newest-frame marginal ``scores`` of a tick at ``stamp_ns``; the label.
@@ -185,7 +207,8 @@ class LabelFilter:
         leader = int(np.argmax(grouped))
         self._ticks += 1
         wanted = (UNKNOWN if grouped[leader] < self._floor() else self._labels[leader])
-        label = self._publish(wanted, stamp_ns)
+        label = self._publish(wanted, wanted != UNKNOWN and (
+            grouped[leader] > self._settings.sure_above), stamp_ns)
         changed = self._label is not None and label != self._label
         self._label = label
         probability = (grouped[leader] if label == UNKNOWN
@@ -198,16 +221,24 @@ class LabelFilter:
         return young[self._ticks - 1] if self._ticks <= len(young) else (
             self._settings.unknown_below)
 
-    def _publish(self, wanted: str, stamp_ns: int) -> str:
+    def _publish(self, wanted: str, sure: bool, stamp_ns: int) -> str:
         """The label to publish: the first tick's candidate at once, as a label out of
         ``unknown``; another label (``unknown`` included) once it has been the candidate
-        for the dwell."""
+        for the dwell, or ``sure`` (above ``sure_above``) at every tick for the sure
+        dwell."""
         if self._label in (None, UNKNOWN, wanted):
             self._candidate = None
             return wanted
         if wanted != self._candidate:
             self._candidate, self._candidate_since_ns = wanted, stamp_ns
-        if stamp_ns - self._candidate_since_ns >= self._dwell_ns:
+            self._sure_since_ns = None
+        if not sure:
+            self._sure_since_ns = None
+        elif self._sure_since_ns is None:
+            self._sure_since_ns = stamp_ns
+        if (stamp_ns - self._candidate_since_ns >= self._dwell_ns
+                or (self._sure_since_ns is not None
+                    and stamp_ns - self._sure_since_ns >= self._sure_dwell_ns)):
             self._candidate = None
             return wanted
         return self._label

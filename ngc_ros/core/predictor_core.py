@@ -163,6 +163,11 @@ class CoreConfig:
     label_dwell_s: float = 1.0
     #: Each tick's newest-frame marginal enters the label filter raised to this power.
     label_evidence_power: float = 0.5
+    #: A candidate whose filtered probability stays above this (1: never) for
+    #: ``label_sure_dwell_s`` is published without waiting out ``label_dwell_s``.
+    label_sure_above: float = 1.0
+    #: Seconds a candidate must stay above ``label_sure_above`` to be published early.
+    label_sure_dwell_s: float = 0.0
     #: ``unknown`` below this filtered probability (0: never; None: the checkpoint's).
     label_unknown_below: float | None = None
     #: Which labels are published (ngc_ros.data.taxonomy.LABEL_SETS): 'controller' puts
@@ -317,7 +322,8 @@ class PredictorCore:
         else:
             floor, young = config.label_unknown_below, ()
         return LabelFilterSettings(config.label_dwell_s, config.label_evidence_power,
-                                   floor, young)
+                                   floor, young, config.label_sure_above,
+                                   config.label_sure_dwell_s)
 
     def retune_labels(self, dwell_s: float, evidence_power: float,
                       unknown_below: float | None) -> None:
