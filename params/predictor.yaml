@@ -95,6 +95,14 @@ predictor:
                               # to this power (successive windows share most of their
                               # frames, so they are no independent evidence); lower =
                               # steadier, slower (range in (0, 1])
+    label_sure_above: 1.0     # [dynamic] a label whose filtered probability stays above
+                              # this for label_sure_dwell_s is published without waiting
+                              # out label_dwell_s; 1 = never (range in (0, 1]); 0.95 with
+                              # 0.2 s halves the delay after a walk starts or stops and
+                              # about doubles the label changes on held-out people
+                              # (docs/runs/label_sure_switch)
+    label_sure_dwell_s: 0.2   # [dynamic] seconds above label_sure_above (range in
+                              # [0, 3600] s)
     label_unknown_below: -1.0 # [dynamic] publish 'unknown' while the filtered probability
                               # of the label is below this; negative = the checkpoint's
                               # calibrated unknown_below; 0 = never 'unknown' (range

@@ -89,7 +89,7 @@ class LabelFilterSettings:
     #: ``sure_dwell_s`` is published without waiting out ``dwell_s``.
     sure_above: float = 1.0
     #: Seconds a candidate must stay above ``sure_above`` to be published early.
-    sure_dwell_s: float = 0.0
+    sure_dwell_s: float = 0.2
 
     def __post_init__(self) -> None:
         """Refuse settings the filter cannot run with, naming them."""
@@ -184,6 +184,11 @@ class LabelFilter:
         self._candidate_since_ns = 0
         #: Since when the candidate has stayed above ``sure_above`` (None: it is not).
         self._sure_since_ns: int | None = None
+
+    @property
+    def settings(self) -> LabelFilterSettings:
+        """The settings the filter runs under now."""
+        return self._settings
 
     def retune(self, settings: LabelFilterSettings) -> None:
         """Go on under ``settings`` (a runtime change of the node's ``label_*``): the belief

@@ -167,7 +167,7 @@ class CoreConfig:
     #: ``label_sure_dwell_s`` is published without waiting out ``label_dwell_s``.
     label_sure_above: float = 1.0
     #: Seconds a candidate must stay above ``label_sure_above`` to be published early.
-    label_sure_dwell_s: float = 0.0
+    label_sure_dwell_s: float = 0.2
     #: ``unknown`` below this filtered probability (0: never; None: the checkpoint's).
     label_unknown_below: float | None = None
     #: Which labels are published (ngc_ros.data.taxonomy.LABEL_SETS): 'controller' puts
@@ -326,14 +326,17 @@ class PredictorCore:
                                    config.label_sure_dwell_s)
 
     def retune_labels(self, dwell_s: float, evidence_power: float,
-                      unknown_below: float | None) -> None:
+                      unknown_below: float | None, sure_above: float = 1.0,
+                      sure_dwell_s: float = 0.2) -> None:
         """Change the label filter's settings while running (the node's runtime sets of
         ``label_*``): every body's filter goes on under them, keeping its belief and
         held class, and later filters start with them. Raises ValueError (naming them)
         for settings the filter cannot run with, changing nothing."""
         config = dataclasses.replace(self.config, label_dwell_s=dwell_s,
                                      label_evidence_power=evidence_power,
-                                     label_unknown_below=unknown_below)
+                                     label_unknown_below=unknown_below,
+                                     label_sure_above=sure_above,
+                                     label_sure_dwell_s=sure_dwell_s)
         settings = self._label_settings(config)
         self.config, self._label_filter_settings = config, settings
         self._labels.retune(settings)

@@ -282,6 +282,14 @@ class PredictorParameters:
         0.5, "each tick's newest-frame class probabilities enter the label filter raised to "
              'this power: overlapping windows are no independent evidence',
         within=Interval(0.0, 1.0, low_open=True), read_only=None)
+    label_sure_above: float = _param(
+        1.0, 'a label whose filtered probability stays above this for label_sure_dwell_s is '
+             'published without waiting out label_dwell_s (faster, about twice the changes '
+             'on held-out people: docs/runs/label_sure_switch); 1 = never',
+        within=Interval(0.0, 1.0, low_open=True), read_only=None)
+    label_sure_dwell_s: float = _param(
+        0.2, 'seconds a label must stay above label_sure_above to be published early; at '
+             'most an hour', within=Interval(0.0, 3600.0, 's'), read_only=None)
     label_unknown_below: float = _param(
         -1.0, "publish 'unknown' while the filtered probability of the label is below this; "
               "negative = the checkpoint's calibrated floors (its own for a body's first "

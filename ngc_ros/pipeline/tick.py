@@ -64,6 +64,8 @@ def build_core(params: PredictorParameters) -> PredictorCore:
             max_abs_coord_m=params.max_abs_coord_m, max_stamp_ns=MAX_STAMP_NS,
             label_dwell_s=params.label_dwell_s,
             label_evidence_power=params.label_evidence_power,
+            label_sure_above=params.label_sure_above,
+            label_sure_dwell_s=params.label_sure_dwell_s,
             label_unknown_below=_unknown_below(params), label_set=params.label_set,
             online_blend=params.online_blend, blend_half_life_s=params.blend_half_life_s,
             bound_coverage=params.bound_coverage,
@@ -149,7 +151,8 @@ class PredictionPipeline:
         """Apply the runtime-settable parameters the core reads (the ``label_*`` ones) from
         ``params``, validated by the schema; between ticks only."""
         self.core.retune_labels(params.label_dwell_s, params.label_evidence_power,
-                                _unknown_below(params))
+                                _unknown_below(params), params.label_sure_above,
+                                params.label_sure_dwell_s)
 
     def state(self) -> PipelineState:
         """What a diagnostics report reads now (live counters, not copies)."""

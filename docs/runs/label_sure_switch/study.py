@@ -121,8 +121,8 @@ def unfounded(labels: tuple[str, ...], stream: Stream) -> int:
 
 def stretches(labels: tuple[str, ...], stamps_s: np.ndarray) -> str:
     """``label@start-end`` per published stretch (seconds from the first tick)."""
-    return ' '.join(f'{labels[a]}@{stamps_s[a] - stamps_s[0]:.2f}-{stamps_s[b - 1] - stamps_s[0]:.2f}'
-                    for a, b in label_runs(labels))
+    t = stamps_s - stamps_s[0]
+    return ' '.join(f'{labels[a]}@{t[a]:.2f}-{t[b - 1]:.2f}' for a, b in label_runs(labels))
 
 
 def table(runner, labelled: list[Stream], real: list[Stream], variants) -> None:
@@ -163,7 +163,8 @@ def table(runner, labelled: list[Stream], real: list[Stream], variants) -> None:
               f'{bad} | {agree / n:.4f} | {walk_said / max(walk_n, 1):.4f} | {real_changes}',
               flush=True)
     truth_changes = sum(changes(s.truth) for s in labelled)
-    print(f'# {len(labelled)} labelled streams ({sum(s.stamps_s[-1] - s.stamps_s[0] for s in labelled):.0f} s), '
+    seconds = sum(s.stamps_s[-1] - s.stamps_s[0] for s in labelled)
+    print(f'# {len(labelled)} labelled streams ({seconds:.0f} s), '
           f'the truth changing label {truth_changes} times; walk starts {len(starts)}, '
           f'stops {len(stops)} (inf: not followed within the stretch); real recordings: '
           f'{[s.name for s in real]}')

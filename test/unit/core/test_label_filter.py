@@ -157,6 +157,90 @@ def test_flickering_scores_change_the_label_at_most_once_per_dwell(seed):
     assert len(changes) < raw_changes
 
 
+def test_a_sure_candidate_is_published_after_the_sure_dwell_not_the_dwell():
+    stand, sure_walk, walk = np.array([0.95, 0.05]), np.array([0.04, 0.96]), np.array([0.2, 0.8])
+    fast = memoryless(dwell_s=1.0, sure_above=0.95, sure_dwell_s=0.2)
+    slow = memoryless(dwell_s=1.0)                   # sure_above 1: never sure
+    assert LabelFilterSettings().sure_above == 1.0
+    ticks = [(0, stand)] + [(40 * k, sure_walk) for k in range(1, 30)]
+    fast_labels = [fast.update((1_000 + t) * MS, s).label for t, s in ticks]
+    slow_labels = [slow.update((1_000 + t) * MS, s).label for t, s in ticks]
+    # sure from 40 ms: published 200 ms later (240 ms), without the sure switch at 1040 ms.
+    assert fast_labels == ['stand'] * 6 + ['walk'] * 24
+    assert slow_labels == ['stand'] * 26 + ['walk'] * 4
+    # A leader at 0.8 is not sure: it waits the whole dwell.
+    unsure = memoryless(dwell_s=1.0, sure_above=0.95, sure_dwell_s=0.2)
+    labels = [unsure.update((1_000 + t) * MS, s).label
+              for t, s in [(0, stand)] + [(40 * k, walk) for k in range(1, 30)]]
+    assert labels == ['stand'] * 26 + ['walk'] * 4
+
+
+def test_the_sure_dwell_restarts_when_the_candidate_is_not_sure_at_one_tick():
+    stand, sure_walk, walk = np.array([0.95, 0.05]), np.array([0.04, 0.96]), np.array([0.2, 0.8])
+    f = memoryless(dwell_s=1.0, sure_above=0.95, sure_dwell_s=0.2)
+    sequence = [stand, sure_walk, sure_walk, sure_walk, walk] + [sure_walk] * 10
+    labels = [f.update((1_000 + 40 * k) * MS, s).label for k, s in enumerate(sequence)]
+    # sure at 40-120 ms, not at 160 ms, sure again from 200 ms: published at 400 ms.
+    assert labels == ['stand'] * 10 + ['walk'] * 5
+
+
+def test_unknown_is_never_sure():
+    """Below the floor the candidate is unknown, however low sure_above is set."""
+    f = memoryless(dwell_s=1.0, unknown_below=0.9, sure_above=0.5, sure_dwell_s=0.0)
+    assert f.update(MS, np.array([0.95, 0.05])).label == 'stand'
+    labels = [f.update(MS + k * FRAME_NS, np.array([0.8, 0.2])).label for k in range(1, 30)]
+    assert labels.index(UNKNOWN) == 25                   # the whole dwell (25 frames)
+
+
+def _reference_labels(stamps: list[int], wanted: list[str], sure: list[bool], dwell_ns: int,
+                      sure_dwell_ns: int) -> list[str]:
+    """The publication rule written from its definition over whole runs of ticks: the
+    first label and any label out of unknown at once; another once the run of ticks it
+    has been the candidate in spans the dwell, or its run of sure ticks the sure dwell."""
+    published: list[str] = []
+    for k, label in enumerate(wanted):
+        held = published[-1] if published else None
+        if held in (None, UNKNOWN) or label == held:
+            published.append(label)
+            continue
+        run = k
+        while run > 0 and wanted[run - 1] == label and published[run - 1] != label:
+            run -= 1
+        sure_run = k
+        while sure_run > run and sure[sure_run - 1]:
+            sure_run -= 1
+        switch = (stamps[k] - stamps[run] >= dwell_ns
+                  or (sure[k] and stamps[k] - stamps[sure_run] >= sure_dwell_ns))
+        published.append(label if switch else held)
+    return published
+
+
+@pytest.mark.parametrize('seed', range(20))
+def test_the_published_labels_follow_the_rule_on_random_streams(seed):
+    """A memoryless filter (the belief is the evidence) on random scores and stamps: the
+    labels equal :func:`_reference_labels` of the scores' leaders and sureness."""
+    rng = np.random.default_rng(seed)
+    classes = ('a', 'b', 'c')
+    settings = dict(dwell_s=float(rng.choice([0.1, 0.3, 1.0])),
+                    sure_above=float(rng.choice([0.6, 0.8, 1.0])),
+                    sure_dwell_s=float(rng.choice([0.0, 0.05, 0.2])),
+                    unknown_below=float(rng.choice([0.0, 0.4])))
+    f = memoryless(classes, **settings)
+    # At least a model frame (40 ms) apart, so every prior is the chain's uniform one.
+    stamps = list(np.cumsum(rng.integers(40, 120, size=300)) * MS)
+    favourites = np.repeat(rng.integers(3, size=30), 10)
+    scores = [0.5 * rng.dirichlet(np.ones(3)) + 0.5 * np.eye(3)[c] * rng.uniform(0.2, 1.0)
+              for c in favourites]
+    scores = [s / s.sum() for s in scores]
+    labels = [f.update(t, s).label for t, s in zip(stamps, scores, strict=True)]
+    wanted = [UNKNOWN if s.max() < settings['unknown_below'] else classes[int(np.argmax(s))]
+              for s in scores]
+    sure = [w != UNKNOWN and s.max() > settings['sure_above'] for w, s in zip(wanted, scores,
+                                                                               strict=True)]
+    assert labels == _reference_labels(stamps, wanted, sure, int(settings['dwell_s'] * 1e9),
+                                       int(settings['sure_dwell_s'] * 1e9))
+
+
 def test_unknown_below_the_threshold_and_not_above():
     f = memoryless(dwell_s=0.0, unknown_below=0.6)
     assert f.update(MS, np.array([0.55, 0.45])).label == UNKNOWN

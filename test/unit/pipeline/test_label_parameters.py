@@ -1,6 +1,8 @@
 """The label_* parameters: one schema, checked like the others, reaching the core."""
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 import torch
@@ -12,7 +14,7 @@ from ngc_ros.data.taxonomy import UNKNOWN
 from ngc_ros.model.checkpoint import save_checkpoint
 from ngc_ros.model.ngc import NGCNet
 from ngc_ros.pipeline.parameters import PredictorParameters, StartupError, parameters_from_values
-from ngc_ros.pipeline.tick import build_core
+from ngc_ros.pipeline.tick import PredictionPipeline, build_core
 
 MS = 1_000_000
 
@@ -20,6 +22,7 @@ MS = 1_000_000
 def test_defaults():
     p = PredictorParameters()
     assert (p.label_dwell_s, p.label_evidence_power, p.label_unknown_below) == (1.0, 0.5, -1.0)
+    assert (p.label_sure_above, p.label_sure_dwell_s) == (1.0, 0.2)     # never sure
     assert p.problems() == []
 
 
@@ -29,6 +32,8 @@ def test_defaults():
     ('label_evidence_power', float('nan')),
     ('label_unknown_below', 1.0), ('label_unknown_below', float('-inf')),
     ('label_unknown_below', float('nan')),
+    ('label_sure_above', 0.0), ('label_sure_above', 1.01), ('label_sure_above', float('nan')),
+    ('label_sure_dwell_s', -0.1), ('label_sure_dwell_s', float('inf')),
 ])
 def test_an_unusable_value_is_one_line_naming_it(name, value):
     with pytest.raises(StartupError) as caught:
@@ -41,7 +46,9 @@ def test_an_unusable_value_is_one_line_naming_it(name, value):
                                              ('label_evidence_power', 1.0),
                                              ('label_unknown_below', 0.0),
                                              ('label_unknown_below', -3.0),
-                                             ('label_unknown_below', 0.95)])
+                                             ('label_unknown_below', 0.95),
+                                             ('label_sure_above', 1.0),
+                                             ('label_sure_dwell_s', 0.0)])
 def test_the_edges_of_the_ranges_are_usable(name, value):
     assert getattr(parameters_from_values({name: value}, print), name) == value
 
@@ -57,6 +64,20 @@ def test_replay_takes_them_from_a_params_file(tmp_path):
                            '    label_evidence_power: 0.25\n    label_unknown_below: 0.3\n')
     p = load_parameters(params_file)
     assert (p.label_dwell_s, p.label_evidence_power, p.label_unknown_below) == (1.5, 0.25, 0.3)
+
+
+def test_the_sure_switch_reaches_the_cores_filters_at_start_and_when_retuned(tmp_path):
+    torch.manual_seed(0)
+    config = small_config()
+    path = save_checkpoint(tmp_path / 'm.pt', NGCNet(config).eval(), make_meta(config))
+    params = PredictorParameters(model_path=str(path), label_sure_above=0.9,
+                                 label_sure_dwell_s=0.3)
+    pipeline = PredictionPipeline(build_core(params))
+    running = pipeline.core.new_label_filter()
+    assert (running.settings.sure_above, running.settings.sure_dwell_s) == (0.9, 0.3)
+    pipeline.retune(dataclasses.replace(params, label_sure_above=0.97, label_sure_dwell_s=0.1))
+    settings = pipeline.core.new_label_filter().settings
+    assert (settings.sure_above, settings.sure_dwell_s) == (0.97, 0.1)
 
 
 @pytest.mark.parametrize(('setting', 'unknown'), [(-1.0, True), (0.0, False)])
