@@ -48,14 +48,15 @@ a near tie. A robot controller needs a label that changes when the person does, 
     (into ``unknown`` after a dwell below it, straight out again), a label taking over
     from another waits one dwell, not two.
 
-(d) **A sure candidate waits less.** A candidate whose filtered probability has stayed
-    above ``sure_above`` at every tick for ``sure_dwell_s`` is published then, without
-    waiting out the whole dwell (``sure_above`` 1: never). The dwell is there for
-    near-ties, whose leader alternates tick by tick; once the forward filter, which
-    already weighs the CRF's stickiness against the evidence, holds a new label at
-    0.99, waiting a second more only delays it: a person who starts to walk was
-    published ``walking`` 1.4 s after the first step on held-out people, of which 1.0 s
-    was the dwell (``docs/runs/label_sure_switch/``). ``unknown`` is never sure.
+(d) **A sure candidate may wait less** (opt-in). A candidate whose filtered
+    probability has stayed above ``sure_above`` at every tick for ``sure_dwell_s`` is
+    published then, without waiting out the whole dwell (``sure_above`` 1, the default:
+    never). The dwell is there for near-ties, whose leader alternates tick by tick; on
+    held-out S11 people who start to walk, the filtered ``walking`` passes 0.5 within
+    0.33-0.43 s and the label follows 1.40-1.50 s after the walk starts. Sure switching
+    halves the delays but, on held-out people, doubles the label changes (seated people
+    held ``sitting`` and ``standing`` in turn, each sure for a while), so it is off
+    (``docs/runs/label_sure_switch/``). ``unknown`` is never sure.
 
 The state is a few numbers per body (belief, stamps, the label and its candidate); the
 core keeps one filter per filling of a body's buffer, so a reset starts a fresh one
@@ -212,8 +213,10 @@ class LabelFilter:
         leader = int(np.argmax(grouped))
         self._ticks += 1
         wanted = (UNKNOWN if grouped[leader] < self._floor() else self._labels[leader])
-        label = self._publish(wanted, wanted != UNKNOWN and (
-            grouped[leader] > self._settings.sure_above), stamp_ns)
+        # sure_above 1 is never: a label summed over classes can round to 1 + 2e-16.
+        sure = (wanted != UNKNOWN and self._settings.sure_above < 1.0
+                and grouped[leader] > self._settings.sure_above)
+        label = self._publish(wanted, sure, stamp_ns)
         changed = self._label is not None and label != self._label
         self._label = label
         probability = (grouped[leader] if label == UNKNOWN
@@ -232,7 +235,7 @@ class LabelFilter:
         for the dwell, or ``sure`` (above ``sure_above``) at every tick for the sure
         dwell."""
         if self._label in (None, UNKNOWN, wanted):
-            self._candidate = None
+            self._candidate, self._sure_since_ns = None, None
             return wanted
         if wanted != self._candidate:
             self._candidate, self._candidate_since_ns = wanted, stamp_ns

@@ -326,17 +326,21 @@ class PredictorCore:
                                    config.label_sure_dwell_s)
 
     def retune_labels(self, dwell_s: float, evidence_power: float,
-                      unknown_below: float | None, sure_above: float = 1.0,
-                      sure_dwell_s: float = 0.2) -> None:
+                      unknown_below: float | None, sure_above: float | None = None,
+                      sure_dwell_s: float | None = None) -> None:
         """Change the label filter's settings while running (the node's runtime sets of
         ``label_*``): every body's filter goes on under them, keeping its belief and
-        held class, and later filters start with them. Raises ValueError (naming them)
-        for settings the filter cannot run with, changing nothing."""
+        held class, and later filters start with them (``sure_above`` / ``sure_dwell_s``
+        None: as they are). Raises ValueError (naming them) for settings the filter cannot
+        run with, changing nothing."""
         config = dataclasses.replace(self.config, label_dwell_s=dwell_s,
                                      label_evidence_power=evidence_power,
                                      label_unknown_below=unknown_below,
-                                     label_sure_above=sure_above,
-                                     label_sure_dwell_s=sure_dwell_s)
+                                     label_sure_above=(self.config.label_sure_above
+                                                       if sure_above is None else sure_above),
+                                     label_sure_dwell_s=(self.config.label_sure_dwell_s
+                                                         if sure_dwell_s is None
+                                                         else sure_dwell_s))
         settings = self._label_settings(config)
         self.config, self._label_filter_settings = config, settings
         self._labels.retune(settings)

@@ -10,39 +10,42 @@ from __future__ import annotations
 
 import functools
 import sys
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from tqdm import tqdm
 
 import ngc_ros.core.predictor_core as predictor_core
 from ngc_ros.core.online_blend import BlendSettings
-from ngc_ros.data.real_sensors import load_real_sensors
+from ngc_ros.data.real_sensors import SensorRecording, load_real_sensors
 from ngc_ros.data.sensor_noise import kinect_like_stream
 from ngc_ros.evaluation.people_benchmark import subject_clips
-from ngc_ros.evaluation.stream_scoring import score_stream
+from ngc_ros.evaluation.stream_scoring import StreamScore, score_stream
 from ngc_ros.model.runner import ModelRunner
 
 PRIORS = (0.9, 0.7, 0.5, 0.3)
 CLIP_S, REAL_STEP_S, S11_STEP_S, S11_S, SEED = 2.5, 1.25, 5.0, 30.0, 300
 
 
-def pooled(scores) -> dict[str, np.ndarray]:
+def pooled(scores: list[StreamScore]) -> dict[str, np.ndarray]:
     """Per predictor the errors (H,) pooled over ``scores``, weighted by scored ticks."""
     weight = sum(s.scored for s in scores)
     return {name: sum(s.errors[name] * s.scored for s in scores) / np.maximum(weight, 1)
             for name in scores[0].errors}
 
 
-def cuts(stamps: np.ndarray, step_s: float, limit_s: float | None = None):
+def cuts(stamps: np.ndarray, step_s: float) -> Iterator[np.ndarray]:
     """Index masks of the CLIP_S clips starting every ``step_s``."""
-    start, end = stamps[0], stamps[-1] if limit_s is None else stamps[0] + limit_s
+    start, end = stamps[0], stamps[-1]
     while start + CLIP_S <= end + 1e-9:
         yield (stamps >= start) & (stamps <= start + CLIP_S)
         start += step_s
 
 
-def run(runner, real, s11) -> dict[str, object]:
+def run(runner: ModelRunner, real: list[SensorRecording],
+        s11: list[tuple[str, np.ndarray, np.ndarray]]) -> dict[str, Any]:
     """Every measure of the rule for the prior now patched in."""
     short_real, full_real = {}, {}
     for r in real:
@@ -62,6 +65,7 @@ def run(runner, real, s11) -> dict[str, object]:
 
 
 def ratio(errors: dict[str, np.ndarray], over: str = 'zero-velocity') -> np.ndarray:
+    """NGC's error over ``over``'s per horizon."""
     return errors['NGC'] / errors[over]
 
 
@@ -74,10 +78,12 @@ def main(data_dir: Path) -> None:
         s11.append((clip.name, *kinect_like_stream(clip.positions[:frames], clip.fps,
                                                    SEED + i)))
     results = {}
-    for prior in tqdm(PRIORS, desc='priors'):
-        predictor_core.BlendSettings = functools.partial(BlendSettings, prior=prior)
-        results[prior] = run(runner, real, s11)
-    predictor_core.BlendSettings = BlendSettings
+    try:
+        for prior in tqdm(PRIORS, desc='priors'):
+            predictor_core.BlendSettings = functools.partial(BlendSettings, prior=prior)
+            results[prior] = run(runner, real, s11)
+    finally:
+        predictor_core.BlendSettings = BlendSettings
     shipped = results[PRIORS[0]]
     for prior, r in results.items():
         worst = {name: ratio(e).max() for name, e in r['short real'].items()}

@@ -10,8 +10,8 @@ with the truth. The adoption rules are ``RULE.md`` beside this file.
     .venv/bin/python docs/runs/label_sure_switch/study.py ../shared/data first30 > s11_first_30s.txt
     .venv/bin/python docs/runs/label_sure_switch/study.py ../shared/data fresh > fresh.txt
 
-``first30``: the first 30 s of the 30 held-out S11 takes (seed 300 + i), every candidate,
-then the stretches of each take where the first fresh candidate changes more often.
+``first30``: the first 30 s of the 29 held-out S11 takes (seed 300 + i), every candidate,
+then the stretches of each stream where :data:`CHOSEN` changes label more often.
 ``fresh``: the CMU validation files and S11 from 30 s on (seed 700 + i), the shipped
 filter and rule 2's candidate.
 """
@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import dataclasses
 import sys
+from collections.abc import Iterable
 from pathlib import Path
 
 import numpy as np
@@ -28,12 +29,15 @@ from ngc_ros.core.predictor_core import CoreConfig, PredictorCore
 from ngc_ros.data import taxonomy
 from ngc_ros.data.clip_windows import LabelledClip
 from ngc_ros.data.motion_segments import equal_runs, locomotion_mask
-from ngc_ros.data.real_sensors import load_real_sensors, nominal_period_s
+from ngc_ros.data.real_sensors import SensorRecording, load_real_sensors, nominal_period_s
 from ngc_ros.data.sensor_noise import kinect_like_stream
 from ngc_ros.evaluation.people_benchmark import change_delays, subject_clips
 from ngc_ros.evaluation.stream_scoring import START_NS, StreamScore, stream_predictions
 from ngc_ros.model.runner import ModelRunner
 from ngc_ros.training.people_positions import cmu_clips
+
+#: A variant: its name and the CoreConfig fields it sets.
+Variant = tuple[str, dict[str, float]]
 
 SPLIT_S = 30.0
 #: The candidate of rule 2.
@@ -48,13 +52,14 @@ CMU_SEED = 4
 class Stream:
     name: str
     stamps_s: np.ndarray
-    scores: list
+    scores: list[np.ndarray]
     published: tuple[str, ...]
     truth: tuple[str, ...] | None       # the truth's label per tick (None: unlabelled)
 
 
-def streamed(runner, name, stamps_s, frames, layout='ntu-25', up_axis='z',
-             clip: LabelledClip | None = None, offset_s: float = 0.0) -> Stream:
+def streamed(runner: ModelRunner, name: str, stamps_s: np.ndarray, frames: np.ndarray,
+             layout: str = 'ntu-25', up_axis: str = 'z', clip: LabelledClip | None = None,
+             offset_s: float = 0.0) -> Stream:
     """One stream through a core of the node's defaults; the truth read from ``clip``
     (whose frame 0 is ``offset_s`` before the stream's)."""
     core = PredictorCore(runner, CoreConfig(input_layout=layout, up_axis=up_axis))
@@ -70,7 +75,7 @@ def streamed(runner, name, stamps_s, frames, layout='ntu-25', up_axis='z',
                   tuple(p.label for p in predictions), truth)
 
 
-def tracked(runner, clips: list[LabelledClip], seed: int, start_s: float = 0.0,
+def tracked(runner: ModelRunner, clips: list[LabelledClip], seed: int, start_s: float = 0.0,
             seconds: float | None = None, desc: str = '') -> list[Stream]:
     """Each clip from ``start_s`` (for ``seconds``, None: to its end) through a tracker
     drawn with ``seed + i``."""
@@ -86,10 +91,10 @@ def tracked(runner, clips: list[LabelledClip], seed: int, start_s: float = 0.0,
     return out
 
 
-def real_streams(runner, data_dir: Path) -> list[Stream]:
+def real_streams(runner: ModelRunner, recordings: Iterable[SensorRecording]) -> list[Stream]:
     """The real recordings at their own stamps, unlabelled."""
     return [streamed(runner, r.name, r.stamps_s, r.positions, r.layout, r.up_axis)
-            for r in tqdm(load_real_sensors(data_dir / 'real_sensors'), desc='real')]
+            for r in tqdm(recordings, desc='real')]
 
 
 def replayed(core: PredictorCore, stream: Stream) -> tuple[str, ...]:
@@ -106,6 +111,7 @@ def label_runs(labels: tuple[str, ...]) -> list[tuple[int, int]]:
 
 
 def changes(labels: tuple[str, ...]) -> int:
+    """How many ticks publish another label than the tick before."""
     return sum(a != b for a, b in zip(labels, labels[1:], strict=False))
 
 
@@ -125,9 +131,19 @@ def stretches(labels: tuple[str, ...], stamps_s: np.ndarray) -> str:
     return ' '.join(f'{labels[a]}@{t[a]:.2f}-{t[b - 1]:.2f}' for a, b in label_runs(labels))
 
 
-def table(runner, labelled: list[Stream], real: list[Stream], variants) -> None:
+def delays(values: list[float]) -> str:
+    """Median and 90th percentile of the delays, a change not followed within its stretch
+    counting as infinitely late, and how many were not followed."""
+    late = int(np.isinf(values).sum())
+    return (f'{np.median(values):.2f} / {np.percentile(values, 90, method="higher"):.2f} '
+            f'({late} of {len(values)} not)')
+
+
+def table(runner: ModelRunner, labelled: list[Stream], real: list[Stream],
+          variants: list[Variant]) -> None:
     """One row per variant: delays, changes, agreement, walking share, real changes."""
-    print('# variant | start delay median / p90 s | stop median / p90 s | changes '
+    print('# variant | start delay median / p90 s (not followed within the stretch) | '
+          'stop median / p90 s (not followed) | changes '
           '(streams > 6/min) | unfounded | agreement | walking share of walking ticks | '
           'real recordings\' changes')
     for name, settings in variants:
@@ -158,19 +174,18 @@ def table(runner, labelled: list[Stream], real: list[Stream], variants) -> None:
             if not settings:
                 assert labels == stream.published, stream.name
             real_changes.append(changes(labels))
-        print(f'{name:22s} | {np.median(starts):.2f} / {np.percentile(starts, 90):.2f} | '
-              f'{np.median(stops):.2f} / {np.percentile(stops, 90):.2f} | {total} ({over6}) | '
+        print(f'{name:22s} | {delays(starts)} | {delays(stops)} | {total} ({over6}) | '
               f'{bad} | {agree / n:.4f} | {walk_said / max(walk_n, 1):.4f} | {real_changes}',
               flush=True)
     truth_changes = sum(changes(s.truth) for s in labelled)
     seconds = sum(s.stamps_s[-1] - s.stamps_s[0] for s in labelled)
     print(f'# {len(labelled)} labelled streams ({seconds:.0f} s), '
           f'the truth changing label {truth_changes} times; walk starts {len(starts)}, '
-          f'stops {len(stops)} (inf: not followed within the stretch); real recordings: '
+          f'stops {len(stops)} (not followed: within the stretch); real recordings: '
           f'{[s.name for s in real]}')
 
 
-def details(runner, labelled: list[Stream], real: list[Stream]) -> None:
+def details(runner: ModelRunner, labelled: list[Stream], real: list[Stream]) -> None:
     """The stretches of every stream where :data:`CHOSEN` changes label more often, and
     the real recordings' walks by the locomotion rule."""
     chosen = PredictorCore(runner, dataclasses.replace(CoreConfig(), **CHOSEN))
@@ -198,7 +213,7 @@ def real_walks(data_dir: Path) -> None:
 def main(data_dir: Path, which: str) -> None:
     runner = ModelRunner.from_checkpoint()
     s11 = subject_clips(data_dir / 'h36m', 11)
-    real = real_streams(runner, data_dir)
+    real = real_streams(runner, load_real_sensors(data_dir / 'real_sensors'))
     if which == 'first30':
         labelled = tracked(runner, s11, 300, 0.0, SPLIT_S, 'S11 first 30 s')
         variants = [('shipped (off)', {})] + [

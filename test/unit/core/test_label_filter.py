@@ -184,6 +184,32 @@ def test_the_sure_dwell_restarts_when_the_candidate_is_not_sure_at_one_tick():
     assert labels == ['stand'] * 10 + ['walk'] * 5
 
 
+def test_a_retuned_sure_dwell_applies_to_the_sure_run_under_way():
+    stand, sure_walk = np.array([0.95, 0.05]), np.array([0.04, 0.96])
+    f = memoryless(dwell_s=1.0, sure_above=0.9, sure_dwell_s=1.0)
+    labels = [f.update((1_000 + 40 * k) * MS, s).label
+              for k, s in enumerate([stand, sure_walk, sure_walk, sure_walk])]
+    f.retune(LabelFilterSettings(dwell_s=1.0, evidence_power=1.0, sure_above=0.9,
+                                 sure_dwell_s=0.2))
+    labels += [f.update((1_000 + 40 * k) * MS, sure_walk).label for k in range(4, 8)]
+    # sure since 40 ms: with the retuned 0.2 s published at 240 ms (tick 6).
+    assert labels == ['stand'] * 6 + ['walk'] * 2
+
+
+def test_sure_above_one_is_never_sure_even_where_a_label_sums_to_above_one():
+    """A label summing several classes can round to 1 + 2e-16: 1 still means never."""
+    rng = np.random.default_rng(0)
+    chain = TransitionChain(np.zeros((3, 3)), 10)
+    for _ in range(2000):
+        f = LabelFilter(chain, LabelFilterSettings(dwell_s=1.0, evidence_power=1.0,
+                                                   sure_above=1.0, sure_dwell_s=0.0),
+                        ('s1', 's2', 'w'), DT_S, ('standing', 'standing', 'walking'))
+        assert f.update(MS, np.array([0.0, 0.0, 1.0])).label == 'walking'
+        x = rng.random()
+        out = f.update(MS + FRAME_NS, np.array([x, 1.0 - x, 0.0]))
+        assert out.label == 'walking', out.label_probability
+
+
 def test_unknown_is_never_sure():
     """Below the floor the candidate is unknown, however low sure_above is set."""
     f = memoryless(dwell_s=1.0, unknown_below=0.9, sure_above=0.5, sure_dwell_s=0.0)
@@ -215,10 +241,10 @@ def _reference_labels(stamps: list[int], wanted: list[str], sure: list[bool], dw
     return published
 
 
-@pytest.mark.parametrize('seed', range(20))
-def test_the_published_labels_follow_the_rule_on_random_streams(seed):
-    """A memoryless filter (the belief is the evidence) on random scores and stamps: the
-    labels equal :func:`_reference_labels` of the scores' leaders and sureness."""
+def _random_stream(seed: int) -> tuple[list[str], list[str], list[str], list[bool], dict]:
+    """A memoryless filter (the belief is the evidence) on random scores and stamps:
+    (its labels, the reference's, the reference's without the sure switch, the ticks'
+    sureness, the settings)."""
     rng = np.random.default_rng(seed)
     classes = ('a', 'b', 'c')
     settings = dict(dwell_s=float(rng.choice([0.1, 0.3, 1.0])),
@@ -237,8 +263,23 @@ def test_the_published_labels_follow_the_rule_on_random_streams(seed):
               for s in scores]
     sure = [w != UNKNOWN and s.max() > settings['sure_above'] for w, s in zip(wanted, scores,
                                                                                strict=True)]
-    assert labels == _reference_labels(stamps, wanted, sure, int(settings['dwell_s'] * 1e9),
-                                       int(settings['sure_dwell_s'] * 1e9))
+    dwell_ns, sure_dwell_ns = int(settings['dwell_s'] * 1e9), int(settings['sure_dwell_s'] * 1e9)
+    return (labels, _reference_labels(stamps, wanted, sure, dwell_ns, sure_dwell_ns),
+            _reference_labels(stamps, wanted, [False] * len(sure), dwell_ns, sure_dwell_ns),
+            sure, settings)
+
+
+@pytest.mark.parametrize('seed', range(20))
+def test_the_published_labels_follow_the_rule_on_random_streams(seed):
+    labels, reference, _, _, _ = _random_stream(seed)
+    assert labels == reference
+
+
+def test_the_random_streams_exercise_the_sure_switch():
+    """The streams above would miss a filter that ignored sureness only if none of them
+    published differently without it."""
+    differ = [seed for seed in range(20) if _random_stream(seed)[0] != _random_stream(seed)[2]]
+    assert len(differ) >= 5, differ
 
 
 def test_unknown_below_the_threshold_and_not_above():
