@@ -41,7 +41,7 @@ from ngc_ros.data.tracker_views import LAYOUT, tracker_joints, windows_of
 from ngc_ros.data.walking_styles import WalkingStyle, restyle
 from ngc_ros.evaluation.bound_benchmark import BoundSet, evaluate_bounds
 from ngc_ros.evaluation.cmu_recognition import RecognitionResults, score_recognition
-from ngc_ros.evaluation.stream_scoring import StreamScore, score_stream
+from ngc_ros.evaluation.stream_scoring import StreamScore, pooled_errors, score_stream
 from ngc_ros.evaluation.tracker_benchmark import ConditionResult, evaluate_conditions
 from ngc_ros.training.people_positions import h36m_clips
 
@@ -160,10 +160,7 @@ class PeopleResults:
     def view_errors(self, view: str) -> dict[str, np.ndarray]:
         """Per predictor, the mean joint error per horizon (m) over every scored tick of
         the takes as :data:`WALKER_VIEWS` ``view`` streams them."""
-        scores = self.walker_views[view][0]
-        scored = sum(s.scored for s in scores)
-        return {name: sum(s.errors[name] * s.scored for s in scores) / np.maximum(scored, 1)
-                for name in scores[0].errors}
+        return pooled_errors(self.walker_views[view][0])
 
     def change_delays(self) -> list[ChangeDelay]:
         """How fast the label followed each walk's start and stop on S5's streamed takes."""

@@ -49,7 +49,7 @@ class StreamScore:
     @property
     def label_changes_per_minute(self) -> float:
         """How often the published label changed, per minute of recording."""
-        return 60.0 * _changes(self.labels) / max(self.duration_s, 1e-9)
+        return 60.0 * label_changes(self.labels) / max(self.duration_s, 1e-9)
 
     @property
     def first_label_s(self) -> float | None:
@@ -69,7 +69,7 @@ class StreamScore:
         if first is None or not self.stamps_s:
             return None
         remaining_s = self.stamps_s[-1] - self.stamps_s[first]
-        return 60.0 * _changes(self.labels[first:]) / max(remaining_s, 1e-9)
+        return 60.0 * label_changes(self.labels[first:]) / max(remaining_s, 1e-9)
 
     def label_shares(self) -> dict[str, float]:
         """Share of the ticks of each published label, largest first."""
@@ -93,9 +93,17 @@ def _or_never(value: float | None) -> str:
     return 'never' if value is None else f'{value:.1f}'
 
 
-def _changes(labels: tuple[str, ...]) -> int:
+def label_changes(labels: tuple[str, ...]) -> int:
     """How many ticks publish a label other than the tick before."""
     return sum(a != b for a, b in zip(labels, labels[1:], strict=False))
+
+
+def pooled_errors(scores: list[StreamScore]) -> dict[str, np.ndarray]:
+    """Per predictor the mean joint error per horizon (m) over every scored tick of
+    ``scores`` (each stream weighted by its scored ticks)."""
+    scored = sum(s.scored for s in scores)
+    return {name: sum(s.errors[name] * s.scored for s in scores) / np.maximum(scored, 1)
+            for name in scores[0].errors}
 
 
 def stream_predictions(core: PredictorCore, stamps_s: np.ndarray, frames: np.ndarray,

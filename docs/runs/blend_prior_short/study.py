@@ -22,18 +22,11 @@ from ngc_ros.core.online_blend import BlendSettings
 from ngc_ros.data.real_sensors import SensorRecording, load_real_sensors
 from ngc_ros.data.sensor_noise import kinect_like_stream
 from ngc_ros.evaluation.people_benchmark import subject_clips
-from ngc_ros.evaluation.stream_scoring import StreamScore, score_stream
+from ngc_ros.evaluation.stream_scoring import pooled_errors, score_stream
 from ngc_ros.model.runner import ModelRunner
 
 PRIORS = (0.9, 0.7, 0.5, 0.3)
 CLIP_S, REAL_STEP_S, S11_STEP_S, S11_S, SEED = 2.5, 1.25, 5.0, 30.0, 300
-
-
-def pooled(scores: list[StreamScore]) -> dict[str, np.ndarray]:
-    """Per predictor the errors (H,) pooled over ``scores``, weighted by scored ticks."""
-    weight = sum(s.scored for s in scores)
-    return {name: sum(s.errors[name] * s.scored for s in scores) / np.maximum(weight, 1)
-            for name in scores[0].errors}
 
 
 def cuts(stamps: np.ndarray, step_s: float) -> Iterator[np.ndarray]:
@@ -52,8 +45,8 @@ def run(runner: ModelRunner, real: list[SensorRecording],
         clips = [score_stream(r.name, runner, r.stamps_s[k] - r.stamps_s[k][0],
                               r.positions[k], r.layout, r.up_axis)
                  for k in cuts(r.stamps_s, REAL_STEP_S)]
-        short_real[r.name] = pooled(clips)
-        full_real[r.name] = pooled([score_stream(r.name, runner, r.stamps_s, r.positions,
+        short_real[r.name] = pooled_errors(clips)
+        full_real[r.name] = pooled_errors([score_stream(r.name, runner, r.stamps_s, r.positions,
                                                  r.layout, r.up_axis)])
     short_s11, full_s11 = [], []
     for name, times, frames in s11:
@@ -61,7 +54,7 @@ def run(runner: ModelRunner, real: list[SensorRecording],
         short_s11 += [score_stream(name, runner, times[k] - times[k][0], frames[k], 'ntu-25')
                       for k in cuts(times, S11_STEP_S)]
     return {'short real': short_real, 'full real': full_real,
-            'short S11': pooled(short_s11), 'full S11': pooled(full_s11)}
+            'short S11': pooled_errors(short_s11), 'full S11': pooled_errors(full_s11)}
 
 
 def ratio(errors: dict[str, np.ndarray], over: str = 'zero-velocity') -> np.ndarray:

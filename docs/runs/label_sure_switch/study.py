@@ -32,7 +32,12 @@ from ngc_ros.data.motion_segments import equal_runs, locomotion_mask
 from ngc_ros.data.real_sensors import SensorRecording, load_real_sensors, nominal_period_s
 from ngc_ros.data.sensor_noise import kinect_like_stream
 from ngc_ros.evaluation.people_benchmark import change_delays, subject_clips
-from ngc_ros.evaluation.stream_scoring import START_NS, StreamScore, stream_predictions
+from ngc_ros.evaluation.stream_scoring import (
+    START_NS,
+    StreamScore,
+    label_changes,
+    stream_predictions,
+)
 from ngc_ros.model.runner import ModelRunner
 from ngc_ros.training.people_positions import cmu_clips
 
@@ -110,11 +115,6 @@ def label_runs(labels: tuple[str, ...]) -> list[tuple[int, int]]:
     return list(zip([0, *edges], [*edges, len(labels)], strict=True))
 
 
-def changes(labels: tuple[str, ...]) -> int:
-    """How many ticks publish another label than the tick before."""
-    return sum(a != b for a, b in zip(labels, labels[1:], strict=False))
-
-
 def unfounded(labels: tuple[str, ...], stream: Stream) -> int:
     """Changes to a label the truth has at no tick from FOUNDED_WITHIN_S before the change
     to the end of the new label's stretch."""
@@ -155,8 +155,8 @@ def table(runner: ModelRunner, labelled: list[Stream], real: list[Stream],
             if not settings:
                 assert labels == stream.published, stream.name
             duration = stream.stamps_s[-1] - stream.stamps_s[0]
-            total += changes(labels)
-            over6 += 60 * changes(labels) / duration > 6
+            total += label_changes(labels)
+            over6 += 60 * label_changes(labels) / duration > 6
             bad += unfounded(labels, stream)
             agree += sum(a == b for a, b in zip(labels, stream.truth, strict=True))
             n += len(labels)
@@ -173,11 +173,11 @@ def table(runner: ModelRunner, labelled: list[Stream], real: list[Stream],
             labels = replayed(core, stream)
             if not settings:
                 assert labels == stream.published, stream.name
-            real_changes.append(changes(labels))
+            real_changes.append(label_changes(labels))
         print(f'{name:22s} | {delays(starts)} | {delays(stops)} | {total} ({over6}) | '
               f'{bad} | {agree / n:.4f} | {walk_said / max(walk_n, 1):.4f} | {real_changes}',
               flush=True)
-    truth_changes = sum(changes(s.truth) for s in labelled)
+    truth_changes = sum(label_changes(s.truth) for s in labelled)
     seconds = sum(s.stamps_s[-1] - s.stamps_s[0] for s in labelled)
     print(f'# {len(labelled)} labelled streams ({seconds:.0f} s), '
           f'the truth changing label {truth_changes} times; walk starts {len(starts)}, '
@@ -192,7 +192,7 @@ def details(runner: ModelRunner, labelled: list[Stream], real: list[Stream]) -> 
     print(f'\n# streams where {CHOSEN} changes label more often: truth / shipped / it')
     for stream in labelled + real:
         labels = replayed(chosen, stream)
-        if changes(labels) > changes(stream.published):
+        if label_changes(labels) > label_changes(stream.published):
             print(stream.name)
             if stream.truth is not None:
                 print('  truth  ', stretches(stream.truth, stream.stamps_s))
