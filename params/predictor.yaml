@@ -103,6 +103,10 @@ predictor:
                               # (docs/runs/label_sure_switch)
     label_sure_dwell_s: 0.2   # [dynamic] seconds above label_sure_above (range in
                               # [0, 3600] s)
+    label_travel_speed: 0.0   # [dynamic] a 'walking' label is published without waiting
+                              # out label_dwell_s at a tick whose body's root travels at
+                              # least this fast over the floor across the window (m/s);
+                              # 0 = never (range in [0, 10] m/s; docs/runs/label_travel)
     label_unknown_below: -1.0 # [dynamic] publish 'unknown' while the filtered probability
                               # of the label is below this; negative = the checkpoint's
                               # calibrated unknown_below; 0 = never 'unknown' (range

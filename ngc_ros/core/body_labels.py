@@ -69,8 +69,9 @@ class BodyLabels(FillingStates[LabelFilter]):
     """The label filters of every body's current and recently retired buffer fillings."""
 
     def update(self, key: FillingKey, current: bool, stamp_ns: int,
-               scores: np.ndarray) -> FilteredLabel | None:
-        """The filtered label of a tick of filling ``key`` (``current``: still its body's).
+               scores: np.ndarray, travel_mps: float = 0.0) -> FilteredLabel | None:
+        """The filtered label of a tick of filling ``key`` (``current``: still its body's)
+        whose body travels ``travel_mps`` over the floor.
 
         None for non-finite ``scores`` (a prediction the pipeline withholds): the filling's
         filter is dropped rather than poisoned, and its next tick starts afresh.
@@ -78,7 +79,7 @@ class BodyLabels(FillingStates[LabelFilter]):
         if not np.isfinite(scores).all():
             self.drop(key)
             return None
-        return self.state(key, current).update(stamp_ns, scores)
+        return self.state(key, current).update(stamp_ns, scores, travel_mps)
 
     def retune(self, settings: LabelFilterSettings) -> None:
         """Every filter held, current or retired, goes on under ``settings``."""

@@ -58,6 +58,15 @@ a near tie. A robot controller needs a label that changes when the person does, 
     held ``sitting`` and ``standing`` in turn, each sure for a while), so it is off
     (``docs/runs/label_sure_switch/``). ``unknown`` is never sure.
 
+(e) **A walk the pelvis confirms is published at once** (``travel_speed``; 0: never). A
+    ``walking`` candidate whose tick sees the body's root travel at least
+    ``travel_speed`` m/s in the floor plane across the observed window
+    (:func:`~ngc_ros.core.pelvis_travel.floor_speed`) is published without the dwell.
+    The taxonomy defines walking by that travel (the ground truth's rule), so the
+    witness is physical rather than the network's confidence again; only ``walking``
+    is concerned, so a seated or standing person is never flipped by it
+    (``docs/runs/label_travel/``).
+
 The state is a few numbers per body (belief, stamps, the label and its candidate); the
 core keeps one filter per filling of a body's buffer, so a reset starts a fresh one
 (:mod:`ngc_ros.core.body_labels`).
@@ -69,7 +78,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ngc_ros.data.taxonomy import UNKNOWN
+from ngc_ros.data.taxonomy import UNKNOWN, WALKING
 
 
 @dataclass(frozen=True)
@@ -91,6 +100,9 @@ class LabelFilterSettings:
     sure_above: float = 1.0
     #: Seconds a candidate must stay above ``sure_above`` to be published early.
     sure_dwell_s: float = 0.2
+    #: A ``walking`` candidate is published without the dwell at a tick whose body
+    #: travels at least this fast (m/s, floor plane, across the window; 0: never).
+    travel_speed: float = 0.0
 
     def __post_init__(self) -> None:
         """Refuse settings the filter cannot run with, naming them."""
@@ -108,6 +120,8 @@ class LabelFilterSettings:
             problems.append(f'sure_above must be in (0, 1] (got {self.sure_above})')
         if not (math.isfinite(self.sure_dwell_s) and self.sure_dwell_s >= 0):
             problems.append(f'sure_dwell_s must be finite and >= 0 (got {self.sure_dwell_s})')
+        if not (math.isfinite(self.travel_speed) and self.travel_speed >= 0):
+            problems.append(f'travel_speed must be finite and >= 0 (got {self.travel_speed})')
         if problems:
             raise ValueError('label filter: ' + '; '.join(problems))
 
@@ -198,8 +212,10 @@ class LabelFilter:
         self._dwell_ns = int(round(settings.dwell_s * 1e9))
         self._sure_dwell_ns = int(round(settings.sure_dwell_s * 1e9))
 
-    def update(self, stamp_ns: int, scores: np.ndarray) -> FilteredLabel:
-        """Take the newest-frame marginal ``scores`` of a tick at ``stamp_ns``; the label.
+    def update(self, stamp_ns: int, scores: np.ndarray,
+               travel_mps: float = 0.0) -> FilteredLabel:
+        """Take the newest-frame marginal ``scores`` of a tick at ``stamp_ns``, whose body
+        travels ``travel_mps`` (floor plane, m/s; NaN: not known); the label.
 
         Stamps come in the order of the ticks; one not later than the previous advances
         the chain by no frame.
@@ -216,7 +232,9 @@ class LabelFilter:
         # sure_above 1 is never: a label summed over classes can round to 1 + 2e-16.
         sure = (wanted != UNKNOWN and self._settings.sure_above < 1.0
                 and grouped[leader] > self._settings.sure_above)
-        label = self._publish(wanted, sure, stamp_ns)
+        travelling = (wanted == WALKING and self._settings.travel_speed > 0
+                      and travel_mps >= self._settings.travel_speed)
+        label = self._publish(wanted, sure, stamp_ns, travelling)
         changed = self._label is not None and label != self._label
         self._label = label
         probability = (grouped[leader] if label == UNKNOWN
@@ -229,11 +247,11 @@ class LabelFilter:
         return young[self._ticks - 1] if self._ticks <= len(young) else (
             self._settings.unknown_below)
 
-    def _publish(self, wanted: str, sure: bool, stamp_ns: int) -> str:
+    def _publish(self, wanted: str, sure: bool, stamp_ns: int, travelling: bool) -> str:
         """The label to publish: the first tick's candidate at once, as a label out of
-        ``unknown``; another label (``unknown`` included) once it has been the candidate
-        for the dwell, or ``sure`` (above ``sure_above``) at every tick for the sure
-        dwell."""
+        ``unknown``, and a ``travelling`` walk; another label (``unknown`` included) once
+        it has been the candidate for the dwell, or ``sure`` (above ``sure_above``) at
+        every tick for the sure dwell."""
         if self._label in (None, UNKNOWN, wanted):
             self._candidate, self._sure_since_ns = None, None
             return wanted
@@ -244,7 +262,7 @@ class LabelFilter:
             self._sure_since_ns = None
         elif self._sure_since_ns is None:
             self._sure_since_ns = stamp_ns
-        if (stamp_ns - self._candidate_since_ns >= self._dwell_ns
+        if (travelling or stamp_ns - self._candidate_since_ns >= self._dwell_ns
                 or (self._sure_since_ns is not None
                     and stamp_ns - self._sure_since_ns >= self._sure_dwell_ns)):
             self._candidate = None

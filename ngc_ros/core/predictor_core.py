@@ -46,6 +46,7 @@ from ngc_ros.core.label_filter import (
 )
 from ngc_ros.core.online_blend import BlendSettings
 from ngc_ros.core.online_bounds import BoundSettings, offline_radii
+from ngc_ros.core.pelvis_travel import floor_speed
 from ngc_ros.core.untracked import is_untracked
 from ngc_ros.data.body_frame import BodyFrame, input_body_frame
 from ngc_ros.data.interpolation import interpolate_frames
@@ -123,6 +124,9 @@ class Prediction:
     #: (H, N) per step and joint the radius (m) around ``future`` that holds the joint
     #: with probability ``CoreConfig.bound_coverage`` (None: the checkpoint has no bounds).
     bounds: np.ndarray | None = None
+    #: How fast the body's root travelled over the floor across ``observed`` (m/s; the
+    #: label filter's witness of a walk, :mod:`ngc_ros.core.pelvis_travel`).
+    travel_mps: float = float('nan')
 
 
 @dataclass
@@ -168,6 +172,9 @@ class CoreConfig:
     label_sure_above: float = 1.0
     #: Seconds a candidate must stay above ``label_sure_above`` to be published early.
     label_sure_dwell_s: float = 0.2
+    #: A ``walking`` candidate is published without the dwell while the body travels at
+    #: least this fast (m/s, floor plane, across the window; 0: never).
+    label_travel_speed: float = 0.0
     #: ``unknown`` below this filtered probability (0: never; None: the checkpoint's).
     label_unknown_below: float | None = None
     #: Which labels are published (ngc_ros.data.taxonomy.LABEL_SETS): 'controller' puts
@@ -323,24 +330,24 @@ class PredictorCore:
             floor, young = config.label_unknown_below, ()
         return LabelFilterSettings(config.label_dwell_s, config.label_evidence_power,
                                    floor, young, config.label_sure_above,
-                                   config.label_sure_dwell_s)
+                                   config.label_sure_dwell_s, config.label_travel_speed)
 
     def retune_labels(self, dwell_s: float, evidence_power: float,
                       unknown_below: float | None, sure_above: float | None = None,
-                      sure_dwell_s: float | None = None) -> None:
+                      sure_dwell_s: float | None = None,
+                      travel_speed: float | None = None) -> None:
         """Change the label filter's settings while running (the node's runtime sets of
         ``label_*``): every body's filter goes on under them, keeping its belief and
-        held class, and later filters start with them (``sure_above`` / ``sure_dwell_s``
-        None: as they are). Raises ValueError (naming them) for settings the filter cannot
-        run with, changing nothing."""
+        held class, and later filters start with them (``sure_above``, ``sure_dwell_s``,
+        ``travel_speed`` None: as they are). Raises ValueError (naming them) for settings
+        the filter cannot run with, changing nothing."""
+        kept = {name: getattr(self.config, name) if value is None else value
+                for name, value in (('label_sure_above', sure_above),
+                                    ('label_sure_dwell_s', sure_dwell_s),
+                                    ('label_travel_speed', travel_speed))}
         config = dataclasses.replace(self.config, label_dwell_s=dwell_s,
                                      label_evidence_power=evidence_power,
-                                     label_unknown_below=unknown_below,
-                                     label_sure_above=(self.config.label_sure_above
-                                                       if sure_above is None else sure_above),
-                                     label_sure_dwell_s=(self.config.label_sure_dwell_s
-                                                         if sure_dwell_s is None
-                                                         else sure_dwell_s))
+                                     label_unknown_below=unknown_below, **kept)
         settings = self._label_settings(config)
         self.config, self._label_filter_settings = config, settings
         self._labels.retune(settings)
@@ -564,13 +571,16 @@ class PredictorCore:
                 future = pending.pose_frame.to_world(future)
             current = self._generations.get(pending.body_id) == pending.generation
             key = (pending.body_id, pending.generation)
-            filtered = self._labels.update(key, current, pending.stamp_ns, out.scores[row])
+            travel = floor_speed(pending.window, meta.heading_joints[0], self._to_z_up,
+                                 self.dt_s)
+            filtered = self._labels.update(key, current, pending.stamp_ns, out.scores[row],
+                                           travel)
             if filtered is not None:
                 self.stats.label_changes += filtered.changed
                 self.stats.unknown_labels += filtered.unknown
             forecast = self._forecast(key, current, pending, future)
             prediction = self._prediction(pending, out.label_path[row], out.scores[row],
-                                          filtered, future, forecast)
+                                          filtered, future, forecast, travel)
             plan.results[pending.index] = prediction
             buffer = self._buffers.get(pending.body_id)
             if current and buffer.newest_ns == pending.stamp_ns:
@@ -596,7 +606,7 @@ class PredictorCore:
 
     def _prediction(self, pending: PendingWindow, path: np.ndarray, scores: np.ndarray,
                     filtered: FilteredLabel | None, network_future: np.ndarray,
-                    forecast: Forecast | None) -> Prediction:
+                    forecast: Forecast | None, travel_mps: float) -> Prediction:
         """The prediction of one window; ``filtered`` None (non-finite scores): ``unknown``;
         ``forecast`` None: the network's future, unblended and unbounded."""
         meta = self.runner.meta
@@ -616,7 +626,8 @@ class PredictorCore:
             future_stamps_ns=stamp + np.rint(steps * self.dt_s * 1e9).astype(np.int64),
             label_path=path, label=label, class_names=meta.class_names, scores=scores,
             filtered_scores=filtered_scores, network_future=network_future,
-            blend_weights=weights, label_probability=probability, bounds=bounds)
+            blend_weights=weights, label_probability=probability, bounds=bounds,
+            travel_mps=travel_mps)
 
 
 def infer_plans(runner: ModelRunner, plans: list[StepPlan],

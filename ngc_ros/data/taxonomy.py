@@ -23,6 +23,8 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 UNKNOWN = 'unknown'
+#: The label of a person who travels on foot (the same in every label set).
+WALKING = 'walking'
 
 #: Taxonomy class -> the source labels it groups (H3.6M actions, CMU (Li et al.) actions,
 #: the CMU clips' and bags' labels, and ``still``: real poses held with tracker noise).

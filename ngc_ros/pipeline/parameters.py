@@ -290,6 +290,11 @@ class PredictorParameters:
     label_sure_dwell_s: float = _param(
         0.2, 'seconds a label must stay above label_sure_above to be published early; at '
              'most an hour', within=Interval(0.0, 3600.0, 's'), read_only=None)
+    label_travel_speed: float = _param(
+        0.0, 'a walking label is published without waiting out label_dwell_s at a tick '
+             "whose body's root travels at least this fast over the floor across the "
+             'window (m/s; docs/runs/label_travel); 0 = never; at most 10',
+        within=Interval(0.0, 10.0, 'm/s'), read_only=None)
     label_unknown_below: float = _param(
         -1.0, "publish 'unknown' while the filtered probability of the label is below this; "
               "negative = the checkpoint's calibrated floors (its own for a body's first "

@@ -66,6 +66,7 @@ def build_core(params: PredictorParameters) -> PredictorCore:
             label_evidence_power=params.label_evidence_power,
             label_sure_above=params.label_sure_above,
             label_sure_dwell_s=params.label_sure_dwell_s,
+            label_travel_speed=params.label_travel_speed,
             label_unknown_below=_unknown_below(params), label_set=params.label_set,
             online_blend=params.online_blend, blend_half_life_s=params.blend_half_life_s,
             bound_coverage=params.bound_coverage,
@@ -152,7 +153,7 @@ class PredictionPipeline:
         ``params``, validated by the schema; between ticks only."""
         self.core.retune_labels(params.label_dwell_s, params.label_evidence_power,
                                 _unknown_below(params), params.label_sure_above,
-                                params.label_sure_dwell_s)
+                                params.label_sure_dwell_s, params.label_travel_speed)
 
     def state(self) -> PipelineState:
         """What a diagnostics report reads now (live counters, not copies)."""

@@ -12,7 +12,7 @@ import pytest
 
 from ngc_ros.core.body_labels import BodyLabels
 from ngc_ros.core.label_filter import LabelFilter, LabelFilterSettings, TransitionChain
-from ngc_ros.data.taxonomy import UNKNOWN
+from ngc_ros.data.taxonomy import UNKNOWN, WALKING
 
 MS = 1_000_000
 DT_S = 0.04
@@ -219,10 +219,12 @@ def test_unknown_is_never_sure():
 
 
 def _reference_labels(stamps: list[int], wanted: list[str], sure: list[bool], dwell_ns: int,
-                      sure_dwell_ns: int) -> list[str]:
+                      sure_dwell_ns: int, travelling: list[bool] | None = None) -> list[str]:
     """The publication rule written from its definition over whole runs of ticks: the
-    first label and any label out of unknown at once; another once the run of ticks it
-    has been the candidate in spans the dwell, or its run of sure ticks the sure dwell."""
+    first label and any label out of unknown at once, and a walk at a travelling tick;
+    another once the run of ticks it has been the candidate in spans the dwell, or its
+    run of sure ticks the sure dwell."""
+    travelling = travelling or [False] * len(wanted)
     published: list[str] = []
     for k, label in enumerate(wanted):
         held = published[-1] if published else None
@@ -236,21 +238,23 @@ def _reference_labels(stamps: list[int], wanted: list[str], sure: list[bool], dw
         while sure_run > run and sure[sure_run - 1]:
             sure_run -= 1
         switch = (stamps[k] - stamps[run] >= dwell_ns
-                  or (sure[k] and stamps[k] - stamps[sure_run] >= sure_dwell_ns))
+                  or (sure[k] and stamps[k] - stamps[sure_run] >= sure_dwell_ns)
+                  or (label == WALKING and travelling[k]))
         published.append(label if switch else held)
     return published
 
 
 def _random_stream(seed: int) -> tuple[list[str], list[str], list[str], list[bool], dict]:
-    """A memoryless filter (the belief is the evidence) on random scores and stamps:
-    (its labels, the reference's, the reference's without the sure switch, the ticks'
-    sureness, the settings)."""
+    """A memoryless filter (the belief is the evidence) on random scores, stamps and
+    travel: (its labels, the reference's, the reference's without the sure switch and the
+    travel, the ticks' sureness, the settings)."""
     rng = np.random.default_rng(seed)
-    classes = ('a', 'b', 'c')
+    classes = ('a', WALKING, 'c')
     settings = dict(dwell_s=float(rng.choice([0.1, 0.3, 1.0])),
                     sure_above=float(rng.choice([0.6, 0.8, 1.0])),
                     sure_dwell_s=float(rng.choice([0.0, 0.05, 0.2])),
-                    unknown_below=float(rng.choice([0.0, 0.4])))
+                    unknown_below=float(rng.choice([0.0, 0.4])),
+                    travel_speed=float(rng.choice([0.0, 0.5])))
     f = memoryless(classes, **settings)
     # At least a model frame (40 ms) apart, so every prior is the chain's uniform one.
     stamps = list(np.cumsum(rng.integers(40, 120, size=300)) * MS)
@@ -258,28 +262,69 @@ def _random_stream(seed: int) -> tuple[list[str], list[str], list[str], list[boo
     scores = [0.5 * rng.dirichlet(np.ones(3)) + 0.5 * np.eye(3)[c] * rng.uniform(0.2, 1.0)
               for c in favourites]
     scores = [s / s.sum() for s in scores]
-    labels = [f.update(t, s).label for t, s in zip(stamps, scores, strict=True)]
+    travel = rng.choice([0.0, 0.4, 0.5, 1.2, np.nan], size=len(stamps))
+    labels = [f.update(t, s, v).label for t, s, v in zip(stamps, scores, travel, strict=True)]
     wanted = [UNKNOWN if s.max() < settings['unknown_below'] else classes[int(np.argmax(s))]
               for s in scores]
     sure = [w != UNKNOWN and s.max() > settings['sure_above'] for w, s in zip(wanted, scores,
                                                                                strict=True)]
+    travelling = [bool(settings['travel_speed'] > 0 and v >= settings['travel_speed'])
+                  for v in travel]
     dwell_ns, sure_dwell_ns = int(settings['dwell_s'] * 1e9), int(settings['sure_dwell_s'] * 1e9)
-    return (labels, _reference_labels(stamps, wanted, sure, dwell_ns, sure_dwell_ns),
+    return (labels, _reference_labels(stamps, wanted, sure, dwell_ns, sure_dwell_ns, travelling),
             _reference_labels(stamps, wanted, [False] * len(sure), dwell_ns, sure_dwell_ns),
             sure, settings)
 
 
-@pytest.mark.parametrize('seed', range(20))
+#: Seeds of the random streams.
+SEEDS = range(40)
+
+
+@pytest.mark.parametrize('seed', SEEDS)
 def test_the_published_labels_follow_the_rule_on_random_streams(seed):
     labels, reference, _, _, _ = _random_stream(seed)
     assert labels == reference
 
 
-def test_the_random_streams_exercise_the_sure_switch():
-    """The streams above would miss a filter that ignored sureness only if none of them
-    published differently without it."""
-    differ = [seed for seed in range(20) if _random_stream(seed)[0] != _random_stream(seed)[2]]
-    assert len(differ) >= 5, differ
+def test_the_random_streams_exercise_the_sure_switch_and_the_travel():
+    """The streams above would miss a filter that ignored sureness or travel only if none
+    of them published differently without it."""
+    streams = [_random_stream(seed) for seed in SEEDS]
+    sure = [k for k, s in enumerate(streams) if s[4]['travel_speed'] == 0 and s[0] != s[2]]
+    travel = [k for k, s in enumerate(streams) if s[4]['sure_above'] == 1 and s[0] != s[2]]
+    assert len(sure) >= 5 and len(travel) >= 3, (sure, travel)
+
+
+def test_a_walk_the_body_travels_is_published_at_once_and_nothing_else_is():
+    stand, walk = np.array([0.9, 0.1]), np.array([0.2, 0.8])
+    classes = ('standing', WALKING)
+    f = memoryless(classes, dwell_s=1.0, travel_speed=0.5)
+    assert f.update(MS, stand, 2.0).label == 'standing'        # the first label, at once
+    # walking leads, the body not (yet) travelling fast enough, or not known: the dwell
+    labels = [f.update(MS + k * FRAME_NS, walk, v).label
+              for k, v in enumerate((0.0, 0.49, np.nan, 0.5), start=1)]
+    assert labels == ['standing', 'standing', 'standing', WALKING]
+    # standing leads again while the body travels: travel never hastens another label
+    back = [f.update(MS + k * FRAME_NS, stand, 3.0).label for k in range(5, 40)]
+    assert back.index('standing') == 25                        # the whole dwell
+    never = memoryless(classes, dwell_s=1.0)                    # travel_speed 0: never
+    assert LabelFilterSettings().travel_speed == 0.0
+    never.update(MS, stand, 0.0)
+    assert never.update(MS + FRAME_NS, walk, 100.0).label == 'standing'
+
+
+def test_travel_hastens_no_label_but_walking():
+    """A label set without ``walking`` is never hastened, however fast the body travels."""
+    stand, other = np.array([0.9, 0.1]), np.array([0.2, 0.8])
+    f = memoryless(('standing', 'running'), dwell_s=1.0, travel_speed=0.1)
+    f.update(MS, stand, 0.0)
+    assert f.update(MS + FRAME_NS, other, 5.0).label == 'standing'
+
+
+@pytest.mark.parametrize('speed', [-0.1, float('nan'), float('inf')])
+def test_an_unusable_travel_speed_is_refused(speed):
+    with pytest.raises(ValueError, match='travel_speed must be finite and >= 0'):
+        LabelFilterSettings(travel_speed=speed)
 
 
 def test_unknown_below_the_threshold_and_not_above():

@@ -23,6 +23,7 @@ def test_defaults():
     p = PredictorParameters()
     assert (p.label_dwell_s, p.label_evidence_power, p.label_unknown_below) == (1.0, 0.5, -1.0)
     assert (p.label_sure_above, p.label_sure_dwell_s) == (1.0, 0.2)     # never sure
+    assert p.label_travel_speed == 0.0                                  # never by travel
     assert p.problems() == []
 
 
@@ -34,6 +35,8 @@ def test_defaults():
     ('label_unknown_below', float('nan')),
     ('label_sure_above', 0.0), ('label_sure_above', 1.01), ('label_sure_above', float('nan')),
     ('label_sure_dwell_s', -0.1), ('label_sure_dwell_s', float('inf')),
+    ('label_travel_speed', -0.1), ('label_travel_speed', 10.5),
+    ('label_travel_speed', float('nan')),
 ])
 def test_an_unusable_value_is_one_line_naming_it(name, value):
     with pytest.raises(StartupError) as caught:
@@ -48,7 +51,9 @@ def test_an_unusable_value_is_one_line_naming_it(name, value):
                                              ('label_unknown_below', -3.0),
                                              ('label_unknown_below', 0.95),
                                              ('label_sure_above', 1.0),
-                                             ('label_sure_dwell_s', 0.0)])
+                                             ('label_sure_dwell_s', 0.0),
+                                             ('label_travel_speed', 0.0),
+                                             ('label_travel_speed', 10.0)])
 def test_the_edges_of_the_ranges_are_usable(name, value):
     assert getattr(parameters_from_values({name: value}, print), name) == value
 
@@ -66,18 +71,21 @@ def test_replay_takes_them_from_a_params_file(tmp_path):
     assert (p.label_dwell_s, p.label_evidence_power, p.label_unknown_below) == (1.5, 0.25, 0.3)
 
 
-def test_the_sure_switch_reaches_the_cores_filters_at_start_and_when_retuned(tmp_path):
+def test_the_early_switches_reach_the_cores_filters_at_start_and_when_retuned(tmp_path):
     torch.manual_seed(0)
     config = small_config()
     path = save_checkpoint(tmp_path / 'm.pt', NGCNet(config).eval(), make_meta(config))
     params = PredictorParameters(model_path=str(path), label_sure_above=0.9,
-                                 label_sure_dwell_s=0.3)
+                                 label_sure_dwell_s=0.3, label_travel_speed=0.4)
     pipeline = PredictionPipeline(build_core(params))
     running = pipeline.core.new_label_filter()
-    assert (running.settings.sure_above, running.settings.sure_dwell_s) == (0.9, 0.3)
-    pipeline.retune(dataclasses.replace(params, label_sure_above=0.97, label_sure_dwell_s=0.1))
+    assert (running.settings.sure_above, running.settings.sure_dwell_s,
+            running.settings.travel_speed) == (0.9, 0.3, 0.4)
+    pipeline.retune(dataclasses.replace(params, label_sure_above=0.97, label_sure_dwell_s=0.1,
+                                        label_travel_speed=0.6))
     settings = pipeline.core.new_label_filter().settings
-    assert (settings.sure_above, settings.sure_dwell_s) == (0.97, 0.1)
+    assert (settings.sure_above, settings.sure_dwell_s, settings.travel_speed) == (
+        0.97, 0.1, 0.6)
 
 
 @pytest.mark.parametrize(('setting', 'unknown'), [(-1.0, True), (0.0, False)])

@@ -161,7 +161,7 @@ def test_which_parameters_are_settable_at_runtime():
     assert settable == {'publish_markers', 'bound_markers', 'marker_lifetime_s',
                         'diagnostics_rate_hz',
                         'label_dwell_s', 'label_evidence_power', 'label_unknown_below',
-                        'label_sure_above', 'label_sure_dwell_s',
+                        'label_sure_above', 'label_sure_dwell_s', 'label_travel_speed',
                         'max_bodies_per_message'}
     for spec in fields(PredictorParameters):
         reason = read_only_reason(spec.name)
