@@ -28,6 +28,7 @@ from ngc_ros.data.clip_windows import LabelledClip
 from ngc_ros.data.motion_segments import equal_runs, locomotion_mask
 from ngc_ros.data.real_sensors import SensorRecording, load_real_sensors, nominal_period_s
 from ngc_ros.data.sensor_noise import kinect_like_stream
+from ngc_ros.data.tracker_views import tracker_joints
 from ngc_ros.evaluation.people_benchmark import change_delays
 from ngc_ros.evaluation.stream_scoring import (
     START_NS,
@@ -75,10 +76,23 @@ def streamed(runner: ModelRunner, name: str, stamps_s: np.ndarray, frames: np.nd
                   tuple(p.label for p in predictions), truth)
 
 
+@dataclasses.dataclass(frozen=True)
+class TrackerView:
+    """How the drawn tracker reports a clip: its joint layout (mapped onto NTU-25 by the
+    node's tables) and the share of its frames that arrive (the rest lost at random, as
+    a tracker that records only the frames it tracked: Kinect v1 datasets keep about
+    half of the sensor's 30 Hz)."""
+
+    layout: str = 'ntu-25'
+    kept: float = 1.0
+
+
 def tracked(runner: ModelRunner, clips: list[LabelledClip], seed: int, start_s: float = 0.0,
-            seconds: float | None = None, desc: str = '') -> list[Stream]:
+            seconds: float | None = None, desc: str = '',
+            view: TrackerView = TrackerView()) -> list[Stream]:
     """Each clip from ``start_s`` (for ``seconds``, None: to its end) through a tracker
-    drawn with ``seed + i``; clips with less than 2 s there are left out."""
+    drawn with ``seed + i``, reporting as ``view``; clips with less than 2 s there are
+    left out."""
     out = []
     for i, clip in enumerate(tqdm(clips, desc=desc)):
         first = int(round(start_s * clip.fps))
@@ -87,7 +101,14 @@ def tracked(runner: ModelRunner, clips: list[LabelledClip], seed: int, start_s: 
         if last - first < 2 * clip.fps:
             continue
         times, frames = kinect_like_stream(clip.positions[first:last], clip.fps, seed + i)
-        out.append(streamed(runner, clip.name, times, frames, clip=clip, offset_s=start_s))
+        if view.kept < 1.0:
+            arrive = np.random.default_rng(seed + i).random(len(times)) < view.kept
+            arrive[0] = True
+            times, frames = times[arrive], frames[arrive]
+        if view.layout != 'ntu-25':
+            frames = tracker_joints(frames, view.layout)
+        out.append(streamed(runner, clip.name, times, frames, view.layout, clip=clip,
+                            offset_s=start_s))
     return out
 
 
@@ -153,6 +174,8 @@ class VariantRow:
     agreement: float                # share of ticks published as the truth's label
     walking_share: float            # share of the truth's walking ticks published walking
     real_changes: list[int]         # per real recording
+    #: Share of the truth's other ticks published walking.
+    false_walking: float = 0.0
 
     def line(self) -> str:
         """The row as :func:`variant_table` prints it."""
@@ -169,7 +192,7 @@ def variant_row(runner: ModelRunner, labelled: list[Stream], real: list[Stream],
     name, settings = variant
     core = variant_core(runner, settings)
     starts, stops = [], []
-    total = over6 = bad = agree = n = walk_said = walk_n = 0
+    total = over6 = bad = agree = n = walk_said = walk_n = false_said = 0
     for stream in labelled:
         labels = replayed(core, stream)
         if not settings:
@@ -181,7 +204,9 @@ def variant_row(runner: ModelRunner, labelled: list[Stream], real: list[Stream],
         agree += sum(a == b for a, b in zip(labels, stream.truth, strict=True))
         n += len(labels)
         walks = np.array([t == taxonomy.WALKING for t in stream.truth])
-        walk_said += int(np.sum(walks & (np.array(labels) == taxonomy.WALKING)))
+        said = np.array(labels) == taxonomy.WALKING
+        walk_said += int(np.sum(walks & said))
+        false_said += int(np.sum(~walks & said))
         walk_n += int(walks.sum())
         score = StreamScore(stream.name, {}, np.zeros(0), labels, duration,
                             tuple(stream.stamps_s))
@@ -195,7 +220,8 @@ def variant_row(runner: ModelRunner, labelled: list[Stream], real: list[Stream],
             assert labels == stream.published, stream.name
         real_changes.append(label_changes(labels))
     return VariantRow(name, starts, stops, total, over6, bad, agree / max(n, 1),
-                      walk_said / max(walk_n, 1), real_changes)
+                      walk_said / max(walk_n, 1), real_changes,
+                      false_said / max(n - walk_n, 1))
 
 
 def variant_table(runner: ModelRunner, labelled: list[Stream], real: list[Stream],
