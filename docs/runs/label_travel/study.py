@@ -10,11 +10,14 @@ rule, written before the deciding run.
 
     .venv/bin/python docs/runs/label_travel/study.py ../shared/data first30 > first30.txt
     .venv/bin/python docs/runs/label_travel/study.py ../shared/data fresh > fresh.txt
+    .venv/bin/python docs/runs/label_travel/study.py ../shared/data kinect-v1 > kinect_v1.txt
 
 ``first30``: the exploration (the first 30 s of the 29 held-out S11 takes, seed 300 + i;
 speeds 0.3 / 0.4 / 0.5 m/s). ``fresh``: the deciding run (the CMU validation files and
 S11 from 30 s on, seed 700 + i; 131_02, seed 900; the shipped filter and the candidate),
-then each criterion of the rule.
+then each criterion of the rule. ``kinect-v1``: rule 2's run (every S11 take whole and the
+CMU validation files as a Kinect v1 reports them with half the frames lost, seeds
+1100 + i and 1200 + i), then each of its criteria.
 """
 from __future__ import annotations
 
@@ -30,6 +33,7 @@ from ngc_ros.data.motion_segments import locomotion_mask
 from ngc_ros.data.real_sensors import load_real_sensors
 from ngc_ros.evaluation.label_replay import (
     Stream,
+    TrackerView,
     VariantRow,
     label_runs,
     real_streams,
@@ -53,6 +57,8 @@ CHOSEN = {'label_travel_speed': 0.5}
 CMU_SEED = 4
 #: An added walk on a real recording must start this close to a walk of the rule.
 NEAR_WALK_S = 0.5
+#: Rule 2's tracker: Kinect v1 joints, half of the frames arriving.
+KINECT_V1 = TrackerView('kinect-v1-20', 0.5)
 
 
 def walk_clip(path: Path) -> LabelledClip:
@@ -122,6 +128,38 @@ def verdict(shipped: VariantRow, chosen: VariantRow, clip_shares: tuple[float, f
     print(f'adopt {CHOSEN}: {"yes" if all(checks.values()) else "no"}')
 
 
+def verdict_2(shipped: VariantRow, chosen: VariantRow) -> None:
+    """Each criterion of rule 2 (RULE.md), and whether all hold."""
+    def unfollowed(row: VariantRow) -> int:
+        return int(np.isinf(row.start_delays_s).sum())
+    both = [(a, b) for a, b in zip(shipped.stop_delays_s, chosen.stop_delays_s, strict=True)
+            if a > 0 and b > 0]
+    stops = (np.median([a for a, _ in both]), np.median([b for _, b in both])) if both else (
+        0.0, 0.0)
+    print(f'\n# stops where both were walking when the truth stopped: {len(both)} of '
+          f'{len(shipped.stop_delays_s)}, median delay shipped {stops[0]:.2f} s, '
+          f'travel {stops[1]:.2f} s; other ticks published walking: shipped '
+          f'{shipped.false_walking:.4f}, travel {chosen.false_walking:.4f}')
+    checks = {
+        '1. start delay median >= 0.3 s shorter, no more starts unfollowed':
+            np.median(chosen.start_delays_s) <= np.median(shipped.start_delays_s) - 0.3
+            and unfollowed(chosen) <= unfollowed(shipped),
+        '2. unfounded changes at most 3 or 10 % more':
+            chosen.unfounded <= max(shipped.unfounded + 3, 1.1 * shipped.unfounded),
+        '3. changes at most 25 % more': chosen.changes <= 1.25 * shipped.changes,
+        '4. agreement and walking share not lower':
+            chosen.agreement >= shipped.agreement
+            and chosen.walking_share >= shipped.walking_share,
+        '5. other ticks walking at most 1 point more; stops both followed <= 0.1 s longer':
+            chosen.false_walking <= shipped.false_walking + 0.01
+            and stops[1] <= stops[0] + 0.1,
+    }
+    print('\n# rule 2 (RULE.md; 6 and 7 as met in rule 1)')
+    for name, held in checks.items():
+        print(f'{name}: {"met" if held else "NOT met"}')
+    print(f'adopt {CHOSEN}: {"yes" if all(checks.values()) else "no"}')
+
+
 def main(data_dir: Path, which: str) -> None:
     runner = ModelRunner.from_checkpoint()
     s11 = subject_clips(data_dir / 'h36m', 11)
@@ -151,8 +189,17 @@ def main(data_dir: Path, which: str) -> None:
         print('\n# the real recordings: added walking stretches')
         walks = {r.name: recording_walks(r) for r in recordings}
         verdict(shipped, chosen, shares, added_walks_near_rule_walks(runner, real, walks))
+    elif which == 'kinect-v1':
+        _, validation = cmu_clips(data_dir / 'cmu_li', CMU_SEED, locomotion=True)
+        labelled = (tracked(runner, s11, 1100, desc='S11 as Kinect v1', view=KINECT_V1)
+                    + tracked(runner, validation, 1200, desc='CMU validation as Kinect v1',
+                              view=KINECT_V1))
+        shipped, chosen = variant_table(runner, labelled, [], [
+            ('shipped (off)', {}), (f'travel >= {CHOSEN["label_travel_speed"]} m/s', CHOSEN)])
+        variant_details(runner, labelled, [], CHOSEN, str(CHOSEN), 'travel')
+        verdict_2(shipped, chosen)
     else:
-        raise SystemExit(f'which: first30 or fresh, not {which!r}')
+        raise SystemExit(f'which: first30, fresh or kinect-v1, not {which!r}')
 
 
 if __name__ == '__main__':
