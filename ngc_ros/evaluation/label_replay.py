@@ -187,40 +187,43 @@ class VariantRow:
 
 def variant_row(runner: ModelRunner, labelled: list[Stream], real: list[Stream],
                 variant: Variant) -> VariantRow:
-    """One variant replayed on every stream. A variant setting nothing must replay the
-    published labels exactly."""
+    """One variant replayed on every stream (:func:`tally`). A variant setting nothing
+    must replay the published labels exactly."""
     name, settings = variant
     core = variant_core(runner, settings)
+    labels = [replayed(core, stream) for stream in labelled]
+    real_labels = [replayed(core, stream) for stream in real]
+    if not settings:
+        for stream, published in zip(labelled + real, labels + real_labels, strict=True):
+            assert published == stream.published, stream.name
+    return tally(name, labelled, labels, real_labels)
+
+
+def tally(name: str, labelled: list[Stream], labels: list[tuple[str, ...]],
+          real_labels: list[tuple[str, ...]]) -> VariantRow:
+    """What ``labels`` (per labelled stream) and ``real_labels`` (per real recording)
+    give against the labelled streams' truth."""
     starts, stops = [], []
     total = over6 = bad = agree = n = walk_said = walk_n = false_said = 0
-    for stream in labelled:
-        labels = replayed(core, stream)
-        if not settings:
-            assert labels == stream.published, stream.name
+    for stream, published in zip(labelled, labels, strict=True):
         duration = stream.stamps_s[-1] - stream.stamps_s[0]
-        total += label_changes(labels)
-        over6 += 60 * label_changes(labels) / duration > 6
-        bad += unfounded(labels, stream)
-        agree += sum(a == b for a, b in zip(labels, stream.truth, strict=True))
-        n += len(labels)
+        total += label_changes(published)
+        over6 += 60 * label_changes(published) / duration > 6
+        bad += unfounded(published, stream)
+        agree += sum(a == b for a, b in zip(published, stream.truth, strict=True))
+        n += len(published)
         walks = np.array([t == taxonomy.WALKING for t in stream.truth])
-        said = np.array(labels) == taxonomy.WALKING
+        said = np.array(published) == taxonomy.WALKING
         walk_said += int(np.sum(walks & said))
         false_said += int(np.sum(~walks & said))
         walk_n += int(walks.sum())
-        score = StreamScore(stream.name, {}, np.zeros(0), labels, duration,
+        score = StreamScore(stream.name, {}, np.zeros(0), published, duration,
                             tuple(stream.stamps_s))
         for d in change_delays(score, walks):
             (starts if d.kind == 'start' else stops).append(
                 np.inf if d.delay_s is None else d.delay_s)
-    real_changes = []
-    for stream in real:
-        labels = replayed(core, stream)
-        if not settings:
-            assert labels == stream.published, stream.name
-        real_changes.append(label_changes(labels))
     return VariantRow(name, starts, stops, total, over6, bad, agree / max(n, 1),
-                      walk_said / max(walk_n, 1), real_changes,
+                      walk_said / max(walk_n, 1), [label_changes(r) for r in real_labels],
                       false_said / max(n - walk_n, 1))
 
 

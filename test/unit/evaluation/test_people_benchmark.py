@@ -12,8 +12,6 @@ import lzma
 
 import numpy as np
 import pytest
-import torch
-from model_helpers import make_meta, small_config
 from sensor_files import write_kinect_v2_csv
 
 from ngc_ros.cli import evaluate
@@ -22,25 +20,9 @@ from ngc_ros.data.clip_windows import LabelledClip
 from ngc_ros.data.layouts import get_layout
 from ngc_ros.evaluation.people_benchmark import PeopleResults, slowed
 from ngc_ros.evaluation.stream_scoring import StreamScore, score_stream, targets_at
-from ngc_ros.model.checkpoint import save_checkpoint
-from ngc_ros.model.ngc import NGCNet
 from ngc_ros.model.runner import ModelRunner
 
 NTU = get_layout('ntu-25')
-
-
-@pytest.fixture(scope='module')
-def taxonomy_model(tmp_path_factory):
-    """A small random ntu-25 model whose classes are the taxonomy's (tau 10, horizon 10)."""
-    torch.manual_seed(0)
-    config = small_config(num_joints=25, tau=10, horizon=10, num_classes=len(taxonomy.CLASSES),
-                          lstm_layers=1, edges=tuple(NTU.edges()))
-    meta = make_meta(config, layout='ntu-25', joint_names=NTU.joint_names,
-                     class_names=taxonomy.CLASSES, norm_mean=(0.0, 0.0, 0.0),
-                     norm_std=(0.5, 0.5, 0.5), heading_joints=(0, 12, 16),
-                     taxonomy=dict(taxonomy.TAXONOMY))
-    return save_checkpoint(tmp_path_factory.mktemp('model') / 'taxonomy.pt',
-                           NGCNet(config).eval(), meta)
 
 
 def standing_pose() -> np.ndarray:
