@@ -14,6 +14,7 @@ a retired filter outlives its body by the steps in flight at most.
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Generic, TypeVar
 
@@ -69,7 +70,7 @@ class BodyLabels(FillingStates[LabelFilter]):
     """The label filters of every body's current and recently retired buffer fillings."""
 
     def update(self, key: FillingKey, current: bool, stamp_ns: int,
-               scores: np.ndarray, travel_mps: float = 0.0) -> FilteredLabel | None:
+               scores: np.ndarray, travel_mps: float = math.nan) -> FilteredLabel | None:
         """The filtered label of a tick of filling ``key`` (``current``: still its body's)
         whose body travels ``travel_mps`` over the floor.
 

@@ -64,8 +64,9 @@ a near tie. A robot controller needs a label that changes when the person does, 
     (:func:`~ngc_ros.core.pelvis_travel.floor_speed`) is published without the dwell.
     The taxonomy defines walking by that travel (the ground truth's rule), so the
     witness is physical rather than the network's confidence again; only ``walking``
-    is concerned, so a seated or standing person is never flipped by it
-    (``docs/runs/label_travel/``).
+    is hastened, never a seated or standing label (``docs/runs/label_travel/``). The
+    travel is measured in the sensor's frame: a camera that moves (on a mobile robot)
+    adds its own motion to the person's.
 
 The state is a few numbers per body (belief, stamps, the label and its candidate); the
 core keeps one filter per filling of a body's buffer, so a reset starts a fresh one
@@ -213,7 +214,7 @@ class LabelFilter:
         self._sure_dwell_ns = int(round(settings.sure_dwell_s * 1e9))
 
     def update(self, stamp_ns: int, scores: np.ndarray,
-               travel_mps: float = 0.0) -> FilteredLabel:
+               travel_mps: float = math.nan) -> FilteredLabel:
         """Take the newest-frame marginal ``scores`` of a tick at ``stamp_ns``, whose body
         travels ``travel_mps`` (floor plane, m/s; NaN: not known); the label.
 

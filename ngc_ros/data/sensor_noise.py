@@ -88,6 +88,19 @@ def sampled_tracker_noise(seed: int, spread: NoiseSpread = NoiseSpread()
     return rate, timing, noise
 
 
+def frames_that_arrive(times_s: np.ndarray, frames: np.ndarray, kept: float, seed: int
+                       ) -> tuple[np.ndarray, np.ndarray]:
+    """The frames of a tracker that records only the frames it tracked: each of
+    ``times_s`` (T,) and ``frames`` (T, ...) kept with probability ``kept`` (drawn from
+    ``seed``), the first always. Kinect v1 datasets keep about half of the sensor's 30 Hz
+    that way, irregularly (1 for ``kept``: every frame)."""
+    if kept >= 1.0:
+        return times_s, frames
+    arrive = np.random.default_rng(seed).random(len(times_s)) < kept
+    arrive[0] = True
+    return times_s[arrive], frames[arrive]
+
+
 def kinect_like_stream(positions: np.ndarray, fps: float, seed: int,
                        rate_hz: float = KINECT_V2_RATE_HZ) -> tuple[np.ndarray, np.ndarray]:
     """(capture times s, raw tracker frames) of ``positions (T, J, 3)`` at ``fps`` as a

@@ -27,8 +27,8 @@ from ngc_ros.data import taxonomy
 from ngc_ros.data.clip_windows import LabelledClip
 from ngc_ros.data.motion_segments import equal_runs, locomotion_mask
 from ngc_ros.data.real_sensors import SensorRecording, load_real_sensors, nominal_period_s
-from ngc_ros.data.sensor_noise import kinect_like_stream
-from ngc_ros.data.tracker_views import tracker_joints
+from ngc_ros.data.sensor_noise import frames_that_arrive, kinect_like_stream
+from ngc_ros.data.tracker_views import LAYOUT, tracker_joints
 from ngc_ros.evaluation.people_benchmark import change_delays
 from ngc_ros.evaluation.stream_scoring import (
     START_NS,
@@ -76,23 +76,14 @@ def streamed(runner: ModelRunner, name: str, stamps_s: np.ndarray, frames: np.nd
                   tuple(p.label for p in predictions), truth)
 
 
-@dataclasses.dataclass(frozen=True)
-class TrackerView:
-    """How the drawn tracker reports a clip: its joint layout (mapped onto NTU-25 by the
-    node's tables) and the share of its frames that arrive (the rest lost at random, as
-    a tracker that records only the frames it tracked: Kinect v1 datasets keep about
-    half of the sensor's 30 Hz)."""
-
-    layout: str = 'ntu-25'
-    kept: float = 1.0
-
-
 def tracked(runner: ModelRunner, clips: list[LabelledClip], seed: int, start_s: float = 0.0,
-            seconds: float | None = None, desc: str = '',
-            view: TrackerView = TrackerView()) -> list[Stream]:
+            seconds: float | None = None, desc: str = '', layout: str = LAYOUT,
+            kept: float = 1.0) -> list[Stream]:
     """Each clip from ``start_s`` (for ``seconds``, None: to its end) through a tracker
-    drawn with ``seed + i``, reporting as ``view``; clips with less than 2 s there are
-    left out."""
+    drawn with ``seed + i`` that reports the joints of ``layout`` (mapped onto NTU-25 by
+    the node's tables) and a ``kept`` share of its frames
+    (:func:`~ngc_ros.data.sensor_noise.frames_that_arrive`); clips with less than 2 s
+    there are left out."""
     out = []
     for i, clip in enumerate(tqdm(clips, desc=desc)):
         first = int(round(start_s * clip.fps))
@@ -101,13 +92,10 @@ def tracked(runner: ModelRunner, clips: list[LabelledClip], seed: int, start_s: 
         if last - first < 2 * clip.fps:
             continue
         times, frames = kinect_like_stream(clip.positions[first:last], clip.fps, seed + i)
-        if view.kept < 1.0:
-            arrive = np.random.default_rng(seed + i).random(len(times)) < view.kept
-            arrive[0] = True
-            times, frames = times[arrive], frames[arrive]
-        if view.layout != 'ntu-25':
-            frames = tracker_joints(frames, view.layout)
-        out.append(streamed(runner, clip.name, times, frames, view.layout, clip=clip,
+        times, frames = frames_that_arrive(times, frames, kept, seed + i)
+        if layout != LAYOUT:
+            frames = tracker_joints(frames, layout)
+        out.append(streamed(runner, clip.name, times, frames, layout, clip=clip,
                             offset_s=start_s))
     return out
 

@@ -14,8 +14,9 @@
   the share of ticks published ``walking`` and the label changes per minute.
 * **Other walkers and trackers**: the same takes streamed as people who walk otherwise
   (knees bent, trunk leant, hands held in front, at half the speed: :data:`WALKER_VIEWS`)
-  and as trackers with other joint sets report them (Kinect v1, NiTE), mapped onto
-  NTU-25 by the node's tables: none of these was trained on.
+  as trackers with other joint sets report them (Kinect v1, NiTE), mapped onto
+  NTU-25 by the node's tables, and as a Kinect v1 that keeps half its frames: none of
+  these was trained on.
 * **Real sensors** (``real_sensors/``, where present): every recording streamed through
   the core at its real stamps and scored against its own later frames
   (:mod:`ngc_ros.evaluation.stream_scoring`): what a user replaying the converted bag
@@ -36,7 +37,7 @@ from ngc_ros.data import h36m, taxonomy
 from ngc_ros.data.clip_windows import LabelledClip
 from ngc_ros.data.layouts import get_layout
 from ngc_ros.data.motion_segments import equal_runs, locomotion_mask
-from ngc_ros.data.sensor_noise import kinect_like_stream
+from ngc_ros.data.sensor_noise import frames_that_arrive, kinect_like_stream
 from ngc_ros.data.tracker_views import LAYOUT, tracker_joints, windows_of
 from ngc_ros.data.walking_styles import WalkingStyle, restyle
 from ngc_ros.evaluation.bound_benchmark import BoundSet, evaluate_bounds
@@ -56,11 +57,13 @@ MIN_STRETCH_S = 1.0
 class WalkerView:
     """How another person or tracker would give a walking take: the person's walking style
     (:mod:`ngc_ros.data.walking_styles`; None: as recorded), their speed (a factor on the
-    take's), and the tracker's joint layout, mapped onto NTU-25 by the node's own tables."""
+    take's), the tracker's joint layout, mapped onto NTU-25 by the node's own tables, and
+    the share of its frames that arrive (:func:`~ngc_ros.data.sensor_noise.frames_that_arrive`)."""
 
     style: WalkingStyle | None = None
     speed: float = 1.0
     layout: str = LAYOUT
+    kept: float = 1.0
 
 
 #: S5's walking takes as other people and other trackers would give them (none of them
@@ -76,6 +79,7 @@ WALKER_VIEWS: dict[str, WalkerView] = {
     'at half the speed': WalkerView(speed=0.5),
     'Kinect v1 joints (kinect-v1-20)': WalkerView(layout='kinect-v1-20'),
     'NiTE joints (openni-15)': WalkerView(layout='openni-15'),
+    'Kinect v1 keeping half its frames': WalkerView(layout='kinect-v1-20', kept=0.5),
 }
 
 
@@ -224,15 +228,16 @@ def streamed_take(runner: Any, clip: LabelledClip, seed: int,
                   view: WalkerView = WalkerView()) -> tuple[StreamScore, np.ndarray]:
     """One take as a drawn Kinect-like tracker delivers it (30 Hz), through the core; and
     per tick whether the take's label at that instant is ``walking``. Another ``view``
-    restyles the person (the labels stay the take's), slows them down (:func:`slowed`)
-    and has the tracker report its layout's joints
-    (:func:`~ngc_ros.data.tracker_views.tracker_joints`)."""
+    restyles the person (the labels stay the take's), slows them down (:func:`slowed`),
+    has the tracker report its layout's joints
+    (:func:`~ngc_ros.data.tracker_views.tracker_joints`) and lose frames."""
     if view.style is not None:
         clip = LabelledClip(restyle(clip.positions, view.style), clip.labels, clip.fps,
                             clip.name)
     if view.speed != 1.0:
         clip = slowed(clip, view.speed)
-    times, frames = kinect_like_stream(clip.positions, clip.fps, seed)
+    times, frames = frames_that_arrive(*kinect_like_stream(clip.positions, clip.fps, seed),
+                                       view.kept, seed)
     if view.layout != LAYOUT:
         frames = tracker_joints(frames, view.layout)
     score = score_stream(clip.name, runner, times, frames, view.layout)

@@ -33,13 +33,13 @@ from ngc_ros.data.motion_segments import locomotion_mask
 from ngc_ros.data.real_sensors import load_real_sensors
 from ngc_ros.evaluation.label_replay import (
     Stream,
-    TrackerView,
     VariantRow,
     label_runs,
     real_streams,
     recording_walks,
     replayed,
     stretches,
+    tally,
     tracked,
     variant_core,
     variant_details,
@@ -58,7 +58,7 @@ CMU_SEED = 4
 #: An added walk on a real recording must start this close to a walk of the rule.
 NEAR_WALK_S = 0.5
 #: Rule 2's tracker: Kinect v1 joints, half of the frames arriving.
-KINECT_V1 = TrackerView('kinect-v1-20', 0.5)
+KINECT_V1 = {'layout': 'kinect-v1-20', 'kept': 0.5}
 
 
 def walk_clip(path: Path) -> LabelledClip:
@@ -73,8 +73,7 @@ def walk_clip(path: Path) -> LabelledClip:
 
 def walking_share(labels: tuple[str, ...], stream: Stream) -> float:
     """Share of the truth's walking ticks published ``walking``."""
-    walks = np.array([t == taxonomy.WALKING for t in stream.truth])
-    return float(np.mean(np.array(labels)[walks] == taxonomy.WALKING))
+    return tally(stream.name, [stream], [labels], []).walking_share
 
 
 def added_walks_near_rule_walks(runner: ModelRunner, real: list[Stream],
@@ -103,35 +102,49 @@ def added_walks_near_rule_walks(runner: ModelRunner, real: list[Stream],
     return ok
 
 
-def verdict(shipped: VariantRow, chosen: VariantRow, clip_shares: tuple[float, float],
-            real_ok: bool) -> None:
-    """Each criterion of RULE.md, and whether all hold."""
-    def unfollowed(row: VariantRow) -> int:
-        return int(np.isinf(row.start_delays_s).sum())
-    checks = {
+def unfollowed(row: VariantRow) -> int:
+    """Walk starts the row's labels did not follow within the walk's stretch."""
+    return int(np.isinf(row.start_delays_s).sum())
+
+
+def shared_checks(shipped: VariantRow, chosen: VariantRow, unfounded_allowed: float,
+                  allowance: str) -> dict[str, bool]:
+    """Criteria 1-4, which both rules share (2 with its own ``allowance``, in words)."""
+    return {
         '1. start delay median >= 0.3 s shorter, no more starts unfollowed':
             np.median(chosen.start_delays_s) <= np.median(shipped.start_delays_s) - 0.3
             and unfollowed(chosen) <= unfollowed(shipped),
-        '2. unfounded changes at most 3 more': chosen.unfounded <= shipped.unfounded + 3,
+        f'2. unfounded changes at most {allowance} more': chosen.unfounded <= unfounded_allowed,
         '3. changes at most 25 % more': chosen.changes <= 1.25 * shipped.changes,
         '4. agreement and walking share not lower':
             chosen.agreement >= shipped.agreement
             and chosen.walking_share >= shipped.walking_share,
-        '5. stop delay median at most 0.1 s longer':
-            np.median(chosen.stop_delays_s) <= np.median(shipped.stop_delays_s) + 0.1,
-        '6. real recordings: added changes only walks near the rule\'s walks': real_ok,
-        '7. 131_02: walking share not lower': clip_shares[1] >= clip_shares[0],
     }
-    print('\n# the rule (RULE.md)')
+
+
+def print_verdict(title: str, checks: dict[str, bool]) -> None:
+    """Each criterion, met or not, and whether the candidate is adopted."""
+    print(f'\n# {title}')
     for name, held in checks.items():
         print(f'{name}: {"met" if held else "NOT met"}')
     print(f'adopt {CHOSEN}: {"yes" if all(checks.values()) else "no"}')
 
 
+def verdict(shipped: VariantRow, chosen: VariantRow, clip_shares: tuple[float, float],
+            real_ok: bool) -> None:
+    """Each criterion of rule 1 (RULE.md), and whether all hold."""
+    checks = shared_checks(shipped, chosen, shipped.unfounded + 3, '3')
+    checks.update({
+        '5. stop delay median at most 0.1 s longer':
+            np.median(chosen.stop_delays_s) <= np.median(shipped.stop_delays_s) + 0.1,
+        '6. real recordings: added changes only walks near the rule\'s walks': real_ok,
+        '7. 131_02: walking share not lower': clip_shares[1] >= clip_shares[0],
+    })
+    print_verdict('the rule (RULE.md)', checks)
+
+
 def verdict_2(shipped: VariantRow, chosen: VariantRow) -> None:
     """Each criterion of rule 2 (RULE.md), and whether all hold."""
-    def unfollowed(row: VariantRow) -> int:
-        return int(np.isinf(row.start_delays_s).sum())
     both = [(a, b) for a, b in zip(shipped.stop_delays_s, chosen.stop_delays_s, strict=True)
             if a > 0 and b > 0]
     stops = (np.median([a for a, _ in both]), np.median([b for _, b in both])) if both else (
@@ -140,24 +153,11 @@ def verdict_2(shipped: VariantRow, chosen: VariantRow) -> None:
           f'{len(shipped.stop_delays_s)}, median delay shipped {stops[0]:.2f} s, '
           f'travel {stops[1]:.2f} s; other ticks published walking: shipped '
           f'{shipped.false_walking:.4f}, travel {chosen.false_walking:.4f}')
-    checks = {
-        '1. start delay median >= 0.3 s shorter, no more starts unfollowed':
-            np.median(chosen.start_delays_s) <= np.median(shipped.start_delays_s) - 0.3
-            and unfollowed(chosen) <= unfollowed(shipped),
-        '2. unfounded changes at most 3 or 10 % more':
-            chosen.unfounded <= max(shipped.unfounded + 3, 1.1 * shipped.unfounded),
-        '3. changes at most 25 % more': chosen.changes <= 1.25 * shipped.changes,
-        '4. agreement and walking share not lower':
-            chosen.agreement >= shipped.agreement
-            and chosen.walking_share >= shipped.walking_share,
-        '5. other ticks walking at most 1 point more; stops both followed <= 0.1 s longer':
-            chosen.false_walking <= shipped.false_walking + 0.01
-            and stops[1] <= stops[0] + 0.1,
-    }
-    print('\n# rule 2 (RULE.md; 6 and 7 as met in rule 1)')
-    for name, held in checks.items():
-        print(f'{name}: {"met" if held else "NOT met"}')
-    print(f'adopt {CHOSEN}: {"yes" if all(checks.values()) else "no"}')
+    checks = shared_checks(shipped, chosen,
+                           max(shipped.unfounded + 3, 1.1 * shipped.unfounded), '3 or 10 %')
+    checks['5. other ticks walking at most 1 point more; stops both followed <= 0.1 s longer'] = (
+        chosen.false_walking <= shipped.false_walking + 0.01 and stops[1] <= stops[0] + 0.1)
+    print_verdict('rule 2 (RULE.md; 6 and 7 as met in rule 1)', checks)
 
 
 def main(data_dir: Path, which: str) -> None:
@@ -191,9 +191,9 @@ def main(data_dir: Path, which: str) -> None:
         verdict(shipped, chosen, shares, added_walks_near_rule_walks(runner, real, walks))
     elif which == 'kinect-v1':
         _, validation = cmu_clips(data_dir / 'cmu_li', CMU_SEED, locomotion=True)
-        labelled = (tracked(runner, s11, 1100, desc='S11 as Kinect v1', view=KINECT_V1)
+        labelled = (tracked(runner, s11, 1100, desc='S11 as Kinect v1', **KINECT_V1)
                     + tracked(runner, validation, 1200, desc='CMU validation as Kinect v1',
-                              view=KINECT_V1))
+                              **KINECT_V1))
         shipped, chosen = variant_table(runner, labelled, [], [
             ('shipped (off)', {}), (f'travel >= {CHOSEN["label_travel_speed"]} m/s', CHOSEN)])
         variant_details(runner, labelled, [], CHOSEN, str(CHOSEN), 'travel')

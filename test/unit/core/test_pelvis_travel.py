@@ -107,3 +107,20 @@ def test_a_travelling_body_is_walking_at_once_a_still_one_after_the_dwell(core_w
     assert first >= walk_from + 500 * MS                        # the dwell
     off = labels_of(core_with_walking(label_dwell_s=0.5), 1.0)  # travel_speed 0: never
     assert next(p.stamp_ns for p in off if p.label == WALKING) >= walk_from + 500 * MS
+
+
+@pytest.mark.parametrize(('moving', 'speed'), [((0.0, 1.0, 0.0), 0.0),   # up and down
+                                               ((0.6, 0.0, 0.8), 1.0)])  # over the floor
+def test_the_core_measures_travel_on_the_floor_of_the_inputs_own_frame(core_with_walking,
+                                                                       moving, speed):
+    """y up (Kinect camera space): the core turns the window z-up before it measures."""
+    core = core_with_walking(up_axis='y')
+    rest = body(0.0, 0.0)[:, [0, 2, 1]]                          # the body stood up in y
+    made = []
+    for k in range(30):
+        core.push(0, Frame(k * PERIOD_NS, rest + k * PERIOD_NS * 1e-9 * np.array(moving),
+                           'cam'))
+        plan = core.prepare([0])
+        made.append(core.finish(plan, walking_after(0)(core, plan))[0])
+    travels = [p.travel_mps for p in made if p is not None]
+    assert len(travels) > 10 and np.allclose(travels, speed, atol=1e-9)

@@ -9,6 +9,7 @@ from ngc_ros.data.clip_windows import LabelledClip
 from ngc_ros.data.interpolation import span_grid
 from ngc_ros.data.layouts import get_layout, joint_mapping, remap
 from ngc_ros.data.ntu_joint_maps import TO_NTU_25
+from ngc_ros.data.sensor_noise import frames_that_arrive
 from ngc_ros.data.tracker_stream import (
     JointNoise,
     TrackerImperfections,
@@ -111,3 +112,17 @@ def test_other_trackers_report_the_joints_their_tables_copy(layout):
 def test_a_tracker_whose_joints_ntu_lacks_is_refused():
     with pytest.raises(ValueError, match='SPINE_CHEST'):
         tracker_joints(np.zeros((1, 25, 3)), 'k4abt-32')
+
+
+def test_a_tracker_that_keeps_part_of_its_frames_keeps_them_in_order_with_their_stamps():
+    times = np.arange(3000) / 30.0
+    frames = times[:, None, None] * np.ones((3000, 2, 3))
+    assert frames_that_arrive(times, frames, 1.0, 3)[0] is times        # every frame
+    kept_times, kept_frames = frames_that_arrive(times, frames, 0.5, 3)
+    assert 0.45 < len(kept_times) / len(times) < 0.55 and kept_times[0] == 0.0
+    assert np.all(np.diff(kept_times) > 0)
+    np.testing.assert_array_equal(kept_frames[:, 0, 0], kept_times)     # still paired
+    again, _ = frames_that_arrive(times, frames, 0.5, 3)
+    np.testing.assert_array_equal(again, kept_times)                     # drawn from the seed
+    only_first, _ = frames_that_arrive(times, frames, 0.0, 3)
+    assert only_first.tolist() == [0.0]

@@ -12,7 +12,6 @@ from ngc_ros.data import taxonomy
 from ngc_ros.data.clip_windows import LabelledClip
 from ngc_ros.evaluation.label_replay import (
     Stream,
-    TrackerView,
     label_runs,
     replayed,
     streamed,
@@ -55,14 +54,22 @@ def test_a_replayed_variant_publishes_what_a_core_of_its_settings_publishes(
         assert direct == stream.published
 
 
-def test_the_settings_above_publish_different_labels_on_the_glide(decisive_taxonomy_model):
-    """So that the test above compares labels that differ between settings."""
-    runner = ModelRunner.from_checkpoint(decisive_taxonomy_model)
-    stream = streamed(runner, 'glide', *gliding())
-    dwell = replayed(variant_core(runner, {'label_dwell_s': 0.1}), stream)
-    travel = replayed(variant_core(runner, {'label_dwell_s': 0.1,
-                                            'label_travel_speed': 0.5}), stream)
-    assert len({stream.published, dwell, travel}) == 3
+def test_the_replay_feeds_each_ticks_scores_and_travel_to_the_variants_filter(taxonomy_model):
+    """Ticks built here, far from any tie: standing, then walking, the body travelling
+    1 m/s throughout; with the travel witness walking is published within a few ticks,
+    without it after the 1-s dwell."""
+    runner = ModelRunner.from_checkpoint(taxonomy_model)
+    stand, walk = (np.full(len(taxonomy.CLASSES), 1e-4) for _ in range(2))
+    stand[taxonomy.class_index('standing')] = walk[taxonomy.class_index('walking')] = 1.0
+    stamps = np.arange(60) / 30.0
+    stream = Stream('hand', stamps, [stand] * 20 + [walk] * 40, np.ones(60), (), None)
+    later = replayed(variant_core(runner, {}), stream)
+    sooner = replayed(variant_core(runner, {'label_travel_speed': 0.5}), stream)
+    assert later[:20] == sooner[:20] == ('standing',) * 20
+    assert 20 <= sooner.index(taxonomy.WALKING) <= 23
+    assert stamps[later.index(taxonomy.WALKING)] - stamps[20] >= 1.0
+    slow = Stream('hand', stamps, stream.scores, np.full(60, 0.4), (), None)
+    assert replayed(variant_core(runner, {'label_travel_speed': 0.5}), slow) == later
 
 
 def hand_stream(truth: str, published: str) -> Stream:
@@ -93,13 +100,13 @@ def test_a_tally_counts_shares_of_the_truths_ticks_and_the_delays():
         [1.5])
 
 
-def test_a_tracker_view_reports_its_joints_and_keeps_its_share_of_frames(taxonomy_model):
+def test_a_tracker_reports_its_joints_and_keeps_its_share_of_frames(taxonomy_model):
     runner = ModelRunner.from_checkpoint(taxonomy_model)
     stamps, frames = gliding(8.0)
     labels = np.full(len(stamps), taxonomy.class_index('walking'))
     clip = LabelledClip(frames, labels, 30.0, 'glide')
     whole, = tracked(runner, [clip], 5)
-    half, = tracked(runner, [clip], 5, view=TrackerView('kinect-v1-20', 0.5))
+    half, = tracked(runner, [clip], 5, layout='kinect-v1-20', kept=0.5)
     assert 0.4 < len(half.stamps_s) / len(whole.stamps_s) < 0.6
     assert set(half.truth) == {taxonomy.WALKING}
     assert np.allclose(np.nanmedian(half.travel_mps), 0.8, atol=0.05)
