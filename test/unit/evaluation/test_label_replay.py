@@ -10,9 +10,11 @@ import pytest
 from ngc_ros.core.predictor_core import CoreConfig, PredictorCore
 from ngc_ros.data import taxonomy
 from ngc_ros.data.clip_windows import LabelledClip
+from ngc_ros.data.real_sensors import SensorRecording
 from ngc_ros.evaluation.label_replay import (
     Stream,
     label_runs,
+    recording_walks,
     replayed,
     streamed,
     tally,
@@ -110,3 +112,18 @@ def test_a_tracker_reports_its_joints_and_keeps_its_share_of_frames(taxonomy_mod
     assert 0.4 < len(half.stamps_s) / len(whole.stamps_s) < 0.6
     assert set(half.truth) == {taxonomy.WALKING}
     assert np.allclose(np.nanmedian(half.travel_mps), 0.8, atol=0.05)
+
+
+@pytest.mark.parametrize('up_axis', ['y', '-y'])
+def test_a_recordings_walks_are_where_its_pelvis_travels_over_the_floor(up_axis):
+    """3 s still, 3 s walking 1 m/s along the camera's depth axis z, 3 s still; the body
+    bobbing up and down (y) all along, which is no travel."""
+    stamps = np.arange(270) / 30.0
+    depth = np.clip(stamps - 3.0, 0.0, 3.0)
+    positions = np.zeros((270, 25, 3))
+    positions[:, :, 2] = 2.0 + depth[:, None]
+    positions[:, :, 1] = 0.2 * np.sin(4 * stamps)[:, None] * (1 if up_axis == 'y' else -1)
+    recording = SensorRecording('test/walk', stamps, positions, np.full((270, 25), 2), 'ntu-25',
+                                up_axis, (2,))
+    (start, end), = recording_walks(recording)
+    assert start == pytest.approx(3.0, abs=0.6) and end == pytest.approx(6.0, abs=0.6)
