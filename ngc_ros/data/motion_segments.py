@@ -55,7 +55,9 @@ def locomotion_segments(positions: np.ndarray, fps: float, walking: str, still: 
 
 
 def equal_runs(values: np.ndarray) -> list[tuple[int, int]]:
-    """(start, end) of each run of equal values (flags or labels), in order."""
-    edges = np.flatnonzero(np.diff(np.asarray(values).astype(int))) + 1
+    """(start, end) of each run of equal values (flags, class indices or label names), in
+    order."""
+    values = np.asarray(values)
+    edges = np.flatnonzero(values[1:] != values[:-1]) + 1
     bounds = np.concatenate([[0], edges, [len(values)]])
     return [(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:], strict=True)]

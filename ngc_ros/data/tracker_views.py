@@ -22,7 +22,11 @@ from ngc_ros.data import cmu_li
 from ngc_ros.data.clip_windows import LabelledClip, heading_joints, windows_for
 from ngc_ros.data.layouts import get_layout, joint_mapping, remap
 from ngc_ros.data.ntu_joint_maps import TO_NTU_25
-from ngc_ros.data.sensor_noise import sampled_tracker_noise
+from ngc_ros.data.sensor_noise import (
+    frames_that_arrive,
+    kinect_like_stream,
+    sampled_tracker_noise,
+)
 from ngc_ros.data.tracker_stream import (
     JointNoise,
     TrackerImperfections,
@@ -77,6 +81,17 @@ def tracker_joints(positions: np.ndarray, layout: str) -> np.ndarray:
         raise ValueError(f'{layout}: joints {absent} are not copied into {LAYOUT}')
     ntu = get_layout(LAYOUT)
     return np.asarray(positions)[:, [ntu.index(copied[j]) for j in target.joint_names]]
+
+
+def kinect_like_view(positions: np.ndarray, fps: float, seed: int, layout: str = LAYOUT,
+                     kept: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """(capture times s, frames) of ``positions (T, 25, 3)`` on NTU-25 at ``fps`` as a
+    drawn Kinect-like tracker delivers them (:func:`~ngc_ros.data.sensor_noise.kinect_like_stream`),
+    a ``kept`` share of its frames arriving
+    (:func:`~ngc_ros.data.sensor_noise.frames_that_arrive`, drawn from ``seed`` too), each
+    reporting the joints of ``layout`` (:func:`tracker_joints`)."""
+    times, frames = frames_that_arrive(*kinect_like_stream(positions, fps, seed), kept, seed)
+    return times, frames if layout == LAYOUT else tracker_joints(frames, layout)
 
 
 def tracked_clip(clip: LabelledClip, period_s: float, rate_hz: float,

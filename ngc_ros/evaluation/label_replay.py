@@ -27,8 +27,7 @@ from ngc_ros.data import taxonomy
 from ngc_ros.data.clip_windows import LabelledClip
 from ngc_ros.data.motion_segments import equal_runs, locomotion_mask
 from ngc_ros.data.real_sensors import SensorRecording, load_real_sensors, nominal_period_s
-from ngc_ros.data.sensor_noise import frames_that_arrive, kinect_like_stream
-from ngc_ros.data.tracker_views import LAYOUT, tracker_joints
+from ngc_ros.data.tracker_views import LAYOUT, kinect_like_view
 from ngc_ros.evaluation.people_benchmark import change_delays
 from ngc_ros.evaluation.stream_scoring import (
     START_NS,
@@ -82,7 +81,7 @@ def tracked(runner: ModelRunner, clips: list[LabelledClip], seed: int, start_s: 
     """Each clip from ``start_s`` (for ``seconds``, None: to its end) through a tracker
     drawn with ``seed + i`` that reports the joints of ``layout`` (mapped onto NTU-25 by
     the node's tables) and a ``kept`` share of its frames
-    (:func:`~ngc_ros.data.sensor_noise.frames_that_arrive`); clips with less than 2 s
+    (:func:`~ngc_ros.data.tracker_views.kinect_like_view`); clips with less than 2 s
     there are left out."""
     out = []
     for i, clip in enumerate(tqdm(clips, desc=desc)):
@@ -91,10 +90,8 @@ def tracked(runner: ModelRunner, clips: list[LabelledClip], seed: int, start_s: 
             min(len(clip.positions), first + seconds * clip.fps + 1))
         if last - first < 2 * clip.fps:
             continue
-        times, frames = kinect_like_stream(clip.positions[first:last], clip.fps, seed + i)
-        times, frames = frames_that_arrive(times, frames, kept, seed + i)
-        if layout != LAYOUT:
-            frames = tracker_joints(frames, layout)
+        times, frames = kinect_like_view(clip.positions[first:last], clip.fps, seed + i,
+                                         layout, kept)
         out.append(streamed(runner, clip.name, times, frames, layout, clip=clip,
                             offset_s=start_s))
     return out
@@ -114,17 +111,11 @@ def replayed(core: PredictorCore, stream: Stream) -> tuple[str, ...]:
                                     strict=True))
 
 
-def label_runs(labels: tuple[str, ...]) -> list[tuple[int, int]]:
-    """(start, end) tick indices of each stretch of one label."""
-    edges = [k for k in range(1, len(labels)) if labels[k] != labels[k - 1]]
-    return list(zip([0, *edges], [*edges, len(labels)], strict=True))
-
-
 def unfounded(labels: tuple[str, ...], stream: Stream) -> int:
     """Changes to a label the truth has at no tick from FOUNDED_WITHIN_S before the change
     to the end of the new label's stretch."""
     count = 0
-    for start, end in label_runs(labels)[1:]:
+    for start, end in equal_runs(labels)[1:]:
         first = np.searchsorted(stream.stamps_s, stream.stamps_s[start] - FOUNDED_WITHIN_S)
         count += labels[start] not in stream.truth[first:end]
     return count
@@ -133,7 +124,7 @@ def unfounded(labels: tuple[str, ...], stream: Stream) -> int:
 def stretches(labels: tuple[str, ...], stamps_s: np.ndarray) -> str:
     """``label@start-end`` per published stretch (seconds from the first tick)."""
     t = stamps_s - stamps_s[0]
-    return ' '.join(f'{labels[a]}@{t[a]:.2f}-{t[b - 1]:.2f}' for a, b in label_runs(labels))
+    return ' '.join(f'{labels[a]}@{t[a]:.2f}-{t[b - 1]:.2f}' for a, b in equal_runs(labels))
 
 
 def delays(values: list[float]) -> str:

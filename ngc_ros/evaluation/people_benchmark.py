@@ -37,8 +37,7 @@ from ngc_ros.data import h36m, taxonomy
 from ngc_ros.data.clip_windows import LabelledClip
 from ngc_ros.data.layouts import get_layout
 from ngc_ros.data.motion_segments import equal_runs, locomotion_mask
-from ngc_ros.data.sensor_noise import frames_that_arrive, kinect_like_stream
-from ngc_ros.data.tracker_views import LAYOUT, tracker_joints, windows_of
+from ngc_ros.data.tracker_views import LAYOUT, kinect_like_view, windows_of
 from ngc_ros.data.walking_styles import WalkingStyle, restyle
 from ngc_ros.evaluation.bound_benchmark import BoundSet, evaluate_bounds
 from ngc_ros.evaluation.cmu_recognition import RecognitionResults, score_recognition
@@ -236,10 +235,7 @@ def streamed_take(runner: Any, clip: LabelledClip, seed: int,
                             clip.name)
     if view.speed != 1.0:
         clip = slowed(clip, view.speed)
-    times, frames = frames_that_arrive(*kinect_like_stream(clip.positions, clip.fps, seed),
-                                       view.kept, seed)
-    if view.layout != LAYOUT:
-        frames = tracker_joints(frames, view.layout)
+    times, frames = kinect_like_view(clip.positions, clip.fps, seed, view.layout, view.kept)
     score = score_stream(clip.name, runner, times, frames, view.layout)
     frame = np.clip(np.rint(np.asarray(score.stamps_s) * clip.fps).astype(np.int64), 0,
                     len(clip.labels) - 1)

@@ -29,12 +29,11 @@ import numpy as np
 from ngc_ros.data import taxonomy
 from ngc_ros.data.clip_windows import LabelledClip
 from ngc_ros.data.datasets import load_motion
-from ngc_ros.data.motion_segments import locomotion_mask
+from ngc_ros.data.motion_segments import equal_runs, locomotion_mask
 from ngc_ros.data.real_sensors import load_real_sensors
 from ngc_ros.evaluation.label_replay import (
     Stream,
     VariantRow,
-    label_runs,
     real_streams,
     recording_walks,
     replayed,
@@ -87,7 +86,7 @@ def added_walks_near_rule_walks(runner: ModelRunner, real: list[Stream],
         labels = replayed(core, stream)
         shipped_walking = {k for k, label in enumerate(stream.published)
                            if label == taxonomy.WALKING}
-        added = [(a, b) for a, b in label_runs(labels) if labels[a] == taxonomy.WALKING
+        added = [(a, b) for a, b in equal_runs(labels) if labels[a] == taxonomy.WALKING
                  and not shipped_walking.intersection(range(a, b))]
         allowed = sum((a > 0) + (b < len(labels)) for a, b in added)
         extra = label_changes(labels) - label_changes(stream.published)

@@ -10,10 +10,10 @@ import pytest
 from ngc_ros.core.predictor_core import CoreConfig, PredictorCore
 from ngc_ros.data import taxonomy
 from ngc_ros.data.clip_windows import LabelledClip
+from ngc_ros.data.motion_segments import equal_runs
 from ngc_ros.data.real_sensors import SensorRecording
 from ngc_ros.evaluation.label_replay import (
     Stream,
-    label_runs,
     recording_walks,
     replayed,
     streamed,
@@ -86,7 +86,7 @@ def test_a_change_is_unfounded_where_the_truth_never_has_the_new_label_near_it()
     stream = hand_stream('sssswwwwsssssss', 'ssssssswwwsiiss')
     # walking at 3.5 s: the truth walks from 2 s (founded); standing at 5 s: founded;
     # sitting at 5.5 s: never in the truth (unfounded); standing again at 6.5 s: founded
-    assert label_runs(stream.published) == [(0, 7), (7, 10), (10, 11), (11, 13), (13, 15)]
+    assert equal_runs(stream.published) == [(0, 7), (7, 10), (10, 11), (11, 13), (13, 15)]
     assert unfounded(stream.published, stream) == 1
 
 
